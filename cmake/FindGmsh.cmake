@@ -1,0 +1,16 @@
+# Finds the gmsh SDK (Debian's libgmsh-dev ships neither a CMake config nor a .pc file).
+# Defines the imported target Gmsh::Gmsh and GMSH_API_VERSION.
+find_path(GMSH_INCLUDE_DIR gmsh.h)
+find_library(GMSH_LIBRARY NAMES gmsh)
+if(GMSH_INCLUDE_DIR AND EXISTS "${GMSH_INCLUDE_DIR}/gmsh.h")
+  file(STRINGS "${GMSH_INCLUDE_DIR}/gmsh.h" _gmsh_version_line REGEX "#define GMSH_API_VERSION \"")
+  string(REGEX REPLACE ".*\"([0-9.]+)\".*" "\\1" GMSH_API_VERSION "${_gmsh_version_line}")
+endif()
+include(FindPackageHandleStandardArgs)
+find_package_handle_standard_args(Gmsh REQUIRED_VARS GMSH_LIBRARY GMSH_INCLUDE_DIR VERSION_VAR GMSH_API_VERSION)
+if(Gmsh_FOUND AND NOT TARGET Gmsh::Gmsh)
+  add_library(Gmsh::Gmsh UNKNOWN IMPORTED)
+  set_target_properties(Gmsh::Gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
+                                              INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
+endif()
+mark_as_advanced(GMSH_INCLUDE_DIR GMSH_LIBRARY)

@@ -1,0 +1,49 @@
+// The two kinds of failure every fdem stage reports: bad input (exit 2), naming the file, the key
+// path, the value and what was expected; and internal failure (exit 1).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace fdem {
+
+inline constexpr int kExitSuccess = 0;
+inline constexpr int kExitInternalFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Where in an input file a value sits; line and column are 1-based, 0 when unknown.
+struct InputLocation {
+  std::string file;
+  std::string key_path;  // e.g. "geometry.plies[1].thickness"
+  int line = 0;
+  int column = 0;
+};
+
+// Bad input: the user can fix it. what() reads
+//   "scene.yaml:12:16: geometry.plies[1].thickness: got '-1 mm', expected a length > 0"
+// with an optional hint ("did you mean 'thickness'?") on its own line.
+class InputError : public std::runtime_error {
+ public:
+  InputError(InputLocation where, std::string value, std::string expected, std::string hint = {});
+  // For errors that are about a file as a whole (missing, unreadable, malformed).
+  InputError(std::string file, std::string message);
+
+  const InputLocation& where() const { return where_; }
+  const std::string& value() const { return value_; }
+  const std::string& expected() const { return expected_; }
+  const std::string& hint() const { return hint_; }
+
+ private:
+  InputLocation where_;
+  std::string value_;
+  std::string expected_;
+  std::string hint_;
+};
+
+// A failure of fdem itself or of a library it calls; not the user's input.
+class InternalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace fdem

@@ -1,0 +1,162 @@
+// Declarative tables of input keys (one per YAML section: unit, default or required, meaning) and
+// a reader that validates a YAML mapping against its table. The same tables drive the errors of
+// `fdem check` and the generated key reference in docs/input.md, so the two cannot drift.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "fdem/common/error.hpp"
+#include "fdem/common/units.hpp"
+
+namespace fdem {
+
+enum class ParamKind {
+  Quantity,      // number or "value unit" of a given dimension, stored SI
+  QuantityList,  // list of quantities of one dimension
+  Number,        // plain real number (ratios, factors)
+  Integer,
+  Boolean,
+  String,
+  StringList,
+  Choice,   // one of a fixed set of names
+  Section,  // nested mapping described by another SectionSpec
+  List,     // list of mappings, each described by another SectionSpec
+  Map,      // mapping of user-chosen names to mappings described by another SectionSpec
+};
+
+struct ParamSpec {
+  std::string name;
+  ParamKind kind = ParamKind::Quantity;
+  std::string meaning;
+  bool required = false;
+  std::string default_text;  // parsed like user input; empty and not required: absent means "off"
+  Dimension dimension{};
+  std::vector<std::string> choices;  // Choice
+  std::string element_section;       // Section, List, Map: id of the nested SectionSpec
+  double lower = -std::numeric_limits<double>::infinity();
+  bool lower_inclusive = true;
+  double upper = std::numeric_limits<double>::infinity();
+  bool upper_inclusive = true;
+
+  // Fluent builders keep the tables readable: quantity("thickness", dim::kLength, "...").req().positive()
+  ParamSpec& req() { required = true; return *this; }
+  ParamSpec& def(std::string text) { default_text = std::move(text); return *this; }
+  ParamSpec& positive() { lower = 0.0; lower_inclusive = false; return *this; }
+  ParamSpec& nonNegative() { lower = 0.0; lower_inclusive = true; return *this; }
+  ParamSpec& atLeast(double v) { lower = v; lower_inclusive = true; return *this; }
+  ParamSpec& below(double v) { upper = v; upper_inclusive = false; return *this; }
+  ParamSpec& atMost(double v) { upper = v; upper_inclusive = true; return *this; }
+};
+
+ParamSpec quantity(std::string name, Dimension d, std::string meaning);
+ParamSpec quantityList(std::string name, Dimension d, std::string meaning);
+ParamSpec number(std::string name, std::string meaning);
+ParamSpec integer(std::string name, std::string meaning);
+ParamSpec boolean(std::string name, std::string meaning);
+ParamSpec text(std::string name, std::string meaning);
+ParamSpec textList(std::string name, std::string meaning);
+ParamSpec choice(std::string name, std::vector<std::string> choices, std::string meaning);
+ParamSpec section(std::string name, std::string section_id, std::string meaning);
+ParamSpec list(std::string name, std::string section_id, std::string meaning);
+ParamSpec map(std::string name, std::string section_id, std::string meaning);
+
+struct SectionSpec {
+  std::string id;       // unique within a schema, e.g. "geometry", "ply"
+  std::string meaning;  // one line for the docs
+  std::vector<ParamSpec> params;
+
+  const ParamSpec* find(std::string_view name) const;
+};
+
+// All the sections of one input format, starting from a root section.
+class Schema {
+ public:
+  Schema(std::string root_id, std::vector<SectionSpec> sections);
+  const SectionSpec& root() const { return section(root_id_); }
+  const SectionSpec& section(std::string_view id) const;  // throws InternalError if unknown
+  // Markdown reference: one table per section, keys shown with their full path.
+  std::string markdown() const;
+
+ private:
+  std::string root_id_;
+  std::map<std::string, SectionSpec, std::less<>> sections_;
+};
+
+// A YAML file loaded for reading; malformed YAML or a missing file is an InputError naming it.
+class InputDocument {
+ public:
+  static InputDocument load(const std::string& path);
+  static InputDocument fromString(const std::string& yaml_text, std::string pretend_path);
+  const YAML::Node& root() const { return root_; }
+  const std::string& path() const { return *path_; }
+
+ private:
+  InputDocument(YAML::Node root, std::string path);
+  YAML::Node root_;
+  std::shared_ptr<const std::string> path_;
+  friend class SectionReader;
+};
+
+// A view of one YAML mapping validated against its SectionSpec. Constructing it rejects unknown
+// keys (naming the nearest valid one) and missing required keys; the getters convert values,
+// apply defaults from the table and check bounds, each failure an InputError with the key path.
+class SectionReader {
+ public:
+  SectionReader(const InputDocument& doc, const Schema& schema);  // the root section
+  SectionReader(YAML::Node node, const Schema& schema, const SectionSpec& spec, std::string key_path,
+                std::shared_ptr<const std::string> file);
+
+  bool has(std::string_view name) const;
+  double quantity(std::string_view name) const;
+  std::optional<double> optionalQuantity(std::string_view name) const;
+  std::vector<double> quantityList(std::string_view name) const;
+  double number(std::string_view name) const;
+  std::optional<double> optionalNumber(std::string_view name) const;
+  long integer(std::string_view name) const;
+  std::optional<long> optionalInteger(std::string_view name) const;
+  bool boolean(std::string_view name) const;
+  std::string text(std::string_view name) const;
+  std::optional<std::string> optionalText(std::string_view name) const;
+  std::vector<std::string> textList(std::string_view name) const;
+  std::string choice(std::string_view name) const;
+  SectionReader section(std::string_view name) const;  // absent: an empty mapping (defaults)
+  std::vector<SectionReader> list(std::string_view name) const;
+  std::vector<std::pair<std::string, SectionReader>> map(std::string_view name) const;
+
+  const std::string& keyPath() const { return key_path_; }
+  std::string keyPath(std::string_view name) const;
+  const std::string& file() const { return *file_; }
+  InputLocation locate(std::string_view name) const;
+  // The raw text of a key's value, for messages.
+  std::string rawValue(std::string_view name) const;
+  // Errors about one key's value, or about the section as a whole.
+  [[noreturn]] void fail(std::string_view name, std::string expected, std::string hint = {}) const;
+  [[noreturn]] void failHere(std::string value, std::string expected, std::string hint = {}) const;
+
+ private:
+  const ParamSpec& spec(std::string_view name) const;
+  YAML::Node child(std::string_view name) const;
+  double checkBounds(const ParamSpec& p, double v, std::string_view name) const;
+
+  YAML::Node node_;
+  const Schema* schema_;
+  const SectionSpec* spec_;
+  std::string key_path_;
+  std::shared_ptr<const std::string> file_;
+};
+
+// Edit distance, for "did you mean" hints.
+std::size_t editDistance(std::string_view a, std::string_view b);
+// The candidate nearest to `word`, if it is near enough to be a plausible typo.
+std::optional<std::string> nearestName(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace fdem

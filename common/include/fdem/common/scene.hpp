@@ -1,0 +1,203 @@
+// The scene file: one YAML document that describes a laminate impact for every stage (geometry,
+// impactor, mesh, materials, solver, post). Parsed once, validated strictly, all values SI.
+#pragma once
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fdem/common/params.hpp"
+
+namespace fdem {
+
+enum class SpatialDimension { Two = 2, Three = 3 };
+enum class Formulation { PlaneStrain, PlaneStress, Solid };
+enum class Symmetry { None, Half, Quarter };
+
+// A layer of the laminate. Plies are listed from the impacted (top) face downward.
+struct Ply {
+  std::string name;
+  std::string material;
+  double thickness = 0.0;      // m
+  int min_elements = 0;        // elements through the thickness (0: mesh.min_elements_through_ply)
+};
+
+enum class SupportType { Simple, Clamped, RubberStrip };
+enum class Face { Bottom, Top };
+
+struct Support {
+  std::string name;  // physical group name: "support_<name>"
+  SupportType type = SupportType::Simple;
+  // Simple and rubber strips: in-plane distances from the plate centre (2D: x; 3D: lines at
+  // |x| = position and at |y| = position when `along` is both). Clamped: the edges.
+  std::vector<double> positions;   // m
+  std::vector<std::string> edges;  // clamped: x_min, x_max (2D and 3D), y_min, y_max (3D)
+  Face face = Face::Bottom;
+  double strip_width = 0.0;      // m (rubber)
+  double strip_thickness = 0.0;  // m (rubber)
+  std::string material;          // rubber strip material
+};
+
+struct Geometry {
+  SpatialDimension dimension = SpatialDimension::Two;
+  Formulation formulation = Formulation::PlaneStrain;
+  double span = 0.0;   // m, x extent of the full plate
+  double width = 0.0;  // m, y extent of the full plate (3D)
+  double depth = 1.0;  // m, out-of-plane thickness of a 2D model (plane stress), 1 for plane strain
+  std::vector<Ply> plies;
+  std::vector<Support> supports;
+  Symmetry symmetry = Symmetry::None;
+
+  double totalThickness() const;
+  // Height of the top of ply i above the bottom face (the bottom face is at 0).
+  double plyTop(std::size_t i) const;
+  double plyBottom(std::size_t i) const { return plyTop(i) - plies[i].thickness; }
+};
+
+enum class ImpactorShape { Disc, Cylinder, Sphere };
+
+struct Impactor {
+  bool present = false;
+  ImpactorShape shape = ImpactorShape::Disc;
+  double radius = 0.0;  // m
+  std::string material;
+  std::array<double, 2> impact_point{0.0, 0.0};  // in-plane point on the top face (x; x, y in 3D)
+  double gap = 0.0;      // m, initial clearance between impactor and top face
+  double speed = 0.0;    // m/s
+  double angle = 0.0;    // rad, from the downward normal, tilted towards +x
+  bool rigid = false;
+  std::optional<double> element_size;  // m; default: the impact-zone size at the tip
+};
+
+struct ImpactZone {
+  double radius = 0.0;        // m, in-plane distance from the impact point meshed at element_size
+  double element_size = 0.0;  // m
+  double transition = 0.0;    // m, distance over which the size grows to the global size
+};
+
+// A region whose elements may fracture: the listed plies (all when empty), within an in-plane
+// radius of the impact point (whole plies when no radius).
+struct FractureZone {
+  std::vector<std::string> plies;
+  std::optional<double> radius;
+};
+
+struct MeshChecks {
+  double min_angle_warning = 0.0;  // rad (2D: triangle angle; 3D: dihedral angle)
+  double min_angle_error = 0.0;
+  double aspect_ratio_warning = 0.0;  // radius ratio R/(d r), 1 for the regular element
+  double aspect_ratio_error = 0.0;
+  double size_tolerance = 0.0;  // allowed excess of the measured impact-zone size over the asked
+  std::vector<std::string> downgrade;  // names of checks that only warn
+};
+
+struct MeshSpec {
+  double element_size = 0.0;  // m, global
+  std::optional<ImpactZone> impact_zone;
+  int min_elements_through_ply = 0;
+  std::vector<FractureZone> fracture_zones;  // empty: nothing fractures
+  std::string algorithm;                     // gmsh algorithm name
+  int threads = 1;
+  long max_elements = 0;  // refuse scenes that would need more (an impossible mesh size)
+  MeshChecks checks;
+};
+
+struct PronyTerm {
+  double shear_modulus = 0.0;  // Pa, g_i
+  double decay_rate = 0.0;     // 1/s, beta_i
+};
+
+enum class MaterialModel { NeoHookean, Viscoelastic, Rigid };
+enum class Softening { Munjiza, Linear, Exponential };
+
+struct FractureProperties {
+  double tensile_strength = 0.0;      // Pa, f_t
+  double shear_strength = 0.0;        // Pa, cohesion c of f_s = c + mu_i max(-sigma, 0)
+  double internal_friction = 0.0;     // mu_i
+  double fracture_energy_I = 0.0;     // J/m2
+  double fracture_energy_II = 0.0;    // J/m2
+  double penalty_factor = 0.0;        // joint penalty p = factor * E
+  Softening softening = Softening::Munjiza;
+  std::optional<double> weibull_modulus;  // random strength per joint when given
+};
+
+struct Material {
+  std::string name;
+  MaterialModel model = MaterialModel::NeoHookean;
+  double density = 0.0;          // kg/m3
+  double youngs_modulus = 0.0;   // Pa (neo-Hookean, rigid: for contact stiffness)
+  double poisson_ratio = 0.0;
+  double damping_ratio = 0.0;    // fraction of critical
+  // Viscoelastic (large-strain Prony series on the deviatoric part, constant bulk modulus).
+  double bulk_modulus = 0.0;              // Pa
+  double long_term_shear_modulus = 0.0;   // Pa, G_inf
+  std::vector<PronyTerm> prony;           // G(t) = G_inf + sum g_i exp(-beta_i t)
+  std::optional<FractureProperties> fracture;
+
+  double instantaneousShearModulus() const;
+  // Lame constants of the small-strain limit (instantaneous for viscoelastic).
+  double lambda() const;
+  double mu() const;
+  // P-wave speed of the small-strain limit for the formulation (plane stress uses lambda*).
+  double pWaveSpeed(Formulation f) const;
+  // Representative Young's modulus (instantaneous for viscoelastic).
+  double stiffness() const;
+};
+
+// Cohesive properties of the bond between two materials (the glass-interlayer interface).
+struct InterfaceSpec {
+  std::array<std::string, 2> materials;
+  FractureProperties bond;
+};
+
+struct ContactSpec {
+  double penalty_factor = 0.0;  // p_c = factor * min(E) of the pair
+  double friction = 0.0;        // Coulomb coefficient
+  double buffer = 0.0;          // m, NBS buffer; 0: automatic
+};
+
+struct SolverSpec {
+  double end_time = 0.0;         // s
+  double output_interval = 0.0;  // s
+  double time_step_safety = 0.0;
+  std::optional<double> time_step;  // s, user dt
+  bool force_time_step = false;
+  ContactSpec contact;
+  std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
+  double energy_tolerance = 0.0;  // relative ledger balance that stops the run
+  int threads = 0;                // 0: all
+};
+
+struct PostSpec {
+  double cone_reference_angle = 0.0;  // rad
+  int histogram_bins = 0;
+  bool render = true;
+};
+
+struct Scene {
+  std::string file;  // where it came from, for messages
+  std::string name;
+  std::string description;
+  Geometry geometry;
+  Impactor impactor;
+  MeshSpec mesh;
+  std::map<std::string, Material> materials;
+  std::vector<InterfaceSpec> interfaces;
+  SolverSpec solver;
+  PostSpec post;
+
+  const Material& material(const std::string& name) const;
+  // Whether any fracture zone covers ply i (by name list; radius zones included).
+  bool plyMayFracture(std::size_t ply_index) const;
+};
+
+// The schema of the scene file (used by validation and by the docs generator).
+const Schema& sceneSchema();
+
+// Parses and validates a scene; every problem is an InputError naming file, key, value, expectation.
+Scene loadScene(const std::string& path);
+Scene parseScene(const InputDocument& doc);
+
+}  // namespace fdem

@@ -1,0 +1,5 @@
+# fdem_solver
+file(GLOB FDEM_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(fdem_solver ${FDEM_SOLVER_SOURCES})
+target_include_directories(fdem_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fdem_solver PUBLIC fdem_common PRIVATE fdem_warnings)

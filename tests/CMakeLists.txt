@@ -1,0 +1,19 @@
+# Every tests/unit/test_*.cpp and tests/verification/test_*.cpp is one GoogleTest executable.
+include(GoogleTest)
+set(FDEM_TEST_LIBS fdem_common fdem_preprocess fdem_solver fdem_postprocess fdem_workflows)
+file(GLOB FDEM_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/verification/test_*.cpp)
+foreach(source ${FDEM_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${FDEM_TEST_LIBS} GTest::gtest_main fdem_warnings)
+  target_compile_definitions(${name} PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             FDEM_BINARY="$<TARGET_FILE:fdem>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+add_subdirectory(examples)
+if(FDEM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(perf)
+endif()

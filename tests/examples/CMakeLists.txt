@@ -1,0 +1,1 @@
+# tests that run each example (added with the examples)

@@ -1,0 +1,1 @@
+# benchmarks (Google Benchmark), built in Release; not part of ctest
