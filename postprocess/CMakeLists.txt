@@ -2,4 +2,8 @@
 file(GLOB FDEM_POSTPROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(fdem_postprocess ${FDEM_POSTPROCESS_SOURCES})
 target_include_directories(fdem_postprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdem_postprocess PUBLIC fdem_common PRIVATE fdem_warnings)
+# VTK stays private: the readers' headers expose only standard types. IOXML brings IOXMLParser
+# (vtkXMLDataParser, used for .pvd files) with it.
+target_link_libraries(fdem_postprocess
+  PUBLIC fdem_common
+  PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML fdem_warnings)

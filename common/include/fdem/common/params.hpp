@@ -47,14 +47,41 @@ struct ParamSpec {
   double upper = std::numeric_limits<double>::infinity();
   bool upper_inclusive = true;
 
-  // Fluent builders keep the tables readable: quantity("thickness", dim::kLength, "...").req().positive()
-  ParamSpec& req() { required = true; return *this; }
-  ParamSpec& def(std::string text) { default_text = std::move(text); return *this; }
-  ParamSpec& positive() { lower = 0.0; lower_inclusive = false; return *this; }
-  ParamSpec& nonNegative() { lower = 0.0; lower_inclusive = true; return *this; }
-  ParamSpec& atLeast(double v) { lower = v; lower_inclusive = true; return *this; }
-  ParamSpec& below(double v) { upper = v; upper_inclusive = false; return *this; }
-  ParamSpec& atMost(double v) { upper = v; upper_inclusive = true; return *this; }
+  // Fluent builders keep the tables readable: quantity("thickness", dim::kLength,
+  // "...").req().positive()
+  ParamSpec& req() {
+    required = true;
+    return *this;
+  }
+  ParamSpec& def(std::string text) {
+    default_text = std::move(text);
+    return *this;
+  }
+  ParamSpec& positive() {
+    lower = 0.0;
+    lower_inclusive = false;
+    return *this;
+  }
+  ParamSpec& nonNegative() {
+    lower = 0.0;
+    lower_inclusive = true;
+    return *this;
+  }
+  ParamSpec& atLeast(double v) {
+    lower = v;
+    lower_inclusive = true;
+    return *this;
+  }
+  ParamSpec& below(double v) {
+    upper = v;
+    upper_inclusive = false;
+    return *this;
+  }
+  ParamSpec& atMost(double v) {
+    upper = v;
+    upper_inclusive = true;
+    return *this;
+  }
 };
 
 ParamSpec quantity(std::string name, Dimension d, std::string meaning);
@@ -112,8 +139,8 @@ class InputDocument {
 class SectionReader {
  public:
   SectionReader(const InputDocument& doc, const Schema& schema);  // the root section
-  SectionReader(YAML::Node node, const Schema& schema, const SectionSpec& spec, std::string key_path,
-                std::shared_ptr<const std::string> file);
+  SectionReader(YAML::Node node, const Schema& schema, const SectionSpec& spec,
+                std::string key_path, std::shared_ptr<const std::string> file);
 
   bool has(std::string_view name) const;
   double quantity(std::string_view name) const;
@@ -157,6 +184,7 @@ class SectionReader {
 // Edit distance, for "did you mean" hints.
 std::size_t editDistance(std::string_view a, std::string_view b);
 // The candidate nearest to `word`, if it is near enough to be a plausible typo.
-std::optional<std::string> nearestName(std::string_view word, const std::vector<std::string>& candidates);
+std::optional<std::string> nearestName(std::string_view word,
+                                       const std::vector<std::string>& candidates);
 
 }  // namespace fdem

@@ -20,8 +20,8 @@ enum class Symmetry { None, Half, Quarter };
 struct Ply {
   std::string name;
   std::string material;
-  double thickness = 0.0;      // m
-  int min_elements = 0;        // elements through the thickness (0: mesh.min_elements_through_ply)
+  double thickness = 0.0;  // m
+  int min_elements = 0;    // elements through the thickness (0: mesh.min_elements_through_ply)
 };
 
 enum class SupportType { Simple, Clamped, RubberStrip };
@@ -64,9 +64,9 @@ struct Impactor {
   double radius = 0.0;  // m
   std::string material;
   std::array<double, 2> impact_point{0.0, 0.0};  // in-plane point on the top face (x; x, y in 3D)
-  double gap = 0.0;      // m, initial clearance between impactor and top face
-  double speed = 0.0;    // m/s
-  double angle = 0.0;    // rad, from the downward normal, tilted towards +x
+  double gap = 0.0;    // m, initial clearance between impactor and top face
+  double speed = 0.0;  // m/s
+  double angle = 0.0;  // rad, from the downward normal, tilted towards +x
   bool rigid = false;
   std::optional<double> element_size;  // m; default: the impact-zone size at the tip
 };
@@ -113,12 +113,12 @@ enum class MaterialModel { NeoHookean, Viscoelastic, Rigid };
 enum class Softening { Munjiza, Linear, Exponential };
 
 struct FractureProperties {
-  double tensile_strength = 0.0;      // Pa, f_t
-  double shear_strength = 0.0;        // Pa, cohesion c of f_s = c + mu_i max(-sigma, 0)
-  double internal_friction = 0.0;     // mu_i
-  double fracture_energy_I = 0.0;     // J/m2
-  double fracture_energy_II = 0.0;    // J/m2
-  double penalty_factor = 0.0;        // joint penalty p = factor * E
+  double tensile_strength = 0.0;    // Pa, f_t
+  double shear_strength = 0.0;      // Pa, cohesion c of f_s = c + mu_i max(-sigma, 0)
+  double internal_friction = 0.0;   // mu_i
+  double fracture_energy_I = 0.0;   // J/m2
+  double fracture_energy_II = 0.0;  // J/m2
+  double penalty_factor = 0.0;      // joint penalty p = factor * E
   Softening softening = Softening::Munjiza;
   std::optional<double> weibull_modulus;  // random strength per joint when given
 };
@@ -126,14 +126,14 @@ struct FractureProperties {
 struct Material {
   std::string name;
   MaterialModel model = MaterialModel::NeoHookean;
-  double density = 0.0;          // kg/m3
-  double youngs_modulus = 0.0;   // Pa (neo-Hookean, rigid: for contact stiffness)
+  double density = 0.0;         // kg/m3
+  double youngs_modulus = 0.0;  // Pa (neo-Hookean, rigid: for contact stiffness)
   double poisson_ratio = 0.0;
-  double damping_ratio = 0.0;    // fraction of critical
+  double damping_ratio = 0.0;  // fraction of critical
   // Viscoelastic (large-strain Prony series on the deviatoric part, constant bulk modulus).
-  double bulk_modulus = 0.0;              // Pa
-  double long_term_shear_modulus = 0.0;   // Pa, G_inf
-  std::vector<PronyTerm> prony;           // G(t) = G_inf + sum g_i exp(-beta_i t)
+  double bulk_modulus = 0.0;             // Pa
+  double long_term_shear_modulus = 0.0;  // Pa, G_inf
+  std::vector<PronyTerm> prony;          // G(t) = G_inf + sum g_i exp(-beta_i t)
   std::optional<FractureProperties> fracture;
 
   double instantaneousShearModulus() const;
@@ -166,8 +166,8 @@ struct SolverSpec {
   bool force_time_step = false;
   ContactSpec contact;
   std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
-  double energy_tolerance = 0.0;  // relative ledger balance that stops the run
-  int threads = 0;                // 0: all
+  double energy_tolerance = 0.0;                 // relative ledger balance that stops the run
+  int threads = 0;                               // 0: all
 };
 
 struct PostSpec {
@@ -196,7 +196,8 @@ struct Scene {
 // The schema of the scene file (used by validation and by the docs generator).
 const Schema& sceneSchema();
 
-// Parses and validates a scene; every problem is an InputError naming file, key, value, expectation.
+// Parses and validates a scene; every problem is an InputError naming file, key, value,
+// expectation.
 Scene loadScene(const std::string& path);
 Scene parseScene(const InputDocument& doc);
 

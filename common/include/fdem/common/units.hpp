@@ -37,11 +37,11 @@ inline constexpr Dimension kAngle{0, 0, 0, 1};
 inline constexpr Dimension kArea = kLength.pow(2);
 inline constexpr Dimension kVelocity = kLength / kTime;
 inline constexpr Dimension kAcceleration = kVelocity / kTime;
-inline constexpr Dimension kFrequency = kNone / kTime;      // 1/s, Hz
-inline constexpr Dimension kForce = kMass * kAcceleration;  // N
-inline constexpr Dimension kStress = kForce / kArea;        // Pa
-inline constexpr Dimension kEnergy = kForce * kLength;      // J
-inline constexpr Dimension kEnergyPerArea = kEnergy / kArea;  // J/m2 (fracture energy)
+inline constexpr Dimension kFrequency = kNone / kTime;         // 1/s, Hz
+inline constexpr Dimension kForce = kMass * kAcceleration;     // N
+inline constexpr Dimension kStress = kForce / kArea;           // Pa
+inline constexpr Dimension kEnergy = kForce * kLength;         // J
+inline constexpr Dimension kEnergyPerArea = kEnergy / kArea;   // J/m2 (fracture energy)
 inline constexpr Dimension kDensity = kMass / kLength.pow(3);  // kg/m3
 }  // namespace dim
 
@@ -71,6 +71,6 @@ Quantity parseQuantity(std::string_view text);
 double parseQuantityAs(std::string_view text, const Dimension& expected);
 
 // Formats an SI value with a suitable unit for messages and reports, e.g. 0.00476 m -> "4.76 mm".
-std::string formatQuantity(double si_value, const Dimension& d);
+std::string formatQuantity(double value, const Dimension& d);
 
 }  // namespace fdem

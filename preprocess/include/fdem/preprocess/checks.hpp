@@ -18,9 +18,9 @@ const char* toString(CheckStatus s);
 struct CheckResult {
   std::string name;  // stable id: "orientation", "min_angle", ...
   CheckStatus status = CheckStatus::Pass;
-  std::string message;  // one line for the terminal
+  std::string message;                                // one line for the terminal
   nlohmann::json details = nlohmann::json::object();  // numbers for mesh_report.json
-  bool downgraded = false;  // a failure the scene turned into a warning
+  bool downgraded = false;                            // a failure the scene turned into a warning
 };
 
 // What the checks need to know beyond the mesh; angles in radians, lengths in metres.

@@ -47,10 +47,10 @@ struct MeshData {
   // Cells: triangles use the first three entries, counter-clockwise when positively oriented;
   // tetrahedra all four, positive when (x1-x0, x2-x0, x3-x0) is right-handed.
   std::vector<std::array<std::size_t, 4>> cells;
-  std::vector<std::size_t> cell_tags;         // gmsh element tags (may be empty)
-  std::vector<int> cell_body;                 // index into bodies
-  std::vector<int> cell_ply;                  // index into plies, -1 outside the laminate
-  std::vector<std::uint8_t> cell_fracture;    // 1: inside a fracture zone
+  std::vector<std::size_t> cell_tags;       // gmsh element tags (may be empty)
+  std::vector<int> cell_body;               // index into bodies
+  std::vector<int> cell_ply;                // index into plies, -1 outside the laminate
+  std::vector<std::uint8_t> cell_fracture;  // 1: inside a fracture zone
   std::vector<BodyInfo> bodies;
   std::vector<PlyInfo> plies;
   std::vector<InterfaceInfo> interfaces;

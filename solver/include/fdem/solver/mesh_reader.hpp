@@ -1,0 +1,60 @@
+// The solver's reader of the mesher's gmsh .msh file: nodes, cells, and the physical groups that
+// say which ply, body and fracture zone each cell is in and which nodes carry boundary conditions.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace fdem::solver {
+
+// A mesh as structure-of-arrays, indexed 0..n-1 so kernels never see gmsh tags.
+struct MeshModel {
+  std::string file;   // the .msh it was read from, for messages
+  int dimension = 2;  // 2: triangles in the x-y plane (y up); 3: tetrahedra (z up)
+  int nodes_per_cell = 3;
+
+  // `dimension` coordinates per node (x, y in 2D; x, y, z in 3D), in m. Nodes are those of the
+  // cells only, numbered in ascending gmsh tag order.
+  std::vector<double> x;
+  std::vector<std::size_t> node_tags;  // gmsh tag of each node (ascending), for messages
+
+  // `nodes_per_cell` node indices per cell, positively oriented: triangles counter-clockwise,
+  // tetrahedra with (x1-x0, x2-x0, x3-x0) right-handed. Cells are in ascending gmsh element tag
+  // order.
+  std::vector<std::int32_t> cell_nodes;
+  std::vector<std::size_t> cell_tags;       // gmsh element tag of each cell, for messages
+  std::vector<std::int32_t> cell_ply;       // index into ply_names; -1 outside the laminate
+  std::vector<std::int32_t> cell_body;      // index into body_names; every cell has one
+  std::vector<std::uint8_t> cell_fracture;  // 1: in the "fracture_zone" group
+
+  // Ply names without the "ply_" prefix, in physical-group tag order (the mesher's scene order,
+  // top ply first).
+  std::vector<std::string> ply_names;
+  // Body group names: "laminate" first, then the rubber-strip "support_<name>" bodies in
+  // physical-group tag order, then "impactor" (the mesher's body numbering).
+  std::vector<std::string> body_names;
+
+  // Every lower-dimensional physical group (dimension 0 .. dimension-1) by name: the sorted,
+  // unique indices of the nodes of its elements. Unnamed groups appear as "physical_<dim>_<tag>".
+  std::map<std::string, std::vector<std::int32_t>> node_sets;
+
+  std::size_t nodeCount() const { return node_tags.size(); }
+  std::size_t cellCount() const { return cell_tags.size(); }
+  // -1 when absent.
+  int plyIndex(std::string_view name) const;
+  int bodyIndex(std::string_view name) const;
+};
+
+// Reads a gmsh .msh file (any version gmsh reads; the mesher writes 4.1). Throws InputError
+// naming the file when it is missing or unreadable, holds no triangles or tetrahedra in physical
+// groups, has other element types in its top-dimensional groups, mixes 2D and 3D bodies, has
+// cells in unknown or contradictory groups, or degenerate cells. Opens its own gmsh session: not
+// to be called while another gmsh session is active in the process, nor from several threads.
+MeshModel readMesh(const std::filesystem::path& msh);
+
+}  // namespace fdem::solver

@@ -1,0 +1,497 @@
+// Reading the mesher's .msh through the gmsh API: the physical groups are the contract between the
+// two stages (see preprocess/src/mesher.cpp for the names), so every group is either understood
+// or refused with a message, never silently ignored.
+#include "fdem/solver/mesh_reader.hpp"
+
+#include <gmsh.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "fdem/common/error.hpp"
+
+namespace fdem::solver {
+namespace {
+
+constexpr int kTriangle3 = 2;  // gmsh element type numbers
+constexpr int kTetrahedron4 = 4;
+constexpr const char* kExpectedCells = "3-node triangles (2D) or 4-node tetrahedra (3D)";
+constexpr const char* kTopGroups =
+    "'ply_<name>', 'laminate', 'fracture_zone', 'impactor' or 'support_<name>'";
+
+// gmsh holds one global state per process and resets OpenMP to one thread on initialize(): this
+// scope owns that state and gives the thread count back, also when reading throws.
+class GmshSession {
+ public:
+  GmshSession() : saved_threads_(omp_get_max_threads()) {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+  }
+  ~GmshSession() {
+    try {
+      gmsh::finalize();
+    } catch (...) {  // NOLINT(bugprone-empty-catch): a destructor must not throw
+    }
+    omp_set_num_threads(saved_threads_);
+  }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+
+ private:
+  int saved_threads_;
+};
+
+std::string describeElementType(int type) {
+  switch (type) {
+    case 1:
+      return "2-node lines";
+    case 2:
+      return "3-node triangles";
+    case 3:
+      return "quadrilaterals";
+    case 4:
+      return "4-node tetrahedra";
+    case 5:
+      return "hexahedra";
+    case 6:
+      return "prisms";
+    case 7:
+      return "pyramids";
+    case 8:
+      return "3-node lines";
+    case 9:
+      return "6-node triangles";
+    case 10:
+      return "9-node quadrilaterals";
+    case 11:
+      return "10-node tetrahedra";
+    case 15:
+      return "points";
+    case 16:
+      return "8-node quadrilaterals";
+    default:
+      break;
+  }
+  std::string name;
+  int dim = 0, order = 0, nodes = 0, primary = 0;
+  std::vector<double> local;
+  try {
+    gmsh::model::mesh::getElementProperties(type, name, dim, order, nodes, local, primary);
+  } catch (const std::string&) {
+    return "elements of gmsh type " + std::to_string(type);
+  }
+  return "elements of gmsh type " + std::to_string(type) + " (" + name + ")";
+}
+
+int elementDimension(int type) {
+  std::string name;
+  int dim = 0, order = 0, nodes = 0, primary = 0;
+  std::vector<double> local;
+  gmsh::model::mesh::getElementProperties(type, name, dim, order, nodes, local, primary);
+  return dim;
+}
+
+struct PhysicalGroup {
+  int dim = 0;
+  int tag = 0;
+  std::string name;
+  std::vector<int> entities;
+};
+
+std::vector<PhysicalGroup> physicalGroups() {
+  gmsh::vectorpair dim_tags;
+  gmsh::model::getPhysicalGroups(dim_tags);
+  std::sort(dim_tags.begin(), dim_tags.end());
+  std::vector<PhysicalGroup> groups;
+  for (const auto& [dim, tag] : dim_tags) {
+    PhysicalGroup g{dim, tag, {}, {}};
+    gmsh::model::getPhysicalName(dim, tag, g.name);
+    if (g.name.empty()) g.name = "physical_" + std::to_string(dim) + "_" + std::to_string(tag);
+    gmsh::model::getEntitiesForPhysicalGroup(dim, tag, g.entities);
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+bool hasElements(int dim, int entity) {
+  std::vector<int> types;
+  gmsh::model::mesh::getElementTypes(types, dim, entity);
+  return !types.empty();
+}
+
+bool startsWith(const std::string& s, std::string_view prefix) {
+  return s.size() > prefix.size() && s.compare(0, prefix.size(), prefix) == 0;
+}
+
+// Names that only a body (a top-dimensional group) may carry; "support_<name>" may also be a
+// simple or clamped support's points, lines or faces, so it is not among them.
+bool isBodyOnlyName(const std::string& name) {
+  return startsWith(name, "ply_") || name == "laminate" || name == "fracture_zone" ||
+         name == "impactor";
+}
+
+std::string quotedList(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "'" : ", '") + n + "'";
+  return out;
+}
+
+// Which ply, body and fracture zone one top-dimensional entity is in, and through which groups.
+struct Membership {
+  std::set<int> plies;
+  std::set<int> bodies;
+  bool fracture = false;
+  std::vector<std::string> groups;
+};
+
+struct RawCell {
+  std::size_t tag = 0;
+  std::array<std::size_t, 4> nodes{};
+  int ply = -1;
+  int body = -1;
+  std::uint8_t fracture = 0;
+};
+
+int toIndex(const std::vector<std::size_t>& sorted_tags, std::size_t tag) {
+  auto it = std::lower_bound(sorted_tags.begin(), sorted_tags.end(), tag);
+  if (it == sorted_tags.end() || *it != tag) return -1;
+  return static_cast<int>(it - sorted_tags.begin());
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  MeshModel read() {
+    groups_ = physicalGroups();
+    findDimension();
+    classifyBodies();
+    std::vector<RawCell> cells = collectCells();
+    MeshModel mesh;
+    mesh.file = file_;
+    mesh.dimension = dim_;
+    mesh.nodes_per_cell = dim_ + 1;
+    mesh.ply_names = ply_names_;
+    mesh.body_names = body_names_;
+    fillNodes(cells, mesh);
+    fillCells(cells, mesh);
+    fillNodeSets(mesh);
+    return mesh;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& message) const { throw InputError(file_, message); }
+
+  void findDimension() {
+    dim_ = -1;
+    for (const PhysicalGroup& g : groups_) {
+      if (g.dim <= dim_) continue;
+      for (int e : g.entities) {
+        if (hasElements(g.dim, e)) {
+          dim_ = g.dim;
+          break;
+        }
+      }
+    }
+    std::vector<int> all_types;
+    gmsh::model::mesh::getElementTypes(all_types);
+    int element_dim = -1;
+    for (int t : all_types) element_dim = std::max(element_dim, elementDimension(t));
+    if (all_types.empty()) fail("cannot use the mesh: it holds no elements");
+    if (groups_.empty())
+      fail(
+          "cannot use the mesh: it has no physical groups; the solver takes its cells from groups "
+          "such as 'laminate' and 'ply_<name>'");
+    if (dim_ < 2)
+      fail(
+          std::string("cannot use the mesh: no physical group holds 2D or 3D elements; expected ") +
+          kExpectedCells + " in groups such as 'laminate' and 'ply_<name>'");
+    if (element_dim > dim_)
+      fail(
+          "cannot use the mesh: it mixes 2D and 3D: its physical groups hold 2D cells but it also "
+          "has 3D elements outside any group");
+    for (const PhysicalGroup& g : groups_) {
+      if (g.dim < dim_ && isBodyOnlyName(g.name))
+        fail("cannot use the mesh: it mixes 2D and 3D: physical group '" + g.name + "' is " +
+             std::to_string(g.dim) + "D while the mesh's cells are " + std::to_string(dim_) +
+             "D; bodies and plies must all have the mesh's dimension");
+    }
+  }
+
+  void classifyBodies() {
+    // Plies and bodies first, so that indices follow the mesher's numbering whatever order the
+    // groups were created in.
+    std::vector<std::string> supports;
+    bool laminate = false, impactor = false;
+    for (const PhysicalGroup& g : groups_) {
+      if (g.dim != dim_) continue;
+      if (startsWith(g.name, "ply_")) {
+        const std::string ply = g.name.substr(4);
+        if (std::find(ply_names_.begin(), ply_names_.end(), ply) == ply_names_.end())
+          ply_names_.push_back(ply);
+      } else if (g.name == "laminate") {
+        laminate = true;
+      } else if (g.name == "impactor") {
+        impactor = true;
+      } else if (startsWith(g.name, "support_")) {
+        if (std::find(supports.begin(), supports.end(), g.name) == supports.end())
+          supports.push_back(g.name);
+      } else if (g.name != "fracture_zone") {
+        fail("physical group '" + g.name + "' (" + std::to_string(g.dim) +
+             "D) is not one the solver knows; cells must be in " + kTopGroups);
+      }
+    }
+    if (laminate) body_names_.push_back("laminate");
+    body_names_.insert(body_names_.end(), supports.begin(), supports.end());
+    if (impactor) body_names_.push_back("impactor");
+
+    for (const PhysicalGroup& g : groups_) {
+      if (g.dim != dim_) continue;
+      const auto body = std::find(body_names_.begin(), body_names_.end(), g.name);
+      const auto ply = startsWith(g.name, "ply_")
+                           ? std::find(ply_names_.begin(), ply_names_.end(), g.name.substr(4))
+                           : ply_names_.end();
+      for (int e : g.entities) {
+        Membership& m = members_[e];
+        m.groups.push_back(g.name);
+        if (body != body_names_.end())
+          m.bodies.insert(static_cast<int>(body - body_names_.begin()));
+        if (ply != ply_names_.end()) m.plies.insert(static_cast<int>(ply - ply_names_.begin()));
+        if (g.name == "fracture_zone") m.fracture = true;
+      }
+    }
+    for (const auto& [entity, m] : members_) checkMembership(entity, m);
+  }
+
+  void checkMembership(int entity, const Membership& m) const {
+    const std::string what = "the cells of entity " + std::to_string(dim_) + ":" +
+                             std::to_string(entity) + " (in " + quotedList(m.groups) + ")";
+    if (m.bodies.empty())
+      fail(what +
+           " are in no body; every cell must be in exactly one of 'laminate', 'impactor' "
+           "or 'support_<name>'");
+    if (m.bodies.size() > 1) {
+      std::vector<std::string> names;
+      for (int b : m.bodies) names.push_back(body_names_[b]);
+      fail(what + " are in several bodies (" + quotedList(names) + "); expected exactly one");
+    }
+    if (m.plies.size() > 1) {
+      std::vector<std::string> names;
+      for (int p : m.plies) names.push_back("ply_" + ply_names_[p]);
+      fail(what + " are in several plies (" + quotedList(names) + "); expected at most one");
+    }
+    const std::string& body = body_names_[*m.bodies.begin()];
+    if (!m.plies.empty() && body != "laminate")
+      fail(what + " are in a ply but in body '" + body + "'; plies belong to 'laminate'");
+    if (m.plies.empty() && body == "laminate")
+      fail(what + " are in 'laminate' but in no 'ply_<name>' group, so they have no material");
+  }
+
+  std::vector<RawCell> collectCells() const {
+    const int wanted = dim_ == 2 ? kTriangle3 : kTetrahedron4;
+    const std::size_t npc = static_cast<std::size_t>(dim_) + 1;
+    std::vector<RawCell> cells;
+    for (const auto& [entity, m] : members_) {
+      std::vector<int> types;
+      gmsh::model::mesh::getElementTypes(types, dim_, entity);
+      for (int t : types) {
+        if (t != wanted)
+          fail("physical group '" + m.groups.front() + "' holds " + describeElementType(t) +
+               "; expected " + kExpectedCells);
+      }
+      if (types.empty()) continue;
+      std::vector<std::size_t> tags, nodes;
+      gmsh::model::mesh::getElementsByType(wanted, tags, nodes, entity);
+      for (std::size_t i = 0; i < tags.size(); ++i) {
+        RawCell c;
+        c.tag = tags[i];
+        for (std::size_t k = 0; k < npc; ++k) c.nodes[k] = nodes[npc * i + k];
+        c.ply = m.plies.empty() ? -1 : *m.plies.begin();
+        c.body = *m.bodies.begin();
+        c.fracture = m.fracture ? 1 : 0;
+        cells.push_back(c);
+      }
+    }
+    if (cells.empty())
+      fail(std::string("cannot use the mesh: its ") + std::to_string(dim_) +
+           "D physical groups hold no cells; expected " + kExpectedCells);
+    std::sort(cells.begin(), cells.end(),
+              [](const RawCell& a, const RawCell& b) { return a.tag < b.tag; });
+    return cells;
+  }
+
+  void fillNodes(const std::vector<RawCell>& cells, MeshModel& mesh) {
+    const std::size_t npc = static_cast<std::size_t>(dim_) + 1;
+    std::vector<std::size_t>& used = mesh.node_tags;
+    used.reserve(cells.size() * npc);
+    for (const RawCell& c : cells) used.insert(used.end(), c.nodes.begin(), c.nodes.begin() + npc);
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    if (used.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+      fail("cannot use the mesh: " + std::to_string(used.size()) +
+           " nodes exceed the solver's 32-bit node indices");
+
+    std::vector<std::size_t> tags;
+    std::vector<double> coords, param;
+    gmsh::model::mesh::getNodes(tags, coords, param, -1, -1, false, false);
+    const std::size_t d = static_cast<std::size_t>(dim_);
+    mesh.x.assign(used.size() * d, 0.0);
+    std::vector<double> z(dim_ == 2 ? used.size() : 0, 0.0);
+    std::vector<std::uint8_t> seen(used.size(), 0);
+    for (std::size_t i = 0; i < tags.size(); ++i) {
+      const int n = toIndex(used, tags[i]);
+      if (n < 0) continue;
+      for (std::size_t k = 0; k < d; ++k) mesh.x[d * n + k] = coords[3 * i + k];
+      if (dim_ == 2) z[n] = coords[3 * i + 2];
+      seen[n] = 1;
+    }
+    for (std::size_t n = 0; n < used.size(); ++n) {
+      if (!seen[n])
+        fail("a cell refers to node " + std::to_string(used[n]) + ", which is not defined");
+    }
+    if (dim_ == 2) checkPlanar(mesh, z);
+  }
+
+  // A 2D mesh drops z, so nodes off the plane would silently change the geometry.
+  void checkPlanar(const MeshModel& mesh, const std::vector<double>& z) const {
+    double extent = 0.0;
+    for (std::size_t k = 0; k < 2; ++k) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (std::size_t n = 0; n < z.size(); ++n) {
+        lo = std::min(lo, mesh.x[2 * n + k]);
+        hi = std::max(hi, mesh.x[2 * n + k]);
+      }
+      extent = std::max(extent, hi - lo);
+    }
+    const double tol = 1e-9 * extent;
+    for (std::size_t n = 0; n < z.size(); ++n) {
+      if (std::abs(z[n]) > tol) {
+        std::ostringstream os;
+        os << "cannot use the mesh: it is 2D but node " << mesh.node_tags[n]
+           << " lies at z = " << z[n] << "; 2D meshes must lie in the z = 0 plane";
+        fail(os.str());
+      }
+    }
+  }
+
+  void fillCells(const std::vector<RawCell>& cells, MeshModel& mesh) const {
+    const std::size_t npc = static_cast<std::size_t>(dim_) + 1;
+    mesh.cell_nodes.resize(cells.size() * npc);
+    mesh.cell_tags.resize(cells.size());
+    mesh.cell_ply.resize(cells.size());
+    mesh.cell_body.resize(cells.size());
+    mesh.cell_fracture.resize(cells.size());
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      std::int32_t* nodes = &mesh.cell_nodes[npc * c];
+      for (std::size_t k = 0; k < npc; ++k) nodes[k] = toIndex(mesh.node_tags, cells[c].nodes[k]);
+      orient(mesh, nodes, cells[c].tag);
+      mesh.cell_tags[c] = cells[c].tag;
+      mesh.cell_ply[c] = cells[c].ply;
+      mesh.cell_body[c] = cells[c].body;
+      mesh.cell_fracture[c] = cells[c].fracture;
+    }
+  }
+
+  // Kernels compute areas, volumes and shape gradients with signs, so every cell is made
+  // positively oriented here once; a cell of no area or volume would divide by zero there.
+  void orient(const MeshModel& mesh, std::int32_t* nodes, std::size_t tag) const {
+    const std::size_t d = static_cast<std::size_t>(dim_);
+    auto at = [&](int k, std::size_t axis) { return mesh.x[d * nodes[k] + axis]; };
+    double longest = 0.0;
+    for (int a = 0; a <= dim_; ++a) {
+      for (int b = a + 1; b <= dim_; ++b) {
+        double l2 = 0.0;
+        for (std::size_t k = 0; k < d; ++k) l2 += (at(a, k) - at(b, k)) * (at(a, k) - at(b, k));
+        longest = std::max(longest, std::sqrt(l2));
+      }
+    }
+    double measure = 0.0, scale = 0.0;
+    if (dim_ == 2) {
+      measure = (at(1, 0) - at(0, 0)) * (at(2, 1) - at(0, 1)) -
+                (at(1, 1) - at(0, 1)) * (at(2, 0) - at(0, 0));
+      scale = longest * longest;
+    } else {
+      double e[3][3];
+      for (int r = 0; r < 3; ++r) {
+        for (std::size_t k = 0; k < 3; ++k) e[r][k] = at(r + 1, k) - at(0, k);
+      }
+      measure = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+      scale = longest * longest * longest;
+    }
+    if (!(std::abs(measure) > 1e-12 * scale))
+      fail("cannot use the mesh: cell " + std::to_string(tag) + " has no " +
+           (dim_ == 2 ? "area" : "volume") + " (its nodes are collinear or coincide)");
+    if (measure < 0) std::swap(nodes[dim_ - 1], nodes[dim_]);
+  }
+
+  void fillNodeSets(MeshModel& mesh) const {
+    for (const PhysicalGroup& g : groups_) {
+      if (g.dim >= dim_) continue;
+      std::vector<std::size_t> tags;
+      std::vector<double> coords;
+      gmsh::model::mesh::getNodesForPhysicalGroup(g.dim, g.tag, tags, coords);
+      std::vector<std::int32_t>& set = mesh.node_sets[g.name];
+      for (std::size_t t : tags) {
+        const int n = toIndex(mesh.node_tags, t);
+        if (n < 0)
+          fail("physical group '" + g.name + "' has node " + std::to_string(t) +
+               ", which belongs to no cell; boundary groups must lie on the bodies' cells");
+        set.push_back(n);
+      }
+      std::sort(set.begin(), set.end());
+      set.erase(std::unique(set.begin(), set.end()), set.end());
+    }
+  }
+
+  std::string file_;
+  std::vector<PhysicalGroup> groups_;
+  int dim_ = -1;
+  std::vector<std::string> ply_names_;
+  std::vector<std::string> body_names_;
+  std::map<int, Membership> members_;  // top-dimensional entity tag -> membership
+};
+
+}  // namespace
+
+int MeshModel::plyIndex(std::string_view name) const {
+  auto it = std::find(ply_names.begin(), ply_names.end(), name);
+  return it == ply_names.end() ? -1 : static_cast<int>(it - ply_names.begin());
+}
+
+int MeshModel::bodyIndex(std::string_view name) const {
+  auto it = std::find(body_names.begin(), body_names.end(), name);
+  return it == body_names.end() ? -1 : static_cast<int>(it - body_names.begin());
+}
+
+MeshModel readMesh(const std::filesystem::path& msh) {
+  const std::string file = msh.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(msh, ec))
+    throw InputError(file, "cannot read the mesh: no such file");
+  if (std::filesystem::is_directory(msh, ec))
+    throw InputError(file, "cannot read the mesh: it is a directory");
+  if (!std::ifstream(msh).good()) throw InputError(file, "cannot read the mesh: cannot open it");
+
+  GmshSession session;
+  try {
+    gmsh::open(file);
+  } catch (const std::string& e) {
+    throw InputError(file, "cannot read the mesh: gmsh: " + e);
+  }
+  try {
+    return Reader(file).read();
+  } catch (const std::string& e) {
+    throw InternalError("gmsh failed while reading " + file + ": " + e);
+  }
+}
+
+}  // namespace fdem::solver

@@ -1,0 +1,566 @@
+// The solver's .msh reader: meshes written here with the gmsh API (as the mesher writes them) come
+// back with the right cells, plies, bodies, fracture flags and node sets, positively oriented;
+// bad files (missing, garbage, quadrilaterals, mixed 2D/3D, unknown groups) are refused by name.
+#include <gmsh.h>
+#include <gtest/gtest.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "fdem/common/error.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+
+namespace fdem::solver {
+namespace {
+
+namespace fs = std::filesystem;
+namespace occ = gmsh::model::occ;
+
+constexpr double kEps = 1e-6;  // OpenCASCADE pads bounding boxes by 1e-7
+
+// A gmsh session for writing test meshes; gives back the OpenMP thread count gmsh resets.
+class GmshScope {
+ public:
+  GmshScope() : threads_(omp_get_max_threads()) {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::option::setNumber("Mesh.MaxNumThreads1D", 1);
+    gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
+    gmsh::option::setNumber("Mesh.MaxNumThreads3D", 1);
+    gmsh::option::setNumber("Mesh.Algorithm3D", 1);
+    gmsh::option::setNumber("Mesh.RandomSeed", 1);
+  }
+  ~GmshScope() {
+    gmsh::finalize();
+    omp_set_num_threads(threads_);
+  }
+  GmshScope(const GmshScope&) = delete;
+  GmshScope& operator=(const GmshScope&) = delete;
+
+ private:
+  int threads_;
+};
+
+void group(int dim, const std::vector<int>& tags, const std::string& name) {
+  const int tag = gmsh::model::addPhysicalGroup(dim, tags);
+  gmsh::model::setPhysicalName(dim, tag, name);
+}
+
+std::vector<int> entitiesIn(int dim, double x0, double y0, double z0, double x1, double y1,
+                            double z1) {
+  gmsh::vectorpair found;
+  gmsh::model::getEntitiesInBoundingBox(x0 - kEps, y0 - kEps, z0 - kEps, x1 + kEps, y1 + kEps,
+                                        z1 + kEps, found, dim);
+  std::vector<int> tags;
+  for (const auto& [d, t] : found) tags.push_back(t);
+  return tags;
+}
+
+std::size_t elementCount(int type, int entity) {
+  std::vector<std::size_t> tags, nodes;
+  gmsh::model::mesh::getElementsByType(type, tags, nodes, entity);
+  return tags.size();
+}
+
+void writeMsh(const fs::path& path) {
+  gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+  gmsh::option::setNumber("Mesh.Binary", 0);
+  gmsh::option::setNumber("Mesh.SaveAll", 0);
+  gmsh::write(path.string());
+}
+
+// What the writer knows about the 2D test mesh, to compare with what is read back.
+struct TwoPlies {
+  std::size_t cells_a = 0, cells_b = 0, cells_impactor = 0;
+  std::size_t interface_nodes = 0;
+};
+
+// Ply a over ply b (each 1 x 0.1, y up), fragmented so their interface is conforming, and a disc
+// impactor above; ply a is the fracture zone.
+TwoPlies writeTwoPlies(const fs::path& path, bool recombine = false) {
+  GmshScope scope;
+  gmsh::model::add("two_plies");
+  const int a0 = occ::addRectangle(0.0, 0.1, 0.0, 1.0, 0.1);
+  const int b0 = occ::addRectangle(0.0, 0.0, 0.0, 1.0, 0.1);
+  gmsh::vectorpair out;
+  std::vector<gmsh::vectorpair> children;
+  occ::fragment({{2, a0}}, {{2, b0}}, out, children);
+  const int a = children[0].front().second, b = children[1].front().second;
+  const int disc = occ::addDisk(0.5, 0.3, 0.0, 0.05, 0.05);
+  occ::synchronize();
+
+  group(2, {a}, "ply_a");
+  group(2, {b}, "ply_b");
+  group(2, {a, b}, "laminate");
+  group(2, {a}, "fracture_zone");
+  group(2, {disc}, "impactor");
+  group(1, entitiesIn(1, 0.0, 0.1, 0.0, 1.0, 0.1, 0.0), "interface_a_b");
+  group(1, entitiesIn(1, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0), "bottom_face");
+  group(0, entitiesIn(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), "corner");
+
+  gmsh::option::setNumber("Mesh.MeshSizeMax", 0.05);
+  if (recombine) gmsh::option::setNumber("Mesh.RecombineAll", 1);
+  gmsh::model::mesh::generate(2);
+  writeMsh(path);
+
+  TwoPlies t;
+  t.cells_a = elementCount(2, a);
+  t.cells_b = elementCount(2, b);
+  t.cells_impactor = elementCount(2, disc);
+  std::vector<std::size_t> tags;
+  std::vector<double> coords;
+  gmsh::vectorpair groups;
+  gmsh::model::getPhysicalGroups(groups, 1);
+  for (const auto& [d, tag] : groups) {
+    std::string name;
+    gmsh::model::getPhysicalName(d, tag, name);
+    if (name == "interface_a_b") gmsh::model::mesh::getNodesForPhysicalGroup(d, tag, tags, coords);
+  }
+  t.interface_nodes = tags.size();
+  return t;
+}
+
+// A 1 x 1 x 0.1 box of one ply, meshed with tetrahedra; `extra` adds groups before meshing.
+void writeBox(const fs::path& path, const std::function<void(int)>& extra = {}) {
+  GmshScope scope;
+  gmsh::model::add("box");
+  const int box = occ::addBox(0.0, 0.0, 0.0, 1.0, 1.0, 0.1);
+  occ::synchronize();
+  group(3, {box}, "ply_glass");
+  group(3, {box}, "laminate");
+  group(2, entitiesIn(2, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0), "bottom_face");
+  group(1, entitiesIn(1, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0), "support_edge");
+  group(0, entitiesIn(0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.1), "impact_point");
+  if (extra) extra(box);
+  gmsh::option::setNumber("Mesh.MeshSizeMax", 0.25);
+  gmsh::model::mesh::generate(3);
+  writeMsh(path);
+}
+
+double signedMeasure(const MeshModel& m, std::size_t c) {
+  const int d = m.dimension;
+  auto x = [&](int k, int axis) { return m.x[d * m.cell_nodes[m.nodes_per_cell * c + k] + axis]; };
+  if (d == 2) {
+    return 0.5 *
+           ((x(1, 0) - x(0, 0)) * (x(2, 1) - x(0, 1)) - (x(1, 1) - x(0, 1)) * (x(2, 0) - x(0, 0)));
+  }
+  double e[3][3];
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) e[r][k] = x(r + 1, k) - x(0, k);
+  }
+  return (e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+          e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+          e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) /
+         6.0;
+}
+
+// The InputError message readMesh throws for `path`; fails the test when it throws nothing.
+std::string readError(const fs::path& path) {
+  try {
+    readMesh(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "readMesh(" << path << ") did not throw an InputError";
+  return {};
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+class MeshReader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("fdem_test_mesh_reader_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(MeshReader, TwoPliesAndImpactorIn2D) {
+  const fs::path msh = dir_ / "two_plies.msh";
+  const TwoPlies expected = writeTwoPlies(msh);
+  const MeshModel m = readMesh(msh);
+
+  EXPECT_EQ(m.file, msh.string());
+  EXPECT_EQ(m.dimension, 2);
+  EXPECT_EQ(m.nodes_per_cell, 3);
+  EXPECT_EQ(m.ply_names, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(m.body_names, (std::vector<std::string>{"laminate", "impactor"}));
+  EXPECT_EQ(m.plyIndex("b"), 1);
+  EXPECT_EQ(m.plyIndex("c"), -1);
+  EXPECT_EQ(m.bodyIndex("impactor"), 1);
+  const std::size_t n = m.nodeCount(), cells = m.cellCount();
+  ASSERT_EQ(cells, expected.cells_a + expected.cells_b + expected.cells_impactor);
+  ASSERT_EQ(m.x.size(), 2 * n);
+  ASSERT_EQ(m.cell_nodes.size(), 3 * cells);
+  ASSERT_EQ(m.cell_ply.size(), cells);
+  ASSERT_EQ(m.cell_body.size(), cells);
+  ASSERT_EQ(m.cell_fracture.size(), cells);
+  EXPECT_TRUE(std::is_sorted(m.node_tags.begin(), m.node_tags.end()));
+  EXPECT_TRUE(std::is_sorted(m.cell_tags.begin(), m.cell_tags.end()));
+
+  std::size_t in_a = 0, in_b = 0, in_impactor = 0;
+  double area_a = 0, area_b = 0, area_impactor = 0;
+  std::vector<int> used(n, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const double area = signedMeasure(m, c);
+    EXPECT_GT(area, 0.0) << "cell " << m.cell_tags[c] << " is not counter-clockwise";
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t node = m.cell_nodes[3 * c + k];
+      ASSERT_GE(node, 0);
+      ASSERT_LT(static_cast<std::size_t>(node), n);
+      used[node] = 1;
+    }
+    if (m.cell_ply[c] == 0) {
+      ++in_a;
+      area_a += area;
+      EXPECT_EQ(m.cell_body[c], 0);
+      EXPECT_EQ(m.cell_fracture[c], 1);
+    } else if (m.cell_ply[c] == 1) {
+      ++in_b;
+      area_b += area;
+      EXPECT_EQ(m.cell_body[c], 0);
+      EXPECT_EQ(m.cell_fracture[c], 0);
+    } else {
+      ++in_impactor;
+      area_impactor += area;
+      EXPECT_EQ(m.cell_ply[c], -1);
+      EXPECT_EQ(m.cell_body[c], 1);
+      EXPECT_EQ(m.cell_fracture[c], 0);
+    }
+  }
+  EXPECT_EQ(in_a, expected.cells_a);
+  EXPECT_EQ(in_b, expected.cells_b);
+  EXPECT_EQ(in_impactor, expected.cells_impactor);
+  EXPECT_NEAR(area_a, 0.1, 1e-12);
+  EXPECT_NEAR(area_b, 0.1, 1e-12);
+  // The disc is a coarse inscribed polygon: less than the circle, more than a hexagon.
+  EXPECT_LT(area_impactor, std::numbers::pi * 0.05 * 0.05);
+  EXPECT_GT(area_impactor, 1.5 * std::sqrt(3.0) * 0.05 * 0.05);
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0) << "every node belongs to a cell";
+
+  // Node sets: every lower-dimensional group, sorted and unique, on its geometry.
+  ASSERT_EQ(m.node_sets.size(), 3u);
+  const auto& interface = m.node_sets.at("interface_a_b");
+  EXPECT_EQ(interface.size(), expected.interface_nodes);
+  EXPECT_TRUE(std::adjacent_find(interface.begin(), interface.end(), std::greater_equal<>()) ==
+              interface.end());
+  double xmin = 1, xmax = 0;
+  for (std::int32_t node : interface) {
+    EXPECT_NEAR(m.x[2 * node + 1], 0.1, 1e-12);
+    xmin = std::min(xmin, m.x[2 * node]);
+    xmax = std::max(xmax, m.x[2 * node]);
+  }
+  EXPECT_NEAR(xmin, 0.0, 1e-12);
+  EXPECT_NEAR(xmax, 1.0, 1e-12);
+  // The interface is shared: each of its nodes is a node of both plies.
+  std::vector<int> touches(n, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (m.cell_ply[c] < 0) continue;
+    for (int k = 0; k < 3; ++k) touches[m.cell_nodes[3 * c + k]] |= 1 << m.cell_ply[c];
+  }
+  for (std::int32_t node : interface) EXPECT_EQ(touches[node], 3);
+  for (std::int32_t node : m.node_sets.at("bottom_face"))
+    EXPECT_NEAR(m.x[2 * node + 1], 0.0, 1e-12);
+  EXPECT_GE(m.node_sets.at("bottom_face").size(), 21u);
+  const auto& corner = m.node_sets.at("corner");
+  ASSERT_EQ(corner.size(), 1u);
+  EXPECT_NEAR(m.x[2 * corner[0]], 0.0, 1e-12);
+  EXPECT_NEAR(m.x[2 * corner[0] + 1], 0.0, 1e-12);
+}
+
+TEST_F(MeshReader, BoxOfTetrahedraIn3D) {
+  const fs::path msh = dir_ / "box.msh";
+  writeBox(msh);
+  const MeshModel m = readMesh(msh);
+  EXPECT_EQ(m.dimension, 3);
+  EXPECT_EQ(m.nodes_per_cell, 4);
+  EXPECT_EQ(m.ply_names, (std::vector<std::string>{"glass"}));
+  EXPECT_EQ(m.body_names, (std::vector<std::string>{"laminate"}));
+  ASSERT_GT(m.cellCount(), 0u);
+  ASSERT_EQ(m.x.size(), 3 * m.nodeCount());
+  ASSERT_EQ(m.cell_nodes.size(), 4 * m.cellCount());
+  double volume = 0;
+  for (std::size_t c = 0; c < m.cellCount(); ++c) {
+    const double v = signedMeasure(m, c);
+    EXPECT_GT(v, 0.0) << "cell " << m.cell_tags[c] << " is not right-handed";
+    volume += v;
+    EXPECT_EQ(m.cell_ply[c], 0);
+    EXPECT_EQ(m.cell_body[c], 0);
+    EXPECT_EQ(m.cell_fracture[c], 0);
+  }
+  EXPECT_NEAR(volume, 0.1, 1e-12);
+  ASSERT_EQ(m.node_sets.size(), 3u);
+  const auto& bottom = m.node_sets.at("bottom_face");
+  EXPECT_GE(bottom.size(), 25u);
+  for (std::int32_t node : bottom) EXPECT_NEAR(m.x[3 * node + 2], 0.0, 1e-12);
+  for (std::int32_t node : m.node_sets.at("support_edge")) {
+    EXPECT_NEAR(m.x[3 * node + 1], 0.0, 1e-12);
+    EXPECT_NEAR(m.x[3 * node + 2], 0.0, 1e-12);
+  }
+  const auto& point = m.node_sets.at("impact_point");
+  ASSERT_EQ(point.size(), 1u);
+  EXPECT_NEAR(m.x[3 * point[0] + 2], 0.1, 1e-12);
+}
+
+// A hand-written file (any producer of .msh 4.1 will do): sparse node tags are compacted in tag
+// order, and an unnamed boundary group gets a generated name.
+TEST_F(MeshReader, HandWrittenFileCompactsNodesAndOrientsCells) {
+  const fs::path msh = dir_ / "hand.msh";
+  writeText(msh, R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+2 1 "ply_top"
+2 2 "laminate"
+$EndPhysicalNames
+$Entities
+0 1 1 0
+1 0 0 0 1 0 0 1 7 0
+1 0 0 0 1 1 0 2 1 2 0
+$EndEntities
+$Nodes
+2 4 10 40
+1 1 0 2
+10
+20
+0 0 0
+1 0 0
+2 1 0 2
+40
+30
+0 1 0
+1 1 0
+$EndNodes
+$Elements
+2 3 1 3
+1 1 1 1
+1 10 20
+2 1 2 2
+2 10 20 30
+3 10 30 40
+$EndElements
+)");
+  const MeshModel m = readMesh(msh);
+  EXPECT_EQ(m.node_tags, (std::vector<std::size_t>{10, 20, 30, 40}));
+  EXPECT_EQ(m.x, (std::vector<double>{0, 0, 1, 0, 1, 1, 0, 1}));
+  ASSERT_EQ(m.cellCount(), 2u);
+  EXPECT_EQ(m.cell_tags, (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ((std::vector<std::int32_t>(m.cell_nodes.begin(), m.cell_nodes.begin() + 3)),
+            (std::vector<std::int32_t>{0, 1, 2}));
+  EXPECT_GT(signedMeasure(m, 0), 0.0);
+  EXPECT_GT(signedMeasure(m, 1), 0.0);
+  ASSERT_EQ(m.node_sets.count("physical_1_7"), 1u);
+  EXPECT_EQ(m.node_sets.at("physical_1_7"), (std::vector<std::int32_t>{0, 1}));
+}
+
+TEST_F(MeshReader, ClockwiseTriangleIsReoriented) {
+  const fs::path msh = dir_ / "clockwise.msh";
+  writeText(msh, R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+2 1 "ply_top"
+2 2 "laminate"
+$EndPhysicalNames
+$Entities
+0 0 1 0
+1 0 0 0 1 1 0 2 1 2 0
+$EndEntities
+$Nodes
+1 3 1 3
+2 1 0 3
+1
+2
+3
+0 0 0
+1 0 0
+0 1 0
+$EndNodes
+$Elements
+1 1 1 1
+2 1 2 1
+1 1 3 2
+$EndElements
+)");
+  const MeshModel m = readMesh(msh);
+  ASSERT_EQ(m.cellCount(), 1u);
+  EXPECT_GT(signedMeasure(m, 0), 0.0);
+  EXPECT_EQ(m.cell_nodes[0], 0);  // the first node stays, the other two swap
+}
+
+TEST_F(MeshReader, RestoresOpenMpThreads) {
+  const fs::path msh = dir_ / "box.msh";
+  writeBox(msh);
+  omp_set_num_threads(2);
+  readMesh(msh);
+  EXPECT_EQ(omp_get_max_threads(), 2);
+  writeText(dir_ / "garbage.msh", "garbage\n");
+  readError(dir_ / "garbage.msh");
+  EXPECT_EQ(omp_get_max_threads(), 2);
+}
+
+TEST_F(MeshReader, MissingFile) {
+  const fs::path msh = dir_ / "nowhere.msh";
+  const std::string e = readError(msh);
+  EXPECT_NE(e.find(msh.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot read the mesh: no such file"), std::string::npos) << e;
+  EXPECT_NE(readError(dir_).find("is a directory"), std::string::npos);
+}
+
+TEST_F(MeshReader, GarbageAndEmptyFiles) {
+  writeText(dir_ / "garbage.msh", "this is not\na mesh at all\n");
+  std::string e = readError(dir_ / "garbage.msh");
+  EXPECT_NE(e.find((dir_ / "garbage.msh").string() + ": cannot read the mesh"), std::string::npos)
+      << e;
+  writeText(dir_ / "truncated.msh",
+            "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n2 1 0 3\n1\n");
+  e = readError(dir_ / "truncated.msh");
+  EXPECT_NE(e.find("cannot read the mesh"), std::string::npos) << e;
+  writeText(dir_ / "empty.msh", "");
+  e = readError(dir_ / "empty.msh");
+  EXPECT_NE(e.find("holds no elements"), std::string::npos) << e;
+}
+
+TEST_F(MeshReader, QuadrilateralsAreRefused) {
+  const fs::path msh = dir_ / "quads.msh";
+  writeTwoPlies(msh, true);
+  const std::string e = readError(msh);
+  EXPECT_NE(e.find(msh.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("quadrilaterals; expected 3-node triangles (2D) or 4-node tetrahedra (3D)"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(MeshReader, MixedDimensionsAreRefused) {
+  const fs::path msh = dir_ / "mixed.msh";
+  writeBox(msh, [](int) { group(2, entitiesIn(2, 0.0, 0.0, 0.1, 1.0, 1.0, 0.1), "impactor"); });
+  const std::string e = readError(msh);
+  EXPECT_NE(e.find("mixes 2D and 3D"), std::string::npos) << e;
+  EXPECT_NE(e.find("'impactor' is 2D"), std::string::npos) << e;
+}
+
+TEST_F(MeshReader, UnknownAndContradictoryGroupsAreRefused) {
+  const fs::path unknown = dir_ / "unknown.msh";
+  writeBox(unknown, [](int box) { group(3, {box}, "glass_pane"); });
+  std::string e = readError(unknown);
+  EXPECT_NE(e.find("physical group 'glass_pane' (3D) is not one the solver knows"),
+            std::string::npos)
+      << e;
+
+  const fs::path two_bodies = dir_ / "two_bodies.msh";
+  writeBox(two_bodies, [](int box) { group(3, {box}, "impactor"); });
+  e = readError(two_bodies);
+  EXPECT_NE(e.find("several bodies ('laminate', 'impactor')"), std::string::npos) << e;
+
+  const fs::path no_ply = dir_ / "no_ply.msh";
+  {
+    GmshScope scope;
+    gmsh::model::add("no_ply");
+    const int r = occ::addRectangle(0.0, 0.0, 0.0, 1.0, 0.1);
+    occ::synchronize();
+    group(2, {r}, "laminate");
+    gmsh::option::setNumber("Mesh.MeshSizeMax", 0.1);
+    gmsh::model::mesh::generate(2);
+    writeMsh(no_ply);
+  }
+  e = readError(no_ply);
+  EXPECT_NE(e.find("in 'laminate' but in no 'ply_<name>' group"), std::string::npos) << e;
+}
+
+TEST_F(MeshReader, MeshesWithoutUsableCellsAreRefused) {
+  const fs::path no_groups = dir_ / "no_groups.msh";
+  {
+    GmshScope scope;
+    gmsh::model::add("no_groups");
+    occ::addRectangle(0.0, 0.0, 0.0, 1.0, 0.1);
+    occ::synchronize();
+    gmsh::option::setNumber("Mesh.MeshSizeMax", 0.1);
+    gmsh::model::mesh::generate(2);
+    writeMsh(no_groups);
+  }
+  std::string e = readError(no_groups);
+  EXPECT_NE(e.find("has no physical groups"), std::string::npos) << e;
+
+  const fs::path lines = dir_ / "lines.msh";
+  {
+    GmshScope scope;
+    gmsh::model::add("lines");
+    const int p0 = occ::addPoint(0, 0, 0), p1 = occ::addPoint(1, 0, 0);
+    const int l = occ::addLine(p0, p1);
+    occ::synchronize();
+    group(1, {l}, "support_line");
+    gmsh::option::setNumber("Mesh.MeshSizeMax", 0.1);
+    gmsh::model::mesh::generate(1);
+    writeMsh(lines);
+  }
+  e = readError(lines);
+  EXPECT_NE(e.find("no physical group holds 2D or 3D elements"), std::string::npos) << e;
+
+  const fs::path tilted = dir_ / "off_plane.msh";
+  {
+    GmshScope scope;
+    gmsh::model::add("off_plane");
+    const int r = occ::addRectangle(0.0, 0.0, 0.5, 1.0, 0.1);
+    occ::synchronize();
+    group(2, {r}, "ply_a");
+    group(2, {r}, "laminate");
+    gmsh::option::setNumber("Mesh.MeshSizeMax", 0.1);
+    gmsh::model::mesh::generate(2);
+    writeMsh(tilted);
+  }
+  e = readError(tilted);
+  EXPECT_NE(e.find("lies at z = 0.5"), std::string::npos) << e;
+}
+
+TEST_F(MeshReader, DegenerateCellIsRefused) {
+  const fs::path msh = dir_ / "flat.msh";
+  writeText(msh, R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+2 1 "ply_top"
+2 2 "laminate"
+$EndPhysicalNames
+$Entities
+0 0 1 0
+1 0 0 0 2 0 0 2 1 2 0
+$EndEntities
+$Nodes
+1 3 1 3
+2 1 0 3
+1
+2
+3
+0 0 0
+1 0 0
+2 0 0
+$EndNodes
+$Elements
+1 1 5 5
+2 1 2 1
+5 1 2 3
+$EndElements
+)");
+  const std::string e = readError(msh);
+  EXPECT_NE(e.find("cell 5 has no area"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace fdem::solver

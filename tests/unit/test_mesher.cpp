@@ -1,0 +1,251 @@
+// The mesher on small 2D and 3D laminates: physical groups present, every check passes, counts
+// reproducible, and the variants (symmetry, clamped edges, rubber strips, many plies) mesh.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fdem/common/files.hpp"
+#include "fdem/common/scene.hpp"
+#include "fdem/preprocess/checks.hpp"
+#include "fdem/preprocess/mesher.hpp"
+#include "fdem/preprocess/report.hpp"
+
+namespace fdem::preprocess {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kMaterials = R"(
+materials:
+  glass:
+    E: 70 GPa
+    nu: 0.22
+    density: 2500 kg/m3
+    fracture: {tensile_strength: 45 MPa, fracture_energy_I: 8 J/m2}
+  pvb:
+    model: viscoelastic
+    density: 1100 kg/m3
+    bulk_modulus: 2 GPa
+    long_term_shear_modulus: 0.69 MPa
+    prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]
+    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}
+  steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
+  rubber: {E: 5 MPa, nu: 0.45, density: 1200 kg/m3}
+)";
+
+const char* k2d = R"(name: small2d
+geometry:
+  dimension: 2d
+  span: 40 mm
+  plies:
+    - {name: outer, material: glass, thickness: 3 mm}
+    - {name: interlayer, material: pvb, thickness: 0.76 mm}
+    - {name: inner, material: glass, thickness: 3 mm}
+  supports:
+    - {name: line, type: simple, positions: [18 mm]}
+impactor: {shape: cylinder, radius: 2 mm, material: steel, gap: 0.1 mm, velocity: 10 m/s}
+mesh:
+  element_size: 1.5 mm
+  impact_zone: {radius: 3 mm, element_size: 0.25 mm, transition: 6 mm}
+  min_elements_through_ply: 3
+  fracture:
+    - {plies: [outer, inner], radius: 4 mm}
+  checks: {downgrade: [cohesive_zone]}
+)";
+
+struct Meshed {
+  Scene scene;
+  MeshOutput out;
+  std::vector<CheckResult> checks;
+  fs::path msh;
+};
+
+Meshed meshText(const std::string& text, const std::string& tag) {
+  Meshed m;
+  m.scene = parseScene(InputDocument::fromString(text + kMaterials, tag + ".yaml"));
+  const fs::path dir = fs::temp_directory_path() / ("fdem_test_mesher_" + tag);
+  fs::create_directories(dir);
+  m.msh = dir / "mesh.msh";
+  m.out = meshScene(m.scene, m.msh);
+  m.checks = runMeshChecks(m.out.mesh, checkOptionsFor(m.scene, m.out.mesh));
+  return m;
+}
+
+void expectAllChecksPass(const std::vector<CheckResult>& checks) {
+  for (const CheckResult& c : checks) {
+    EXPECT_NE(c.status, CheckStatus::Fail) << c.name << ": " << c.message;
+  }
+}
+
+std::string fileText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Mesher, TwoDimensionalLaminate) {
+  const Meshed m = meshText(k2d, "2d");
+  const MeshData& mesh = m.out.mesh;
+  EXPECT_EQ(mesh.dimension, 2);
+  EXPECT_GT(mesh.cells.size(), 1000u);
+  for (const char* g :
+       {"ply_outer", "ply_interlayer", "ply_inner", "laminate", "fracture_zone", "impactor",
+        "interface_outer_interlayer", "interface_interlayer_inner", "top_face", "bottom_face",
+        "impact_surface", "impact_point", "support_line", "impactor_surface"}) {
+    ASSERT_TRUE(mesh.groups.count(g)) << "missing group " << g;
+    EXPECT_GT(mesh.groups.at(g).elements, 0u) << g;
+  }
+  EXPECT_EQ(mesh.groups.at("support_line").elements, 2u);  // two support points
+  EXPECT_EQ(mesh.groups.at("impact_point").elements, 1u);
+  expectAllChecksPass(m.checks);
+  // Fracture zone: only glass cells within 4 mm of the impact axis.
+  std::size_t in_zone = 0;
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    if (!mesh.cell_fracture[c]) continue;
+    ++in_zone;
+    EXPECT_NE(mesh.cell_ply[c], 1);
+    double cx = 0;
+    for (int k = 0; k < 3; ++k) cx += mesh.nodes[mesh.cells[c][k]][0] / 3;
+    EXPECT_LT(std::abs(cx), 4e-3 + 1e-9);
+  }
+  EXPECT_GT(in_zone, 100u);
+  // The .msh file is gmsh format 4.1 and names the groups.
+  const std::string msh = fileText(m.msh);
+  EXPECT_EQ(msh.rfind("$MeshFormat\n4.1 0 8", 0), 0u);
+  EXPECT_NE(msh.find("\"ply_interlayer\""), std::string::npos);
+  // The impact zone is meshed near its asked size.
+  const JointEstimate joints = estimateJoints(mesh);
+  EXPECT_GT(joints.joints, in_zone);  // about 1.5 interior edges per triangle
+  EXPECT_LT(joints.joints, 2 * in_zone);
+  const TimeStepEstimate dt = estimateTimeStep(m.scene, mesh);
+  EXPECT_GT(dt.elastic, 1e-9);
+  EXPECT_LT(dt.elastic, 0.25e-3 / 5000.0);  // h_min / c_p below the fine size over glass's speed
+  EXPECT_LE(dt.with_contact, dt.with_joints);
+  EXPECT_LE(dt.with_joints, dt.elastic);
+}
+
+TEST(Mesher, SameSceneGivesTheSameMesh) {
+  const Meshed a = meshText(k2d, "det_a");
+  const Meshed b = meshText(k2d, "det_b");
+  ASSERT_EQ(a.out.mesh.nodes.size(), b.out.mesh.nodes.size());
+  ASSERT_EQ(a.out.mesh.cells.size(), b.out.mesh.cells.size());
+  EXPECT_EQ(a.out.mesh.nodes, b.out.mesh.nodes);
+  EXPECT_EQ(a.out.mesh.cells, b.out.mesh.cells);
+  EXPECT_EQ(sha256Hex(fileText(a.msh)), sha256Hex(fileText(b.msh)));
+}
+
+TEST(Mesher, HalfModelWithClampedEdgesAndRubberStrips) {
+  std::string text = k2d;
+  text.replace(
+      text.find("  supports:"),
+      std::string("  supports:\n    - {name: line, type: simple, positions: [18 mm]}\n").size(),
+      "  symmetry: half\n  supports:\n    - {name: edge, type: clamped, edges: [x_max]}\n"
+      "    - {name: pad, type: rubber_strip, positions: [15 mm], strip_width: 4 mm, "
+      "strip_thickness: 1 mm, "
+      "material: rubber}\n");
+  const Meshed m = meshText(text, "half");
+  const MeshData& mesh = m.out.mesh;
+  for (const char* g : {"symmetry_x", "support_edge", "support_pad", "support_pad_base"})
+    EXPECT_TRUE(mesh.groups.count(g)) << g;
+  ASSERT_EQ(mesh.bodies.size(), 3u);  // laminate, the rubber strip, the impactor
+  EXPECT_EQ(mesh.bodies[1].kind, BodyKind::Support);
+  for (const auto& n : mesh.nodes) EXPECT_GE(n[0], -1e-12);
+  expectAllChecksPass(m.checks);
+}
+
+TEST(Mesher, FivePlyAndMonolithic) {
+  std::string five = k2d;
+  five.replace(five.find("    - {name: inner"),
+               std::string("    - {name: inner, material: glass, thickness: 3 mm}\n").size(),
+               "    - {name: middle, material: glass, thickness: 2 mm}\n"
+               "    - {name: interlayer2, material: pvb, thickness: 0.76 mm}\n"
+               "    - {name: inner, material: glass, thickness: 3 mm}\n");
+  const Meshed m5 = meshText(five, "five");
+  EXPECT_EQ(m5.out.mesh.plies.size(), 5u);
+  EXPECT_EQ(m5.out.mesh.interfaces.size(), 4u);
+  expectAllChecksPass(m5.checks);
+
+  std::string mono = k2d;
+  mono.replace(mono.find("    - {name: outer"),
+               std::string("    - {name: outer, material: glass, thickness: 3 mm}\n"
+                           "    - {name: interlayer, material: pvb, thickness: 0.76 mm}\n"
+                           "    - {name: inner, material: glass, thickness: 3 mm}\n")
+                   .size(),
+               "    - {name: inner, material: glass, thickness: 6 mm}\n");
+  mono.replace(mono.find("[outer, inner]"), 14, "[inner]");
+  const Meshed m1 = meshText(mono, "mono");
+  EXPECT_EQ(m1.out.mesh.plies.size(), 1u);
+  EXPECT_TRUE(m1.out.mesh.interfaces.empty());
+  expectAllChecksPass(m1.checks);
+}
+
+const char* k3d = R"(name: small3d
+geometry:
+  dimension: 3d
+  span: 20 mm
+  width: 20 mm
+  symmetry: quarter
+  plies:
+    - {name: outer, material: glass, thickness: 2 mm}
+    - {name: interlayer, material: pvb, thickness: 1 mm}
+    - {name: inner, material: glass, thickness: 2 mm}
+  supports:
+    - {name: ring, type: simple, positions: [8 mm]}
+impactor: {shape: sphere, radius: 2 mm, material: steel, gap: 0.1 mm, velocity: 10 m/s, impact_point: [0, 0]}
+mesh:
+  element_size: 1.5 mm
+  impact_zone: {radius: 2 mm, element_size: 0.5 mm, transition: 4 mm}
+  min_elements_through_ply: 2
+  fracture:
+    - {plies: [outer], radius: 2 mm}
+  checks: {downgrade: [cohesive_zone], min_angle_warning: 5 deg, min_angle_error: 1 deg, aspect_ratio_warning: 10}
+)";
+
+TEST(Mesher, ThreeDimensionalQuarterPlate) {
+  const Meshed m = meshText(k3d, "3d");
+  const MeshData& mesh = m.out.mesh;
+  EXPECT_EQ(mesh.dimension, 3);
+  EXPECT_GT(mesh.cells.size(), 1000u);
+  for (const char* g :
+       {"ply_outer", "ply_interlayer", "ply_inner", "fracture_zone", "impactor", "symmetry_x",
+        "symmetry_y", "interface_outer_interlayer", "support_ring", "impact_point"}) {
+    ASSERT_TRUE(mesh.groups.count(g)) << "missing group " << g;
+    EXPECT_GT(mesh.groups.at(g).elements, 0u) << g;
+  }
+  expectAllChecksPass(m.checks);
+  // The fracture zone is the quarter cylinder r < 2 mm of the outer ply.
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    if (!mesh.cell_fracture[c]) continue;
+    EXPECT_EQ(mesh.cell_ply[c], 0);
+    double cx = 0, cy = 0;
+    for (int k = 0; k < 4; ++k) {
+      cx += mesh.nodes[mesh.cells[c][k]][0] / 4;
+      cy += mesh.nodes[mesh.cells[c][k]][1] / 4;
+    }
+    EXPECT_LT(std::hypot(cx, cy), 2e-3 + 1e-9);
+  }
+  for (const auto& n : mesh.nodes) {
+    EXPECT_GE(n[0], -1e-12);
+    EXPECT_GE(n[1], -1e-12);
+  }
+}
+
+TEST(Mesher, UnknownDowngradeNameIsRejected) {
+  std::string text = k2d;
+  text.replace(text.find("[cohesive_zone]"), 15, "[cohesive_zones]");
+  const Scene scene = parseScene(InputDocument::fromString(text + kMaterials, "bad.yaml"));
+  try {
+    validateForMeshing(scene);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mesh.checks.downgrade"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did you mean 'cohesive_zone'"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace fdem::preprocess

@@ -1,0 +1,373 @@
+// The postprocess readers of VTK XML output: .vtu files written here in VTK's own ASCII and
+// appended-binary layouts come back with their points, cells and typed arrays; missing,
+// mistyped or mis-shaped arrays, and missing, garbage or truncated files, are InputErrors naming
+// the file and the array, with nothing printed by VTK. .pvd collections parse whatever the
+// attribute order and whitespace, and malformed ones are refused.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fdem/common/error.hpp"
+#include "fdem/postprocess/vtu_reader.hpp"
+
+namespace fdem::postprocess {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Two triangles and a crack line over four points, as the solver's frames and cracks look.
+const char* kAsciiVtu = R"(<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
+  <UnstructuredGrid>
+    <Piece NumberOfPoints="4" NumberOfCells="3">
+      <PointData>
+        <DataArray type="Float64" Name="displacement" NumberOfComponents="3" format="ascii">
+          0 0 0  0.001 0 0  0.001 0.002 0  0 0.002 0
+        </DataArray>
+        <DataArray type="Int32" Name="fixed" format="ascii">1 0 0 1</DataArray>
+      </PointData>
+      <CellData>
+        <DataArray type="Int32" Name="ply" format="ascii">0 1 -1</DataArray>
+        <DataArray type="UInt8" Name="body" format="ascii">0 0 2</DataArray>
+        <DataArray type="Float64" Name="damage" format="ascii">0.25 0.75 1</DataArray>
+        <DataArray type="Float32" Name="von_mises" format="ascii">1.5e6 2.5e6 0</DataArray>
+        <DataArray type="Float64" Name="stress" NumberOfComponents="3" format="ascii">
+          1 2 3  4 5 6  7 8 9
+        </DataArray>
+        <DataArray type="Int64" Name="big" format="ascii">0 5000000000 1</DataArray>
+      </CellData>
+      <Points>
+        <DataArray type="Float64" Name="Points" NumberOfComponents="3" format="ascii">
+          0 0 0  1 0 0  1 1 0  0 1 0.5
+        </DataArray>
+      </Points>
+      <Cells>
+        <DataArray type="Int64" Name="connectivity" format="ascii">0 1 2  0 2 3  0 2</DataArray>
+        <DataArray type="Int64" Name="offsets" format="ascii">3 6 8</DataArray>
+        <DataArray type="UInt8" Name="types" format="ascii">5 5 3</DataArray>
+      </Cells>
+    </Piece>
+  </UnstructuredGrid>
+</VTKFile>
+)";
+
+template <typename T>
+void appendRaw(std::string& data, const std::vector<T>& values) {
+  const std::uint64_t bytes = values.size() * sizeof(T);
+  data.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
+  data.append(reinterpret_cast<const char*>(values.data()), bytes);
+}
+
+// The same grid (without the point data) in VTK's default layout: raw appended binary data, each
+// array preceded by its UInt64 byte count.
+std::string appendedVtu() {
+  std::string data;
+  std::vector<std::size_t> offsets;
+  auto add = [&](auto values) {
+    offsets.push_back(data.size());
+    appendRaw(data, values);
+  };
+  add(std::vector<std::int32_t>{0, 1, -1});
+  add(std::vector<double>{0.25, 0.75, 1.0});
+  add(std::vector<double>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.5});
+  add(std::vector<std::int64_t>{0, 1, 2, 0, 2, 3, 0, 2});
+  add(std::vector<std::int64_t>{3, 6, 8});
+  add(std::vector<std::uint8_t>{5, 5, 3});
+  std::ostringstream os;
+  os << R"(<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
+  <UnstructuredGrid>
+    <Piece NumberOfPoints="4" NumberOfCells="3">
+      <CellData>
+        <DataArray type="Int32" Name="ply" format="appended" offset=")"
+     << offsets[0] << R"("/>
+        <DataArray type="Float64" Name="damage" format="appended" offset=")"
+     << offsets[1] << R"("/>
+      </CellData>
+      <Points>
+        <DataArray type="Float64" NumberOfComponents="3" format="appended" offset=")"
+     << offsets[2] << R"("/>
+      </Points>
+      <Cells>
+        <DataArray type="Int64" Name="connectivity" format="appended" offset=")"
+     << offsets[3] << R"("/>
+        <DataArray type="Int64" Name="offsets" format="appended" offset=")"
+     << offsets[4] << R"("/>
+        <DataArray type="UInt8" Name="types" format="appended" offset=")"
+     << offsets[5] << R"("/>
+      </Cells>
+    </Piece>
+  </UnstructuredGrid>
+  <AppendedData encoding="raw">
+   _)"
+     << data << "\n  </AppendedData>\n</VTKFile>\n";
+  return os.str();
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+class VtuReader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("fdem_test_vtu_reader_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    frame_ = dir_ / "frame_00001.vtu";
+    writeText(frame_, kAsciiVtu);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The InputError message `f` throws; fails the test when it throws nothing, or when VTK printed
+  // anything on the way.
+  template <typename F>
+  std::string errorOf(F&& f) {
+    std::string message;
+    ::testing::internal::CaptureStderr();
+    try {
+      f();
+      ADD_FAILURE() << "no InputError thrown";
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(printed, "") << "VTK printed to stderr";
+    return message;
+  }
+
+  fs::path dir_;
+  fs::path frame_;
+};
+
+TEST_F(VtuReader, ReadsPointsCellsAndArrays) {
+  const VtuFile vtu(frame_);
+  EXPECT_EQ(vtu.path(), frame_);
+  EXPECT_EQ(vtu.pointCount(), 4u);
+  EXPECT_EQ(vtu.cellCount(), 3u);
+  EXPECT_EQ(vtu.cellTypes(), (std::vector<int>{kVtkLine, kVtkTriangle}));
+
+  const auto points = vtu.points();
+  ASSERT_EQ(points.size(), 4u);
+  EXPECT_EQ(points[2], (std::array<double, 3>{1, 1, 0}));
+  EXPECT_EQ(points[3], (std::array<double, 3>{0, 1, 0.5}));
+
+  const CellConnectivity cells = vtu.cells();
+  EXPECT_EQ(cells.offsets, (std::vector<std::int64_t>{0, 3, 6, 8}));
+  EXPECT_EQ(cells.connectivity, (std::vector<std::int64_t>{0, 1, 2, 0, 2, 3, 0, 2}));
+  EXPECT_EQ(cells.types, (std::vector<std::uint8_t>{5, 5, 3}));
+
+  EXPECT_EQ(vtu.cellArrayNames(),
+            (std::vector<std::string>{"ply", "body", "damage", "von_mises", "stress", "big"}));
+  EXPECT_EQ(vtu.pointArrayNames(), (std::vector<std::string>{"displacement", "fixed"}));
+  EXPECT_TRUE(vtu.hasCellArray("damage"));
+  EXPECT_FALSE(vtu.hasCellArray("displacement"));
+  EXPECT_TRUE(vtu.hasPointArray("displacement"));
+
+  EXPECT_EQ(vtu.cellArrayInt("ply"), (std::vector<int>{0, 1, -1}));
+  EXPECT_EQ(vtu.cellArrayInt("body"), (std::vector<int>{0, 0, 2}));  // UInt8 is an integer type
+  EXPECT_EQ(vtu.cellArrayDouble("damage"), (std::vector<double>{0.25, 0.75, 1.0}));
+  EXPECT_EQ(vtu.cellArrayDouble("von_mises"), (std::vector<double>{1.5e6, 2.5e6, 0.0}));
+  EXPECT_EQ(vtu.cellArrayDouble("ply"), (std::vector<double>{0, 1, -1}));  // any numeric type
+  EXPECT_EQ(vtu.cellArrayDouble("stress", 3), (std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  EXPECT_EQ(vtu.pointArrayDouble("displacement", 3),
+            (std::vector<double>{0, 0, 0, 0.001, 0, 0, 0.001, 0.002, 0, 0, 0.002, 0}));
+  EXPECT_EQ(vtu.pointArrayInt("fixed"), (std::vector<int>{1, 0, 0, 1}));
+}
+
+TEST_F(VtuReader, ReadsAppendedBinaryAndMoves) {
+  const fs::path binary = dir_ / "binary.vtu";
+  writeText(binary, appendedVtu());
+  VtuFile vtu(binary);
+  EXPECT_EQ(vtu.pointCount(), 4u);
+  EXPECT_EQ(vtu.cellCount(), 3u);
+  EXPECT_EQ(vtu.cellTypes(), (std::vector<int>{kVtkLine, kVtkTriangle}));
+  EXPECT_EQ(vtu.points()[3], (std::array<double, 3>{0, 1, 0.5}));
+  EXPECT_EQ(vtu.cellArrayInt("ply"), (std::vector<int>{0, 1, -1}));
+  EXPECT_EQ(vtu.cellArrayDouble("damage"), (std::vector<double>{0.25, 0.75, 1.0}));
+  VtuFile moved(std::move(vtu));
+  EXPECT_EQ(moved.cells().connectivity, (std::vector<std::int64_t>{0, 1, 2, 0, 2, 3, 0, 2}));
+  vtu = VtuFile(frame_);
+  EXPECT_EQ(vtu.pointArrayNames().size(), 2u);
+}
+
+TEST_F(VtuReader, MissingArraysNameTheFileAndWhatIsPresent) {
+  const VtuFile vtu(frame_);
+  const std::string f = frame_.string();
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayDouble("fragment"); }),
+            f + ": cell array 'fragment' is missing (arrays present: ply, body, damage, "
+                "von_mises, stress, big)");
+  EXPECT_EQ(errorOf([&] { vtu.pointArrayInt("velocity"); }),
+            f + ": point array 'velocity' is missing (arrays present: displacement, fixed)");
+
+  const fs::path binary = dir_ / "binary.vtu";
+  writeText(binary, appendedVtu());
+  const VtuFile bare(binary);
+  EXPECT_EQ(errorOf([&] { bare.pointArrayDouble("velocity", 3); }),
+            binary.string() + ": point array 'velocity' is missing (no point arrays present)");
+}
+
+TEST_F(VtuReader, WrongComponentsAndTypesAreRefused) {
+  const VtuFile vtu(frame_);
+  const std::string f = frame_.string();
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayDouble("stress"); }),
+            f + ": cell array 'stress' has 3 components, expected 1");
+  EXPECT_EQ(errorOf([&] { vtu.pointArrayDouble("displacement", 2); }),
+            f + ": point array 'displacement' has 3 components, expected 2");
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayDouble("damage", 3); }),
+            f + ": cell array 'damage' has 1 components, expected 3");
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayInt("von_mises"); }),
+            f + ": cell array 'von_mises' is of type float, expected an integer array");
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayInt("damage"); }),
+            f + ": cell array 'damage' is of type double, expected an integer array");
+  EXPECT_EQ(errorOf([&] { vtu.pointArrayInt("displacement", 3); }),
+            f + ": point array 'displacement' is of type double, expected an integer array");
+  EXPECT_EQ(errorOf([&] { vtu.cellArrayInt("big"); }),
+            f + ": cell array 'big' holds 5e+09 at tuple 1, which does not fit in an int");
+  EXPECT_EQ(vtu.cellArrayDouble("big"), (std::vector<double>{0, 5e9, 1}));
+}
+
+TEST_F(VtuReader, MissingGarbageAndTruncatedFilesAreRefused) {
+  const fs::path missing = dir_ / "frame_99999.vtu";
+  EXPECT_EQ(errorOf([&] { VtuFile{missing}; }),
+            missing.string() + ": cannot read the VTK file: no such file");
+  EXPECT_EQ(errorOf([&] { VtuFile{dir_}; }),
+            dir_.string() + ": cannot read the VTK file: it is a directory");
+
+  const fs::path garbage = dir_ / "garbage.vtu";
+  writeText(garbage, "this is not VTK\n\x01\x02\x03");
+  std::string e = errorOf([&] { VtuFile{garbage}; });
+  EXPECT_EQ(e.rfind(garbage.string() + ": cannot read the VTK file: ", 0), 0u) << e;
+  EXPECT_NE(e.find("Error parsing XML"), std::string::npos) << e;
+
+  const fs::path empty = dir_ / "empty.vtu";
+  writeText(empty, "");
+  e = errorOf([&] { VtuFile{empty}; });
+  EXPECT_EQ(e.rfind(empty.string() + ": cannot read the VTK file: ", 0), 0u) << e;
+
+  const std::string ascii = kAsciiVtu;
+  const fs::path cut_ascii = dir_ / "cut_ascii.vtu";
+  writeText(cut_ascii, ascii.substr(0, ascii.size() / 2));
+  e = errorOf([&] { VtuFile{cut_ascii}; });
+  EXPECT_EQ(e.rfind(cut_ascii.string() + ": cannot read the VTK file: ", 0), 0u) << e;
+
+  // A run killed while writing: the appended data stops part-way.
+  const std::string binary = appendedVtu();
+  const fs::path cut_binary = dir_ / "cut_binary.vtu";
+  writeText(cut_binary, binary.substr(0, binary.size() - 120));
+  e = errorOf([&] { VtuFile{cut_binary}; });
+  EXPECT_EQ(e.rfind(cut_binary.string() + ": cannot read the VTK file: ", 0), 0u) << e;
+
+  const fs::path poly = dir_ / "surface.vtu";
+  writeText(poly, R"(<?xml version="1.0"?>
+<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">
+  <PolyData><Piece NumberOfPoints="0" NumberOfVerts="0" NumberOfLines="0" NumberOfStrips="0"
+    NumberOfPolys="0"/></PolyData>
+</VTKFile>
+)");
+  e = errorOf([&] { VtuFile{poly}; });
+  EXPECT_EQ(e.rfind(poly.string() + ": cannot read the VTK file: ", 0), 0u) << e;
+
+  // A failed read leaves the reader usable.
+  EXPECT_EQ(VtuFile(frame_).cellCount(), 3u);
+}
+
+TEST_F(VtuReader, PvdEntriesResolvedAndSorted) {
+  const fs::path results = dir_ / "results";
+  fs::create_directories(results);
+  const fs::path absolute = dir_ / "elsewhere" / "frame_9.vtu";
+  writeText(results / "frames.pvd", R"(<?xml version="1.0"?>
+<!-- written by hand: attribute order, quotes and spacing vary -->
+<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">
+  <Collection>
+    <DataSet timestep="0" group="" part="0" file="frame_00000.vtu"/>
+    <DataSet file='frames/frame_00002.vtu'   timestep = ' 2.0e-6 ' />
+    <DataSet
+        part="1"
+        timestep="1e-6"
+        file="frame_00001.vtu"></DataSet>
+    <DataSet timestep="+3e-6" file=")" + absolute.string() +
+                                        R"("/>
+  </Collection>
+</VTKFile>
+)");
+  const std::vector<PvdEntry> entries = readPvd(results / "frames.pvd");
+  ASSERT_EQ(entries.size(), 4u);
+  EXPECT_EQ(entries[0].time, 0.0);
+  EXPECT_EQ(entries[0].file, results / "frame_00000.vtu");
+  EXPECT_EQ(entries[1].time, 1e-6);
+  EXPECT_EQ(entries[1].file, results / "frame_00001.vtu");
+  EXPECT_EQ(entries[1].part, 1);
+  EXPECT_EQ(entries[2].time, 2e-6);
+  EXPECT_EQ(entries[2].file, results / "frames" / "frame_00002.vtu");
+  EXPECT_EQ(entries[2].part, 0);
+  EXPECT_EQ(entries[3].time, 3e-6);
+  EXPECT_EQ(entries[3].file, absolute);
+
+  writeText(dir_ / "empty.pvd", "<VTKFile type=\"Collection\"><Collection/></VTKFile>");
+  EXPECT_TRUE(readPvd(dir_ / "empty.pvd").empty());
+}
+
+TEST_F(VtuReader, MalformedPvdIsRefused) {
+  auto pvdError = [&](const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    writeText(p, text);
+    const std::string e = errorOf([&] { readPvd(p); });
+    EXPECT_EQ(e.rfind(p.string() + ": ", 0), 0u) << e;
+    return e;
+  };
+  const fs::path missing = dir_ / "nowhere.pvd";
+  EXPECT_EQ(errorOf([&] { readPvd(missing); }),
+            missing.string() + ": cannot read the collection: no such file");
+
+  std::string e = pvdError("garbage.pvd", "timestep,file\n0,frame.vtu\n");
+  EXPECT_NE(e.find("cannot read the collection: Error parsing XML"), std::string::npos) << e;
+  e = pvdError("unclosed.pvd", "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"0\"");
+  EXPECT_NE(e.find("cannot read the collection"), std::string::npos) << e;
+  e = pvdError("root.pvd", "<Collection><DataSet timestep=\"0\" file=\"a.vtu\"/></Collection>");
+  EXPECT_NE(e.find("the root element is not <VTKFile>"), std::string::npos) << e;
+  e = pvdError("type.pvd", "<VTKFile type=\"UnstructuredGrid\"><Collection/></VTKFile>");
+  EXPECT_NE(e.find("<VTKFile> has type 'UnstructuredGrid', expected 'Collection'"),
+            std::string::npos)
+      << e;
+  e = pvdError("nocollection.pvd", "<VTKFile type=\"Collection\"></VTKFile>");
+  EXPECT_NE(e.find("<VTKFile> holds no <Collection>"), std::string::npos) << e;
+  e = pvdError("nofile.pvd",
+               "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"0\" file=\"a.vtu\"/>"
+               "<DataSet timestep=\"1\"/></Collection></VTKFile>");
+  EXPECT_NE(e.find("<DataSet> number 2 has no file attribute"), std::string::npos) << e;
+  e = pvdError("notime.pvd",
+               "<VTKFile type=\"Collection\"><Collection><DataSet file=\"a.vtu\"/></Collection>"
+               "</VTKFile>");
+  EXPECT_NE(e.find("<DataSet> number 1 has no timestep attribute"), std::string::npos) << e;
+  e = pvdError("badtime.pvd",
+               "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"1 ms\" "
+               "file=\"a.vtu\"/></Collection></VTKFile>");
+  EXPECT_NE(e.find("<DataSet> number 1 has timestep '1 ms', expected a number"), std::string::npos)
+      << e;
+  e = pvdError("nan.pvd",
+               "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"nan\" "
+               "file=\"a.vtu\"/></Collection></VTKFile>");
+  EXPECT_NE(e.find("has timestep 'nan', expected a number"), std::string::npos) << e;
+  e = pvdError("badpart.pvd",
+               "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"0\" part=\"x\" "
+               "file=\"a.vtu\"/></Collection></VTKFile>");
+  EXPECT_NE(e.find("has part 'x', expected an integer"), std::string::npos) << e;
+  e = pvdError("stranger.pvd",
+               "<VTKFile type=\"Collection\"><Collection><Frame timestep=\"0\" file=\"a.vtu\"/>"
+               "</Collection></VTKFile>");
+  EXPECT_NE(e.find("<Collection> holds <Frame>, expected only <DataSet> elements"),
+            std::string::npos)
+      << e;
+}
+
+}  // namespace
+}  // namespace fdem::postprocess

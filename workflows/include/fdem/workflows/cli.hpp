@@ -1,0 +1,26 @@
+// The `fdem` command line: parses arguments, runs a subcommand, maps failures to exit codes
+// (0 success, 1 internal failure, 2 bad input).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fdem::workflows {
+
+int runCli(int argc, char** argv);
+
+// Subcommands, callable from tests without a process.
+struct MeshOptions {
+  std::string scene;
+  std::string out;
+  bool keep_failed = false;
+};
+int meshCommand(const MeshOptions& options);
+
+struct CheckCommandOptions {
+  std::string scene;
+  std::string out;  // optional: write check.json there
+};
+int checkCommand(const CheckCommandOptions& options);
+
+}  // namespace fdem::workflows

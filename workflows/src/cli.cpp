@@ -1,0 +1,78 @@
+// Argument parsing (CLI11) and the mapping from failures to exit codes.
+#include "fdem/workflows/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "fdem/common/error.hpp"
+#include "fdem/common/log.hpp"
+#include "fdem/common/scene.hpp"
+
+namespace fdem::workflows {
+
+int runCli(int argc, char** argv) {
+  CLI::App app{
+      "fdem: combined finite-discrete element simulation of laminated glass under "
+      "hard-body impact, from mesh to report."};
+  app.set_version_flag("--version", std::string("fdem ") + FDEM_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough();
+  int verbose = 0;
+  bool quiet = false;
+  app.add_flag("-v,--verbose", verbose, "More messages (-vv: debug)");
+  app.add_flag("-q,--quiet", quiet, "Only warnings and errors");
+
+  MeshOptions mesh;
+  auto* mesh_cmd = app.add_subcommand(
+      "mesh", "Mesh a scene's laminate and impactor with gmsh and check the mesh");
+  mesh_cmd->add_option("scene", mesh.scene, "Scene file (YAML)")->required();
+  mesh_cmd
+      ->add_option("--out", mesh.out,
+                   "Output directory (mesh.msh, mesh_preview.vtu, mesh_report.json)")
+      ->required();
+  mesh_cmd->add_flag(
+      "--keep-failed", mesh.keep_failed,
+      "Write the outputs even when a mesh check fails (for inspection); exit code stays 2");
+
+  CheckCommandOptions check;
+  bool print_schema = false;
+  auto* check_cmd = app.add_subcommand("check", "Validate a scene file without running anything");
+  check_cmd->add_option("scene", check.scene, "Scene file (YAML)");
+  check_cmd->add_option("--out", check.out, "Also write DIR/check.json with the summary");
+  check_cmd->add_flag("--print-schema", print_schema,
+                      "Print the reference of every scene key (Markdown)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitSuccess : kExitBadInput;
+  }
+  log::init(quiet          ? log::Verbosity::Quiet
+            : verbose >= 2 ? log::Verbosity::Debug
+            : verbose == 1 ? log::Verbosity::Verbose
+                           : log::Verbosity::Normal);
+  try {
+    if (*mesh_cmd) return meshCommand(mesh);
+    if (*check_cmd) {
+      if (print_schema) {
+        std::cout << sceneSchema().markdown();
+        return kExitSuccess;
+      }
+      if (check.scene.empty()) {
+        std::cerr << "fdem check: a scene file is required (or --print-schema)\n";
+        return kExitBadInput;
+      }
+      return checkCommand(check);
+    }
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    spdlog::error("internal failure: {}", e.what());
+    return kExitInternalFailure;
+  }
+  return kExitInternalFailure;
+}
+
+}  // namespace fdem::workflows
