@@ -11,8 +11,10 @@ namespace {
 std::string locationPrefix(const InputLocation& where) {
   std::string out = where.file;
   if (where.line > 0) {
-    out += ":" + std::to_string(where.line);
-    if (where.column > 0) out += ":" + std::to_string(where.column);
+    // append() rather than operator+ on temporaries: GCC 12 warns falsely (-Wrestrict) on the
+    // latter.
+    out.append(":").append(std::to_string(where.line));
+    if (where.column > 0) out.append(":").append(std::to_string(where.column));
   }
   if (!out.empty()) out += ": ";
   return out;

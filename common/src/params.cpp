@@ -540,7 +540,8 @@ std::string Schema::markdown() const {
       if (isNested(p.kind)) {
         // The nested section is printed once, under the path where it first appears.
         const std::string& target = order[index.find(p.element_section)->second].path;
-        meaning += (meaning.empty() ? "see `" : "; see `") + target + "`";
+        meaning += (meaning.empty() ? "See `" : (meaning.back() == '.' ? " See `" : "; see `")) +
+                   target + "`.";
       }
       const std::string unit = isQuantityKind(p.kind) ? unitColumn(p.dimension) : std::string();
       out += fmt::format("| `{}` | {} | {} | {} | {} |\n", cell(key), cell(typeColumn(p)),

@@ -5,18 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "checks_detail.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/preprocess/checks.hpp"
 
 namespace fdem::preprocess {
-
-namespace detail {
-// mesh_quality.cpp
-void validateMesh(const MeshData& mesh);
-std::vector<CheckResult> runQualityChecks(const MeshData& mesh, const CheckOptions& options);
-// mesh_checks_cgal.cpp
-std::vector<CheckResult> runCgalChecks(const MeshData& mesh, const CheckOptions& options);
-}  // namespace detail
 
 const char* toString(CheckStatus s) {
   switch (s) {

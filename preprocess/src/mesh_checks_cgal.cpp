@@ -22,17 +22,10 @@
 #include <utility>
 #include <vector>
 
+#include "checks_detail.hpp"
 #include "fdem/preprocess/checks.hpp"
 
 namespace fdem::preprocess {
-
-namespace detail {
-// mesh_quality.cpp
-std::string describeCell(const MeshData& mesh, std::size_t cell);
-nlohmann::json cellJson(const MeshData& mesh, std::size_t cell);
-// here
-std::vector<CheckResult> runCgalChecks(const MeshData& mesh, const CheckOptions& options);
-}  // namespace detail
 
 namespace {
 

@@ -11,19 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "checks_detail.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/preprocess/checks.hpp"
 
 namespace fdem::preprocess {
 
 // Shared by the three check sources (mesh_checks.cpp, mesh_checks_cgal.cpp declare them too).
-namespace detail {
-void validateMesh(const MeshData& mesh);
-std::string describeCell(const MeshData& mesh, std::size_t cell);
-nlohmann::json cellJson(const MeshData& mesh, std::size_t cell);
-std::vector<CheckResult> runQualityChecks(const MeshData& mesh, const CheckOptions& options);
-}  // namespace detail
-
 namespace {
 
 using Vec3 = std::array<double, 3>;

@@ -123,7 +123,11 @@ JointEstimate estimateJoints(const MeshData& mesh) {
       for (int k = 0; k < npc; ++k) {
         if (k != skip) f[n++] = mesh.cells[c][k];
       }
-      std::sort(f.begin(), f.begin() + facet_nodes);
+      if (facet_nodes == 2) {
+        if (f[1] < f[0]) std::swap(f[0], f[1]);
+      } else {
+        std::sort(f.begin(), f.end());
+      }
       std::string key(reinterpret_cast<const char*>(f.data()), sizeof(std::size_t) * facet_nodes);
       auto [it, inserted] = facets.try_emplace(key, 0, c);
       it->second.first += 1;

@@ -1,1 +1,45 @@
-# tests that run each example (added with the examples)
+# Tests of the fdem command line: each example's mesh stage, every bad-input case (exit 2, the key
+# named, nothing written), help and version, and docs/input.md against the key table.
+set(FDEM $<TARGET_FILE:fdem>)
+set(CASE ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh)
+set(OUT ${CMAKE_BINARY_DIR}/test-out)
+
+foreach(example laminate_2d_ball laminate_3d_plate)
+  add_test(NAME example_${example}_mesh
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
+                   ${CMAKE_SOURCE_DIR}/examples/${example}.yaml ${OUT}/${example})
+  set_tests_properties(example_${example}_mesh PROPERTIES TIMEOUT 300)
+  add_test(NAME example_${example}_check
+           COMMAND ${CASE} 0 "is valid" ${OUT}/check_${example} -- ${FDEM} check ${CMAKE_SOURCE_DIR}/examples/${example}.yaml)
+endforeach()
+
+file(STRINGS ${CMAKE_SOURCE_DIR}/tests/data/bad/EXPECTED bad_cases)
+foreach(line ${bad_cases})
+  string(REGEX MATCH "^[^ ]+" name "${line}")
+  string(REGEX REPLACE "^[^ ]+ " "" pattern "${line}")
+  add_test(NAME bad_input_mesh_${name}
+           COMMAND ${CASE} 2 "${pattern}" ${OUT}/bad_${name} -- ${FDEM} mesh
+                   ${CMAKE_SOURCE_DIR}/tests/data/bad/${name}.yaml --out ${OUT}/bad_${name})
+  add_test(NAME bad_input_check_${name}
+           COMMAND ${CASE} 2 "${pattern}" ${OUT}/badcheck_${name} -- ${FDEM} check
+                   ${CMAKE_SOURCE_DIR}/tests/data/bad/${name}.yaml)
+endforeach()
+add_test(NAME bad_input_missing_file
+         COMMAND ${CASE} 2 "cannot read" ${OUT}/missing -- ${FDEM} mesh /nonexistent.yaml --out ${OUT}/missing)
+# A mesh that fails a check writes nothing, unless --keep-failed.
+add_test(NAME failed_check_writes_nothing
+         COMMAND ${CASE} 2 "failed its checks" ${OUT}/failed -- ${FDEM} mesh
+                 ${CMAKE_SOURCE_DIR}/tests/data/failing_check.yaml --out ${OUT}/failed)
+
+add_test(NAME cli_version COMMAND ${CASE} 0 "^fdem [0-9]+\\.[0-9]+\\.[0-9]+" ${OUT}/v -- ${FDEM} --version)
+add_test(NAME cli_help COMMAND ${CASE} 0 "mesh.*check|check.*mesh" ${OUT}/h -- ${FDEM} --help)
+add_test(NAME cli_help_lists_no_future_subcommand COMMAND ${CASE} 0 "" ${OUT}/h2 -- ${FDEM} --help)
+set_tests_properties(cli_help_lists_no_future_subcommand PROPERTIES FAIL_REGULAR_EXPRESSION "solve|post ")
+add_test(NAME cli_mesh_help COMMAND ${CASE} 0 "--out" ${OUT}/h3 -- ${FDEM} mesh --help)
+add_test(NAME cli_unknown_subcommand COMMAND ${CASE} 2 "" ${OUT}/h4 -- ${FDEM} solve x.yaml)
+add_test(NAME cli_mesh_needs_out COMMAND ${CASE} 2 "--out" ${OUT}/h5 -- ${FDEM} mesh ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml)
+add_test(NAME cli_quiet_mesh COMMAND ${CASE} 0 "" ${OUT}/quiet -- ${FDEM} -q mesh ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml --out ${OUT}/quiet)
+set_tests_properties(cli_quiet_mesh PROPERTIES FAIL_REGULAR_EXPRESSION "info:")
+
+add_test(NAME docs_input_key_reference
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_schema_docs.sh ${FDEM} ${CMAKE_SOURCE_DIR}/docs/input.md)

@@ -173,7 +173,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"width_in_2d",
                 edit("span: 100 mm", "span: 100 mm\n  width: 100 mm"),
                 {"geometry.width"}}),
-    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.what); });
+    [](const ::testing::TestParamInfo<BadCase>& param_info) {
+      return std::string(param_info.param.what);
+    });
 
 TEST(Scene, WrongTypeIsRejected) {
   const std::string msg = errorOf(edit("span: 100 mm", "span: 100 mm\n  plies: 3"));
