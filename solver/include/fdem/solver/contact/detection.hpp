@@ -1,0 +1,51 @@
+// Contact detection, Munjiza's no-binary-search (NBS) idea: bin element bounding circles on a
+// grid of cells of size d = 2 (r_max + b), test each element against its own and neighbouring
+// cells; linear in the number of elements. Re-run only when the buffer b is used up.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "fdem/solver/parallel.hpp"
+
+namespace fdem::solver {
+
+// A candidate contact couple of two elements, first < second.
+struct Couple {
+  std::int32_t first = 0;
+  std::int32_t second = 0;
+  friend bool operator==(const Couple&, const Couple&) = default;
+  friend auto operator<=>(const Couple&, const Couple&) = default;
+};
+
+struct DetectionInput {
+  std::span<const double> x;                     // m, node coordinates, 2 per node
+  std::span<const std::int32_t> element_nodes;   // 3 per element
+  std::span<const std::int32_t> active;          // elements that may touch (e.g. surface elements)
+  std::span<const std::int32_t> contact_group;   // per element: couples only across groups
+  double buffer = 0.0;                           // m, b
+};
+
+// Keeps its work arrays between calls: after the first few detections it allocates nothing.
+class NbsDetector {
+ public:
+  // Couples (sorted, unique) of active elements of different contact groups whose bounding
+  // circles (centroid, largest centroid-to-node distance) are closer than 2b.
+  void detect(const DetectionInput& in, std::vector<Couple>& couples, PhaseTimers* timers = nullptr);
+
+  std::size_t cellCount() const { return cell_count_; }  // grid cells of the last detection
+
+ private:
+  std::vector<double> centre_;   // 2 per active element
+  std::vector<double> radius_;   // per active element
+  std::vector<std::int64_t> cell_of_;
+  std::vector<std::int32_t> cell_start_, order_;
+  std::size_t cell_count_ = 0;
+};
+
+// The same couples by testing every pair: O(N^2), for tests.
+std::vector<Couple> bruteForceCouples(const DetectionInput& in);
+
+}  // namespace fdem::solver

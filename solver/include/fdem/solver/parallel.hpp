@@ -1,0 +1,62 @@
+// The one parallel-for of the solver (OpenMP now, another backend later without touching physics
+// code), with a timer per labelled launch so the per-phase profile comes for free.
+#pragma once
+
+#include <omp.h>
+
+#include <chrono>
+#include <cstddef>
+#include <map>
+#include <string>
+
+namespace fdem::solver {
+
+// Accumulated wall time and launch count per phase label.
+class PhaseTimers {
+ public:
+  struct Entry {
+    double seconds = 0.0;
+    std::size_t launches = 0;
+  };
+  void add(const char* label, double seconds) {
+    Entry& e = entries_[label];
+    e.seconds += seconds;
+    e.launches += 1;
+  }
+  const std::map<std::string, Entry>& entries() const { return entries_; }
+  void clear() { entries_.clear(); }
+
+ private:
+  std::map<std::string, Entry> entries_;
+};
+
+// Times a scope into a PhaseTimers entry (timers may be null).
+class ScopedPhase {
+ public:
+  ScopedPhase(PhaseTimers* timers, const char* label)
+      : timers_(timers), label_(label), start_(std::chrono::steady_clock::now()) {}
+  ~ScopedPhase() {
+    if (timers_)
+      timers_->add(label_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  }
+  ScopedPhase(const ScopedPhase&) = delete;
+  ScopedPhase& operator=(const ScopedPhase&) = delete;
+
+ private:
+  PhaseTimers* timers_;
+  const char* label_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Calls body(i) for i in [0, n), statically scheduled: each index is done by exactly one thread
+// and no two indices write the same memory (the kernels' contract), so results do not depend on
+// the thread count.
+template <class Body>
+void parallelFor(PhaseTimers* timers, const char* label, std::size_t n, Body&& body) {
+  ScopedPhase phase(timers, label);
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
+}
+
+}  // namespace fdem::solver

@@ -1,0 +1,57 @@
+// The solver's state as structure-of-arrays: nodes and elements (triangles now, tetrahedra
+// later), each array with its dimensions, units and default. Kernels read and write these
+// through spans; nothing here allocates during a step.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace fdem::solver {
+
+// Vectors of `dim` components are interleaved per node: x[dim * i + k].
+struct NodeState {
+  int dim = 2;
+  std::vector<double> x0;        // m, reference coordinates [dim * n]
+  std::vector<double> x;         // m, current coordinates [dim * n]
+  std::vector<double> v;         // m/s, velocity at the last half step t - dt/2 [dim * n]
+  std::vector<double> f;         // N (N/m of depth in 2D), total force at time t [dim * n]
+  std::vector<double> mass;      // kg (kg/m in 2D), lumped [n]
+  std::vector<std::uint8_t> fixed;  // 1 where a dof's velocity is prescribed [dim * n], default 0
+  std::vector<double> fixed_velocity;  // m/s, the prescribed value where fixed [dim * n]
+  std::vector<std::int32_t> body;      // body index [n]
+
+  std::size_t count() const { return mass.size(); }
+};
+
+// Constant-strain triangles. Nodes are counter-clockwise in the reference configuration.
+struct ElementState {
+  static constexpr int kNodes = 3;
+  std::vector<std::int32_t> nodes;     // [3 * n]
+  std::vector<std::int32_t> material;  // index into the material table [n]
+  std::vector<std::int32_t> body;      // [n]
+  std::vector<std::int32_t> ply;       // [n], -1 outside the laminate
+  std::vector<double> inv_ref;         // 1/m, inverse of F0 = [X1-X0, X2-X0], row-major [4 * n]
+  std::vector<double> area0;           // m^2, reference area [n]
+  std::vector<double> stress;          // Pa, Cauchy stress xx, yy, xy, zz at time t [4 * n]
+  std::vector<double> strain_energy;   // J (J/m in 2D), hyperelastic energy stored at t [n]
+  std::vector<double> nodal_force;     // N, force on each of the 3 nodes, x and y [6 * n]
+  // Material history (viscoelastic internal variables): `history_stride` values per element,
+  // zero for elements whose law keeps none.
+  int history_stride = 0;
+  std::vector<double> history;  // [history_stride * n], default 0 (undeformed, relaxed)
+
+  std::size_t count() const { return area0.size(); }
+};
+
+// Node -> incident (element, local node) lists in CSR form: per-node gathers of element results
+// in a fixed order, so forces do not depend on the number of threads.
+struct NodeIncidence {
+  std::vector<std::int32_t> offsets;  // [n_nodes + 1]
+  std::vector<std::int32_t> entries;  // 3 * element + local node, grouped by node
+};
+
+NodeIncidence buildNodeIncidence(std::size_t node_count, const std::vector<std::int32_t>& element_nodes,
+                                 int nodes_per_element);
+
+}  // namespace fdem::solver
