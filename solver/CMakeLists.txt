@@ -6,5 +6,5 @@ target_include_directories(fdem_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 # gmsh reads the mesher's .msh (mesh_reader.cpp); OpenMP runs the kernels (and is how the reader
 # gives back the thread count gmsh resets).
 target_link_libraries(fdem_solver PUBLIC fdem_common OpenMP::OpenMP_CXX
-                                  PRIVATE Gmsh::Gmsh VTK::CommonCore VTK::CommonDataModel VTK::IOXML
+                                  PRIVATE Gmsh::Gmsh Eigen3::Eigen VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                                           nlohmann_json::nlohmann_json fdem_warnings)

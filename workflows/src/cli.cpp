@@ -34,6 +34,14 @@ int runCli(int argc, char** argv) {
       "--keep-failed", mesh.keep_failed,
       "Write the outputs even when a mesh check fails (for inspection); exit code stays 2");
 
+  SolveOptions solve;
+  auto* solve_cmd = app.add_subcommand("solve", "Run the explicit FEM-DEM simulation of a scene on its mesh");
+  solve_cmd->add_option("scene", solve.scene, "Scene file (YAML)")->required();
+  solve_cmd->add_option("--mesh", solve.mesh, "Mesh from `fdem mesh` (DIR/mesh.msh)")->required();
+  solve_cmd->add_option("--out", solve.out, "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json)")
+      ->required();
+  solve_cmd->add_option("--threads", solve.threads, "OpenMP threads (default: solver.threads, or all cores)");
+
   CheckCommandOptions check;
   bool print_schema = false;
   auto* check_cmd = app.add_subcommand("check", "Validate a scene file without running anything");
@@ -54,6 +62,7 @@ int runCli(int argc, char** argv) {
                            : log::Verbosity::Normal);
   try {
     if (*mesh_cmd) return meshCommand(mesh);
+    if (*solve_cmd) return solveCommand(solve);
     if (*check_cmd) {
       if (print_schema) {
         std::cout << sceneSchema().markdown();

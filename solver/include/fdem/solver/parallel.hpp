@@ -4,6 +4,7 @@
 
 #include <omp.h>
 
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <map>
@@ -57,6 +58,25 @@ void parallelFor(PhaseTimers* timers, const char* label, std::size_t n, Body&& b
   const auto count = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
+}
+
+// Sum of term(i) for i in [0, n) in a fixed association (64 blocks, each summed in order, then
+// the blocks in order): the same bits whatever the thread count, and no allocation.
+template <class Term>
+double parallelSum(std::size_t n, Term&& term) {
+  constexpr std::ptrdiff_t kBlocks = 64;
+  std::array<double, kBlocks> partial{};
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    const std::ptrdiff_t lo = count * b / kBlocks, hi = count * (b + 1) / kBlocks;
+    double s = 0.0;
+    for (std::ptrdiff_t i = lo; i < hi; ++i) s += term(static_cast<std::size_t>(i));
+    partial[static_cast<std::size_t>(b)] = s;
+  }
+  double total = 0.0;
+  for (double s : partial) total += s;
+  return total;
 }
 
 }  // namespace fdem::solver

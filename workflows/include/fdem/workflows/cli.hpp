@@ -23,4 +23,12 @@ struct CheckCommandOptions {
 };
 int checkCommand(const CheckCommandOptions& options);
 
+struct SolveOptions {
+  std::string scene;
+  std::string mesh;
+  std::string out;
+  int threads = 0;  // 0: the scene's solver.threads, or all cores
+};
+int solveCommand(const SolveOptions& options);
+
 }  // namespace fdem::workflows

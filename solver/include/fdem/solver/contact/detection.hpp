@@ -43,6 +43,27 @@ class NbsDetector {
   std::vector<std::int64_t> cell_of_;
   std::vector<std::int32_t> cell_start_, order_;
   std::size_t cell_count_ = 0;
+
+  // One binned element, what the search reads: contiguous in cell order.
+  struct Slot {
+    double x, y;  // m, centroid
+    double r;     // m, bounding radius
+    std::int32_t element, group;
+  };
+  // Box of the centroids, largest radius and count of the elements that can be binned.
+  struct Bounds {
+    double lo_x, lo_y, hi_x, hi_y, r_max;
+    std::size_t valid;
+  };
+  // Per-thread part of the passes.
+  struct Chunk {
+    Bounds bounds;
+    std::vector<std::int32_t> cursor;  // per cell: its count, then where its next slot goes
+    std::vector<Couple> couples;       // found by this thread (the first writes to the output)
+    std::vector<Couple> candidates;    // one element's partners before sorting
+  };
+  std::vector<Slot> slots_;    // per binned element
+  std::vector<Chunk> chunks_;  // per thread
 };
 
 // The same couples by testing every pair: O(N^2), for tests.

@@ -50,5 +50,9 @@ constexpr int pronyHistoryStride(std::size_t terms) { return static_cast<int>(4 
 // element's history slice, updated in place. Plane strain (F_zz = 1) only.
 Stress2 viscoelasticStress(const Mat2& F, const Mat2& D, double dt, const PronyParams& p,
                            std::span<double> history);
+// Long-term (fully relaxed) stored energy per reference area (per unit depth), plane strain:
+// G_inf/2 (tr B-bar - 3) + K/4 (J^2 - 1 - 2 ln J), B-bar = J^(-2/3) B with B_zz = 1. The exact
+// energy when all g_i = 0; otherwise the element kernel's estimate of the recoverable part.
+double viscoelasticEnergyDensity(const Mat2& F, const PronyParams& p);
 
 }  // namespace fdem::solver

@@ -1,0 +1,50 @@
+// The simulation model assembled from a scene and its mesh: state arrays, the material table,
+// boundary conditions from the mesh's physical groups, initial velocities, and which elements
+// may come into contact with which.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fdem/common/scene.hpp"
+#include "fdem/solver/kernels/element_forces.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/state.hpp"
+
+namespace fdem::solver {
+
+struct BodyInfo {
+  std::string name;      // "laminate", "support_<name>", "impactor"
+  bool is_impactor = false;
+  bool rigid = false;    // moves as a rigid body (impactor with rigid: true or a rigid material)
+};
+
+struct SolverModel {
+  NodeState nodes;
+  ElementState elements;
+  NodeIncidence incidence;
+  std::vector<MaterialLaw> laws;           // indexed by elements.material
+  std::vector<std::string> material_names;  // same indexing
+  std::vector<double> law_stiffness;       // Pa, representative E of each law (dt, penalties)
+  std::vector<BodyInfo> bodies;
+  PlaneKind plane = PlaneKind::Strain;
+  double depth = 1.0;  // m
+  std::array<double, 2> gravity{0.0, 0.0};  // m/s2
+
+  // Contact: elements on a body's surface, their contact group (the body) and penalty (Pa).
+  std::vector<std::int32_t> contact_active;
+  std::vector<std::int32_t> contact_group;  // per element, -1: never in contact
+  std::vector<double> contact_penalty;      // per element
+  double friction = 0.0;
+
+  std::vector<std::size_t> element_tags;  // gmsh tags, for messages
+  std::vector<std::size_t> node_tags;
+  std::vector<std::int32_t> impactor_nodes;  // empty without an impactor
+  std::size_t history_terms = 0;             // Prony terms of the widest viscoelastic law
+};
+
+// Builds the model; InputError (naming the scene or mesh file, the key and the group) when the
+// mesh lacks a group the scene names, or a material cannot be simulated.
+SolverModel buildModel(const Scene& scene, const MeshModel& mesh);
+
+}  // namespace fdem::solver

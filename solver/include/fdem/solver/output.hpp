@@ -1,0 +1,45 @@
+// What a run writes for ParaView and for postprocess: frames (frame_NNNNN.vtu listed in
+// frames.pvd with their times), energy.csv, impactor.csv and run.json, each written under a
+// temporary name and renamed, so a killed run leaves only whole files.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fdem/solver/energy.hpp"
+#include "fdem/solver/model.hpp"
+
+namespace fdem::solver {
+
+struct ImpactorSample {
+  double time = 0.0;
+  double force[2] = {0, 0};     // N/m (per unit depth) in 2D: the contact force on the impactor
+  double position[2] = {0, 0};  // m, centre of mass
+  double velocity[2] = {0, 0};  // m/s, of the centre of mass
+};
+
+struct EnergySample {
+  double time = 0.0;
+  EnergyLedger ledger;
+};
+
+class ResultsWriter {
+ public:
+  explicit ResultsWriter(std::filesystem::path dir);
+  // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten.
+  void writeFrame(double time, const SolverModel& model);
+  void writeEnergy(const std::vector<EnergySample>& samples);
+  void writeImpactor(const std::vector<ImpactorSample>& samples);
+  void writeRunJson(const nlohmann::json& run);
+  std::size_t frameCount() const { return frames_.size(); }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+}  // namespace fdem::solver

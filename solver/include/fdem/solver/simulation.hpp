@@ -1,0 +1,112 @@
+// The explicit FEM-DEM time loop: one step is a short list of verbs (detect contact, internal
+// forces, contact forces, external forces, integrate, book energy), each a call into its kernel.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fdem/common/scene.hpp"
+#include "fdem/solver/contact/detection.hpp"
+#include "fdem/solver/contact/forces.hpp"
+#include "fdem/solver/energy.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/output.hpp"
+#include "fdem/solver/parallel.hpp"
+#include "fdem/solver/time_step.hpp"
+
+namespace fdem::solver {
+
+struct SimulationSettings {
+  double dt = 0.0;  // s, the step used
+  double end_time = 0.0;
+  double output_interval = 0.0;
+  double energy_tolerance = 0.05;
+  double contact_buffer = 0.0;  // m
+  double tangential_penalty_ratio = 1.0;
+};
+
+// Chooses dt from the scene (safety x computed limit, or the user's dt, refused above the limit
+// unless forced) and the other settings; InputError for a refused dt.
+SimulationSettings settingsFor(const Scene& scene, const SolverModel& model, StableStep* limit = nullptr);
+
+// Why a run stopped early; empty when it ran to the end.
+struct StopReason {
+  std::string message;
+};
+
+class Simulation {
+ public:
+  Simulation(SolverModel model, SimulationSettings settings);
+
+  // Advances one step of dt. Returns a stop reason when the state went bad (NaN, inverted
+  // element, runaway energy); the state is then left as it was before the step.
+  std::optional<StopReason> step();
+
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  const SolverModel& model() const { return model_; }
+  SolverModel& model() { return model_; }
+  const EnergyLedger& ledger() const { return ledger_; }
+  const SimulationSettings& settings() const { return settings_; }
+  ImpactorSample impactorSample() const;
+  const PhaseTimers& timers() const { return timers_; }
+  std::size_t couples() const { return couples_.size(); }
+  std::int64_t detections() const { return detections_; }
+
+ private:
+  void detectContactIfNeeded();
+  std::optional<StopReason> computeInternalForces();
+  void computeContact();
+  void integrate();
+  std::optional<StopReason> bookEnergy();
+
+  SolverModel model_;
+  SimulationSettings settings_;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  EnergyLedger ledger_;
+  PhaseTimers timers_;
+
+  // Force arrays at this step and the last (for the trapezoidal work), and the last displacement.
+  std::vector<double> f_internal_, f_internal_prev_;
+  std::vector<double> f_contact_n_, f_contact_n_prev_, f_contact_t_, f_contact_t_prev_;
+  std::vector<double> f_external_, f_external_prev_;
+  std::vector<double> x_prev_, v_prev_;
+  // Dofs whose prescribed velocity is not zero, and the total force on each at the last step: the
+  // work of their reactions is external work.
+  std::vector<std::size_t> driven_dofs_;
+  std::vector<double> driven_force_prev_;
+
+  // Contact.
+  NbsDetector detector_;
+  std::vector<Couple> couples_, new_couples_;
+  std::vector<CoupleHistory> history_, new_history_;
+  std::vector<CoupleForces> couple_forces_;
+  double motion_since_detection_ = 0.0;
+  std::int64_t detections_ = 0;
+  bool first_step_ = true;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  std::string scene_file, scene_hash, mesh_file, mesh_hash;
+  bool progress = true;
+};
+
+struct RunSummary {
+  std::int64_t steps = 0;
+  double dt = 0.0;
+  double wall_seconds = 0.0;
+  double element_steps_per_second = 0.0;
+  double energy_balance_error = 0.0;
+  std::size_t frames = 0;
+  std::optional<StopReason> stopped;
+};
+
+// Runs a scene's simulation to its end time, writing frames, energy.csv, impactor.csv, run.json.
+RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions& options);
+
+}  // namespace fdem::solver

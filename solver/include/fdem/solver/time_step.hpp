@@ -1,0 +1,26 @@
+// The stable time step of central differences, dt < 2 / omega_max (PHYSICS.md section 1): the
+// elastic omega_max of the whole mesh by Lanczos iteration, and the contact penalty's
+// omega = (2 / h_min) sqrt(p / rho) on contact elements; and, for verification, omega_max by plain
+// power iteration on the force kernel itself.
+#pragma once
+
+#include <cstddef>
+
+#include "fdem/solver/model.hpp"
+
+namespace fdem::solver {
+
+struct StableStep {
+  double dt = 0.0;          // s, the stable limit (before the safety factor)
+  std::size_t controlling_element = 0;  // the contact element that sets dt, when contact does
+  double elastic_dt = 0.0;  // s, 2 / omega_max of the elastic mesh alone
+};
+
+// contact_penalty_factor > 0 adds the contact penalty bound on contact-active elements.
+StableStep stableTimeStep(const SolverModel& model, double contact_penalty_factor);
+
+// omega_max^2 = the largest eigenvalue of M^-1 K at the reference configuration (K from finite
+// differences of the element forces), by power iteration; 2 / omega_max is the exact limit.
+double maxFrequencyByPowerIteration(const SolverModel& model, int iterations = 200);
+
+}  // namespace fdem::solver

@@ -1,0 +1,280 @@
+// Munjiza-NBS contact detection (PHYSICS.md section 5): bounding circles binned by a counting sort
+// on a grid of cells 2 (r_max + b) wide, each element searched in the 3x3 cells around its own.
+#include "fdem/solver/contact/detection.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace fdem::solver {
+namespace {
+
+// Cells are made this much wider than 2 (r_max + b) so that rounding in the cell coordinates can
+// never put a kept pair two cells apart (the error is a few ulps of a coordinate below 2^30).
+constexpr double kCellMargin = 1e-5;
+// Cell coordinates are clamped here: clamping only merges far cells, it never separates two
+// neighbours, so a fragment flown far away costs a crowded border cell, not a wrong answer.
+constexpr std::int64_t kMaxCell = std::int64_t{1} << 30;
+// Above this many cells per binned element the dense grid is mostly empty (a far-away fragment
+// stretches the box): the cells are then hashed into a table of 2-4 buckets per element instead.
+constexpr std::int64_t kDenseCellsPerElement = 4;
+constexpr std::int64_t kDenseCellsSlack = 16;
+
+struct Circle {
+  double x, y, r;
+};
+
+// Centroid and largest centroid-to-node distance. Brute force and NBS both call this, so they
+// compare the very same numbers.
+Circle boundingCircle(const DetectionInput& in, std::int32_t element) {
+  const auto e = static_cast<std::size_t>(element);
+  const std::size_t a = 2 * static_cast<std::size_t>(in.element_nodes[3 * e]);
+  const std::size_t b = 2 * static_cast<std::size_t>(in.element_nodes[3 * e + 1]);
+  const std::size_t c = 2 * static_cast<std::size_t>(in.element_nodes[3 * e + 2]);
+  const double cx = (in.x[a] + in.x[b] + in.x[c]) / 3.0;
+  const double cy = (in.x[a + 1] + in.x[b + 1] + in.x[c + 1]) / 3.0;
+  double r2 = 0.0;
+  for (const std::size_t n : {a, b, c}) {
+    const double dx = in.x[n] - cx, dy = in.x[n + 1] - cy;
+    r2 = std::max(r2, dx * dx + dy * dy);
+  }
+  return {cx, cy, std::sqrt(r2)};
+}
+
+// A circle with a non-finite centre could never pass the criterion anyway (NaN compares false,
+// inf - inf is NaN); leaving it out explicitly keeps it out of the grid bounds too.
+bool isFinite(const Circle& c) {
+  return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.r);
+}
+
+// |c_i - c_j| < r_i + r_j + 2b, squared to spare a root per pair; reach <= 0 (a negative buffer)
+// keeps nothing rather than flipping sign when squared. dx, dy and reach are formed by the callers
+// in the same order of operations, and addition commutes exactly, so both paths agree to the bit.
+inline bool closeEnough(double dx, double dy, double reach) {
+  return reach > 0.0 && dx * dx + dy * dy < reach * reach;
+}
+
+inline std::int64_t cellCoord(double v, double lo, double inv_d) {
+  const double u = std::floor((v - lo) * inv_d);
+  if (!(u > 0.0)) return 0;  // also NaN, from an infinite cell size
+  if (u >= static_cast<double>(kMaxCell)) return kMaxCell;
+  return static_cast<std::int64_t>(u);
+}
+
+// The splitmix64 finaliser: neighbouring cells land in unrelated buckets.
+inline std::size_t bucketOf(std::int64_t ix, std::int64_t iy, int shift) {
+  std::uint64_t h = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ULL;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebULL;
+  h ^= h >> 31;
+  return static_cast<std::size_t>(h >> shift);
+}
+
+struct Grid {
+  double lo_x, lo_y, inv_d;
+  std::int64_t nx, ny;
+  bool dense;
+  int shift;  // hashed: bucket = top (64 - shift) bits of the hash
+
+  std::size_t cellOf(double x, double y) const {
+    const std::int64_t ix = cellCoord(x, lo_x, inv_d), iy = cellCoord(y, lo_y, inv_d);
+    return dense ? static_cast<std::size_t>(ix * ny + iy) : bucketOf(ix, iy, shift);
+  }
+
+  // Calls visit(begin, end) on slot ranges that together hold every element binned in the 3x3
+  // cells around (x, y), each element once. Dense: cells are numbered column by column, so each
+  // column of 3 cells is one range. Hashed: up to 9 buckets, a bucket shared by two of the cells
+  // visited once; a bucket also holds elements of unrelated cells, which the criterion rejects.
+  template <class Visit>
+  void forNeighbours(double x, double y, std::span<const std::int32_t> cell_start,
+                     Visit&& visit) const {
+    const std::int64_t ix = cellCoord(x, lo_x, inv_d), iy = cellCoord(y, lo_y, inv_d);
+    const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min(ix + 1, nx - 1);
+    const std::int64_t y0 = std::max<std::int64_t>(iy - 1, 0), y1 = std::min(iy + 1, ny - 1);
+    if (dense) {
+      for (std::int64_t cx = x0; cx <= x1; ++cx) {
+        const auto first = static_cast<std::size_t>(cx * ny + y0);
+        const auto last = static_cast<std::size_t>(cx * ny + y1);
+        visit(cell_start[first], cell_start[last + 1]);
+      }
+      return;
+    }
+    std::size_t seen[9];
+    int count = 0;
+    for (std::int64_t cx = x0; cx <= x1; ++cx) {
+      for (std::int64_t cy = y0; cy <= y1; ++cy) {
+        const std::size_t b = bucketOf(cx, cy, shift);
+        if (std::find(seen, seen + count, b) != seen + count) continue;
+        seen[count++] = b;
+        visit(cell_start[b], cell_start[b + 1]);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
+                         PhaseTimers* timers) {
+  couples.clear();
+  cell_count_ = 0;
+
+  // Searching elements in increasing index, each keeping only partners of larger index, makes
+  // every pair tested once and the output come out sorted with no final sort of all couples
+  // (at 1M elements that sort would cost more than the whole search).
+  std::span<const std::int32_t> ids = in.active;
+  if (std::adjacent_find(ids.begin(), ids.end(), std::greater_equal<>()) != ids.end()) {
+    order_.assign(ids.begin(), ids.end());
+    std::sort(order_.begin(), order_.end());
+    order_.erase(std::unique(order_.begin(), order_.end()), order_.end());
+    ids = order_;
+  }
+  const std::size_t n = ids.size();
+  if (n < 2) return;
+
+  const std::size_t chunk_count =
+      std::min(n, static_cast<std::size_t>(std::max(omp_get_max_threads(), 1)));
+  if (chunks_.size() < chunk_count) chunks_.resize(chunk_count);
+  const auto chunkBegin = [&](std::size_t c) { return n * c / chunk_count; };
+  centre_.resize(2 * n);
+  radius_.resize(n);
+  cell_of_.resize(n);
+
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  parallelFor(timers, "detect.circles", chunk_count, [&](std::size_t c) {
+    Bounds& k = chunks_[c].bounds;
+    k = {kInf, kInf, -kInf, -kInf, 0.0, 0};
+    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
+      const Circle circle = boundingCircle(in, ids[p]);
+      centre_[2 * p] = circle.x;
+      centre_[2 * p + 1] = circle.y;
+      radius_[p] = circle.r;
+      const bool valid = isFinite(circle);
+      cell_of_[p] = valid ? 0 : -1;
+      if (!valid) continue;
+      k.lo_x = std::min(k.lo_x, circle.x);
+      k.lo_y = std::min(k.lo_y, circle.y);
+      k.hi_x = std::max(k.hi_x, circle.x);
+      k.hi_y = std::max(k.hi_y, circle.y);
+      k.r_max = std::max(k.r_max, circle.r);
+      ++k.valid;
+    }
+  });
+  Bounds all = chunks_[0].bounds;
+  for (std::size_t c = 1; c < chunk_count; ++c) {
+    const Bounds& k = chunks_[c].bounds;
+    all.lo_x = std::min(all.lo_x, k.lo_x);
+    all.lo_y = std::min(all.lo_y, k.lo_y);
+    all.hi_x = std::max(all.hi_x, k.hi_x);
+    all.hi_y = std::max(all.hi_y, k.hi_y);
+    all.r_max = std::max(all.r_max, k.r_max);
+    all.valid += k.valid;
+  }
+  const double two_b = 2.0 * in.buffer;
+  const double d = 2.0 * (all.r_max + in.buffer) * (1.0 + kCellMargin);
+  // No pair can be closer than r_i + r_j + 2b <= d <= 0.
+  if (all.valid < 2 || !(d > 0.0)) return;
+
+  Grid grid{};
+  grid.lo_x = all.lo_x;
+  grid.lo_y = all.lo_y;
+  grid.inv_d = 1.0 / d;  // 0 for an infinite buffer: one cell, every pair a candidate
+  grid.nx = cellCoord(all.hi_x, grid.lo_x, grid.inv_d) + 1;
+  grid.ny = cellCoord(all.hi_y, grid.lo_y, grid.inv_d) + 1;
+  const auto valid = static_cast<std::int64_t>(all.valid);
+  grid.dense = grid.nx * grid.ny <= kDenseCellsPerElement * valid + kDenseCellsSlack;
+  if (grid.dense) {
+    cell_count_ = static_cast<std::size_t>(grid.nx * grid.ny);
+  } else {
+    cell_count_ = std::bit_ceil(static_cast<std::size_t>(2 * valid));
+    grid.shift = 64 - std::countr_zero(cell_count_);
+  }
+
+  parallelFor(timers, "detect.cells", chunk_count, [&](std::size_t c) {
+    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p)
+      if (cell_of_[p] >= 0)
+        cell_of_[p] = static_cast<std::int64_t>(grid.cellOf(centre_[2 * p], centre_[2 * p + 1]));
+  });
+
+  {
+    // Counting sort: counts, running ends, then a backward scatter that leaves each cell's
+    // elements in increasing index and cell_start_ at the cells' starts.
+    ScopedPhase phase(timers, "detect.bin");
+    cell_start_.assign(cell_count_ + 1, 0);
+    for (std::size_t p = 0; p < n; ++p)
+      if (cell_of_[p] >= 0) ++cell_start_[static_cast<std::size_t>(cell_of_[p])];
+    std::int32_t end = 0;
+    for (std::size_t cell = 0; cell <= cell_count_; ++cell) cell_start_[cell] = end += cell_start_[cell];
+    slots_.resize(all.valid);
+    for (std::size_t p = n; p-- > 0;) {
+      if (cell_of_[p] < 0) continue;
+      const std::size_t slot = --cell_start_[static_cast<std::size_t>(cell_of_[p])];
+      slots_[slot] = {centre_[2 * p], centre_[2 * p + 1], radius_[p], ids[p],
+                      in.contact_group[static_cast<std::size_t>(ids[p])]};
+    }
+  }
+
+  parallelFor(timers, "detect.search", chunk_count, [&](std::size_t c) {
+    std::vector<Couple>& out = chunks_[c].couples;
+    out.clear();
+    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
+      if (cell_of_[p] < 0) continue;
+      const std::int32_t i = ids[p];
+      const std::int32_t group = in.contact_group[static_cast<std::size_t>(i)];
+      const double x = centre_[2 * p], y = centre_[2 * p + 1], r = radius_[p];
+      const std::size_t first_new = out.size();
+      grid.forNeighbours(x, y, cell_start_, [&](std::int32_t begin, std::int32_t end) {
+        for (const Slot& s : std::span(slots_).subspan(begin, end - begin))
+          if (s.element > i && s.group != group && closeEnough(x - s.x, y - s.y, r + s.r + two_b))
+            out.push_back({i, s.element});
+      });
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first_new), out.end());
+    }
+  });
+
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < chunk_count; ++c) total += chunks_[c].couples.size();
+  couples.resize(total);
+  parallelFor(timers, "detect.gather", chunk_count, [&](std::size_t c) {
+    std::size_t offset = 0;
+    for (std::size_t k = 0; k < c; ++k) offset += chunks_[k].couples.size();
+    std::copy(chunks_[c].couples.begin(), chunks_[c].couples.end(),
+              couples.begin() + static_cast<std::ptrdiff_t>(offset));
+  });
+  assert(std::adjacent_find(couples.begin(), couples.end(), std::greater_equal<>()) ==
+         couples.end());
+}
+
+std::vector<Couple> bruteForceCouples(const DetectionInput& in) {
+  const std::size_t n = in.active.size();
+  std::vector<Circle> circles(n);
+  for (std::size_t p = 0; p < n; ++p) circles[p] = boundingCircle(in, in.active[p]);
+  const double two_b = 2.0 * in.buffer;
+  std::vector<Couple> couples;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (!isFinite(circles[p])) continue;
+    const std::int32_t i = in.active[p];
+    for (std::size_t q = p + 1; q < n; ++q) {
+      const std::int32_t j = in.active[q];
+      if (!isFinite(circles[q]) ||
+          in.contact_group[static_cast<std::size_t>(i)] == in.contact_group[static_cast<std::size_t>(j)])
+        continue;
+      const Circle& a = circles[p];
+      const Circle& b = circles[q];
+      if (closeEnough(a.x - b.x, a.y - b.y, a.r + b.r + two_b))
+        couples.push_back({std::min(i, j), std::max(i, j)});
+    }
+  }
+  std::sort(couples.begin(), couples.end());
+  couples.erase(std::unique(couples.begin(), couples.end()), couples.end());
+  return couples;
+}
+
+}  // namespace fdem::solver

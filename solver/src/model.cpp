@@ -1,0 +1,239 @@
+// Assembles the solver's model from a scene and the mesher's mesh: material table, lumped masses,
+// supports from physical groups, the impactor's initial velocity, the contact surfaces.
+#include "fdem/solver/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "fdem/common/error.hpp"
+
+namespace fdem::solver {
+namespace {
+
+[[noreturn]] void meshError(const MeshModel& mesh, const std::string& message) {
+  throw InputError(mesh.file, message);
+}
+
+MaterialLaw lawFor(const Material& m, PlaneKind plane) {
+  MaterialLaw law;
+  law.density = m.density;
+  switch (m.model) {
+    case MaterialModel::NeoHookean: {
+      law.kind = LawKind::NeoHookean;
+      const double lambda = m.lambda(), mu = m.mu();
+      law.neo_hookean.mu = mu;
+      law.neo_hookean.lambda = plane == PlaneKind::Stress ? 2.0 * mu * lambda / (lambda + 2.0 * mu) : lambda;
+      break;
+    }
+    case MaterialModel::Viscoelastic:
+      law.kind = LawKind::Viscoelastic;
+      law.prony.bulk = m.bulk_modulus;
+      law.prony.long_term_shear = m.long_term_shear_modulus;
+      for (const PronyTerm& t : m.prony) {
+        law.prony.shear.push_back(t.shear_modulus);
+        law.prony.decay.push_back(t.decay_rate);
+      }
+      break;
+    case MaterialModel::Rigid:
+      law.kind = LawKind::Rigid;
+      break;
+  }
+  return law;
+}
+
+const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std::string& group,
+                                                const std::string& scene_key) {
+  auto it = mesh.node_sets.find(group);
+  if (it == mesh.node_sets.end() || it->second.empty())
+    meshError(mesh, fmt::format("the physical group '{}' that {} asks for is missing; re-mesh the scene with "
+                                "`fdem mesh` (groups present: {})",
+                                group, scene_key, [&] {
+                                  std::string names;
+                                  for (const auto& [n, s] : mesh.node_sets) names += (names.empty() ? "" : ", ") + n;
+                                  return names;
+                                }()));
+  return it->second;
+}
+
+void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set, bool fix_x, bool fix_y) {
+  for (std::int32_t n : set) {
+    if (fix_x) nodes.fixed[2 * n] = 1;
+    if (fix_y) nodes.fixed[2 * n + 1] = 1;
+  }
+}
+
+}  // namespace
+
+SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
+  if (mesh.dimension != 2 || scene.geometry.dimension != SpatialDimension::Two)
+    throw InputError(InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
+                     "2d: the solver computes 2D cross-sections (plane strain or plane stress); 3D meshes "
+                     "are for preview until the tetrahedral solver lands");
+  // The mesh must be the scene's: same plies in the same order, an impactor if the scene has one.
+  if (mesh.ply_names.size() != scene.geometry.plies.size())
+    meshError(mesh, fmt::format("has {} plies, the scene {} has {}: mesh this scene with `fdem mesh`",
+                                mesh.ply_names.size(), scene.file, scene.geometry.plies.size()));
+  for (std::size_t i = 0; i < mesh.ply_names.size(); ++i) {
+    if (mesh.ply_names[i] != scene.geometry.plies[i].name)
+      meshError(mesh, fmt::format("ply {} is '{}', the scene's geometry.plies[{}] is '{}'", i, mesh.ply_names[i], i,
+                                  scene.geometry.plies[i].name));
+  }
+  const int impactor_body = mesh.bodyIndex("impactor");
+  if (scene.impactor.present != (impactor_body >= 0))
+    meshError(mesh, scene.impactor.present ? "has no 'impactor' group but the scene has an impactor"
+                                           : "has an 'impactor' group but the scene has none");
+
+  SolverModel model;
+  model.plane = scene.geometry.formulation == Formulation::PlaneStress ? PlaneKind::Stress : PlaneKind::Strain;
+  model.depth = scene.geometry.formulation == Formulation::PlaneStress ? scene.geometry.depth : 1.0;
+  model.gravity = {scene.solver.gravity[0], scene.solver.gravity[1]};
+  model.friction = scene.solver.contact.friction;
+
+  // Bodies and the material of each.
+  std::vector<std::string> body_material(mesh.body_names.size());
+  for (std::size_t b = 0; b < mesh.body_names.size(); ++b) {
+    BodyInfo info;
+    info.name = mesh.body_names[b];
+    if (info.name == "impactor") {
+      info.is_impactor = true;
+      body_material[b] = scene.impactor.material;
+      info.rigid = scene.impactor.rigid || scene.material(scene.impactor.material).model == MaterialModel::Rigid;
+    } else if (info.name.rfind("support_", 0) == 0) {
+      const std::string support = info.name.substr(8);
+      auto it = std::find_if(scene.geometry.supports.begin(), scene.geometry.supports.end(),
+                             [&](const Support& s) { return s.name == support; });
+      if (it == scene.geometry.supports.end() || it->type != SupportType::RubberStrip)
+        meshError(mesh, "body '" + info.name + "' is not a rubber strip of the scene");
+      body_material[b] = it->material;
+    }
+    model.bodies.push_back(info);
+  }
+
+  // Material table: one law per scene material used.
+  std::map<std::string, std::int32_t> law_index;
+  auto lawOf = [&](const std::string& name) {
+    auto [it, inserted] = law_index.try_emplace(name, static_cast<std::int32_t>(model.laws.size()));
+    if (inserted) {
+      const Material& m = scene.material(name);
+      model.laws.push_back(lawFor(m, model.plane));
+      model.material_names.push_back(name);
+      model.law_stiffness.push_back(m.stiffness());
+      model.history_terms = std::max(model.history_terms, m.prony.size());
+    }
+    return it->second;
+  };
+
+  // Nodes.
+  const std::size_t nn = mesh.nodeCount();
+  NodeState& nodes = model.nodes;
+  nodes.dim = 2;
+  nodes.x0 = mesh.x;
+  nodes.x = mesh.x;
+  nodes.v.assign(2 * nn, 0.0);
+  nodes.f.assign(2 * nn, 0.0);
+  nodes.mass.assign(nn, 0.0);
+  nodes.fixed.assign(2 * nn, 0);
+  nodes.fixed_velocity.assign(2 * nn, 0.0);
+  nodes.body.assign(nn, -1);
+
+  // Elements.
+  const std::size_t ne = mesh.cellCount();
+  ElementState& el = model.elements;
+  el.nodes = mesh.cell_nodes;
+  el.material.resize(ne);
+  el.body = mesh.cell_body;
+  el.ply = mesh.cell_ply;
+  el.inv_ref.resize(4 * ne);
+  el.area0.resize(ne);
+  el.stress.assign(4 * ne, 0.0);
+  el.strain_energy.assign(ne, 0.0);
+  el.nodal_force.assign(6 * ne, 0.0);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int ply = mesh.cell_ply[e];
+    const std::string& material =
+        ply >= 0 ? scene.geometry.plies[ply].material : body_material[mesh.cell_body[e]];
+    el.material[e] = lawOf(material);
+    const std::int32_t* c = &el.nodes[3 * e];
+    if (!referenceGeometry(&mesh.x[2 * c[0]], &mesh.x[2 * c[1]], &mesh.x[2 * c[2]], &el.inv_ref[4 * e], el.area0[e]))
+      meshError(mesh, fmt::format("element {} is degenerate or clockwise", mesh.cell_tags[e]));
+    const double m = model.laws[el.material[e]].density * el.area0[e] * model.depth / 3.0;
+    for (int k = 0; k < 3; ++k) {
+      nodes.mass[c[k]] += m;
+      nodes.body[c[k]] = mesh.cell_body[e];
+    }
+  }
+  el.history_stride = model.history_terms > 0 ? pronyHistoryStride(model.history_terms) : 0;
+  el.history.assign(static_cast<std::size_t>(el.history_stride) * ne, 0.0);
+  model.incidence = buildNodeIncidence(nn, el.nodes, 3);
+  model.element_tags = mesh.cell_tags;
+  model.node_tags = mesh.node_tags;
+
+  // Supports from the mesh's groups.
+  for (std::size_t k = 0; k < scene.geometry.supports.size(); ++k) {
+    const Support& s = scene.geometry.supports[k];
+    const std::string key = fmt::format("geometry.supports[{}] ({})", k, s.name);
+    switch (s.type) {
+      case SupportType::Simple:  // a roller: the vertical displacement is held
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), false, true);
+        break;
+      case SupportType::Clamped:
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), true, true);
+        break;
+      case SupportType::RubberStrip:
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name + "_base", key), true, true);
+        break;
+    }
+  }
+  if (scene.geometry.symmetry == Symmetry::Half)
+    fixDofs(nodes, requireNodeSet(mesh, "symmetry_x", "geometry.symmetry"), true, false);
+
+  // The impactor's initial velocity: speed along the direction tilted `angle` from the downward
+  // normal towards +x.
+  if (impactor_body >= 0) {
+    const double vx = scene.impactor.speed * std::sin(scene.impactor.angle);
+    const double vy = -scene.impactor.speed * std::cos(scene.impactor.angle);
+    for (std::size_t n = 0; n < nn; ++n) {
+      if (nodes.body[n] != impactor_body) continue;
+      model.impactor_nodes.push_back(static_cast<std::int32_t>(n));
+      if (!nodes.fixed[2 * n]) nodes.v[2 * n] = vx;
+      if (!nodes.fixed[2 * n + 1]) nodes.v[2 * n + 1] = vy;
+    }
+  }
+
+  // Contact: surface elements (an edge used by no other element of the same contact group).
+  // Bonded bodies (the laminate and its rubber strips) form one group, the impactor another.
+  model.contact_group.assign(ne, -1);
+  model.contact_penalty.assign(ne, 0.0);
+  for (std::size_t e = 0; e < ne; ++e) {
+    model.contact_group[e] = mesh.cell_body[e] == impactor_body ? 1 : 0;
+    model.contact_penalty[e] = scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
+  }
+  if (impactor_body >= 0) {
+    std::unordered_map<std::uint64_t, int> edge_uses;
+    edge_uses.reserve(3 * ne);
+    auto key = [](std::int32_t a, std::int32_t b) {
+      if (a > b) std::swap(a, b);
+      return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+    };
+    for (std::size_t e = 0; e < ne; ++e) {
+      const std::int32_t* c = &el.nodes[3 * e];
+      for (int k = 0; k < 3; ++k) edge_uses[key(c[k], c[(k + 1) % 3])] += 1;
+    }
+    for (std::size_t e = 0; e < ne; ++e) {
+      const std::int32_t* c = &el.nodes[3 * e];
+      for (int k = 0; k < 3; ++k) {
+        if (edge_uses[key(c[k], c[(k + 1) % 3])] == 1) {
+          model.contact_active.push_back(static_cast<std::int32_t>(e));
+          break;
+        }
+      }
+    }
+  }
+  return model;
+}
+
+}  // namespace fdem::solver

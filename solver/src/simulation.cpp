@@ -1,0 +1,378 @@
+// The time loop of the explicit solver and the run driver around it (output times, progress,
+// stop conditions, run.json).
+#include "fdem/solver/simulation.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "fdem/common/error.hpp"
+#include "fdem/common/log.hpp"
+#include "fdem/solver/kernels/element_forces.hpp"
+
+namespace fdem::solver {
+
+SimulationSettings settingsFor(const Scene& scene, const SolverModel& model, StableStep* limit_out) {
+  SimulationSettings s;
+  const StableStep limit = stableTimeStep(model, scene.solver.contact.penalty_factor);
+  if (limit_out) *limit_out = limit;
+  if (!std::isfinite(limit.dt))
+    throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
+                     "at least one deformable body (every element is rigid: no time step can be computed)");
+  if (scene.solver.time_step) {
+    if (*scene.solver.time_step > limit.dt && !scene.solver.force_time_step)
+      throw InputError(InputLocation{scene.file, "solver.time_step", 0, 0},
+                       formatQuantity(*scene.solver.time_step, dim::kTime),
+                       fmt::format("a step no larger than the stable limit {} (element {}); set "
+                                   "solver.force_time_step: true to run anyway",
+                                   formatQuantity(limit.dt, dim::kTime),
+                                   model.element_tags.empty() ? limit.controlling_element
+                                                              : model.element_tags[limit.controlling_element]));
+    s.dt = *scene.solver.time_step;
+  } else {
+    s.dt = scene.solver.time_step_safety * limit.dt;
+  }
+  s.end_time = scene.solver.end_time;
+  s.output_interval = scene.solver.output_interval;
+  s.energy_tolerance = scene.solver.energy_tolerance;
+  if (scene.solver.contact.buffer > 0.0) {
+    s.contact_buffer = scene.solver.contact.buffer;
+  } else {
+    // A tenth of the smallest contact element: couples stay valid for many steps, and the
+    // candidate list stays short.
+    double h = std::numeric_limits<double>::infinity();
+    for (std::int32_t e : model.contact_active) h = std::min(h, std::sqrt(model.elements.area0[e]));
+    s.contact_buffer = std::isfinite(h) ? 0.1 * h : 0.0;
+  }
+  return s;
+}
+
+Simulation::Simulation(SolverModel model, SimulationSettings settings)
+    : model_(std::move(model)), settings_(settings) {
+  const std::size_t ndof = model_.nodes.x.size();
+  for (auto* a : {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
+                  &f_contact_t_prev_, &f_external_, &f_external_prev_})
+    a->assign(ndof, 0.0);
+  NodeState& nodes = model_.nodes;
+  for (std::size_t i = 0; i < nodes.v.size(); ++i) {
+    if (!nodes.fixed[i]) continue;
+    nodes.v[i] = nodes.fixed_velocity[i];  // moving from t = 0: its kinetic energy is initial energy
+    if (nodes.fixed_velocity[i] != 0.0) driven_dofs_.push_back(i);
+  }
+  driven_force_prev_.assign(driven_dofs_.size(), 0.0);
+  x_prev_ = model_.nodes.x;
+  v_prev_ = model_.nodes.v;
+  for (std::size_t n = 0; n < model_.nodes.count(); ++n) {
+    f_external_[2 * n] = model_.nodes.mass[n] * model_.gravity[0];
+    f_external_[2 * n + 1] = model_.nodes.mass[n] * model_.gravity[1];
+  }
+  f_external_prev_ = f_external_;
+  ledger_.kinetic = kineticEnergy(model_.nodes.mass, model_.nodes.v, model_.nodes.v, 2);
+  ledger_.initial_total = ledger_.kinetic;
+}
+
+void Simulation::detectContactIfNeeded() {
+  if (model_.contact_active.empty()) return;
+  if (!first_step_ && motion_since_detection_ < settings_.contact_buffer) return;
+  ScopedPhase phase(&timers_, "contact_detection");
+  DetectionInput in{model_.nodes.x, model_.elements.nodes, model_.contact_active, model_.contact_group,
+                    settings_.contact_buffer};
+  detector_.detect(in, new_couples_);
+  remapHistory(couples_, history_, new_couples_, new_history_);
+  std::swap(couples_, new_couples_);
+  std::swap(history_, new_history_);
+  couple_forces_.resize(couples_.size());
+  motion_since_detection_ = 0.0;
+  ++detections_;
+}
+
+std::optional<StopReason> Simulation::computeInternalForces() {
+  ElementForceParams params{model_.laws, model_.plane, model_.depth, settings_.dt};
+  const ElementForceReport report =
+      computeElementForces(params, model_.nodes.x, model_.nodes.v, model_.elements, &timers_);
+  if (report.first_inverted >= 0) {
+    const auto e = static_cast<std::size_t>(report.first_inverted);
+    const int ply = model_.elements.ply[e];
+    return StopReason{fmt::format(
+        "element {} (body '{}'{}) inverted or lost its stress (J = {:.3g}) at t = {}: the time step is too "
+        "large for what happens there, or the material is too soft for this impact",
+        model_.element_tags.empty() ? e : model_.element_tags[e], model_.bodies[model_.elements.body[e]].name,
+        ply >= 0 ? fmt::format(", ply {}", ply) : "", report.inverted_jacobian, formatQuantity(time_, dim::kTime))};
+  }
+  gatherElementForces(model_.incidence, model_.elements.nodal_force, f_internal_, &timers_);
+  return std::nullopt;
+}
+
+void Simulation::computeContact() {
+  std::fill(f_contact_n_.begin(), f_contact_n_.end(), 0.0);
+  std::fill(f_contact_t_.begin(), f_contact_t_.end(), 0.0);
+  if (couples_.empty()) return;
+  ContactParams params{model_.contact_penalty, model_.friction, settings_.tangential_penalty_ratio, settings_.dt};
+  computeContactForces(params, model_.nodes.x, model_.nodes.v, model_.elements.nodes, couples_, history_,
+                       couple_forces_, &timers_);
+  // Scatter in couple order: a fixed order, so the sums do not depend on the thread count.
+  ScopedPhase phase(&timers_, "contact_scatter");
+  const std::int32_t* en = model_.elements.nodes.data();
+  for (std::size_t c = 0; c < couples_.size(); ++c) {
+    const CoupleForces& f = couple_forces_[c];
+    const std::int32_t nodes[6] = {en[3 * couples_[c].first], en[3 * couples_[c].first + 1],
+                                   en[3 * couples_[c].first + 2], en[3 * couples_[c].second],
+                                   en[3 * couples_[c].second + 1], en[3 * couples_[c].second + 2]};
+    for (int k = 0; k < 6; ++k) {
+      f_contact_n_[2 * nodes[k]] += f.normal[2 * k];
+      f_contact_n_[2 * nodes[k] + 1] += f.normal[2 * k + 1];
+      f_contact_t_[2 * nodes[k]] += f.tangential[2 * k];
+      f_contact_t_[2 * nodes[k] + 1] += f.tangential[2 * k + 1];
+    }
+  }
+}
+
+void Simulation::integrate() {
+  ScopedPhase phase(&timers_, "integrate");
+  NodeState& n = model_.nodes;
+  const double dt = settings_.dt;
+  x_prev_ = n.x;
+  v_prev_ = n.v;
+  const std::size_t ndof = n.x.size();
+  const auto count = static_cast<std::ptrdiff_t>(ndof);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t node = static_cast<std::size_t>(i) / 2;
+    n.f[i] = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
+    if (n.fixed[i]) {
+      n.v[i] = n.fixed_velocity[i];
+    } else if (n.mass[node] > 0.0) {
+      n.v[i] += dt * n.f[i] / n.mass[node];
+    }
+    n.x[i] += dt * n.v[i];
+  }
+  for (const BodyInfo& b : model_.bodies) {
+    if (!b.rigid || !b.is_impactor) continue;
+    // Rigid impactor: all its nodes share the velocity of its centre of mass (translation only;
+    // a rigid disc striking normally does not spin).
+    double m = 0, fx = 0, fy = 0, vx = 0, vy = 0;
+    for (std::int32_t k : model_.impactor_nodes) {
+      m += n.mass[k];
+      fx += n.f[2 * k];
+      fy += n.f[2 * k + 1];
+      vx += n.mass[k] * v_prev_[2 * k];
+      vy += n.mass[k] * v_prev_[2 * k + 1];
+    }
+    vx = vx / m + dt * fx / m;
+    vy = vy / m + dt * fy / m;
+    for (std::int32_t k : model_.impactor_nodes) {
+      n.x[2 * k] = x_prev_[2 * k] + dt * vx;
+      n.x[2 * k + 1] = x_prev_[2 * k + 1] + dt * vy;
+      n.v[2 * k] = vx;
+      n.v[2 * k + 1] = vy;
+    }
+  }
+}
+
+std::optional<StopReason> Simulation::bookEnergy() {
+  ScopedPhase phase(&timers_, "energy");
+  if (!first_step_) {
+    // Work over [t_{n-1}, t_n]: x_prev_ holds x_{n-1} until integrate() overwrites it.
+    ledger_.internal_work += trapezoidWork(x_prev_, model_.nodes.x, f_internal_prev_, f_internal_);
+    ledger_.contact_normal_work += trapezoidWork(x_prev_, model_.nodes.x, f_contact_n_prev_, f_contact_n_);
+    ledger_.contact_friction_work += trapezoidWork(x_prev_, model_.nodes.x, f_contact_t_prev_, f_contact_t_);
+    ledger_.external_work -= trapezoidWork(x_prev_, model_.nodes.x, f_external_prev_, f_external_);
+  }
+  // A driven dof's reaction balances the other forces on it: R = -f, and its work is external.
+  for (std::size_t k = 0; k < driven_dofs_.size(); ++k) {
+    const std::size_t i = driven_dofs_[k];
+    const double f = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
+    if (!first_step_) ledger_.external_work -= 0.5 * (model_.nodes.x[i] - x_prev_[i]) * (driven_force_prev_[k] + f);
+    driven_force_prev_[k] = f;
+  }
+  const ElementState& el = model_.elements;
+  ledger_.strain = parallelSum(el.count(), [&](std::size_t e) { return el.strain_energy[e]; });
+  // Copies into existing storage: no allocation.
+  f_internal_prev_ = f_internal_;
+  f_contact_n_prev_ = f_contact_n_;
+  f_contact_t_prev_ = f_contact_t_;
+  return std::nullopt;
+}
+
+std::optional<StopReason> Simulation::step() {
+  detectContactIfNeeded();
+  if (auto stop = computeInternalForces()) return stop;
+  computeContact();
+  bookEnergy();
+  integrate();
+  // Kinetic energy at t_n from the half steps around it.
+  ledger_.kinetic = kineticEnergy(model_.nodes.mass, v_prev_, model_.nodes.v, 2);
+  if (!std::isfinite(ledger_.kinetic)) {
+    std::size_t bad = 0;
+    while (bad < model_.nodes.v.size() && std::isfinite(model_.nodes.v[bad])) ++bad;
+    const std::size_t node = bad / 2;
+    model_.nodes.x = x_prev_;
+    model_.nodes.v = v_prev_;
+    return StopReason{fmt::format("node {} (body '{}') got a non-finite velocity at t = {}",
+                                  model_.node_tags.empty() ? node : model_.node_tags[node],
+                                  model_.bodies[model_.nodes.body[node]].name, formatQuantity(time_, dim::kTime))};
+  }
+  const double error = ledger_.balanceError();
+  if (error > settings_.energy_tolerance) {
+    return StopReason{fmt::format("the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
+                                  "being created (an unstable time step, or a contact penalty too stiff)",
+                                  error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime))};
+  }
+  // Buffer use for the next detection: the largest distance any node moved, twice.
+  double vmax = 0.0;
+  for (std::int32_t k : model_.impactor_nodes)
+    vmax = std::max(vmax, std::hypot(model_.nodes.v[2 * k], model_.nodes.v[2 * k + 1]));
+  if (!model_.contact_active.empty()) {
+    double vmax_all = 0.0;
+    const auto& v = model_.nodes.v;
+#pragma omp parallel for reduction(max : vmax_all) schedule(static)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(model_.nodes.count()); ++i)
+      vmax_all = std::max(vmax_all, std::hypot(v[2 * i], v[2 * i + 1]));
+    vmax = std::max(vmax, vmax_all);
+  }
+  motion_since_detection_ += 2.0 * settings_.dt * vmax;
+  first_step_ = false;
+  time_ += settings_.dt;
+  ++steps_;
+  return std::nullopt;
+}
+
+ImpactorSample Simulation::impactorSample() const {
+  ImpactorSample s;
+  s.time = time_;
+  const NodeState& n = model_.nodes;
+  double m = 0.0;
+  for (std::int32_t k : model_.impactor_nodes) {
+    for (int d = 0; d < 2; ++d) {
+      s.force[d] += f_contact_n_prev_[2 * k + d] + f_contact_t_prev_[2 * k + d];
+      s.position[d] += n.mass[k] * n.x[2 * k + d];
+      s.velocity[d] += n.mass[k] * n.v[2 * k + d];
+    }
+    m += n.mass[k];
+  }
+  if (m > 0.0) {
+    for (int d = 0; d < 2; ++d) {
+      s.position[d] /= m;
+      s.velocity[d] /= m;
+    }
+  }
+  return s;
+}
+
+namespace {
+
+void drawProgress(double t, double end, std::int64_t steps, double wall, double rate, double error) {
+  const double fraction = std::clamp(t / end, 0.0, 1.0);
+  const double eta = fraction > 0 ? wall * (1.0 - fraction) / fraction : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(fraction * kWidth);
+  std::fprintf(stderr, "\r[%s%s] %5.1f%% t=%s step %lld ETA %.0fs %.3g el-steps/s balance %.1e ",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), 100 * fraction,
+               formatQuantity(t, dim::kTime).c_str(), static_cast<long long>(steps), eta, rate, error);
+}
+
+}  // namespace
+
+RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions& options) {
+  const std::size_t elements = model.elements.count();
+  StableStep limit;
+  const SimulationSettings settings = settingsFor(scene, model, &limit);
+  Simulation sim(std::move(model), settings);
+  ResultsWriter writer(options.out_dir);
+  std::vector<EnergySample> energy;
+  std::vector<ImpactorSample> impactor;
+  spdlog::info("{} elements, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}", elements,
+               sim.model().nodes.count(), formatQuantity(settings.dt, dim::kTime),
+               formatQuantity(limit.dt, dim::kTime), scene.solver.time_step_safety,
+               static_cast<long long>(std::ceil(settings.end_time / settings.dt)),
+               formatQuantity(settings.end_time, dim::kTime));
+
+  writer.writeFrame(0.0, sim.model());
+  energy.push_back({0.0, sim.ledger()});
+  const bool has_impactor = !sim.model().impactor_nodes.empty();
+  if (has_impactor) impactor.push_back(sim.impactorSample());
+  const auto sample_every =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(settings.output_interval / 50.0 / settings.dt));
+
+  RunSummary summary;
+  summary.dt = settings.dt;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_progress = start;
+  double next_output = settings.output_interval;
+  const bool terminal = options.progress && log::isTerminal();
+  int logged_decile = 0;
+  while (sim.time() < settings.end_time - 0.5 * settings.dt) {
+    if (auto stop = sim.step()) {
+      summary.stopped = stop;
+      break;
+    }
+    if (has_impactor && sim.steps() % sample_every == 0) impactor.push_back(sim.impactorSample());
+    if (sim.time() >= next_output - 0.5 * settings.dt) {
+      writer.writeFrame(sim.time(), sim.model());
+      energy.push_back({sim.time(), sim.ledger()});
+      writer.writeEnergy(energy);
+      if (has_impactor) writer.writeImpactor(impactor);
+      next_output += settings.output_interval;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double wall = std::chrono::duration<double>(now - start).count();
+    if (terminal && std::chrono::duration<double>(now - last_progress).count() > 0.5) {
+      drawProgress(sim.time(), settings.end_time, sim.steps(), wall,
+                   static_cast<double>(elements) * static_cast<double>(sim.steps()) / wall, sim.ledger().balanceError());
+      last_progress = now;
+    } else if (!terminal && options.progress) {
+      const int decile = static_cast<int>(10.0 * sim.time() / settings.end_time);
+      if (decile > logged_decile) {
+        logged_decile = decile;
+        spdlog::info("{}% t = {} step {} balance {:.2e}", 10 * decile, formatQuantity(sim.time(), dim::kTime),
+                     sim.steps(), sim.ledger().balanceError());
+      }
+    }
+  }
+  if (terminal) std::fputs("\n", stderr);
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.steps = sim.steps();
+  summary.element_steps_per_second =
+      summary.wall_seconds > 0 ? static_cast<double>(elements) * static_cast<double>(summary.steps) / summary.wall_seconds : 0.0;
+  summary.energy_balance_error = sim.ledger().balanceError();
+  if (energy.back().time < sim.time()) energy.push_back({sim.time(), sim.ledger()});
+  writer.writeEnergy(energy);
+  if (has_impactor) writer.writeImpactor(impactor);
+  summary.frames = writer.frameCount();
+
+  nlohmann::json phases = nlohmann::json::object();
+  for (const auto& [label, e] : sim.timers().entries()) phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
+  nlohmann::json run = {
+      {"fdem_version", FDEM_VERSION},
+      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+      {"status", summary.stopped ? "stopped" : "completed"},
+      {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+      {"dt", settings.dt},
+      {"stable_dt", limit.dt},
+      {"steps", summary.steps},
+      {"simulated_time", sim.time()},
+      {"elements", elements},
+      {"nodes", sim.model().nodes.count()},
+      {"threads", omp_get_max_threads()},
+      {"wall_seconds", summary.wall_seconds},
+      {"element_steps_per_second", summary.element_steps_per_second},
+      {"energy_balance_error", summary.energy_balance_error},
+      {"frames", summary.frames},
+      {"contact", {{"detections", sim.detections()}, {"couples", sim.couples()}, {"buffer", settings.contact_buffer}}},
+      {"phases", phases},
+      {"warnings", nlohmann::json::array()}};
+  writer.writeRunJson(run);
+  return summary;
+}
+
+}  // namespace fdem::solver

@@ -1,0 +1,207 @@
+// Stable time step: the element eigenvalue bound (omega_max of the mesh is at most the largest
+// element omega_e, with lumped masses) and, for checking it, power iteration on the whole mesh.
+#include "fdem/solver/time_step.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace fdem::solver {
+namespace {
+
+// Small-strain stiffness A B^T C B of one triangle, per unit depth.
+Eigen::Matrix<double, 6, 6> elementStiffness(const double* inv_ref, double area, double lambda, double mu) {
+  // Shape-function gradients in the reference configuration: grad N1, N2 are the rows of F0^-1,
+  // grad N0 = -(grad N1 + grad N2).
+  const double g[3][2] = {{-(inv_ref[0] + inv_ref[2]), -(inv_ref[1] + inv_ref[3])},
+                          {inv_ref[0], inv_ref[1]},
+                          {inv_ref[2], inv_ref[3]}};
+  Eigen::Matrix<double, 3, 6> B = Eigen::Matrix<double, 3, 6>::Zero();
+  for (int a = 0; a < 3; ++a) {
+    B(0, 2 * a) = g[a][0];
+    B(1, 2 * a + 1) = g[a][1];
+    B(2, 2 * a) = g[a][1];
+    B(2, 2 * a + 1) = g[a][0];
+  }
+  Eigen::Matrix3d C;
+  C << lambda + 2 * mu, lambda, 0, lambda, lambda + 2 * mu, 0, 0, 0, mu;
+  return area * B.transpose() * C * B;
+}
+
+// Small-strain Lame constants of a law (instantaneous moduli for viscoelastic laws).
+void lameOf(const MaterialLaw& law, double& lambda, double& mu) {
+  if (law.kind == LawKind::Viscoelastic) {
+    mu = law.prony.instantaneousShear();
+    lambda = law.prony.bulk - 2.0 / 3.0 * mu;
+  } else {
+    lambda = law.neo_hookean.lambda;
+    mu = law.neo_hookean.mu;
+  }
+}
+
+// omega_max^2 of the mesh's small-strain M^-1 K (lumped M, fixed dofs removed, rigid bodies left
+// out) by Lanczos on M^-1/2 K M^-1/2: the largest Ritz value converges in a few tens of
+// iterations, and with its residual bound it does not fall below the true value by more than the
+// residual. Element bounds (each triangle alone) overestimate omega_max by 20 % on good meshes and
+// by far more on distorted ones, which would waste steps.
+double elasticOmegaSquared(const SolverModel& model) {
+  const ElementState& el = model.elements;
+  const std::size_t ndof = model.nodes.x0.size();
+  std::vector<Eigen::Matrix<double, 6, 6>> stiffness(el.count());
+  std::vector<std::uint8_t> deformable(el.count(), 0);
+  for (std::size_t e = 0; e < el.count(); ++e) {
+    const MaterialLaw& law = model.laws[el.material[e]];
+    if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid) continue;
+    double lambda = 0, mu = 0;
+    lameOf(law, lambda, mu);
+    stiffness[e] = model.depth * elementStiffness(&el.inv_ref[4 * e], el.area0[e], lambda, mu);
+    deformable[e] = 1;
+  }
+  std::vector<double> scale(ndof, 0.0);  // M^-1/2 on free dofs of deformable nodes, 0 elsewhere
+  std::vector<std::uint8_t> stiff_node(model.nodes.count(), 0);
+  for (std::size_t e = 0; e < el.count(); ++e) {
+    if (!deformable[e]) continue;
+    for (int k = 0; k < 3; ++k) stiff_node[el.nodes[3 * e + k]] = 1;
+  }
+  for (std::size_t i = 0; i < ndof; ++i) {
+    const double m = model.nodes.mass[i / 2];
+    if (!model.nodes.fixed[i] && m > 0.0 && stiff_node[i / 2]) scale[i] = 1.0 / std::sqrt(m);
+  }
+  std::vector<double> element_force(6 * el.count(), 0.0), y(ndof);
+  auto apply = [&](const std::vector<double>& q, std::vector<double>& out) {
+    parallelFor(nullptr, "lanczos_element", el.count(), [&](std::size_t e) {
+      if (!deformable[e]) return;
+      Eigen::Matrix<double, 6, 1> u;
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t n = el.nodes[3 * e + k];
+        u(2 * k) = scale[2 * n] * q[2 * n];
+        u(2 * k + 1) = scale[2 * n + 1] * q[2 * n + 1];
+      }
+      const Eigen::Matrix<double, 6, 1> f = stiffness[e] * u;
+      for (int k = 0; k < 6; ++k) element_force[6 * e + k] = f(k);
+    });
+    gatherElementForces(model.incidence, element_force, out);
+    for (std::size_t i = 0; i < ndof; ++i) out[i] *= scale[i];
+  };
+  std::vector<double> q(ndof), q_prev(ndof, 0.0), w(ndof);
+  double norm = 0.0;
+  for (std::size_t i = 0; i < ndof; ++i) {
+    // A fixed pseudo-random start with every wavelength in it.
+    q[i] = scale[i] > 0 ? std::sin(12.9898 * static_cast<double>(i) + 78.233) : 0.0;
+    norm += q[i] * q[i];
+  }
+  if (norm == 0.0) return 0.0;
+  for (double& v : q) v /= std::sqrt(norm);
+  std::vector<double> alpha, beta;
+  double estimate = 0.0, previous = -1.0;
+  constexpr int kMaxIterations = 120;
+  for (int j = 0; j < kMaxIterations; ++j) {
+    apply(q, w);
+    const double b_prev = beta.empty() ? 0.0 : beta.back();
+    double a = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      w[i] -= b_prev * q_prev[i];
+      a += w[i] * q[i];
+    }
+    double b = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      w[i] -= a * q[i];
+      b += w[i] * w[i];
+    }
+    b = std::sqrt(b);
+    alpha.push_back(a);
+    // Largest Ritz value of the tridiagonal matrix so far, plus its residual bound.
+    const auto k = static_cast<Eigen::Index>(alpha.size());
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+    for (Eigen::Index r = 0; r < k; ++r) {
+      T(r, r) = alpha[static_cast<std::size_t>(r)];
+      if (r + 1 < k) T(r, r + 1) = T(r + 1, r) = beta[static_cast<std::size_t>(r)];
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T);
+    const Eigen::Index top = k - 1;
+    const double theta = eig.eigenvalues()(top);
+    const double residual = b * std::abs(eig.eigenvectors()(k - 1, top));
+    estimate = theta + residual;
+    if (b <= 1e-14 * std::abs(theta) || (j > 20 && std::abs(estimate - previous) < 1e-5 * estimate)) break;
+    previous = estimate;
+    beta.push_back(b);
+    q_prev.swap(q);
+    for (std::size_t i = 0; i < ndof; ++i) q[i] = w[i] / b;
+  }
+  return estimate;
+}
+
+}  // namespace
+
+StableStep stableTimeStep(const SolverModel& model, double contact_penalty_factor) {
+  StableStep s;
+  s.dt = s.elastic_dt = std::numeric_limits<double>::infinity();
+  const ElementState& el = model.elements;
+  std::vector<std::uint8_t> active(el.count(), 0);
+  for (std::int32_t e : model.contact_active) active[e] = 1;
+  const double w2 = elasticOmegaSquared(model);
+  s.elastic_dt = w2 > 0.0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
+  s.dt = s.elastic_dt;
+  for (std::size_t e = 0; e < el.count(); ++e) {
+    const MaterialLaw& law = model.laws[el.material[e]];
+    if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid) continue;
+    double dt = s.elastic_dt;
+    if (contact_penalty_factor > 0.0 && active[e]) {
+      // omega = (2 / h) sqrt(p / rho) with h the smallest altitude (PHYSICS.md section 1).
+      const std::int32_t* c = &el.nodes[3 * e];
+      double longest = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double* a = &model.nodes.x0[2 * c[k]];
+        const double* b = &model.nodes.x0[2 * c[(k + 1) % 3]];
+        longest = std::max(longest, std::hypot(b[0] - a[0], b[1] - a[1]));
+      }
+      const double h = 2.0 * el.area0[e] / longest;
+      const double p = model.contact_penalty[e];
+      dt = std::min(dt, h / std::sqrt(p / law.density));
+    }
+    if (dt < s.dt) {
+      s.dt = dt;
+      s.controlling_element = e;
+    }
+  }
+  return s;
+}
+
+double maxFrequencyByPowerIteration(const SolverModel& model, int iterations) {
+  // K u from central differences of the element forces about the reference configuration.
+  SolverModel work = model;
+  const std::size_t ndof = model.nodes.x0.size();
+  ElementForceParams params{work.laws, work.plane, work.depth, 0.0};
+  std::vector<double> u(ndof), fp(ndof), fm(ndof), zero_v(ndof, 0.0), xp(ndof), xm(ndof);
+  double h_ref = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < model.elements.count(); ++e) h_ref = std::min(h_ref, std::sqrt(model.elements.area0[e]));
+  const double eps = 1e-7 * h_ref;
+  for (std::size_t i = 0; i < ndof; ++i) u[i] = model.nodes.fixed[i] ? 0.0 : 1.0 + 0.37 * std::sin(1.7 * static_cast<double>(i));
+  double lambda = 0.0;
+  for (int it = 0; it < iterations; ++it) {
+    double norm = 0.0;
+    for (double v : u) norm = std::max(norm, std::abs(v));
+    for (double& v : u) v /= norm;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      xp[i] = model.nodes.x0[i] + eps * u[i];
+      xm[i] = model.nodes.x0[i] - eps * u[i];
+    }
+    computeElementForces(params, xp, zero_v, work.elements);
+    gatherElementForces(work.incidence, work.elements.nodal_force, fp);
+    computeElementForces(params, xm, zero_v, work.elements);
+    gatherElementForces(work.incidence, work.elements.nodal_force, fm);
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      const double m = model.nodes.mass[i / 2];
+      const double ku = model.nodes.fixed[i] || m == 0.0 ? 0.0 : -(fp[i] - fm[i]) / (2.0 * eps);
+      const double next = model.nodes.fixed[i] || m == 0.0 ? 0.0 : ku / m;
+      num += u[i] * m * next;  // Rayleigh quotient in the mass inner product
+      den += u[i] * m * u[i];
+      u[i] = next;
+    }
+    lambda = num / den;
+  }
+  return std::sqrt(lambda);
+}
+
+}  // namespace fdem::solver
