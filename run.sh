@@ -1,14 +1,22 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds fdem (Release) and runs a scene: by default the built-in
-# example examples/laminate_2d_ball.yaml. Usage: ./run.sh [SCENE.yaml]
+# Installs what is missing, builds fdem (Release) and runs a scene: meshes it and, for 2D scenes,
+# solves it. By default the built-in example examples/laminate_2d_ball.yaml.
+# Usage: ./run.sh [SCENE.yaml]
 set -euo pipefail
 root=$(cd "$(dirname "$0")" && pwd)
 scene=${1:-$root/examples/laminate_2d_ball.yaml}
 "$root/.ci/build.sh"
+fdem="$root/build/bin/fdem"
 name=$(basename "$scene" .yaml)
 out="$root/out/$name"
-"$root/build/bin/fdem" mesh "$scene" --out "$out/mesh"
+"$fdem" check "$scene"
+"$fdem" mesh "$scene" --out "$out/mesh"
+if grep -Eq '^\s*dimension:\s*2d' "$scene"; then
+  "$fdem" solve "$scene" --mesh "$out/mesh/mesh.msh" --out "$out/results"
+fi
 echo
 echo "outputs of $name:"
-for f in "$out"/mesh/*; do echo "  $f"; done
-echo "open $out/mesh/mesh_preview.vtu in ParaView; the checks are in $out/mesh/mesh_report.json"
+for f in "$out"/mesh/* "$out"/results/frames.pvd "$out"/results/*.csv "$out"/results/run.json; do
+  [[ -e "$f" ]] && echo "  $f"
+done
+echo "open $out/mesh/mesh_preview.vtu and $out/results/frames.pvd in ParaView"

@@ -4,4 +4,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")" && pwd)
 "$root/.ci/build.sh"
 cd "$root/build"
+# ctest runs two tests at once on this 2-core machine: one OpenMP thread each, and no spinning
+# while waiting, or oversubscribed threads slow each other down by 30x. Tests that compare thread
+# counts set them themselves.
+export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 ctest --output-on-failure -j "$(nproc)" --timeout 900 "$@"

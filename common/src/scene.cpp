@@ -219,7 +219,7 @@ void readSupports(const SectionReader& r, Geometry& g) {
       if (sup.edges.empty())
         s.fail("edges",
                "a list of edges: x_min, x_max" + std::string(is3d ? ", y_min, y_max" : ""));
-      std::vector<std::string> valid = {"x_min", "x_max"};
+      std::vector<std::string> valid = {"x_min", "x_max", "bottom", "top"};
       if (is3d) valid.insert(valid.end(), {"y_min", "y_max"});
       for (const std::string& e : sup.edges) requireKnown(s, "edges", e, valid, "an edge name");
       if (g.symmetry != Symmetry::None) {
@@ -305,6 +305,7 @@ MeshSpec readMesh(const SectionReader& r, const Geometry& g) {
     iz.radius = z.quantity("radius");
     iz.element_size = z.quantity("element_size");
     iz.transition = z.optionalQuantity("transition").value_or(4.0 * iz.radius);
+    iz.around_point = z.choice("shape") == "around_point";
     if (iz.element_size > m.element_size)
       z.fail("element_size", "a size no larger than mesh.element_size (" +
                                  formatQuantity(m.element_size, dim::kLength) + ")");

@@ -516,8 +516,14 @@ std::vector<std::size_t> impactZoneCells(const MeshData& mesh, const CheckOption
   for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
     const int p = mesh.cell_ply[c];
     if (p < 0 || (ply >= 0 && p != ply)) continue;
-    if (inPlaneDistance(mesh, inPlaneCentroid(mesh, c), zone.center) <= zone.radius)
-      out.push_back(c);
+    double d = inPlaneDistance(mesh, inPlaneCentroid(mesh, c), zone.center);
+    if (zone.point_height) {
+      double up = 0.0;
+      const int npc = mesh.nodesPerCell();
+      for (int k = 0; k < npc; ++k) up += mesh.nodes[mesh.cells[c][k]][mesh.upAxis()] / npc;
+      d = std::hypot(d, up - *zone.point_height);
+    }
+    if (d <= zone.radius) out.push_back(c);
   }
   *fallback = false;
   if (!out.empty()) return out;

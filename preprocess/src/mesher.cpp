@@ -459,8 +459,11 @@ class LaminateBuilder {
       } else if (s.type == SupportType::Clamped) {
         std::vector<int> tags;
         for (const std::string& e : s.edges) {
-          const int axis = e[0] == 'x' ? 0 : 1;
-          const double value = e == "x_min"   ? x_lo_
+          const bool face = e == "bottom" || e == "top";
+          const int axis = face ? up : e[0] == 'x' ? 0 : 1;
+          const double value = e == "bottom"  ? 0.0
+                               : e == "top"   ? height_
+                               : e == "x_min" ? x_lo_
                                : e == "x_max" ? x_hi_
                                : e == "y_min" ? y_lo_
                                               : y_hi_;
@@ -565,10 +568,16 @@ class LaminateBuilder {
       // zones and the checks: the fine size reaches the back face, where flexural cracks start.
       const ImpactZone& iz = *scene_.mesh.impact_zone;
       const int d = field::add("MathEval");
-      field::setString(
-          d, "F",
-          is3d_ ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), y0())
-                : fmt::format("Fabs(x - ({0:.17g}))", x0()));
+      std::string distance;
+      if (iz.around_point) {
+        distance = is3d_ ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2 + (z - ({2:.17g}))^2)", x0(),
+                                       y0(), height_)
+                         : fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), height_);
+      } else {
+        distance = is3d_ ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), y0())
+                         : fmt::format("Fabs(x - ({0:.17g}))", x0());
+      }
+      field::setString(d, "F", distance);
       const int t = field::add("Threshold");
       field::setNumber(t, "InField", d);
       field::setNumber(t, "SizeMin", sizeScale() * iz.element_size);

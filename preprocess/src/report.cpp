@@ -67,6 +67,7 @@ CheckOptions checkOptionsFor(const Scene& scene, const MeshData& mesh) {
     z.radius = scene.mesh.impact_zone->radius;
     z.element_size = scene.mesh.impact_zone->element_size;
     z.size_tolerance = c.size_tolerance;
+    if (scene.mesh.impact_zone->around_point) z.point_height = scene.geometry.totalThickness();
     o.impact_zone = z;
   }
   (void)mesh;

@@ -166,6 +166,25 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
       nodes.body[c[k]] = mesh.cell_body[e];
     }
   }
+  // Viscous damping eta = 2 xi h sqrt(E rho) (PHYSICS.md section 2), with h the mean element size
+  // of the material: one eta per material, so xi is the fraction of critical damping of that
+  // material's smallest-wavelength mode on its typical element.
+  {
+    std::vector<double> size_sum(model.laws.size(), 0.0);
+    std::vector<std::size_t> size_count(model.laws.size(), 0);
+    for (std::size_t e = 0; e < ne; ++e) {
+      size_sum[el.material[e]] += std::sqrt(2.0 * el.area0[e]);
+      size_count[el.material[e]] += 1;
+    }
+    for (std::size_t k = 0; k < model.laws.size(); ++k) {
+      const Material& m = scene.material(model.material_names[k]);
+      if (m.damping_ratio <= 0.0 || size_count[k] == 0) continue;
+      const double h = size_sum[k] / static_cast<double>(size_count[k]);
+      const double eta = 2.0 * m.damping_ratio * h * std::sqrt(m.stiffness() * m.density);
+      model.laws[k].neo_hookean.eta = eta;
+      model.laws[k].prony.eta = eta;
+    }
+  }
   el.history_stride = model.history_terms > 0 ? pronyHistoryStride(model.history_terms) : 0;
   el.history.assign(static_cast<std::size_t>(el.history_stride) * ne, 0.0);
   model.incidence = buildNodeIncidence(nn, el.nodes, 3);

@@ -37,7 +37,7 @@ vtkNew<vtkDoubleArray> namedArray(const char* name, int components, vtkIdType tu
 
 ResultsWriter::ResultsWriter(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
 
-void ResultsWriter::writeFrame(double time, const SolverModel& model) {
+void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<const double> contact_force) {
   const NodeState& nodes = model.nodes;
   const ElementState& el = model.elements;
   const auto nn = static_cast<vtkIdType>(nodes.count());
@@ -62,6 +62,11 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model) {
   }
   grid->GetPointData()->AddArray(displacement);
   grid->GetPointData()->AddArray(velocity);
+  if (!contact_force.empty()) {
+    auto contact = namedArray("contact_force", 3, nn);
+    for (vtkIdType i = 0; i < nn; ++i) contact->SetTuple3(i, contact_force[2 * i], contact_force[2 * i + 1], 0.0);
+    grid->GetPointData()->AddArray(contact);
+  }
 
   auto stress = namedArray("stress", 9, ne);
   auto von_mises = namedArray("von_mises", 1, ne);

@@ -245,6 +245,11 @@ std::optional<StopReason> Simulation::step() {
   return std::nullopt;
 }
 
+void Simulation::contactForce(std::vector<double>& out) const {
+  out.resize(f_contact_n_prev_.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = f_contact_n_prev_[i] + f_contact_t_prev_[i];
+}
+
 ImpactorSample Simulation::impactorSample() const {
   ImpactorSample s;
   s.time = time_;
@@ -296,7 +301,9 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                static_cast<long long>(std::ceil(settings.end_time / settings.dt)),
                formatQuantity(settings.end_time, dim::kTime));
 
-  writer.writeFrame(0.0, sim.model());
+  std::vector<double> contact_force;
+  sim.contactForce(contact_force);
+  writer.writeFrame(0.0, sim.model(), contact_force);
   energy.push_back({0.0, sim.ledger()});
   const bool has_impactor = !sim.model().impactor_nodes.empty();
   if (has_impactor) impactor.push_back(sim.impactorSample());
@@ -317,7 +324,8 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
     }
     if (has_impactor && sim.steps() % sample_every == 0) impactor.push_back(sim.impactorSample());
     if (sim.time() >= next_output - 0.5 * settings.dt) {
-      writer.writeFrame(sim.time(), sim.model());
+      sim.contactForce(contact_force);
+      writer.writeFrame(sim.time(), sim.model(), contact_force);
       energy.push_back({sim.time(), sim.ledger()});
       writer.writeEnergy(energy);
       if (has_impactor) writer.writeImpactor(impactor);

@@ -43,3 +43,39 @@ set_tests_properties(cli_quiet_mesh PROPERTIES FAIL_REGULAR_EXPRESSION "info:")
 
 add_test(NAME docs_input_key_reference
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_schema_docs.sh ${FDEM} ${CMAKE_SOURCE_DIR}/docs/input.md)
+
+# The solver on each example at a small size (coarser mesh, shorter run).
+add_test(NAME example_laminate_2d_ball_solve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_2d_ball.yaml
+                 ${OUT}/ball_solve 1e-3
+                 "s/element_size: 0.09 mm, transition: 25 mm/element_size: 0.3 mm, transition: 15 mm/"
+                 "s/^  fracture:/  checks: {downgrade: [cohesive_zone]}\\n  fracture:/"
+                 "s/end_time: 60 us/end_time: 12 us/")
+add_test(NAME example_hertz_cylinder_2d_solve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/hertz_cylinder_2d.yaml
+                 ${OUT}/hertz_solve 1e-3 "s/element_size: 0.015 mm/element_size: 0.05 mm/" "s/end_time: 30 us/end_time: 6 us/")
+set_tests_properties(example_laminate_2d_ball_solve example_hertz_cylinder_2d_solve PROPERTIES TIMEOUT 600)
+
+# Bad input to `fdem solve`: exit 2, the problem named, nothing written.
+set(SMALL ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml)
+add_test(NAME solve_setup_mesh COMMAND ${FDEM} -q mesh ${SMALL} --out ${OUT}/solve_bad_mesh)
+set_tests_properties(solve_setup_mesh PROPERTIES FIXTURES_SETUP small_mesh)
+add_test(NAME bad_input_solve_missing_mesh
+         COMMAND ${CASE} 2 "cannot read" ${OUT}/solve_bad1 -- ${FDEM} solve ${SMALL} --mesh /nonexistent.msh --out ${OUT}/solve_bad1)
+add_test(NAME bad_input_solve_other_scene_mesh
+         COMMAND ${CASE} 2 "plies" ${OUT}/solve_bad2 -- ${FDEM} solve ${CMAKE_SOURCE_DIR}/examples/hertz_cylinder_2d.yaml
+                 --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad2)
+add_test(NAME bad_input_solve_time_step_above_limit
+         COMMAND ${CASE} 2 "solver.time_step.*stable limit" ${OUT}/solve_bad3 -- ${FDEM} solve
+                 ${CMAKE_SOURCE_DIR}/tests/data/bad/solve_time_step.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad3)
+add_test(NAME bad_input_solve_end_time
+         COMMAND ${CASE} 2 "solver.end_time" ${OUT}/solve_bad4 -- ${FDEM} solve
+                 ${CMAKE_SOURCE_DIR}/tests/data/bad/solve_end_time.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad4)
+add_test(NAME bad_input_solve_poisson
+         COMMAND ${CASE} 2 "materials.glass.nu" ${OUT}/solve_bad5 -- ${FDEM} solve
+                 ${CMAKE_SOURCE_DIR}/tests/data/bad/solve_poisson.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad5)
+add_test(NAME bad_input_solve_density
+         COMMAND ${CASE} 2 "materials.glass.density" ${OUT}/solve_bad6 -- ${FDEM} solve
+                 ${CMAKE_SOURCE_DIR}/tests/data/bad/solve_density.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad6)
+set_tests_properties(bad_input_solve_other_scene_mesh bad_input_solve_time_step_above_limit bad_input_solve_end_time
+                     bad_input_solve_poisson bad_input_solve_density PROPERTIES FIXTURES_REQUIRED small_mesh)

@@ -1,5 +1,8 @@
 # Benchmarks (Google Benchmark): figures for docs/performance.md, not timed tests. Build Release.
-foreach(bench bench_meshing)
-  add_executable(${bench} ${bench}.cpp)
-  target_link_libraries(${bench} PRIVATE fdem_common fdem_preprocess benchmark::benchmark fdem_warnings)
+foreach(bench bench_meshing bench_element_forces bench_contact_detection bench_solver)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}.cpp)
+    add_executable(${bench} ${bench}.cpp)
+    target_link_libraries(${bench} PRIVATE fdem_common fdem_preprocess fdem_solver benchmark::benchmark
+                                           fdem_warnings)
+  endif()
 endforeach()

@@ -1,6 +1,7 @@
 // Contact detection benchmark: NBS on structured triangle meshes of ~10k, ~100k and ~1M elements,
 // all active and each its own contact group (a fully fragmented zone, the most couples), on 1
-// and 2 threads. Reads: per_element (s/element, flat from 10k to 1M if linear) and couples.
+// and 2 threads; and the same with one fragment 1 km away, which sends binning to hashed cells.
+// Reads: per_element (s/element, flat from 10k to 1M if linear) and couples.
 // A figure, not a timed test: run build/bin/bench_contact_detection on a Release build.
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <utility>
 #include <vector>
 
 #include "fdem/solver/contact/detection.hpp"
@@ -23,12 +25,14 @@ struct Mesh {
   std::vector<std::int32_t> nodes, active, group;
 };
 
-// A square grid of about `elements` right triangles, numbered row by row as a mesher would.
-const Mesh& structuredMesh(std::int64_t elements) {
-  static std::map<std::int64_t, Mesh> cache;
-  Mesh& m = cache[elements];
+// A square grid of about `elements` right triangles, numbered row by row as a mesher would, and
+// optionally one more triangle far away.
+const Mesh& structuredMesh(std::int64_t elements, bool far_fragment) {
+  static std::map<std::pair<std::int64_t, bool>, Mesh> cache;
+  Mesh& m = cache[{elements, far_fragment}];
   if (!m.group.empty()) return m;
-  const auto n = static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(elements) / 2)));
+  const auto n =
+      static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(elements) / 2)));
   for (std::int32_t j = 0; j <= n; ++j)
     for (std::int32_t i = 0; i <= n; ++i) m.x.insert(m.x.end(), {i * kSide, j * kSide});
   for (std::int32_t j = 0; j < n; ++j) {
@@ -37,15 +41,20 @@ const Mesh& structuredMesh(std::int64_t elements) {
       m.nodes.insert(m.nodes.end(), {a, b, c, a, c, d});
     }
   }
-  for (std::int32_t e = 0; e < 2 * n * n; ++e) {
+  if (far_fragment) {
+    const auto a = static_cast<std::int32_t>(m.x.size() / 2);
+    m.x.insert(m.x.end(), {1e3, 1e3, 1e3 + kSide, 1e3, 1e3, 1e3 + kSide});
+    m.nodes.insert(m.nodes.end(), {a, a + 1, a + 2});
+  }
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.nodes.size() / 3); ++e) {
     m.active.push_back(e);
     m.group.push_back(e);
   }
   return m;
 }
 
-void BM_NbsDetection(benchmark::State& state) {
-  const Mesh& mesh = structuredMesh(state.range(0));
+void detection(benchmark::State& state, bool far_fragment) {
+  const Mesh& mesh = structuredMesh(state.range(0), far_fragment);
   const int threads = omp_get_max_threads();
   omp_set_num_threads(static_cast<int>(state.range(1)));
   const DetectionInput input{mesh.x, mesh.nodes, mesh.active, mesh.group, 0.1 * kSide};
@@ -65,11 +74,23 @@ void BM_NbsDetection(benchmark::State& state) {
       elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+void BM_NbsDetection(benchmark::State& state) {
+  detection(state, false);
+}
+void BM_NbsDetectionFarFragment(benchmark::State& state) {
+  detection(state, true);
+}
+
 }  // namespace
 
 BENCHMARK(BM_NbsDetection)
     ->ArgNames({"elements", "threads"})
     ->ArgsProduct({{10'000, 100'000, 1'000'000}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NbsDetectionFarFragment)
+    ->ArgNames({"elements", "threads"})
+    ->ArgsProduct({{10'000, 1'000'000}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -27,11 +27,21 @@ std::atomic<long> g_allocations{0};
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept {
+  std::free(p);
+}
+[[gnu::noinline]] void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace fdem::solver {
 namespace {
@@ -193,6 +203,30 @@ TEST(ContactDetection, SparseClustersMatchBruteForce) {
     EXPECT_GT(couples.size(), 100u);
     EXPECT_LE(detector.cellCount(), 4 * layout.active.size());
   }
+}
+
+TEST(ContactDetection, TinySparseLayoutsMatchBruteForce) {
+  // A handful of elements in two far clusters: a hashed table of one or two blocks, which every
+  // block of cells shares.
+  std::size_t couples = 0;
+  for (unsigned seed = 0; seed < 300; ++seed) {
+    SCOPED_TRACE(seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> pos(0.0, 4.0), size(0.5, 1.5);
+    std::uniform_int_distribution<std::int32_t> group(0, 2);
+    std::uniform_int_distribution<int> count(2, 12);
+    Layout layout;
+    layout.buffer = 0.1;
+    const int n = count(rng);
+    for (int e = 0; e < n; ++e) {
+      const double offset = e % 2 == 0 ? 0.0 : 1e6;
+      layout.add(offset + pos(rng), offset + pos(rng), size(rng), group(rng), rng);
+    }
+    const std::vector<Couple> expected = bruteForceCouples(layout.input());
+    EXPECT_EQ(nbs(layout), expected);
+    couples += expected.size();
+  }
+  EXPECT_GT(couples, 300u);
 }
 
 TEST(ContactDetection, KeepsPairsJustInsideTheBufferAndDropsThoseJustOutside) {

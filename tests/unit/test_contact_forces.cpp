@@ -527,6 +527,28 @@ TEST(ContactForces, FrictionGrowsWithSlipCapsAndReverses) {
   EXPECT_NEAR(c.history[0].slip[1], -cap[0] / pt, 1e-12);
 }
 
+TEST(ContactForces, SlipRateIsTakenAtTheMiddleOfTheInsidePart) {
+  // A shifted by 3 along x: its top edge runs from x = 13 to -7, the part inside B is centred on
+  // x = 0 (the whole edge's middle is at x = 3, outside B). Affine velocity fields, interpolated
+  // exactly by both triangles: v_x = x + 1 on B, 0.5 (x - 1) on A; at x = 0 the target moves at
+  // 1 and the edge at -0.5, so the slip rate along A's top edge (t = -x) is -1.5, and
+  // along B's base (t = +x, target A) it is -1.5 too.
+  const Lens lens;
+  const double shift = 3.0, dt = 1e-3;
+  Tri a = lens.contactor(), b = lens.target(), va{}, vb{};
+  for (int k = 0; k < 3; ++k) {
+    a[2 * k] += shift;
+    va[2 * k] = 0.5 * (a[2 * k] - 1.0);
+    vb[2 * k] = b[2 * k] + 1.0;
+  }
+  OneCouple c(2e9, 0.3, 0.5, dt);
+  c.place(a, b);
+  c.move(va, vb);
+  c.run();
+  EXPECT_NEAR(c.history[0].slip[1], -1.5 * dt, 1e-15);
+  EXPECT_NEAR(c.history[0].slip[3], -1.5 * dt, 1e-15);
+}
+
 TEST(ContactForces, NoFrictionCoefficientNoTangentialForce) {
   const Lens lens;
   OneCouple c(2e9, 0.0, 0.5, 0.01);

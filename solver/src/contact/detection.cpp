@@ -21,7 +21,9 @@ constexpr double kCellMargin = 1e-5;
 // neighbours, so a fragment flown far away costs a crowded border cell, not a wrong answer.
 constexpr std::int64_t kMaxCell = std::int64_t{1} << 30;
 // Above this many cells per binned element the dense grid is mostly empty (a far-away fragment
-// stretches the box): the cells are then hashed into a table of 2-4 buckets per element instead.
+// stretches the box): the cells are then hashed into a table of 2-4 buckets per element, binned by
+// the same counting sort. That keeps the sparse case linear (expected) where sorting 64-bit cell
+// keys would be N log N, and one code path for both.
 constexpr std::int64_t kDenseCellsPerElement = 4;
 constexpr std::int64_t kDenseCellsSlack = 16;
 
@@ -66,54 +68,62 @@ inline std::int64_t cellCoord(double v, double lo, double inv_d) {
   return static_cast<std::int64_t>(u);
 }
 
-// The splitmix64 finaliser: neighbouring cells land in unrelated buckets.
-inline std::size_t bucketOf(std::int64_t ix, std::int64_t iy, int shift) {
-  std::uint64_t h = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
+// Hashed cells come in blocks of 4 x 4 that keep their cells next to each other in the table, so
+// the 3x3 cells around an element touch one to four blocks of memory rather than nine random
+// places; the blocks themselves are spread by the splitmix64 finaliser.
+constexpr std::int64_t kBlockBits = 2;
+constexpr std::int64_t kInBlock = (std::int64_t{1} << kBlockBits) - 1;  // coordinate within a block
+constexpr std::size_t kBlockCells = std::size_t{1} << (2 * kBlockBits);
+static_assert(kInBlock >= 2, "3 neighbouring cells must fall in distinct places of their blocks");
+
+inline std::size_t bucketOf(std::int64_t ix, std::int64_t iy, std::size_t block_mask) {
+  std::uint64_t h = (static_cast<std::uint64_t>(ix >> kBlockBits) << 32) |
+                    static_cast<std::uint64_t>(iy >> kBlockBits);
   h ^= h >> 30;
   h *= 0xbf58476d1ce4e5b9ULL;
   h ^= h >> 27;
   h *= 0x94d049bb133111ebULL;
   h ^= h >> 31;
-  return static_cast<std::size_t>(h >> shift);
+  const auto within = static_cast<std::size_t>(((iy & kInBlock) << kBlockBits) | (ix & kInBlock));
+  return (static_cast<std::size_t>(h) & block_mask) * kBlockCells + within;
 }
 
 struct Grid {
   double lo_x, lo_y, inv_d;
   std::int64_t nx, ny;
   bool dense;
-  int shift;  // hashed: bucket = top (64 - shift) bits of the hash
+  std::size_t block_mask;  // hashed: blocks in the table - 1
 
   std::size_t cellOf(double x, double y) const {
     const std::int64_t ix = cellCoord(x, lo_x, inv_d), iy = cellCoord(y, lo_y, inv_d);
-    return dense ? static_cast<std::size_t>(ix * ny + iy) : bucketOf(ix, iy, shift);
+    return dense ? static_cast<std::size_t>(iy * nx + ix) : bucketOf(ix, iy, block_mask);
   }
 
   // Calls visit(begin, end) on slot ranges that together hold every element binned in the 3x3
-  // cells around (x, y), each element once. Dense: cells are numbered column by column, so each
-  // column of 3 cells is one range. Hashed: up to 9 buckets, a bucket shared by two of the cells
-  // visited once; a bucket also holds elements of unrelated cells, which the criterion rejects.
+  // cells around (x, y), each element once. Dense: cells are numbered row by row, so each row of
+  // 3 cells is one range. Hashed: a row of cells within one block is one range too, and a row
+  // crossing into the next block two. Three consecutive cell coordinates differ modulo the block
+  // width, so the 9 cells sit at 9 different places of their blocks: 9 different buckets, even
+  // when their blocks share a slot of the table. A bucket may also hold elements of unrelated
+  // cells (another block in the same slot), which the criterion rejects.
   template <class Visit>
   void forNeighbours(double x, double y, std::span<const std::int32_t> cell_start,
                      Visit&& visit) const {
     const std::int64_t ix = cellCoord(x, lo_x, inv_d), iy = cellCoord(y, lo_y, inv_d);
     const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min(ix + 1, nx - 1);
     const std::int64_t y0 = std::max<std::int64_t>(iy - 1, 0), y1 = std::min(iy + 1, ny - 1);
-    if (dense) {
-      for (std::int64_t cx = x0; cx <= x1; ++cx) {
-        const auto first = static_cast<std::size_t>(cx * ny + y0);
-        const auto last = static_cast<std::size_t>(cx * ny + y1);
+    for (std::int64_t cy = y0; cy <= y1; ++cy) {
+      if (dense) {
+        const auto first = static_cast<std::size_t>(cy * nx + x0);
+        const auto last = static_cast<std::size_t>(cy * nx + x1);
         visit(cell_start[first], cell_start[last + 1]);
+        continue;
       }
-      return;
-    }
-    std::size_t seen[9];
-    int count = 0;
-    for (std::int64_t cx = x0; cx <= x1; ++cx) {
-      for (std::int64_t cy = y0; cy <= y1; ++cy) {
-        const std::size_t b = bucketOf(cx, cy, shift);
-        if (std::find(seen, seen + count, b) != seen + count) continue;
-        seen[count++] = b;
-        visit(cell_start[b], cell_start[b + 1]);
+      for (std::int64_t from = x0; from <= x1;) {
+        const std::int64_t to = std::min(x1, from | kInBlock);  // the end of from's block
+        visit(cell_start[bucketOf(from, cy, block_mask)],
+              cell_start[bucketOf(to, cy, block_mask) + 1]);
+        from = to + 1;
       }
     }
   }
@@ -149,8 +159,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
   parallelFor(timers, "detect.circles", chunk_count, [&](std::size_t c) {
-    Bounds& k = chunks_[c].bounds;
-    k = {kInf, kInf, -kInf, -kInf, 0.0, 0};
+    Bounds k{kInf, kInf, -kInf, -kInf, 0.0, 0};  // local: no cache line shared with a neighbour
     for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
       const Circle circle = boundingCircle(in, ids[p]);
       centre_[2 * p] = circle.x;
@@ -166,6 +175,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
       k.r_max = std::max(k.r_max, circle.r);
       ++k.valid;
     }
+    chunks_[c].bounds = k;
   });
   Bounds all = chunks_[0].bounds;
   for (std::size_t c = 1; c < chunk_count; ++c) {
@@ -193,61 +203,81 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
   if (grid.dense) {
     cell_count_ = static_cast<std::size_t>(grid.nx * grid.ny);
   } else {
-    cell_count_ = std::bit_ceil(static_cast<std::size_t>(2 * valid));
-    grid.shift = 64 - std::countr_zero(cell_count_);
+    cell_count_ = std::bit_ceil(std::max(static_cast<std::size_t>(2 * valid), kBlockCells));
+    grid.block_mask = cell_count_ / kBlockCells - 1;
   }
 
-  parallelFor(timers, "detect.cells", chunk_count, [&](std::size_t c) {
-    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p)
-      if (cell_of_[p] >= 0)
-        cell_of_[p] = static_cast<std::int64_t>(grid.cellOf(centre_[2 * p], centre_[2 * p + 1]));
+  // Counting sort, one histogram per thread so that the binning runs in parallel yet places each
+  // cell's elements in increasing index whatever the thread count: thread c's part of a cell
+  // comes after thread c-1's.
+  parallelFor(timers, "detect.count", chunk_count, [&](std::size_t c) {
+    std::vector<std::int32_t>& count = chunks_[c].cursor;
+    count.assign(cell_count_, 0);
+    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
+      if (cell_of_[p] < 0) continue;
+      const std::size_t cell = grid.cellOf(centre_[2 * p], centre_[2 * p + 1]);
+      cell_of_[p] = static_cast<std::int64_t>(cell);
+      ++count[cell];
+    }
+  });
+  {
+    ScopedPhase phase(timers, "detect.offsets");
+    cell_start_.resize(cell_count_ + 1);
+    std::int32_t next = 0;
+    for (std::size_t cell = 0; cell < cell_count_; ++cell) {
+      cell_start_[cell] = next;
+      for (std::size_t c = 0; c < chunk_count; ++c) {
+        const std::int32_t count = chunks_[c].cursor[cell];
+        chunks_[c].cursor[cell] = next;
+        next += count;
+      }
+    }
+    cell_start_[cell_count_] = next;
+  }
+  slots_.resize(all.valid);
+  parallelFor(timers, "detect.bin", chunk_count, [&](std::size_t c) {
+    std::vector<std::int32_t>& cursor = chunks_[c].cursor;
+    for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
+      if (cell_of_[p] < 0) continue;
+      const std::int32_t slot = cursor[static_cast<std::size_t>(cell_of_[p])]++;
+      const std::int32_t e = ids[p];
+      slots_[static_cast<std::size_t>(slot)] = {centre_[2 * p], centre_[2 * p + 1], radius_[p], e,
+                                                in.contact_group[static_cast<std::size_t>(e)]};
+      // From here on the element's slot: the search reads the element itself from there, next
+      // to its neighbours in cache, not from five arrays in element order.
+      cell_of_[p] = slot;
+    }
   });
 
-  {
-    // Counting sort: counts, running ends, then a backward scatter that leaves each cell's
-    // elements in increasing index and cell_start_ at the cells' starts.
-    ScopedPhase phase(timers, "detect.bin");
-    cell_start_.assign(cell_count_ + 1, 0);
-    for (std::size_t p = 0; p < n; ++p)
-      if (cell_of_[p] >= 0) ++cell_start_[static_cast<std::size_t>(cell_of_[p])];
-    std::int32_t end = 0;
-    for (std::size_t cell = 0; cell <= cell_count_; ++cell) cell_start_[cell] = end += cell_start_[cell];
-    slots_.resize(all.valid);
-    for (std::size_t p = n; p-- > 0;) {
-      if (cell_of_[p] < 0) continue;
-      const std::size_t slot = --cell_start_[static_cast<std::size_t>(cell_of_[p])];
-      slots_[slot] = {centre_[2 * p], centre_[2 * p + 1], radius_[p], ids[p],
-                      in.contact_group[static_cast<std::size_t>(ids[p])]};
-    }
-  }
-
+  // The first thread writes straight into the output, the others append theirs after it: with
+  // one thread nothing is copied.
   parallelFor(timers, "detect.search", chunk_count, [&](std::size_t c) {
-    std::vector<Couple>& out = chunks_[c].couples;
+    std::vector<Couple>& out = c == 0 ? couples : chunks_[c].couples;
+    std::vector<Couple>& candidates = chunks_[c].candidates;
     out.clear();
     for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
       if (cell_of_[p] < 0) continue;
-      const std::int32_t i = ids[p];
-      const std::int32_t group = in.contact_group[static_cast<std::size_t>(i)];
-      const double x = centre_[2 * p], y = centre_[2 * p + 1], r = radius_[p];
-      const std::size_t first_new = out.size();
+      const Slot& me = slots_[static_cast<std::size_t>(cell_of_[p])];
+      const std::int32_t i = me.element, group = me.group;
+      const double x = me.x, y = me.y, r = me.r;
+      std::size_t kept = 0;
       grid.forNeighbours(x, y, cell_start_, [&](std::int32_t begin, std::int32_t end) {
-        for (const Slot& s : std::span(slots_).subspan(begin, end - begin))
+        const auto range = std::span(slots_).subspan(begin, end - begin);
+        if (candidates.size() < kept + range.size()) candidates.resize(kept + range.size());
+        for (const Slot& s : range)
           if (s.element > i && s.group != group && closeEnough(x - s.x, y - s.y, r + s.r + two_b))
-            out.push_back({i, s.element});
+            candidates[kept++] = {i, s.element};
       });
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first_new), out.end());
+      const auto first = candidates.begin(), last = first + static_cast<std::ptrdiff_t>(kept);
+      std::sort(first, last);
+      out.insert(out.end(), first, last);
     }
   });
-
-  std::size_t total = 0;
-  for (std::size_t c = 0; c < chunk_count; ++c) total += chunks_[c].couples.size();
-  couples.resize(total);
-  parallelFor(timers, "detect.gather", chunk_count, [&](std::size_t c) {
-    std::size_t offset = 0;
-    for (std::size_t k = 0; k < c; ++k) offset += chunks_[k].couples.size();
-    std::copy(chunks_[c].couples.begin(), chunks_[c].couples.end(),
-              couples.begin() + static_cast<std::ptrdiff_t>(offset));
-  });
+  {
+    ScopedPhase phase(timers, "detect.gather");
+    for (std::size_t c = 1; c < chunk_count; ++c)
+      couples.insert(couples.end(), chunks_[c].couples.begin(), chunks_[c].couples.end());
+  }
   assert(std::adjacent_find(couples.begin(), couples.end(), std::greater_equal<>()) ==
          couples.end());
 }
@@ -263,8 +293,8 @@ std::vector<Couple> bruteForceCouples(const DetectionInput& in) {
     const std::int32_t i = in.active[p];
     for (std::size_t q = p + 1; q < n; ++q) {
       const std::int32_t j = in.active[q];
-      if (!isFinite(circles[q]) ||
-          in.contact_group[static_cast<std::size_t>(i)] == in.contact_group[static_cast<std::size_t>(j)])
+      if (!isFinite(circles[q]) || in.contact_group[static_cast<std::size_t>(i)] ==
+                                       in.contact_group[static_cast<std::size_t>(j)])
         continue;
       const Circle& a = circles[p];
       const Circle& b = circles[q];

@@ -75,6 +75,9 @@ struct ImpactZone {
   double radius = 0.0;        // m, in-plane distance from the impact point meshed at element_size
   double element_size = 0.0;  // m
   double transition = 0.0;    // m, distance over which the size grows to the global size
+  // false: a band (2D) or cylinder (3D) through the whole laminate; true: a disc (ball) around the
+  // impact point, for contact studies that need only the surface refined.
+  bool around_point = false;
 };
 
 // A region whose elements may fracture: the listed plies (all when empty), within an in-plane

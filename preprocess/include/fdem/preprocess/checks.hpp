@@ -41,6 +41,9 @@ struct CheckOptions {
     double radius = 0.0;
     double element_size = 0.0;
     double size_tolerance = 0.25;  // measured mean size may exceed the asked one by this fraction
+    // When set, the zone is the disc (ball) of `radius` around the impact point at this height
+    // (mesh.impact_zone.shape: around_point); otherwise the band (cylinder) through the laminate.
+    std::optional<double> point_height;
   };
   std::optional<ImpactZone> impact_zone;
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,8 @@ class ResultsWriter {
  public:
   explicit ResultsWriter(std::filesystem::path dir);
   // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten.
-  void writeFrame(double time, const SolverModel& model);
+  // contact_force: N/m per node (x, y), written as point data when given.
+  void writeFrame(double time, const SolverModel& model, std::span<const double> contact_force = {});
   void writeEnergy(const std::vector<EnergySample>& samples);
   void writeImpactor(const std::vector<ImpactorSample>& samples);
   void writeRunJson(const nlohmann::json& run);

@@ -52,6 +52,8 @@ class Simulation {
   const EnergyLedger& ledger() const { return ledger_; }
   const SimulationSettings& settings() const { return settings_; }
   ImpactorSample impactorSample() const;
+  // Contact force (normal + friction) on each node at the last step, N/m, x and y.
+  void contactForce(std::vector<double>& out) const;
   const PhaseTimers& timers() const { return timers_; }
   std::size_t couples() const { return couples_.size(); }
   std::int64_t detections() const { return detections_; }

@@ -1,0 +1,131 @@
+// Whole-step benchmark of the explicit solver: a 2D laminate (laminate_2d_ball geometry) with the
+// impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads. Prints
+// triangle-steps per second, each phase's share, NBS detection time per element and memory per
+// triangle. A figure, not a timed test: run build/bin/bench_solver on a Release build.
+#include <benchmark/benchmark.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "fdem/common/scene.hpp"
+#include "fdem/preprocess/mesher.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/simulation.hpp"
+
+namespace {
+
+using namespace fdem;
+
+std::string sceneText(double fine_mm) {
+  return fmt::format(R"(name: bench
+geometry:
+  dimension: 2d
+  span: 100 mm
+  plies:
+    - {{name: outer, material: glass, thickness: 4.76 mm}}
+    - {{name: interlayer, material: pvb, thickness: 1.52 mm}}
+    - {{name: inner, material: glass, thickness: 4.76 mm}}
+  supports: [{{name: line, type: simple, positions: [45 mm]}}]
+impactor: {{shape: cylinder, radius: 3.97 mm, material: steel, gap: 0.0005 mm, velocity: 39.6 m/s}}
+mesh:
+  element_size: 2 mm
+  impact_zone: {{radius: 10 mm, element_size: {} mm, transition: 25 mm}}
+  checks: {{downgrade: [cohesive_zone]}}
+materials:
+  glass: {{E: 70 GPa, nu: 0.22, density: 2500 kg/m3}}
+  pvb:
+    model: viscoelastic
+    density: 1100 kg/m3
+    bulk_modulus: 2 GPa
+    long_term_shear_modulus: 0.69 MPa
+    prony: [{{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}}]
+  steel: {{E: 210 GPa, nu: 0.3, density: 7850 kg/m3}}
+solver: {{contact: {{penalty_factor: 10, friction: 0.1}}}}
+)",
+                     fine_mm);
+}
+
+double residentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+struct Case {
+  Scene scene;
+  solver::MeshModel mesh;
+};
+
+// Meshing a million triangles takes gmsh ~20 s: each size is meshed once.
+const Case& meshedCase(int fine_um) {
+  static std::map<int, std::unique_ptr<Case>> cache;
+  auto& slot = cache[fine_um];
+  if (!slot) {
+    slot = std::make_unique<Case>();
+    slot->scene = parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0), "bench.yaml"));
+    const auto msh = std::filesystem::temp_directory_path() / fmt::format("fdem_bench_solver_{}.msh", fine_um);
+    preprocess::meshScene(slot->scene, msh);
+    slot->mesh = solver::readMesh(msh);
+  }
+  return *slot;
+}
+
+void BM_Step(benchmark::State& state) {
+  const int fine_um = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const Case& c = meshedCase(fine_um);
+  omp_set_num_threads(threads);
+  const double before = residentBytes();
+  solver::SolverModel model = solver::buildModel(c.scene, c.mesh);
+  const solver::SimulationSettings settings = solver::settingsFor(c.scene, model);
+  const std::size_t elements = model.elements.count();
+  solver::Simulation sim(std::move(model), settings);
+  // Into contact first: the ball starts 0.5 um above the plate.
+  while (sim.couples() == 0 || sim.steps() < 50) (void)sim.step();
+  const double memory = residentBytes() - before;
+  const auto timers_before = sim.timers().entries();
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    if (sim.step()) state.SkipWithError("the run stopped");
+    ++steps;
+  }
+  state.counters["elements"] = static_cast<double>(elements);
+  state.counters["triangle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(elements) * static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["bytes_per_triangle"] = memory / static_cast<double>(elements);
+  state.counters["couples"] = static_cast<double>(sim.couples());
+  double total = 0;
+  std::map<std::string, double> phase;
+  for (const auto& [label, e] : sim.timers().entries()) {
+    auto it = timers_before.find(label);
+    const double s = e.seconds - (it == timers_before.end() ? 0.0 : it->second.seconds);
+    phase[label] = s;
+    total += s;
+  }
+  for (const auto& [label, s] : phase) state.counters["share_" + label] = s / total;
+  const auto det = sim.timers().entries().find("contact_detection");
+  if (det != sim.timers().entries().end() && det->second.launches > 0)
+    state.counters["nbs_ns_per_active_element"] =
+        det->second.seconds / static_cast<double>(det->second.launches) /
+        static_cast<double>(sim.model().contact_active.size()) * 1e9;
+}
+
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{300, 75, 24}, {1, 2}})
+    ->ArgNames({"fine_um", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,113 @@
+// V3 and V4 (VERIFICATION.md): an elastic steel cylinder striking a glass block (plane strain,
+// fracture off, undamped). At the peak force F' per unit length the contact half-width and the
+// peak pressure follow Hertz line contact, a = sqrt(4 F' R / (pi E*)), p0 = 2 F' / (pi a); the
+// cylinder rebounds with a coefficient of restitution >= 0.98; the ledger balances.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "fdem/common/scene.hpp"
+#include "fdem/preprocess/mesher.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/simulation.hpp"
+
+namespace fdem::solver {
+namespace {
+
+// The hertz_cylinder_2d example at a test size: the contact meshed at `fine`.
+Scene hertzScene(const std::string& fine, const std::string& end_time) {
+  std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/examples/hertz_cylinder_2d.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  auto replace = [&](const std::string& a, const std::string& b) {
+    const auto at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    text.replace(at, a.size(), b);
+  };
+  replace("element_size: 0.015 mm", "element_size: " + fine);
+  replace("end_time: 30 us", "end_time: " + end_time);
+  return parseScene(InputDocument::fromString(text, "hertz.yaml"));
+}
+
+TEST(V3V4Hertz, CylinderOnGlassBlock) {
+  const Scene scene = hertzScene("0.05 mm", "30 us");
+  const auto msh = std::filesystem::temp_directory_path() / "fdem_test_hertz.msh";
+  preprocess::meshScene(scene, msh);
+  const MeshModel mesh = readMesh(msh);
+  SolverModel model = buildModel(scene, mesh);
+  const SimulationSettings settings = settingsFor(scene, model);
+  // Top-surface nodes of the block, to measure the contact width.
+  std::vector<std::int32_t> top = mesh.node_sets.at("top_face");
+  Simulation sim(std::move(model), settings);
+  const double v0 = std::abs(sim.impactorSample().velocity[1]);
+  // The contact force of a penalty method rings at the contact's own high frequency: compare
+  // with Hertz the forces averaged over windows of 0.5 us (many ringing periods, short against
+  // the ~20 us contact), and keep the window of the largest mean force.
+  const double window = 0.5e-6;
+  std::vector<double> contact, mean(top.size(), 0.0), best(top.size(), 0.0);
+  double peak = 0.0, e_worst = 0.0, window_start = 0.0;
+  int samples = 0;
+  while (sim.time() < settings.end_time) {
+    const auto stop = sim.step();
+    ASSERT_FALSE(stop.has_value()) << stop->message;
+    e_worst = std::max(e_worst, sim.ledger().balanceError());
+    sim.contactForce(contact);
+    for (std::size_t k = 0; k < top.size(); ++k) mean[k] += contact[2 * top[k] + 1];
+    ++samples;
+    if (sim.time() - window_start >= window) {
+      double total = 0.0;
+      for (std::size_t k = 0; k < top.size(); ++k) {
+        mean[k] /= samples;
+        // Full-model force: every node twice but the one on the symmetry axis.
+        total -= (sim.model().nodes.x0[2 * top[k]] < 1e-12 ? 1.0 : 2.0) * mean[k];
+      }
+      if (total > peak) {
+        peak = total;
+        best = mean;
+      }
+      std::fill(mean.begin(), mean.end(), 0.0);
+      samples = 0;
+      window_start = sim.time();
+    }
+  }
+  // Half-width: where the mean nodal force falls to zero, interpolated between the last loaded
+  // node and the next; peak pressure from the axis node's force over its tributary length.
+  std::vector<std::pair<double, double>> profile;
+  for (std::size_t k = 0; k < top.size(); ++k) profile.emplace_back(sim.model().nodes.x0[2 * top[k]], -best[k]);
+  std::sort(profile.begin(), profile.end());
+  const double threshold = 0.02 * profile.front().second;
+  double half_width_at_peak = 0.0;
+  for (std::size_t k = 0; k + 1 < profile.size(); ++k) {
+    if (profile[k].second > threshold && profile[k + 1].second <= threshold) {
+      half_width_at_peak = profile[k].first + (profile[k + 1].first - profile[k].first) *
+                                                  (profile[k].second - threshold) /
+                                                  (profile[k].second - profile[k + 1].second);
+      break;
+    }
+  }
+  const double p0_at_peak = profile[0].second / (0.5 * profile[1].first);
+  const double v_end = sim.impactorSample().velocity[1];
+  const double e_star = 1.0 / ((1 - 0.22 * 0.22) / 70e9 + (1 - 0.3 * 0.3) / 210e9);
+  const double radius = 5e-3;
+  const double a = std::sqrt(4 * peak * radius / (std::numbers::pi * e_star));
+  const double p0 = 2 * peak / (std::numbers::pi * a);
+  std::printf("peak F' %.4g N/m; half-width %.4g mm (Hertz %.4g); p0 %.4g MPa (Hertz %.4g); restitution %.4f; "
+              "worst energy balance %.2e\n",
+              peak, half_width_at_peak * 1e3, a * 1e3, p0_at_peak / 1e6, p0 / 1e6, v_end / v0, e_worst);
+  EXPECT_GT(v_end / v0, 0.98);  // V4
+  EXPECT_LT(e_worst, 1e-2);  // V5b: runs with contact, < 1 %
+  // This fast test resolves a with ~5 elements: the half-width within one element, the peak
+  // pressure within 10 %; the example at its default size resolves it with 15.
+  EXPECT_NEAR(half_width_at_peak, a, 0.05e-3);
+  EXPECT_NEAR(p0_at_peak, p0, 0.10 * p0);
+}
+
+}  // namespace
+}  // namespace fdem::solver
