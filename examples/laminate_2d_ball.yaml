@@ -76,6 +76,6 @@ interfaces:
     bond: {tensile_strength: 8 MPa, fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}
 
 solver:
-  end_time: 60 us
+  end_time: 40 us
   output_interval: 2 us
   contact: {penalty_factor: 10, friction: 0.1}

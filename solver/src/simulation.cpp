@@ -180,11 +180,16 @@ void Simulation::integrate() {
 std::optional<StopReason> Simulation::bookEnergy() {
   ScopedPhase phase(&timers_, "energy");
   if (!first_step_) {
-    // Work over [t_{n-1}, t_n]: x_prev_ holds x_{n-1} until integrate() overwrites it.
-    ledger_.internal_work += trapezoidWork(x_prev_, model_.nodes.x, f_internal_prev_, f_internal_);
-    ledger_.contact_normal_work += trapezoidWork(x_prev_, model_.nodes.x, f_contact_n_prev_, f_contact_n_);
-    ledger_.contact_friction_work += trapezoidWork(x_prev_, model_.nodes.x, f_contact_t_prev_, f_contact_t_);
-    ledger_.external_work -= trapezoidWork(x_prev_, model_.nodes.x, f_external_prev_, f_external_);
+    // Work over [t_{n-1}, t_n]: x_prev_ holds x_{n-1} until integrate() overwrites it. One pass
+    // over the arrays for the four ledgers.
+    const std::array<double, 4> w =
+        trapezoidWorks(x_prev_, model_.nodes.x,
+                       {std::span<const double>(f_internal_prev_), f_contact_n_prev_, f_contact_t_prev_, f_external_prev_},
+                       {std::span<const double>(f_internal_), f_contact_n_, f_contact_t_, f_external_});
+    ledger_.internal_work += w[0];
+    ledger_.contact_normal_work += w[1];
+    ledger_.contact_friction_work += w[2];
+    ledger_.external_work -= w[3];
   }
   // A driven dof's reaction balances the other forces on it: R = -f, and its work is external.
   for (std::size_t k = 0; k < driven_dofs_.size(); ++k) {
@@ -195,10 +200,6 @@ std::optional<StopReason> Simulation::bookEnergy() {
   }
   const ElementState& el = model_.elements;
   ledger_.strain = parallelSum(el.count(), [&](std::size_t e) { return el.strain_energy[e]; });
-  // Copies into existing storage: no allocation.
-  f_internal_prev_ = f_internal_;
-  f_contact_n_prev_ = f_contact_n_;
-  f_contact_t_prev_ = f_contact_t_;
   return std::nullopt;
 }
 
@@ -208,6 +209,10 @@ std::optional<StopReason> Simulation::step() {
   computeContact();
   bookEnergy();
   integrate();
+  // This step's forces become the previous ones (the next step overwrites the current arrays).
+  std::swap(f_internal_prev_, f_internal_);
+  std::swap(f_contact_n_prev_, f_contact_n_);
+  std::swap(f_contact_t_prev_, f_contact_t_);
   // Kinetic energy at t_n from the half steps around it.
   ledger_.kinetic = kineticEnergy(model_.nodes.mass, v_prev_, model_.nodes.v, 2);
   if (!std::isfinite(ledger_.kinetic)) {

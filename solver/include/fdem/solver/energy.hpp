@@ -3,6 +3,7 @@
 // E_kin + W_internal + W_contact - W_external = E_kin(0) up to O(dt^2).
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 
@@ -28,6 +29,11 @@ struct EnergyLedger {
 // contact) by the nodes while forces f act on them.
 double trapezoidWork(std::span<const double> x_old, std::span<const double> x_new, std::span<const double> f_old,
                      std::span<const double> f_new);
+
+// The same for several force arrays at once, in one pass over the coordinates.
+std::array<double, 4> trapezoidWorks(std::span<const double> x_old, std::span<const double> x_new,
+                                     const std::array<std::span<const double>, 4>& f_old,
+                                     const std::array<std::span<const double>, 4>& f_new);
 
 // Kinetic energy with full-step velocities (v_prev_half + v_next_half) / 2.
 double kineticEnergy(std::span<const double> mass, std::span<const double> v_prev_half,

@@ -52,11 +52,14 @@ class ScopedPhase {
 // Calls body(i) for i in [0, n), statically scheduled: each index is done by exactly one thread
 // and no two indices write the same memory (the kernels' contract), so results do not depend on
 // the thread count.
+// Loops shorter than this run on the calling thread: waking the team costs more than they do.
+inline constexpr std::size_t kParallelThreshold = 2048;
+
 template <class Body>
 void parallelFor(PhaseTimers* timers, const char* label, std::size_t n, Body&& body) {
   ScopedPhase phase(timers, label);
   const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::ptrdiff_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
 }
 
@@ -67,7 +70,7 @@ double parallelSum(std::size_t n, Term&& term) {
   constexpr std::ptrdiff_t kBlocks = 64;
   std::array<double, kBlocks> partial{};
   const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
     const std::ptrdiff_t lo = count * b / kBlocks, hi = count * (b + 1) / kBlocks;
     double s = 0.0;
