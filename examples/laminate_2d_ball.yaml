@@ -6,9 +6,17 @@
 # The mesh is refined to 0.09 mm within 10 mm of the impact (a third of glass's cohesive-zone
 # length l_cz = E G / f_t^2 = 0.28 mm) and every ply may fracture there.
 #
-# Run:   ./run.sh examples/laminate_2d_ball.yaml      (or: build/bin/fdem mesh THIS --out out/ball)
-# Look:  open out/.../mesh_preview.vtu in ParaView, colour by `ply`, `fracture_zone` or `quality`;
+# The solver runs it elastically for now (the fracture zones are meshed and tagged; joint elements
+# come next): about 27k steps of 1.5 ns to 40 us, under 2 minutes on 2 cores.
+#
+# Run:   ./run.sh examples/laminate_2d_ball.yaml
+#        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
+#             build/bin/fdem solve THIS --mesh out/ball/mesh/mesh.msh --out out/ball/results)
+# Look:  out/.../mesh_preview.vtu in ParaView, colour by `ply`, `fracture_zone` or `quality`;
 #        mesh_report.json lists the checks, element counts, the stable time step and joint count.
+#        out/.../results/frames.pvd: colour by `max_principal_stress` (tension under the ball's
+#        contact edge in the outer ply, flexural tension at the back of the inner ply);
+#        impactor.csv: the contact force pulse (about 1.3 to 13.6 us) and the rebound.
 name: laminate_2d_ball
 description: ASTM E1996 small missile (2 g steel ball, 39.6 m/s) on 4.76/1.52/4.76 mm glass/PVB/glass
 

@@ -250,6 +250,30 @@ std::optional<StopReason> Simulation::step() {
   return std::nullopt;
 }
 
+namespace {
+template <class T>
+std::size_t bytesOf(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+}  // namespace
+
+std::size_t Simulation::memoryBytes() const {
+  const NodeState& n = model_.nodes;
+  const ElementState& e = model_.elements;
+  std::size_t b = bytesOf(n.x0) + bytesOf(n.x) + bytesOf(n.v) + bytesOf(n.f) + bytesOf(n.mass) + bytesOf(n.fixed) +
+                  bytesOf(n.fixed_velocity) + bytesOf(n.body);
+  b += bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) + bytesOf(e.ply) + bytesOf(e.inv_ref) +
+       bytesOf(e.area0) + bytesOf(e.stress) + bytesOf(e.strain_energy) + bytesOf(e.nodal_force) + bytesOf(e.history);
+  b += bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) + bytesOf(model_.contact_active) +
+       bytesOf(model_.contact_group) + bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) +
+       bytesOf(model_.node_tags) + bytesOf(model_.impactor_nodes);
+  for (const auto* v : {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
+                        &f_contact_t_prev_, &f_external_, &f_external_prev_, &x_prev_, &v_prev_})
+    b += bytesOf(*v);
+  b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) + bytesOf(couple_forces_);
+  return b;
+}
+
 void Simulation::contactForce(std::vector<double>& out) const {
   out.resize(f_contact_n_prev_.size());
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = f_contact_n_prev_[i] + f_contact_t_prev_[i];

@@ -1,10 +1,9 @@
 // Whole-step benchmark of the explicit solver: a 2D laminate (laminate_2d_ball geometry) with the
 // impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads. Prints
 // triangle-steps per second, each phase's share, NBS detection time per element and memory per
-// triangle. A figure, not a timed test: run build/bin/bench_solver on a Release build.
+// triangle (the capacities of the solver's arrays). A figure, not a timed test: run build/bin/bench_solver on a Release build.
 #include <benchmark/benchmark.h>
 #include <omp.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -53,13 +52,6 @@ solver: {{contact: {{penalty_factor: 10, friction: 0.1}}}}
                      fine_mm);
 }
 
-double residentBytes() {
-  std::ifstream statm("/proc/self/statm");
-  double pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
-}
-
 struct Case {
   Scene scene;
   solver::MeshModel mesh;
@@ -84,14 +76,13 @@ void BM_Step(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   const Case& c = meshedCase(fine_um);
   omp_set_num_threads(threads);
-  const double before = residentBytes();
   solver::SolverModel model = solver::buildModel(c.scene, c.mesh);
   const solver::SimulationSettings settings = solver::settingsFor(c.scene, model);
   const std::size_t elements = model.elements.count();
   solver::Simulation sim(std::move(model), settings);
   // Into contact first: the ball starts 0.5 um above the plate.
   while (sim.couples() == 0 || sim.steps() < 50) (void)sim.step();
-  const double memory = residentBytes() - before;
+  const double memory = static_cast<double>(sim.memoryBytes());
   const auto timers_before = sim.timers().entries();
   std::int64_t steps = 0;
   for (auto _ : state) {

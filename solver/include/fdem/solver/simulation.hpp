@@ -57,6 +57,8 @@ class Simulation {
   const PhaseTimers& timers() const { return timers_; }
   std::size_t couples() const { return couples_.size(); }
   std::int64_t detections() const { return detections_; }
+  // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element figure.
+  std::size_t memoryBytes() const;
 
  private:
   void detectContactIfNeeded();
