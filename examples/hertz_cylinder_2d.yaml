@@ -6,7 +6,7 @@
 # pressure p0 = 2 F' / (pi a), E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2) = 55.8 GPa; the
 # impactor.csv force pulse is symmetric and the cylinder rebounds with nearly all its speed.
 # Half model (symmetry at x = 0). `mesh.impact_zone.element_size` sets the resolution at the
-# contact (a/15 here; a/30 is 0.006 mm).
+# contact (a is about 0.15 mm at the peak force: 0.015 mm resolves it with 10 elements).
 #
 # Run:   build/bin/fdem mesh THIS --out out/hertz/mesh && build/bin/fdem solve THIS --mesh out/hertz/mesh/mesh.msh --out out/hertz/results
 # Look:  out/hertz/results/frames.pvd in ParaView, colour by `max_principal_stress` (tension
@@ -42,6 +42,6 @@ materials:
   steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
 
 solver:
-  end_time: 30 us
+  end_time: 22 us
   output_interval: 1 us
   contact: {penalty_factor: 20, friction: 0}

@@ -53,7 +53,7 @@ add_test(NAME example_laminate_2d_ball_solve
                  "s/end_time: 40 us/end_time: 12 us/")
 add_test(NAME example_hertz_cylinder_2d_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/hertz_cylinder_2d.yaml
-                 ${OUT}/hertz_solve 1e-3 "s/element_size: 0.015 mm/element_size: 0.05 mm/" "s/end_time: 30 us/end_time: 6 us/")
+                 ${OUT}/hertz_solve 1e-3 "s/element_size: 0.015 mm/element_size: 0.05 mm/" "s/end_time: 22 us/end_time: 6 us/")
 set_tests_properties(example_laminate_2d_ball_solve example_hertz_cylinder_2d_solve PROPERTIES TIMEOUT 600)
 
 # Bad input to `fdem solve`: exit 2, the problem named, nothing written.

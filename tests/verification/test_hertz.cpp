@@ -32,12 +32,12 @@ Scene hertzScene(const std::string& fine, const std::string& end_time) {
     text.replace(at, a.size(), b);
   };
   replace("element_size: 0.015 mm", "element_size: " + fine);
-  replace("end_time: 30 us", "end_time: " + end_time);
+  replace("end_time: 22 us", "end_time: " + end_time);
   return parseScene(InputDocument::fromString(text, "hertz.yaml"));
 }
 
 TEST(V3V4Hertz, CylinderOnGlassBlock) {
-  const Scene scene = hertzScene("0.05 mm", "30 us");
+  const Scene scene = hertzScene("0.05 mm", "22 us");
   const auto msh = std::filesystem::temp_directory_path() / "fdem_test_hertz.msh";
   preprocess::meshScene(scene, msh);
   const MeshModel mesh = readMesh(msh);
@@ -103,8 +103,8 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
               peak, half_width_at_peak * 1e3, a * 1e3, p0_at_peak / 1e6, p0 / 1e6, v_end / v0, e_worst);
   EXPECT_GT(v_end / v0, 0.98);  // V4
   EXPECT_LT(e_worst, 1e-2);  // V5b: runs with contact, < 1 %
-  // This fast test resolves a with ~5 elements: the half-width within one element, the peak
-  // pressure within 10 %; the example at its default size resolves it with 15.
+  // This fast test resolves a (~0.15 mm) with 3 elements: the half-width within one element, the
+  // peak pressure within 10 %; the example at its default size resolves it with 10.
   EXPECT_NEAR(half_width_at_peak, a, 0.05e-3);
   EXPECT_NEAR(p0_at_peak, p0, 0.10 * p0);
 }
