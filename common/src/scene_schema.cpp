@@ -64,7 +64,9 @@ std::vector<SectionSpec> sceneSections() {
                         "simple, rubber_strip: in-plane distances from the plate centre along x "
                         "(a support is placed at +position and -position).")
                .nonNegative(),
-           textList("edges", "clamped: which edges or faces are fixed: x_min, x_max (2D and 3D), y_min, y_max (3D), "
+           textList("edges",
+                    "clamped: which edges or faces are fixed: x_min, x_max (2D and 3D), y_min, "
+                    "y_max (3D), "
                     "bottom, top (the laminate's faces, e.g. a block on a rigid base)."),
            choice("face", {"bottom", "top"}, "Face the support acts on.").def("bottom"),
            quantity("strip_width", kLength, "rubber_strip: width of each strip along x.")
@@ -129,7 +131,8 @@ std::vector<SectionSpec> sceneSections() {
            quantity("radius", kLength, "In-plane radius meshed at the fine size.").req().positive(),
            quantity("element_size", kLength, "Element size inside the zone.").req().positive(),
            choice("shape", {"through_thickness", "around_point"},
-                  "through_thickness: a band (2D) or cylinder (3D) through the laminate, where cone and "
+                  "through_thickness: a band (2D) or cylinder (3D) through the laminate, where "
+                  "cone and "
                   "flexural cracks run; around_point: a disc (ball) around the impact point.")
                .def("through_thickness"),
            quantity("transition", kLength,

@@ -570,9 +570,11 @@ class LaminateBuilder {
       const int d = field::add("MathEval");
       std::string distance;
       if (iz.around_point) {
-        distance = is3d_ ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2 + (z - ({2:.17g}))^2)", x0(),
-                                       y0(), height_)
-                         : fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), height_);
+        distance =
+            is3d_
+                ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2 + (z - ({2:.17g}))^2)",
+                              x0(), y0(), height_)
+                : fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), height_);
       } else {
         distance = is3d_ ? fmt::format("Sqrt((x - ({0:.17g}))^2 + (y - ({1:.17g}))^2)", x0(), y0())
                          : fmt::format("Fabs(x - ({0:.17g}))", x0());

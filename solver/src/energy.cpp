@@ -16,9 +16,11 @@ double EnergyLedger::balanceError() const {
   return std::abs(total() - initial_total) / largest;
 }
 
-double trapezoidWork(std::span<const double> x_old, std::span<const double> x_new, std::span<const double> f_old,
-                     std::span<const double> f_new) {
-  return -0.5 * parallelSum(x_old.size(), [&](std::size_t i) { return (x_new[i] - x_old[i]) * (f_old[i] + f_new[i]); });
+double trapezoidWork(std::span<const double> x_old, std::span<const double> x_new,
+                     std::span<const double> f_old, std::span<const double> f_new) {
+  return -0.5 * parallelSum(x_old.size(), [&](std::size_t i) {
+    return (x_new[i] - x_old[i]) * (f_old[i] + f_new[i]);
+  });
 }
 
 std::array<double, 4> trapezoidWorks(std::span<const double> x_old, std::span<const double> x_new,

@@ -2,12 +2,12 @@
 // supports from physical groups, the impactor's initial velocity, the contact surfaces.
 #include "fdem/solver/model.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <unordered_map>
-
-#include <fmt/format.h>
 
 #include "fdem/common/error.hpp"
 
@@ -26,7 +26,8 @@ MaterialLaw lawFor(const Material& m, PlaneKind plane) {
       law.kind = LawKind::NeoHookean;
       const double lambda = m.lambda(), mu = m.mu();
       law.neo_hookean.mu = mu;
-      law.neo_hookean.lambda = plane == PlaneKind::Stress ? 2.0 * mu * lambda / (lambda + 2.0 * mu) : lambda;
+      law.neo_hookean.lambda =
+          plane == PlaneKind::Stress ? 2.0 * mu * lambda / (lambda + 2.0 * mu) : lambda;
       break;
     }
     case MaterialModel::Viscoelastic:
@@ -49,13 +50,16 @@ const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std
                                                 const std::string& scene_key) {
   auto it = mesh.node_sets.find(group);
   if (it == mesh.node_sets.end() || it->second.empty())
-    meshError(mesh, fmt::format("the physical group '{}' that {} asks for is missing; re-mesh the scene with "
-                                "`fdem mesh` (groups present: {})",
-                                group, scene_key, [&] {
-                                  std::string names;
-                                  for (const auto& [n, s] : mesh.node_sets) names += (names.empty() ? "" : ", ") + n;
-                                  return names;
-                                }()));
+    meshError(
+        mesh,
+        fmt::format("the physical group '{}' that {} asks for is missing; re-mesh the scene with "
+                    "`fdem mesh` (groups present: {})",
+                    group, scene_key, [&] {
+                      std::string names;
+                      for (const auto& [n, s] : mesh.node_sets)
+                        names += (names.empty() ? "" : ", ") + n;
+                      return names;
+                    }()));
   return it->second;
 }
 
@@ -70,17 +74,19 @@ void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set, bool fix_x,
 
 SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
   if (mesh.dimension != 2 || scene.geometry.dimension != SpatialDimension::Two)
-    throw InputError(InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
-                     "2d: the solver computes 2D cross-sections (plane strain or plane stress); 3D meshes "
-                     "are for preview until the tetrahedral solver lands");
+    throw InputError(
+        InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
+        "2d: the solver computes 2D cross-sections (plane strain or plane stress); 3D meshes "
+        "are for preview until the tetrahedral solver lands");
   // The mesh must be the scene's: same plies in the same order, an impactor if the scene has one.
   if (mesh.ply_names.size() != scene.geometry.plies.size())
-    meshError(mesh, fmt::format("has {} plies, the scene {} has {}: mesh this scene with `fdem mesh`",
-                                mesh.ply_names.size(), scene.file, scene.geometry.plies.size()));
+    meshError(mesh,
+              fmt::format("has {} plies, the scene {} has {}: mesh this scene with `fdem mesh`",
+                          mesh.ply_names.size(), scene.file, scene.geometry.plies.size()));
   for (std::size_t i = 0; i < mesh.ply_names.size(); ++i) {
     if (mesh.ply_names[i] != scene.geometry.plies[i].name)
-      meshError(mesh, fmt::format("ply {} is '{}', the scene's geometry.plies[{}] is '{}'", i, mesh.ply_names[i], i,
-                                  scene.geometry.plies[i].name));
+      meshError(mesh, fmt::format("ply {} is '{}', the scene's geometry.plies[{}] is '{}'", i,
+                                  mesh.ply_names[i], i, scene.geometry.plies[i].name));
   }
   const int impactor_body = mesh.bodyIndex("impactor");
   if (scene.impactor.present != (impactor_body >= 0))
@@ -88,7 +94,8 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
                                            : "has an 'impactor' group but the scene has none");
 
   SolverModel model;
-  model.plane = scene.geometry.formulation == Formulation::PlaneStress ? PlaneKind::Stress : PlaneKind::Strain;
+  model.plane = scene.geometry.formulation == Formulation::PlaneStress ? PlaneKind::Stress
+                                                                       : PlaneKind::Strain;
   model.depth = scene.geometry.formulation == Formulation::PlaneStress ? scene.geometry.depth : 1.0;
   model.gravity = {scene.solver.gravity[0], scene.solver.gravity[1]};
   model.friction = scene.solver.contact.friction;
@@ -101,7 +108,8 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     if (info.name == "impactor") {
       info.is_impactor = true;
       body_material[b] = scene.impactor.material;
-      info.rigid = scene.impactor.rigid || scene.material(scene.impactor.material).model == MaterialModel::Rigid;
+      info.rigid = scene.impactor.rigid ||
+                   scene.material(scene.impactor.material).model == MaterialModel::Rigid;
     } else if (info.name.rfind("support_", 0) == 0) {
       const std::string support = info.name.substr(8);
       auto it = std::find_if(scene.geometry.supports.begin(), scene.geometry.supports.end(),
@@ -158,7 +166,8 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
         ply >= 0 ? scene.geometry.plies[ply].material : body_material[mesh.cell_body[e]];
     el.material[e] = lawOf(material);
     const std::int32_t* c = &el.nodes[3 * e];
-    if (!referenceGeometry(&mesh.x[2 * c[0]], &mesh.x[2 * c[1]], &mesh.x[2 * c[2]], &el.inv_ref[4 * e], el.area0[e]))
+    if (!referenceGeometry(&mesh.x[2 * c[0]], &mesh.x[2 * c[1]], &mesh.x[2 * c[2]],
+                           &el.inv_ref[4 * e], el.area0[e]))
       meshError(mesh, fmt::format("element {} is degenerate or clockwise", mesh.cell_tags[e]));
     const double m = model.laws[el.material[e]].density * el.area0[e] * model.depth / 3.0;
     for (int k = 0; k < 3; ++k) {
@@ -229,7 +238,8 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
   model.contact_penalty.assign(ne, 0.0);
   for (std::size_t e = 0; e < ne; ++e) {
     model.contact_group[e] = mesh.cell_body[e] == impactor_body ? 1 : 0;
-    model.contact_penalty[e] = scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
+    model.contact_penalty[e] =
+        scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
   }
   if (impactor_body >= 0) {
     std::unordered_map<std::uint64_t, int> edge_uses;

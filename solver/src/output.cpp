@@ -2,6 +2,7 @@
 // write itself, and the CSV and JSON logs; every file renamed into place when complete.
 #include "fdem/solver/output.hpp"
 
+#include <fmt/format.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
@@ -14,8 +15,6 @@
 
 #include <cmath>
 #include <fstream>
-
-#include <fmt/format.h>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
@@ -35,9 +34,12 @@ vtkNew<vtkDoubleArray> namedArray(const char* name, int components, vtkIdType tu
 
 }  // namespace
 
-ResultsWriter::ResultsWriter(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+ResultsWriter::ResultsWriter(fs::path dir) : dir_(std::move(dir)) {
+  fs::create_directories(dir_);
+}
 
-void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<const double> contact_force) {
+void ResultsWriter::writeFrame(double time, const SolverModel& model,
+                               std::span<const double> contact_force) {
   const NodeState& nodes = model.nodes;
   const ElementState& el = model.elements;
   const auto nn = static_cast<vtkIdType>(nodes.count());
@@ -50,7 +52,8 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<
   auto velocity = namedArray("velocity", 3, nn);
   for (vtkIdType i = 0; i < nn; ++i) {
     points->SetPoint(i, nodes.x[2 * i], nodes.x[2 * i + 1], 0.0);
-    displacement->SetTuple3(i, nodes.x[2 * i] - nodes.x0[2 * i], nodes.x[2 * i + 1] - nodes.x0[2 * i + 1], 0.0);
+    displacement->SetTuple3(i, nodes.x[2 * i] - nodes.x0[2 * i],
+                            nodes.x[2 * i + 1] - nodes.x0[2 * i + 1], 0.0);
     velocity->SetTuple3(i, nodes.v[2 * i], nodes.v[2 * i + 1], 0.0);
   }
   vtkNew<vtkUnstructuredGrid> grid;
@@ -64,7 +67,8 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<
   grid->GetPointData()->AddArray(velocity);
   if (!contact_force.empty()) {
     auto contact = namedArray("contact_force", 3, nn);
-    for (vtkIdType i = 0; i < nn; ++i) contact->SetTuple3(i, contact_force[2 * i], contact_force[2 * i + 1], 0.0);
+    for (vtkIdType i = 0; i < nn; ++i)
+      contact->SetTuple3(i, contact_force[2 * i], contact_force[2 * i + 1], 0.0);
     grid->GetPointData()->AddArray(contact);
   }
 
@@ -82,9 +86,10 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<
     const double* s = &el.stress[4 * e];  // xx, yy, xy, zz
     const double tensor[9] = {s[0], s[2], 0.0, s[2], s[1], 0.0, 0.0, 0.0, s[3]};
     stress->SetTuple(e, tensor);
-    const double vm = std::sqrt(0.5 * ((s[0] - s[1]) * (s[0] - s[1]) + (s[1] - s[3]) * (s[1] - s[3]) +
-                                       (s[3] - s[0]) * (s[3] - s[0])) +
-                                3.0 * s[2] * s[2]);
+    const double vm =
+        std::sqrt(0.5 * ((s[0] - s[1]) * (s[0] - s[1]) + (s[1] - s[3]) * (s[1] - s[3]) +
+                         (s[3] - s[0]) * (s[3] - s[0])) +
+                  3.0 * s[2] * s[2]);
     von_mises->SetValue(e, vm);
     const double centre = 0.5 * (s[0] + s[1]);
     const double radius = std::hypot(0.5 * (s[0] - s[1]), s[2]);
@@ -113,21 +118,25 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model, std::span<
   fs::rename(temp, final_path);
   frames_.emplace_back(time, name);
 
-  std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
   for (const auto& [t, file] : frames_)
-    pvd += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, file);
+    pvd += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t,
+                       file);
   pvd += "  </Collection>\n</VTKFile>\n";
   writeFileAtomically(dir_ / "frames.pvd", pvd);
 }
 
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
   std::string csv =
-      "time,kinetic,strain,dissipated,contact,friction,external_work,internal_work,total,balance_error\n";
+      "time,kinetic,strain,dissipated,contact,friction,external_work,internal_work,total,balance_"
+      "error\n";
   for (const EnergySample& s : samples) {
     const EnergyLedger& l = s.ledger;
-    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}\n", s.time, l.kinetic,
-                       l.strain, l.dissipated(), l.contact_normal_work, l.contact_friction_work, l.external_work,
-                       l.internal_work, l.total(), l.balanceError());
+    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}\n",
+                       s.time, l.kinetic, l.strain, l.dissipated(), l.contact_normal_work,
+                       l.contact_friction_work, l.external_work, l.internal_work, l.total(),
+                       l.balanceError());
   }
   writeFileAtomically(dir_ / "energy.csv", csv);
 }
@@ -135,12 +144,14 @@ void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
 void ResultsWriter::writeImpactor(const std::vector<ImpactorSample>& samples) {
   std::string csv = "time,force_x,force_y,position_x,position_y,velocity_x,velocity_y\n";
   for (const ImpactorSample& s : samples) {
-    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g}\n", s.time, s.force[0], s.force[1],
-                       s.position[0], s.position[1], s.velocity[0], s.velocity[1]);
+    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g}\n", s.time, s.force[0],
+                       s.force[1], s.position[0], s.position[1], s.velocity[0], s.velocity[1]);
   }
   writeFileAtomically(dir_ / "impactor.csv", csv);
 }
 
-void ResultsWriter::writeRunJson(const nlohmann::json& run) { writeFileAtomically(dir_ / "run.json", run.dump(2) + "\n"); }
+void ResultsWriter::writeRunJson(const nlohmann::json& run) {
+  writeFileAtomically(dir_ / "run.json", run.dump(2) + "\n");
+}
 
 }  // namespace fdem::solver

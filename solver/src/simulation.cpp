@@ -2,7 +2,9 @@
 // stop conditions, run.json).
 #include "fdem/solver/simulation.hpp"
 
+#include <fmt/format.h>
 #include <omp.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,31 +13,31 @@
 #include <cstdio>
 #include <limits>
 
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
-
 #include "fdem/common/error.hpp"
 #include "fdem/common/log.hpp"
 #include "fdem/solver/kernels/element_forces.hpp"
 
 namespace fdem::solver {
 
-SimulationSettings settingsFor(const Scene& scene, const SolverModel& model, StableStep* limit_out) {
+SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
+                               StableStep* limit_out) {
   SimulationSettings s;
   const StableStep limit = stableTimeStep(model, scene.solver.contact.penalty_factor);
   if (limit_out) *limit_out = limit;
   if (!std::isfinite(limit.dt))
-    throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
-                     "at least one deformable body (every element is rigid: no time step can be computed)");
+    throw InputError(
+        InputLocation{scene.file, "materials", 0, 0}, "",
+        "at least one deformable body (every element is rigid: no time step can be computed)");
   if (scene.solver.time_step) {
     if (*scene.solver.time_step > limit.dt && !scene.solver.force_time_step)
-      throw InputError(InputLocation{scene.file, "solver.time_step", 0, 0},
-                       formatQuantity(*scene.solver.time_step, dim::kTime),
-                       fmt::format("a step no larger than the stable limit {} (element {}); set "
-                                   "solver.force_time_step: true to run anyway",
-                                   formatQuantity(limit.dt, dim::kTime),
-                                   model.element_tags.empty() ? limit.controlling_element
-                                                              : model.element_tags[limit.controlling_element]));
+      throw InputError(
+          InputLocation{scene.file, "solver.time_step", 0, 0},
+          formatQuantity(*scene.solver.time_step, dim::kTime),
+          fmt::format("a step no larger than the stable limit {} (element {}); set "
+                      "solver.force_time_step: true to run anyway",
+                      formatQuantity(limit.dt, dim::kTime),
+                      model.element_tags.empty() ? limit.controlling_element
+                                                 : model.element_tags[limit.controlling_element]));
     s.dt = *scene.solver.time_step;
   } else {
     s.dt = scene.solver.time_step_safety * limit.dt;
@@ -64,7 +66,8 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
   NodeState& nodes = model_.nodes;
   for (std::size_t i = 0; i < nodes.v.size(); ++i) {
     if (!nodes.fixed[i]) continue;
-    nodes.v[i] = nodes.fixed_velocity[i];  // moving from t = 0: its kinetic energy is initial energy
+    nodes.v[i] =
+        nodes.fixed_velocity[i];  // moving from t = 0: its kinetic energy is initial energy
     if (nodes.fixed_velocity[i] != 0.0) driven_dofs_.push_back(i);
   }
   driven_force_prev_.assign(driven_dofs_.size(), 0.0);
@@ -83,8 +86,8 @@ void Simulation::detectContactIfNeeded() {
   if (model_.contact_active.empty()) return;
   if (!first_step_ && motion_since_detection_ < settings_.contact_buffer) return;
   ScopedPhase phase(&timers_, "contact_detection");
-  DetectionInput in{model_.nodes.x, model_.elements.nodes, model_.contact_active, model_.contact_group,
-                    settings_.contact_buffer};
+  DetectionInput in{model_.nodes.x, model_.elements.nodes, model_.contact_active,
+                    model_.contact_group, settings_.contact_buffer};
   detector_.detect(in, new_couples_);
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
@@ -102,10 +105,12 @@ std::optional<StopReason> Simulation::computeInternalForces() {
     const auto e = static_cast<std::size_t>(report.first_inverted);
     const int ply = model_.elements.ply[e];
     return StopReason{fmt::format(
-        "element {} (body '{}'{}) inverted or lost its stress (J = {:.3g}) at t = {}: the time step is too "
+        "element {} (body '{}'{}) inverted or lost its stress (J = {:.3g}) at t = {}: the time "
+        "step is too "
         "large for what happens there, or the material is too soft for this impact",
-        model_.element_tags.empty() ? e : model_.element_tags[e], model_.bodies[model_.elements.body[e]].name,
-        ply >= 0 ? fmt::format(", ply {}", ply) : "", report.inverted_jacobian, formatQuantity(time_, dim::kTime))};
+        model_.element_tags.empty() ? e : model_.element_tags[e],
+        model_.bodies[model_.elements.body[e]].name, ply >= 0 ? fmt::format(", ply {}", ply) : "",
+        report.inverted_jacobian, formatQuantity(time_, dim::kTime))};
   }
   gatherElementForces(model_.incidence, model_.elements.nodal_force, f_internal_, &timers_);
   return std::nullopt;
@@ -115,16 +120,17 @@ void Simulation::computeContact() {
   std::fill(f_contact_n_.begin(), f_contact_n_.end(), 0.0);
   std::fill(f_contact_t_.begin(), f_contact_t_.end(), 0.0);
   if (couples_.empty()) return;
-  ContactParams params{model_.contact_penalty, model_.friction, settings_.tangential_penalty_ratio, settings_.dt};
-  computeContactForces(params, model_.nodes.x, model_.nodes.v, model_.elements.nodes, couples_, history_,
-                       couple_forces_, &timers_);
+  ContactParams params{model_.contact_penalty, model_.friction, settings_.tangential_penalty_ratio,
+                       settings_.dt};
+  computeContactForces(params, model_.nodes.x, model_.nodes.v, model_.elements.nodes, couples_,
+                       history_, couple_forces_, &timers_);
   // Scatter in couple order: a fixed order, so the sums do not depend on the thread count.
   ScopedPhase phase(&timers_, "contact_scatter");
   const std::int32_t* en = model_.elements.nodes.data();
   for (std::size_t c = 0; c < couples_.size(); ++c) {
     const CoupleForces& f = couple_forces_[c];
-    const std::int32_t nodes[6] = {en[3 * couples_[c].first], en[3 * couples_[c].first + 1],
-                                   en[3 * couples_[c].first + 2], en[3 * couples_[c].second],
+    const std::int32_t nodes[6] = {en[3 * couples_[c].first],      en[3 * couples_[c].first + 1],
+                                   en[3 * couples_[c].first + 2],  en[3 * couples_[c].second],
                                    en[3 * couples_[c].second + 1], en[3 * couples_[c].second + 2]};
     for (int k = 0; k < 6; ++k) {
       f_contact_n_[2 * nodes[k]] += f.normal[2 * k];
@@ -182,10 +188,11 @@ std::optional<StopReason> Simulation::bookEnergy() {
   if (!first_step_) {
     // Work over [t_{n-1}, t_n]: x_prev_ holds x_{n-1} until integrate() overwrites it. One pass
     // over the arrays for the four ledgers.
-    const std::array<double, 4> w =
-        trapezoidWorks(x_prev_, model_.nodes.x,
-                       {std::span<const double>(f_internal_prev_), f_contact_n_prev_, f_contact_t_prev_, f_external_prev_},
-                       {std::span<const double>(f_internal_), f_contact_n_, f_contact_t_, f_external_});
+    const std::array<double, 4> w = trapezoidWorks(
+        x_prev_, model_.nodes.x,
+        {std::span<const double>(f_internal_prev_), f_contact_n_prev_, f_contact_t_prev_,
+         f_external_prev_},
+        {std::span<const double>(f_internal_), f_contact_n_, f_contact_t_, f_external_});
     ledger_.internal_work += w[0];
     ledger_.contact_normal_work += w[1];
     ledger_.contact_friction_work += w[2];
@@ -195,7 +202,8 @@ std::optional<StopReason> Simulation::bookEnergy() {
   for (std::size_t k = 0; k < driven_dofs_.size(); ++k) {
     const std::size_t i = driven_dofs_[k];
     const double f = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
-    if (!first_step_) ledger_.external_work -= 0.5 * (model_.nodes.x[i] - x_prev_[i]) * (driven_force_prev_[k] + f);
+    if (!first_step_)
+      ledger_.external_work -= 0.5 * (model_.nodes.x[i] - x_prev_[i]) * (driven_force_prev_[k] + f);
     driven_force_prev_[k] = f;
   }
   const ElementState& el = model_.elements;
@@ -223,13 +231,15 @@ std::optional<StopReason> Simulation::step() {
     model_.nodes.v = v_prev_;
     return StopReason{fmt::format("node {} (body '{}') got a non-finite velocity at t = {}",
                                   model_.node_tags.empty() ? node : model_.node_tags[node],
-                                  model_.bodies[model_.nodes.body[node]].name, formatQuantity(time_, dim::kTime))};
+                                  model_.bodies[model_.nodes.body[node]].name,
+                                  formatQuantity(time_, dim::kTime))};
   }
   const double error = ledger_.balanceError();
   if (error > settings_.energy_tolerance) {
-    return StopReason{fmt::format("the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
-                                  "being created (an unstable time step, or a contact penalty too stiff)",
-                                  error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime))};
+    return StopReason{fmt::format(
+        "the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
+        "being created (an unstable time step, or a contact penalty too stiff)",
+        error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime))};
   }
   // Buffer use for the next detection: the largest distance any node moved, twice.
   double vmax = 0.0;
@@ -260,17 +270,21 @@ std::size_t bytesOf(const std::vector<T>& v) {
 std::size_t Simulation::memoryBytes() const {
   const NodeState& n = model_.nodes;
   const ElementState& e = model_.elements;
-  std::size_t b = bytesOf(n.x0) + bytesOf(n.x) + bytesOf(n.v) + bytesOf(n.f) + bytesOf(n.mass) + bytesOf(n.fixed) +
-                  bytesOf(n.fixed_velocity) + bytesOf(n.body);
-  b += bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) + bytesOf(e.ply) + bytesOf(e.inv_ref) +
-       bytesOf(e.area0) + bytesOf(e.stress) + bytesOf(e.strain_energy) + bytesOf(e.nodal_force) + bytesOf(e.history);
-  b += bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) + bytesOf(model_.contact_active) +
-       bytesOf(model_.contact_group) + bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) +
-       bytesOf(model_.node_tags) + bytesOf(model_.impactor_nodes);
-  for (const auto* v : {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
-                        &f_contact_t_prev_, &f_external_, &f_external_prev_, &x_prev_, &v_prev_})
+  std::size_t b = bytesOf(n.x0) + bytesOf(n.x) + bytesOf(n.v) + bytesOf(n.f) + bytesOf(n.mass) +
+                  bytesOf(n.fixed) + bytesOf(n.fixed_velocity) + bytesOf(n.body);
+  b += bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) + bytesOf(e.ply) +
+       bytesOf(e.inv_ref) + bytesOf(e.area0) + bytesOf(e.stress) + bytesOf(e.strain_energy) +
+       bytesOf(e.nodal_force) + bytesOf(e.history);
+  b += bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) +
+       bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
+       bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) + bytesOf(model_.node_tags) +
+       bytesOf(model_.impactor_nodes);
+  for (const auto* v :
+       {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
+        &f_contact_t_prev_, &f_external_, &f_external_prev_, &x_prev_, &v_prev_})
     b += bytesOf(*v);
-  b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) + bytesOf(couple_forces_);
+  b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) +
+       bytesOf(couple_forces_);
   return b;
 }
 
@@ -303,7 +317,8 @@ ImpactorSample Simulation::impactorSample() const {
 
 namespace {
 
-void drawProgress(double t, double end, std::int64_t steps, double wall, double rate, double error) {
+void drawProgress(double t, double end, std::int64_t steps, double wall, double rate,
+                  double error) {
   const double fraction = std::clamp(t / end, 0.0, 1.0);
   const double eta = fraction > 0 ? wall * (1.0 - fraction) / fraction : 0.0;
   constexpr int kWidth = 30;
@@ -311,7 +326,8 @@ void drawProgress(double t, double end, std::int64_t steps, double wall, double 
   std::fprintf(stderr, "\r[%s%s] %5.1f%% t=%s step %lld ETA %.0fs %.3g el-steps/s balance %.1e ",
                std::string(static_cast<std::size_t>(filled), '#').c_str(),
                std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), 100 * fraction,
-               formatQuantity(t, dim::kTime).c_str(), static_cast<long long>(steps), eta, rate, error);
+               formatQuantity(t, dim::kTime).c_str(), static_cast<long long>(steps), eta, rate,
+               error);
 }
 
 }  // namespace
@@ -324,8 +340,8 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   ResultsWriter writer(options.out_dir);
   std::vector<EnergySample> energy;
   std::vector<ImpactorSample> impactor;
-  spdlog::info("{} elements, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}", elements,
-               sim.model().nodes.count(), formatQuantity(settings.dt, dim::kTime),
+  spdlog::info("{} elements, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}",
+               elements, sim.model().nodes.count(), formatQuantity(settings.dt, dim::kTime),
                formatQuantity(limit.dt, dim::kTime), scene.solver.time_step_safety,
                static_cast<long long>(std::ceil(settings.end_time / settings.dt)),
                formatQuantity(settings.end_time, dim::kTime));
@@ -336,8 +352,8 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   energy.push_back({0.0, sim.ledger()});
   const bool has_impactor = !sim.model().impactor_nodes.empty();
   if (has_impactor) impactor.push_back(sim.impactorSample());
-  const auto sample_every =
-      std::max<std::int64_t>(1, static_cast<std::int64_t>(settings.output_interval / 50.0 / settings.dt));
+  const auto sample_every = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(settings.output_interval / 50.0 / settings.dt));
 
   RunSummary summary;
   summary.dt = settings.dt;
@@ -364,22 +380,27 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
     const double wall = std::chrono::duration<double>(now - start).count();
     if (terminal && std::chrono::duration<double>(now - last_progress).count() > 0.5) {
       drawProgress(sim.time(), settings.end_time, sim.steps(), wall,
-                   static_cast<double>(elements) * static_cast<double>(sim.steps()) / wall, sim.ledger().balanceError());
+                   static_cast<double>(elements) * static_cast<double>(sim.steps()) / wall,
+                   sim.ledger().balanceError());
       last_progress = now;
     } else if (!terminal && options.progress) {
       const int decile = static_cast<int>(10.0 * sim.time() / settings.end_time);
       if (decile > logged_decile) {
         logged_decile = decile;
-        spdlog::info("{}% t = {} step {} balance {:.2e}", 10 * decile, formatQuantity(sim.time(), dim::kTime),
-                     sim.steps(), sim.ledger().balanceError());
+        spdlog::info("{}% t = {} step {} balance {:.2e}", 10 * decile,
+                     formatQuantity(sim.time(), dim::kTime), sim.steps(),
+                     sim.ledger().balanceError());
       }
     }
   }
   if (terminal) std::fputs("\n", stderr);
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.steps = sim.steps();
   summary.element_steps_per_second =
-      summary.wall_seconds > 0 ? static_cast<double>(elements) * static_cast<double>(summary.steps) / summary.wall_seconds : 0.0;
+      summary.wall_seconds > 0 ? static_cast<double>(elements) *
+                                     static_cast<double>(summary.steps) / summary.wall_seconds
+                               : 0.0;
   summary.energy_balance_error = sim.ledger().balanceError();
   if (energy.back().time < sim.time()) energy.push_back({sim.time(), sim.ledger()});
   writer.writeEnergy(energy);
@@ -387,27 +408,30 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   summary.frames = writer.frameCount();
 
   nlohmann::json phases = nlohmann::json::object();
-  for (const auto& [label, e] : sim.timers().entries()) phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
-  nlohmann::json run = {
-      {"fdem_version", FDEM_VERSION},
-      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
-      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
-      {"status", summary.stopped ? "stopped" : "completed"},
-      {"stop_reason", summary.stopped ? summary.stopped->message : ""},
-      {"dt", settings.dt},
-      {"stable_dt", limit.dt},
-      {"steps", summary.steps},
-      {"simulated_time", sim.time()},
-      {"elements", elements},
-      {"nodes", sim.model().nodes.count()},
-      {"threads", omp_get_max_threads()},
-      {"wall_seconds", summary.wall_seconds},
-      {"element_steps_per_second", summary.element_steps_per_second},
-      {"energy_balance_error", summary.energy_balance_error},
-      {"frames", summary.frames},
-      {"contact", {{"detections", sim.detections()}, {"couples", sim.couples()}, {"buffer", settings.contact_buffer}}},
-      {"phases", phases},
-      {"warnings", nlohmann::json::array()}};
+  for (const auto& [label, e] : sim.timers().entries())
+    phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
+  nlohmann::json run = {{"fdem_version", FDEM_VERSION},
+                        {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+                        {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+                        {"status", summary.stopped ? "stopped" : "completed"},
+                        {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+                        {"dt", settings.dt},
+                        {"stable_dt", limit.dt},
+                        {"steps", summary.steps},
+                        {"simulated_time", sim.time()},
+                        {"elements", elements},
+                        {"nodes", sim.model().nodes.count()},
+                        {"threads", omp_get_max_threads()},
+                        {"wall_seconds", summary.wall_seconds},
+                        {"element_steps_per_second", summary.element_steps_per_second},
+                        {"energy_balance_error", summary.energy_balance_error},
+                        {"frames", summary.frames},
+                        {"contact",
+                         {{"detections", sim.detections()},
+                          {"couples", sim.couples()},
+                          {"buffer", settings.contact_buffer}}},
+                        {"phases", phases},
+                        {"warnings", nlohmann::json::array()}};
   writer.writeRunJson(run);
   return summary;
 }

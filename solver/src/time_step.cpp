@@ -10,7 +10,8 @@ namespace fdem::solver {
 namespace {
 
 // Small-strain stiffness A B^T C B of one triangle, per unit depth.
-Eigen::Matrix<double, 6, 6> elementStiffness(const double* inv_ref, double area, double lambda, double mu) {
+Eigen::Matrix<double, 6, 6> elementStiffness(const double* inv_ref, double area, double lambda,
+                                             double mu) {
   // Shape-function gradients in the reference configuration: grad N1, N2 are the rows of F0^-1,
   // grad N0 = -(grad N1 + grad N2).
   const double g[3][2] = {{-(inv_ref[0] + inv_ref[2]), -(inv_ref[1] + inv_ref[3])},
@@ -122,7 +123,8 @@ double elasticOmegaSquared(const SolverModel& model) {
     const double theta = eig.eigenvalues()(top);
     const double residual = b * std::abs(eig.eigenvectors()(k - 1, top));
     estimate = theta + residual;
-    if (b <= 1e-14 * std::abs(theta) || (j > 20 && std::abs(estimate - previous) < 1e-5 * estimate)) break;
+    if (b <= 1e-14 * std::abs(theta) || (j > 20 && std::abs(estimate - previous) < 1e-5 * estimate))
+      break;
     previous = estimate;
     beta.push_back(b);
     q_prev.swap(q);
@@ -174,9 +176,11 @@ double maxFrequencyByPowerIteration(const SolverModel& model, int iterations) {
   ElementForceParams params{work.laws, work.plane, work.depth, 0.0};
   std::vector<double> u(ndof), fp(ndof), fm(ndof), zero_v(ndof, 0.0), xp(ndof), xm(ndof);
   double h_ref = std::numeric_limits<double>::infinity();
-  for (std::size_t e = 0; e < model.elements.count(); ++e) h_ref = std::min(h_ref, std::sqrt(model.elements.area0[e]));
+  for (std::size_t e = 0; e < model.elements.count(); ++e)
+    h_ref = std::min(h_ref, std::sqrt(model.elements.area0[e]));
   const double eps = 1e-7 * h_ref;
-  for (std::size_t i = 0; i < ndof; ++i) u[i] = model.nodes.fixed[i] ? 0.0 : 1.0 + 0.37 * std::sin(1.7 * static_cast<double>(i));
+  for (std::size_t i = 0; i < ndof; ++i)
+    u[i] = model.nodes.fixed[i] ? 0.0 : 1.0 + 0.37 * std::sin(1.7 * static_cast<double>(i));
   double lambda = 0.0;
   for (int it = 0; it < iterations; ++it) {
     double norm = 0.0;

@@ -2,10 +2,10 @@
 // 2D laminates (~10k and ~100k triangles) and 3D quarter plates (~100k and ~1M tetrahedra).
 // A figure, not a timed test: run build/bin/bench_meshing on a Release build.
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <chrono>
 #include <filesystem>
-#include <fmt/format.h>
 
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/checks.hpp"
@@ -50,7 +50,8 @@ mesh:
   fracture: [{{plies: [outer, inner], radius: 10 mm}}]
   checks: {{downgrade: [cohesive_zone]}}
 )",
-                     fine_mm) + kMaterials;
+                     fine_mm) +
+         kMaterials;
 }
 
 // The laminate_3d_plate geometry with global size `coarse_mm` and impact zone size `fine_mm`.
@@ -74,7 +75,8 @@ mesh:
   fracture: [{{plies: [outer], radius: 5 mm}}]
   checks: {{downgrade: [cohesive_zone, aspect_ratio, min_angle]}}
 )",
-                     coarse_mm, fine_mm) + kMaterials;
+                     coarse_mm, fine_mm) +
+         kMaterials;
 }
 
 void runMeshing(benchmark::State& state, const std::string& text) {
@@ -85,7 +87,8 @@ void runMeshing(benchmark::State& state, const std::string& text) {
   for (auto _ : state) {
     const preprocess::MeshOutput out = preprocess::meshScene(scene, msh);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto checks = preprocess::runMeshChecks(out.mesh, preprocess::checkOptionsFor(scene, out.mesh));
+    const auto checks =
+        preprocess::runMeshChecks(out.mesh, preprocess::checkOptionsFor(scene, out.mesh));
     check_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(checks.data());
     cells = out.mesh.cells.size();
@@ -102,14 +105,22 @@ void runMeshing(benchmark::State& state, const std::string& text) {
   std::filesystem::remove(msh);
 }
 
-void BM_Mesh2D(benchmark::State& state) { runMeshing(state, scene2d(static_cast<double>(state.range(0)) / 1000.0)); }
+void BM_Mesh2D(benchmark::State& state) {
+  runMeshing(state, scene2d(static_cast<double>(state.range(0)) / 1000.0));
+}
 void BM_Mesh3D(benchmark::State& state) {
-  runMeshing(state, scene3d(static_cast<double>(state.range(0)) / 1000.0, static_cast<double>(state.range(1)) / 1000.0));
+  runMeshing(state, scene3d(static_cast<double>(state.range(0)) / 1000.0,
+                            static_cast<double>(state.range(1)) / 1000.0));
 }
 
 // Arguments are sizes in micrometres.
 BENCHMARK(BM_Mesh2D)->Arg(300)->Arg(75)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_Mesh3D)->Args({3000, 500})->Args({1200, 200})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Mesh3D)
+    ->Args({3000, 500})
+    ->Args({1200, 200})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -1,8 +1,10 @@
 // Whole-step benchmark of the explicit solver: a 2D laminate (laminate_2d_ball geometry) with the
 // impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads. Prints
 // triangle-steps per second, each phase's share, NBS detection time per element and memory per
-// triangle (the capacities of the solver's arrays). A figure, not a timed test: run build/bin/bench_solver on a Release build.
+// triangle (the capacities of the solver's arrays). A figure, not a timed test: run
+// build/bin/bench_solver on a Release build.
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <cstdio>
@@ -10,8 +12,6 @@
 #include <fstream>
 #include <map>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
@@ -64,7 +64,8 @@ const Case& meshedCase(int fine_um) {
   if (!slot) {
     slot = std::make_unique<Case>();
     slot->scene = parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0), "bench.yaml"));
-    const auto msh = std::filesystem::temp_directory_path() / fmt::format("fdem_bench_solver_{}.msh", fine_um);
+    const auto msh =
+        std::filesystem::temp_directory_path() / fmt::format("fdem_bench_solver_{}.msh", fine_um);
     preprocess::meshScene(slot->scene, msh);
     slot->mesh = solver::readMesh(msh);
   }
@@ -90,8 +91,8 @@ void BM_Step(benchmark::State& state) {
     ++steps;
   }
   state.counters["elements"] = static_cast<double>(elements);
-  state.counters["triangle_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(elements) * static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["triangle_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(elements) * static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["bytes_per_triangle"] = memory / static_cast<double>(elements);
   state.counters["couples"] = static_cast<double>(sim.couples());
   double total = 0;

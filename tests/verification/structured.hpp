@@ -14,8 +14,8 @@ namespace fdem::testing {
 // [0, length] x [0, height] split into nx x ny rectangles, each cut into two triangles with
 // alternating diagonals; node sets "left", "right", "bottom", "top". `distortion` moves interior
 // nodes randomly by up to that fraction of the cell size (seeded, reproducible).
-inline solver::MeshModel structuredStrip(double length, double height, int nx, int ny, double distortion = 0.0,
-                                         unsigned seed = 1) {
+inline solver::MeshModel structuredStrip(double length, double height, int nx, int ny,
+                                         double distortion = 0.0, unsigned seed = 1) {
   solver::MeshModel m;
   m.file = "structured";
   m.dimension = 2;
@@ -60,12 +60,15 @@ inline solver::MeshModel structuredStrip(double length, double height, int nx, i
 }
 
 // A one-ply scene for a strip mesh; `extra` is appended (e.g. a solver section).
-inline Scene stripScene(double length, double height, const std::string& formulation, const std::string& extra = "",
-                        const std::string& material = "{E: 70 GPa, nu: 0.22, density: 2500 kg/m3}") {
-  std::string text = "name: strip\ngeometry:\n  dimension: 2d\n  formulation: " + formulation + "\n";
+inline Scene stripScene(
+    double length, double height, const std::string& formulation, const std::string& extra = "",
+    const std::string& material = "{E: 70 GPa, nu: 0.22, density: 2500 kg/m3}") {
+  std::string text =
+      "name: strip\ngeometry:\n  dimension: 2d\n  formulation: " + formulation + "\n";
   if (formulation == "plane_stress") text += "  depth: 1 m\n";
-  text += "  span: " + std::to_string(length) + "\n  plies: [{name: bar, material: glass, thickness: " +
-          std::to_string(height) + "}]\nmesh: {element_size: " + std::to_string(height) +
+  text += "  span: " + std::to_string(length) +
+          "\n  plies: [{name: bar, material: glass, thickness: " + std::to_string(height) +
+          "}]\nmesh: {element_size: " + std::to_string(height) +
           ", min_elements_through_ply: 1}\nmaterials:\n  glass: " + material + "\n" + extra;
   return parseScene(InputDocument::fromString(text, "strip.yaml"));
 }

@@ -33,8 +33,8 @@ Final runWith(int threads) {
   for (std::int32_t n : model.impactor_nodes) model.nodes.x[2 * n + 1] -= 0.099e-3;
   Simulation sim(std::move(model), settings);
   for (int s = 0; s < 1500; ++s) EXPECT_FALSE(sim.step().has_value());
-  Final f{sim.model().nodes.x, sim.model().nodes.v, sim.model().elements.stress, sim.ledger().balanceError(),
-          sim.couples()};
+  Final f{sim.model().nodes.x, sim.model().nodes.v, sim.model().elements.stress,
+          sim.ledger().balanceError(), sim.couples()};
   return f;
 }
 
@@ -45,7 +45,8 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
   ASSERT_EQ(one.x.size(), two.x.size());
   EXPECT_EQ(0, std::memcmp(one.x.data(), two.x.data(), one.x.size() * sizeof(double)));
   EXPECT_EQ(0, std::memcmp(one.v.data(), two.v.data(), one.v.size() * sizeof(double)));
-  EXPECT_EQ(0, std::memcmp(one.stress.data(), two.stress.data(), one.stress.size() * sizeof(double)));
+  EXPECT_EQ(0,
+            std::memcmp(one.stress.data(), two.stress.data(), one.stress.size() * sizeof(double)));
   EXPECT_EQ(one.energy_error, two.energy_error);
   EXPECT_LT(one.energy_error, 1e-3);
 }

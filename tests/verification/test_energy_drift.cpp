@@ -19,7 +19,8 @@ TEST(V5EnergyDrift, FreeVibrationOfAStrip) {
   SolverModel model = buildModel(scene, mesh);
   // Ends held; an initial velocity of the first axial and transverse modes.
   for (const char* side : {"left", "right"}) {
-    for (std::int32_t n : mesh.node_sets.at(side)) model.nodes.fixed[2 * n] = model.nodes.fixed[2 * n + 1] = 1;
+    for (std::int32_t n : mesh.node_sets.at(side))
+      model.nodes.fixed[2 * n] = model.nodes.fixed[2 * n + 1] = 1;
   }
   for (std::size_t n = 0; n < model.nodes.count(); ++n) {
     if (model.nodes.fixed[2 * n]) continue;
@@ -41,13 +42,14 @@ TEST(V5EnergyDrift, FreeVibrationOfAStrip) {
     worst = std::max(worst, err);
     if (s < steps / 4) worst_early = std::max(worst_early, err);
     if (s > 3 * steps / 4) worst_late = std::max(worst_late, err);
-    // The stored energy equals the work done on the material (no dissipation): the two ledgers agree.
+    // The stored energy equals the work done on the material (no dissipation): the two ledgers
+    // agree.
     if (s % 1000 == 0) {
       EXPECT_NEAR(sim.ledger().strain, sim.ledger().internal_work, 1e-4 * e0);
     }
   }
-  std::printf("energy balance: worst %.2e (first quarter %.2e, last quarter %.2e) over %d steps\n", worst, worst_early,
-              worst_late, steps);
+  std::printf("energy balance: worst %.2e (first quarter %.2e, last quarter %.2e) over %d steps\n",
+              worst, worst_early, worst_late, steps);
   EXPECT_LT(worst, 1e-4);
   // No drift: the error late in the run is of the size it had early.
   EXPECT_LT(worst_late, 3.0 * worst_early + 1e-7);

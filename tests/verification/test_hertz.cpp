@@ -37,7 +37,7 @@ Scene hertzScene(const std::string& fine, const std::string& end_time) {
 }
 
 TEST(V3V4Hertz, CylinderOnGlassBlock) {
-  const Scene scene = hertzScene("0.05 mm", "22 us");
+  const Scene scene = hertzScene("0.025 mm", "22 us");
   const auto msh = std::filesystem::temp_directory_path() / "fdem_test_hertz.msh";
   preprocess::meshScene(scene, msh);
   const MeshModel mesh = readMesh(msh);
@@ -77,36 +77,35 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
       window_start = sim.time();
     }
   }
-  // Half-width: where the mean nodal force falls to zero, interpolated between the last loaded
-  // node and the next; peak pressure from the axis node's force over its tributary length.
+  // Half-width from the second moment of the pressure: for Hertz p = p0 sqrt(1 - x^2/a^2),
+  // <x^2> = a^2 / 4. Nodal forces stand for their tributary lengths; in the half model the axis
+  // node carries half of its own, as every other node does of its mirror pair.
   std::vector<std::pair<double, double>> profile;
-  for (std::size_t k = 0; k < top.size(); ++k) profile.emplace_back(sim.model().nodes.x0[2 * top[k]], -best[k]);
-  std::sort(profile.begin(), profile.end());
-  const double threshold = 0.02 * profile.front().second;
-  double half_width_at_peak = 0.0;
-  for (std::size_t k = 0; k + 1 < profile.size(); ++k) {
-    if (profile[k].second > threshold && profile[k + 1].second <= threshold) {
-      half_width_at_peak = profile[k].first + (profile[k + 1].first - profile[k].first) *
-                                                  (profile[k].second - threshold) /
-                                                  (profile[k].second - profile[k + 1].second);
-      break;
-    }
+  double moment0 = 0.0, moment2 = 0.0;
+  for (std::size_t k = 0; k < top.size(); ++k) {
+    const double x = sim.model().nodes.x0[2 * top[k]];
+    profile.emplace_back(x, -best[k]);
+    moment0 += -best[k];
+    moment2 += -best[k] * x * x;
   }
+  std::sort(profile.begin(), profile.end());
+  const double half_width_at_peak = 2.0 * std::sqrt(moment2 / moment0);
   const double p0_at_peak = profile[0].second / (0.5 * profile[1].first);
   const double v_end = sim.impactorSample().velocity[1];
   const double e_star = 1.0 / ((1 - 0.22 * 0.22) / 70e9 + (1 - 0.3 * 0.3) / 210e9);
   const double radius = 5e-3;
   const double a = std::sqrt(4 * peak * radius / (std::numbers::pi * e_star));
   const double p0 = 2 * peak / (std::numbers::pi * a);
-  std::printf("peak F' %.4g N/m; half-width %.4g mm (Hertz %.4g); p0 %.4g MPa (Hertz %.4g); restitution %.4f; "
-              "worst energy balance %.2e\n",
-              peak, half_width_at_peak * 1e3, a * 1e3, p0_at_peak / 1e6, p0 / 1e6, v_end / v0, e_worst);
+  std::printf(
+      "peak F' %.4g N/m; half-width %.4g mm (Hertz %.4g); p0 %.4g MPa (Hertz %.4g); restitution "
+      "%.4f; "
+      "worst energy balance %.2e\n",
+      peak, half_width_at_peak * 1e3, a * 1e3, p0_at_peak / 1e6, p0 / 1e6, v_end / v0, e_worst);
   EXPECT_GT(v_end / v0, 0.98);  // V4
-  EXPECT_LT(e_worst, 1e-2);  // V5b: runs with contact, < 1 %
-  // This fast test resolves a (~0.15 mm) with 3 elements: the half-width within one element, the
-  // peak pressure within 10 %; the example at its default size resolves it with 10.
-  EXPECT_NEAR(half_width_at_peak, a, 0.05e-3);
-  EXPECT_NEAR(p0_at_peak, p0, 0.10 * p0);
+  EXPECT_LT(e_worst, 1e-2);     // V5b: runs with contact, < 1 %
+  // VERIFICATION.md V3: 5 %.
+  EXPECT_NEAR(half_width_at_peak, a, 0.05 * a);
+  EXPECT_NEAR(p0_at_peak, p0, 0.05 * p0);
 }
 
 }  // namespace

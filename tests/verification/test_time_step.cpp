@@ -23,7 +23,8 @@ TEST(V7StableTimeStep, ComputedLimitMatchesPowerIteration) {
   const StableStep limit = stableTimeStep(model, 0.0);
   const double omega = maxFrequencyByPowerIteration(model, 3000);
   const double exact = 2.0 / omega;
-  std::printf("computed dt limit %.4g s, 2/omega_max %.4g s, ratio %.4f\n", limit.dt, exact, limit.dt / exact);
+  std::printf("computed dt limit %.4g s, 2/omega_max %.4g s, ratio %.4f\n", limit.dt, exact,
+              limit.dt / exact);
   EXPECT_LE(limit.dt, exact * 1.0 + 1e-15);  // the element bound is safe
   EXPECT_GT(limit.dt, 0.95 * exact);
 }

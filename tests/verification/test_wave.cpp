@@ -27,7 +27,8 @@ WaveResult runVelocityStep(const std::string& formulation) {
     model.nodes.fixed_velocity[2 * n] = v0;
   }
   for (const char* side : {"bottom", "top"}) {
-    for (std::int32_t n : mesh.node_sets.at(side)) model.nodes.fixed[2 * n + 1] = 1;  // uniaxial strain
+    for (std::int32_t n : mesh.node_sets.at(side))
+      model.nodes.fixed[2 * n + 1] = 1;  // uniaxial strain
   }
   const StableStep limit = stableTimeStep(model, 0.0);
   SimulationSettings settings;
@@ -45,7 +46,8 @@ WaveResult runVelocityStep(const std::string& formulation) {
     EXPECT_FALSE(stop.has_value()) << stop->message;
     if (stop) break;
     double v = 0;
-    for (std::int32_t n : station) v += sim.model().nodes.v[2 * n] / static_cast<double>(station.size());
+    for (std::int32_t n : station)
+      v += sim.model().nodes.v[2 * n] / static_cast<double>(station.size());
     if (arrival < 0 && v >= 0.5 * v0) {
       arrival = previous_t + (0.5 * v0 - previous_v) / (v - previous_v) * (sim.time() - previous_t);
     }
@@ -75,8 +77,9 @@ WaveResult runVelocityStep(const std::string& formulation) {
 TEST(V1WaveSpeed, PlaneStrain) {
   const WaveResult r = runVelocityStep("plane_strain");
   const double c = 5654.0, rho = 2500.0;
-  std::printf("plane strain: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n", r.speed, c,
-              r.stress_jump, rho * c);
+  std::printf(
+      "plane strain: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n",
+      r.speed, c, r.stress_jump, rho * c);
   EXPECT_NEAR(r.speed, c, 0.01 * c);
   EXPECT_NEAR(r.stress_jump, rho * c * 1.0, 0.02 * rho * c);
 }
@@ -84,8 +87,9 @@ TEST(V1WaveSpeed, PlaneStrain) {
 TEST(V1WaveSpeed, PlaneStress) {
   const WaveResult r = runVelocityStep("plane_stress");
   const double c = 5424.0, rho = 2500.0;
-  std::printf("plane stress: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n", r.speed, c,
-              r.stress_jump, rho * c);
+  std::printf(
+      "plane stress: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n",
+      r.speed, c, r.stress_jump, rho * c);
   EXPECT_NEAR(r.speed, c, 0.01 * c);
   EXPECT_NEAR(r.stress_jump, rho * c * 1.0, 0.02 * rho * c);
 }

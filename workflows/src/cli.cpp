@@ -35,12 +35,16 @@ int runCli(int argc, char** argv) {
       "Write the outputs even when a mesh check fails (for inspection); exit code stays 2");
 
   SolveOptions solve;
-  auto* solve_cmd = app.add_subcommand("solve", "Run the explicit FEM-DEM simulation of a scene on its mesh");
+  auto* solve_cmd =
+      app.add_subcommand("solve", "Run the explicit FEM-DEM simulation of a scene on its mesh");
   solve_cmd->add_option("scene", solve.scene, "Scene file (YAML)")->required();
   solve_cmd->add_option("--mesh", solve.mesh, "Mesh from `fdem mesh` (DIR/mesh.msh)")->required();
-  solve_cmd->add_option("--out", solve.out, "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json)")
+  solve_cmd
+      ->add_option("--out", solve.out,
+                   "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json)")
       ->required();
-  solve_cmd->add_option("--threads", solve.threads, "OpenMP threads (default: solver.threads, or all cores)");
+  solve_cmd->add_option("--threads", solve.threads,
+                        "OpenMP threads (default: solver.threads, or all cores)");
 
   CheckCommandOptions check;
   bool print_schema = false;

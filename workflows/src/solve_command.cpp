@@ -1,7 +1,6 @@
 // `fdem solve`: scene + mesh -> frames, energy ledger, impactor history, run.json.
-#include <omp.h>
-
 #include <fmt/format.h>
+#include <omp.h>
 #include <spdlog/spdlog.h>
 
 #include "fdem/common/files.hpp"
@@ -31,14 +30,17 @@ int solveCommand(const SolveOptions& options) {
   run.mesh_file = options.mesh;
   run.mesh_hash = sha256Hex(readFileBytes(options.mesh));
   run.progress = true;
-  spdlog::info("solving scene '{}' on {} with {} threads", scene.name, options.mesh, omp_get_max_threads());
+  spdlog::info("solving scene '{}' on {} with {} threads", scene.name, options.mesh,
+               omp_get_max_threads());
   const solver::RunSummary summary = solver::runSimulation(scene, std::move(model), run);
-  spdlog::info("{} steps of {} in {:.1f} s ({:.3g} element-steps/s), energy balance error {:.2e}, {} frames in {}",
-               summary.steps, formatQuantity(summary.dt, dim::kTime), summary.wall_seconds,
-               summary.element_steps_per_second, summary.energy_balance_error, summary.frames, options.out);
+  spdlog::info(
+      "{} steps of {} in {:.1f} s ({:.3g} element-steps/s), energy balance error {:.2e}, {} frames "
+      "in {}",
+      summary.steps, formatQuantity(summary.dt, dim::kTime), summary.wall_seconds,
+      summary.element_steps_per_second, summary.energy_balance_error, summary.frames, options.out);
   if (summary.stopped) {
-    spdlog::error("{}: the run stopped early: {}; the frames written so far are kept in {}", scene.file,
-                  summary.stopped->message, options.out);
+    spdlog::error("{}: the run stopped early: {}; the frames written so far are kept in {}",
+                  scene.file, summary.stopped->message, options.out);
     return kExitInternalFailure;
   }
   return kExitSuccess;

@@ -147,6 +147,18 @@ struct Grid {
   }
 };
 
+// parallelFor over the chunks, each one thread's contiguous share of the elements; the team is
+// woken by the number of elements the chunks cover (parallelFor would count the few chunks and
+// stay serial). Which chunk a thread runs does not matter: a chunk's work and output are fixed.
+template <class Body>
+void forEachChunk(PhaseTimers* timers, const char* label, std::size_t chunks, std::size_t elements,
+                  Body&& body) {
+  ScopedPhase phase(timers, label);
+  const auto count = static_cast<std::ptrdiff_t>(chunks);
+#pragma omp parallel for schedule(static) if (elements >= kParallelThreshold)
+  for (std::ptrdiff_t c = 0; c < count; ++c) body(static_cast<std::size_t>(c));
+}
+
 }  // namespace
 
 void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
@@ -167,8 +179,9 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
   const std::size_t n = ids.size();
   if (n < 2) return;
 
+  // One chunk per thread; a single one where the loops stay serial, so nothing is gathered.
   const std::size_t chunk_count =
-      std::min(n, static_cast<std::size_t>(std::max(omp_get_max_threads(), 1)));
+      n < kParallelThreshold ? 1 : static_cast<std::size_t>(std::max(omp_get_max_threads(), 1));
   if (chunks_.size() < chunk_count) chunks_.resize(chunk_count);
   const auto chunkBegin = [&](std::size_t c) { return n * c / chunk_count; };
   centre_.resize(2 * n);
@@ -176,7 +189,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
   cell_of_.resize(n);
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  parallelFor(timers, "detect.circles", chunk_count, [&](std::size_t c) {
+  forEachChunk(timers, "detect.circles", chunk_count, n, [&](std::size_t c) {
     Bounds k{kInf, kInf, -kInf, -kInf, 0.0, 0};  // local: no cache line shared with a neighbour
     for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
       const Circle circle = boundingCircle(in, ids[p]);
@@ -228,7 +241,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
   // Counting sort, one histogram per thread so that the binning runs in parallel yet places each
   // cell's elements in increasing index whatever the thread count: thread c's part of a cell
   // comes after thread c-1's.
-  parallelFor(timers, "detect.count", chunk_count, [&](std::size_t c) {
+  forEachChunk(timers, "detect.count", chunk_count, n, [&](std::size_t c) {
     std::vector<std::int32_t>& count = chunks_[c].cursor;
     count.assign(cell_count_, 0);
     for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
@@ -253,7 +266,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
     cell_start_[cell_count_] = next;
   }
   slots_.resize(all.valid);
-  parallelFor(timers, "detect.bin", chunk_count, [&](std::size_t c) {
+  forEachChunk(timers, "detect.bin", chunk_count, n, [&](std::size_t c) {
     std::vector<std::int32_t>& cursor = chunks_[c].cursor;
     for (std::size_t p = chunkBegin(c); p < chunkBegin(c + 1); ++p) {
       if (cell_of_[p] < 0) continue;
@@ -269,7 +282,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
 
   // The first thread writes straight into the output, the others append theirs after it: with
   // one thread nothing is copied.
-  parallelFor(timers, "detect.search", chunk_count, [&](std::size_t c) {
+  forEachChunk(timers, "detect.search", chunk_count, n, [&](std::size_t c) {
     std::vector<Couple>& out = c == 0 ? couples : chunks_[c].couples;
     std::vector<Couple>& candidates = chunks_[c].candidates;
     out.clear();

@@ -14,21 +14,21 @@
 namespace fdem::solver {
 
 struct BodyInfo {
-  std::string name;      // "laminate", "support_<name>", "impactor"
+  std::string name;  // "laminate", "support_<name>", "impactor"
   bool is_impactor = false;
-  bool rigid = false;    // moves as a rigid body (impactor with rigid: true or a rigid material)
+  bool rigid = false;  // moves as a rigid body (impactor with rigid: true or a rigid material)
 };
 
 struct SolverModel {
   NodeState nodes;
   ElementState elements;
   NodeIncidence incidence;
-  std::vector<MaterialLaw> laws;           // indexed by elements.material
+  std::vector<MaterialLaw> laws;            // indexed by elements.material
   std::vector<std::string> material_names;  // same indexing
-  std::vector<double> law_stiffness;       // Pa, representative E of each law (dt, penalties)
+  std::vector<double> law_stiffness;        // Pa, representative E of each law (dt, penalties)
   std::vector<BodyInfo> bodies;
   PlaneKind plane = PlaneKind::Strain;
-  double depth = 1.0;  // m
+  double depth = 1.0;                       // m
   std::array<double, 2> gravity{0.0, 0.0};  // m/s2
 
   // Contact: elements on a body's surface, their contact group (the body) and penalty (Pa).

@@ -4,11 +4,10 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/model.hpp"
@@ -32,7 +31,8 @@ class ResultsWriter {
   explicit ResultsWriter(std::filesystem::path dir);
   // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten.
   // contact_force: N/m per node (x, y), written as point data when given.
-  void writeFrame(double time, const SolverModel& model, std::span<const double> contact_force = {});
+  void writeFrame(double time, const SolverModel& model,
+                  std::span<const double> contact_force = {});
   void writeEnergy(const std::vector<EnergySample>& samples);
   void writeImpactor(const std::vector<ImpactorSample>& samples);
   void writeRunJson(const nlohmann::json& run);

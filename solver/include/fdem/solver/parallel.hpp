@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <map>
 #include <string>
+#include <string_view>
 
 namespace fdem::solver {
 
@@ -20,15 +21,18 @@ class PhaseTimers {
     std::size_t launches = 0;
   };
   void add(const char* label, double seconds) {
-    Entry& e = entries_[label];
-    e.seconds += seconds;
-    e.launches += 1;
+    // Heterogeneous lookup: a string is built only the first time a label is seen, so timing a
+    // launch allocates nothing in the step loop.
+    auto it = entries_.find(std::string_view(label));
+    if (it == entries_.end()) it = entries_.emplace(label, Entry{}).first;
+    it->second.seconds += seconds;
+    it->second.launches += 1;
   }
-  const std::map<std::string, Entry>& entries() const { return entries_; }
+  const std::map<std::string, Entry, std::less<>>& entries() const { return entries_; }
   void clear() { entries_.clear(); }
 
  private:
-  std::map<std::string, Entry> entries_;
+  std::map<std::string, Entry, std::less<>> entries_;
 };
 
 // Times a scope into a PhaseTimers entry (timers may be null).
@@ -38,7 +42,8 @@ class ScopedPhase {
       : timers_(timers), label_(label), start_(std::chrono::steady_clock::now()) {}
   ~ScopedPhase() {
     if (timers_)
-      timers_->add(label_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+      timers_->add(
+          label_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
   }
   ScopedPhase(const ScopedPhase&) = delete;
   ScopedPhase& operator=(const ScopedPhase&) = delete;

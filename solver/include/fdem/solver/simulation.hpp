@@ -30,7 +30,8 @@ struct SimulationSettings {
 
 // Chooses dt from the scene (safety x computed limit, or the user's dt, refused above the limit
 // unless forced) and the other settings; InputError for a refused dt.
-SimulationSettings settingsFor(const Scene& scene, const SolverModel& model, StableStep* limit = nullptr);
+SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
+                               StableStep* limit = nullptr);
 
 // Why a run stopped early; empty when it ran to the end.
 struct StopReason {
@@ -57,7 +58,8 @@ class Simulation {
   const PhaseTimers& timers() const { return timers_; }
   std::size_t couples() const { return couples_.size(); }
   std::int64_t detections() const { return detections_; }
-  // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element figure.
+  // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element
+  // figure.
   std::size_t memoryBytes() const;
 
  private:

@@ -12,11 +12,11 @@ namespace fdem::solver {
 // Vectors of `dim` components are interleaved per node: x[dim * i + k].
 struct NodeState {
   int dim = 2;
-  std::vector<double> x0;        // m, reference coordinates [dim * n]
-  std::vector<double> x;         // m, current coordinates [dim * n]
-  std::vector<double> v;         // m/s, velocity at the last half step t - dt/2 [dim * n]
-  std::vector<double> f;         // N (N/m of depth in 2D), total force at time t [dim * n]
-  std::vector<double> mass;      // kg (kg/m in 2D), lumped [n]
+  std::vector<double> x0;           // m, reference coordinates [dim * n]
+  std::vector<double> x;            // m, current coordinates [dim * n]
+  std::vector<double> v;            // m/s, velocity at the last half step t - dt/2 [dim * n]
+  std::vector<double> f;            // N (N/m of depth in 2D), total force at time t [dim * n]
+  std::vector<double> mass;         // kg (kg/m in 2D), lumped [n]
   std::vector<std::uint8_t> fixed;  // 1 where a dof's velocity is prescribed [dim * n], default 0
   std::vector<double> fixed_velocity;  // m/s, the prescribed value where fixed [dim * n]
   std::vector<std::int32_t> body;      // body index [n]
@@ -51,7 +51,8 @@ struct NodeIncidence {
   std::vector<std::int32_t> entries;  // 3 * element + local node, grouped by node
 };
 
-NodeIncidence buildNodeIncidence(std::size_t node_count, const std::vector<std::int32_t>& element_nodes,
+NodeIncidence buildNodeIncidence(std::size_t node_count,
+                                 const std::vector<std::int32_t>& element_nodes,
                                  int nodes_per_element);
 
 }  // namespace fdem::solver

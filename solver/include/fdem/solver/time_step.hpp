@@ -11,9 +11,9 @@
 namespace fdem::solver {
 
 struct StableStep {
-  double dt = 0.0;          // s, the stable limit (before the safety factor)
+  double dt = 0.0;                      // s, the stable limit (before the safety factor)
   std::size_t controlling_element = 0;  // the contact element that sets dt, when contact does
-  double elastic_dt = 0.0;  // s, 2 / omega_max of the elastic mesh alone
+  double elastic_dt = 0.0;              // s, 2 / omega_max of the elastic mesh alone
 };
 
 // contact_penalty_factor > 0 adds the contact penalty bound on contact-active elements.

@@ -55,8 +55,8 @@ class NbsDetector {
     double lo_x, lo_y, hi_x, hi_y, r_max;
     std::size_t valid;
   };
-  // Per-thread part of the passes.
-  struct Chunk {
+  // Per-thread part of the passes, a cache line of its own.
+  struct alignas(64) Chunk {
     Bounds bounds;
     std::vector<std::int32_t> cursor;  // per cell: its count, then where its next slot goes
     std::vector<Couple> couples;       // found by this thread (the first writes to the output)
