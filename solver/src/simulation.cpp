@@ -71,6 +71,8 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
     if (nodes.fixed_velocity[i] != 0.0) driven_dofs_.push_back(i);
   }
   driven_force_prev_.assign(driven_dofs_.size(), 0.0);
+  for (const BodyInfo& b : model_.bodies)
+    rigid_impactor_ = rigid_impactor_ || (b.rigid && b.is_impactor);
   x_prev_ = model_.nodes.x;
   v_prev_ = model_.nodes.v;
   for (std::size_t n = 0; n < model_.nodes.count(); ++n) {
@@ -160,26 +162,53 @@ void Simulation::integrate() {
     }
     n.x[i] += dt * n.v[i];
   }
-  for (const BodyInfo& b : model_.bodies) {
-    if (!b.rigid || !b.is_impactor) continue;
-    // Rigid impactor: all its nodes share the velocity of its centre of mass (translation only;
-    // a rigid disc striking normally does not spin).
-    double m = 0, fx = 0, fy = 0, vx = 0, vy = 0;
-    for (std::int32_t k : model_.impactor_nodes) {
-      m += n.mass[k];
-      fx += n.f[2 * k];
-      fy += n.f[2 * k + 1];
-      vx += n.mass[k] * v_prev_[2 * k];
-      vy += n.mass[k] * v_prev_[2 * k + 1];
+  if (rigid_impactor_) moveRigidImpactor();
+}
+
+void Simulation::moveRigidImpactor() {
+  // Translation of the centre of mass and rotation about it from the sums of the nodes' forces
+  // and moments (lumped masses); positions are rotated exactly, so the body stays rigid.
+  NodeState& n = model_.nodes;
+  const double dt = settings_.dt;
+  double m = 0, c[2] = {0, 0}, f[2] = {0, 0};
+  for (std::int32_t k : model_.impactor_nodes) {
+    m += n.mass[k];
+    for (int d = 0; d < 2; ++d) {
+      c[d] += n.mass[k] * x_prev_[2 * k + d];
+      f[d] += n.f[2 * k + d];
     }
-    vx = vx / m + dt * fx / m;
-    vy = vy / m + dt * fy / m;
+  }
+  c[0] /= m;
+  c[1] /= m;
+  double inertia = 0, torque = 0;
+  for (std::int32_t k : model_.impactor_nodes) {
+    const double rx = x_prev_[2 * k] - c[0], ry = x_prev_[2 * k + 1] - c[1];
+    inertia += n.mass[k] * (rx * rx + ry * ry);
+    torque += rx * n.f[2 * k + 1] - ry * n.f[2 * k];
+  }
+  if (steps_ == 0) {  // the initial motion: the mean velocity and spin of the nodes
+    double p[2] = {0, 0}, l = 0;
     for (std::int32_t k : model_.impactor_nodes) {
-      n.x[2 * k] = x_prev_[2 * k] + dt * vx;
-      n.x[2 * k + 1] = x_prev_[2 * k + 1] + dt * vy;
-      n.v[2 * k] = vx;
-      n.v[2 * k + 1] = vy;
+      const double rx = x_prev_[2 * k] - c[0], ry = x_prev_[2 * k + 1] - c[1];
+      p[0] += n.mass[k] * v_prev_[2 * k];
+      p[1] += n.mass[k] * v_prev_[2 * k + 1];
+      l += n.mass[k] * (rx * v_prev_[2 * k + 1] - ry * v_prev_[2 * k]);
     }
+    rigid_velocity_[0] = p[0] / m;
+    rigid_velocity_[1] = p[1] / m;
+    rigid_spin_ = inertia > 0 ? l / inertia : 0.0;
+  }
+  rigid_velocity_[0] += dt * f[0] / m;
+  rigid_velocity_[1] += dt * f[1] / m;
+  if (inertia > 0) rigid_spin_ += dt * torque / inertia;
+  const double cos_a = std::cos(rigid_spin_ * dt), sin_a = std::sin(rigid_spin_ * dt);
+  for (std::int32_t k : model_.impactor_nodes) {
+    const double rx = x_prev_[2 * k] - c[0], ry = x_prev_[2 * k + 1] - c[1];
+    const double qx = cos_a * rx - sin_a * ry, qy = sin_a * rx + cos_a * ry;
+    n.x[2 * k] = c[0] + dt * rigid_velocity_[0] + qx;
+    n.x[2 * k + 1] = c[1] + dt * rigid_velocity_[1] + qy;
+    n.v[2 * k] = (n.x[2 * k] - x_prev_[2 * k]) / dt;
+    n.v[2 * k + 1] = (n.x[2 * k + 1] - x_prev_[2 * k + 1]) / dt;
   }
 }
 

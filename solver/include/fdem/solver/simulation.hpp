@@ -67,6 +67,7 @@ class Simulation {
   std::optional<StopReason> computeInternalForces();
   void computeContact();
   void integrate();
+  void moveRigidImpactor();
   std::optional<StopReason> bookEnergy();
 
   SolverModel model_;
@@ -83,6 +84,10 @@ class Simulation {
   std::vector<double> x_prev_, v_prev_;
   // Dofs whose prescribed velocity is not zero, and the total force on each at the last step: the
   // work of their reactions is external work.
+  // A rigid impactor: velocity of its centre of mass and spin (rad/s).
+  bool rigid_impactor_ = false;
+  double rigid_velocity_[2] = {0.0, 0.0};
+  double rigid_spin_ = 0.0;
   std::vector<std::size_t> driven_dofs_;
   std::vector<double> driven_force_prev_;
 
