@@ -73,6 +73,10 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
   driven_force_prev_.assign(driven_dofs_.size(), 0.0);
   for (const BodyInfo& b : model_.bodies)
     rigid_impactor_ = rigid_impactor_ || (b.rigid && b.is_impactor);
+  rigid_node_.assign(nodes.count(), 0);
+  if (rigid_impactor_) {
+    for (std::int32_t k : model_.impactor_nodes) rigid_node_[k] = 1;
+  }
   x_prev_ = model_.nodes.x;
   v_prev_ = model_.nodes.v;
   for (std::size_t n = 0; n < model_.nodes.count(); ++n) {
@@ -147,22 +151,59 @@ void Simulation::integrate() {
   ScopedPhase phase(&timers_, "integrate");
   NodeState& n = model_.nodes;
   const double dt = settings_.dt;
-  x_prev_ = n.x;
-  v_prev_ = n.v;
-  const std::size_t ndof = n.x.size();
-  const auto count = static_cast<std::ptrdiff_t>(ndof);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < count; ++i) {
-    const std::size_t node = static_cast<std::size_t>(i) / 2;
-    n.f[i] = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
-    if (n.fixed[i]) {
-      n.v[i] = n.fixed_velocity[i];
-    } else if (n.mass[node] > 0.0) {
-      n.v[i] += dt * n.f[i] / n.mass[node];
+  // One pass over the nodes: keep the old state, update velocity and position, and sum the
+  // kinetic energy at t_n and the largest speed, in 64 fixed blocks (the same bits on any number
+  // of threads). A rigid impactor's nodes are moved and counted afterwards.
+  constexpr std::ptrdiff_t kBlocks = 64;
+  std::array<double, kBlocks> kinetic{}, speed{};
+  const auto nodes = static_cast<std::ptrdiff_t>(n.count());
+#pragma omp parallel for schedule(static) if (n.count() >= kParallelThreshold)
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    double ke = 0.0, vmax = 0.0;
+    for (std::ptrdiff_t k = nodes * b / kBlocks; k < nodes * (b + 1) / kBlocks; ++k) {
+      const auto node = static_cast<std::size_t>(k);
+      double v2 = 0.0, s2 = 0.0;
+      for (std::size_t i = 2 * node; i < 2 * node + 2; ++i) {
+        x_prev_[i] = n.x[i];
+        v_prev_[i] = n.v[i];
+        n.f[i] = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
+        if (n.fixed[i]) {
+          n.v[i] = n.fixed_velocity[i];
+        } else if (n.mass[node] > 0.0) {
+          n.v[i] += dt * n.f[i] / n.mass[node];
+        }
+        n.x[i] += dt * n.v[i];
+        const double v_full = 0.5 * (v_prev_[i] + n.v[i]);
+        v2 += v_full * v_full;
+        s2 += n.v[i] * n.v[i];
+      }
+      if (rigid_node_[node]) continue;
+      ke += 0.5 * n.mass[node] * v2;
+      vmax = std::max(vmax, s2);
     }
-    n.x[i] += dt * n.v[i];
+    kinetic[static_cast<std::size_t>(b)] = ke;
+    speed[static_cast<std::size_t>(b)] = vmax;
   }
   if (rigid_impactor_) moveRigidImpactor();
+  double ke = 0.0, vmax2 = 0.0;
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    ke += kinetic[static_cast<std::size_t>(b)];
+    vmax2 = std::max(vmax2, speed[static_cast<std::size_t>(b)]);
+  }
+  if (rigid_impactor_) {
+    for (std::int32_t k : model_.impactor_nodes) {
+      double v2 = 0.0, s2 = 0.0;
+      for (int d = 0; d < 2; ++d) {
+        const double v_full = 0.5 * (v_prev_[2 * k + d] + n.v[2 * k + d]);
+        v2 += v_full * v_full;
+        s2 += n.v[2 * k + d] * n.v[2 * k + d];
+      }
+      ke += 0.5 * n.mass[k] * v2;
+      vmax2 = std::max(vmax2, s2);
+    }
+  }
+  ledger_.kinetic = ke;
+  max_speed_ = std::sqrt(vmax2);
 }
 
 void Simulation::moveRigidImpactor() {
@@ -250,8 +291,6 @@ std::optional<StopReason> Simulation::step() {
   std::swap(f_internal_prev_, f_internal_);
   std::swap(f_contact_n_prev_, f_contact_n_);
   std::swap(f_contact_t_prev_, f_contact_t_);
-  // Kinetic energy at t_n from the half steps around it.
-  ledger_.kinetic = kineticEnergy(model_.nodes.mass, v_prev_, model_.nodes.v, 2);
   if (!std::isfinite(ledger_.kinetic)) {
     std::size_t bad = 0;
     while (bad < model_.nodes.v.size() && std::isfinite(model_.nodes.v[bad])) ++bad;
@@ -271,18 +310,7 @@ std::optional<StopReason> Simulation::step() {
         error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime))};
   }
   // Buffer use for the next detection: the largest distance any node moved, twice.
-  double vmax = 0.0;
-  for (std::int32_t k : model_.impactor_nodes)
-    vmax = std::max(vmax, std::hypot(model_.nodes.v[2 * k], model_.nodes.v[2 * k + 1]));
-  if (!model_.contact_active.empty()) {
-    double vmax_all = 0.0;
-    const auto& v = model_.nodes.v;
-#pragma omp parallel for reduction(max : vmax_all) schedule(static)
-    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(model_.nodes.count()); ++i)
-      vmax_all = std::max(vmax_all, std::hypot(v[2 * i], v[2 * i + 1]));
-    vmax = std::max(vmax, vmax_all);
-  }
-  motion_since_detection_ += 2.0 * settings_.dt * vmax;
+  motion_since_detection_ += 2.0 * settings_.dt * max_speed_;
   first_step_ = false;
   time_ += settings_.dt;
   ++steps_;

@@ -86,6 +86,8 @@ class Simulation {
   // work of their reactions is external work.
   // A rigid impactor: velocity of its centre of mass and spin (rad/s).
   bool rigid_impactor_ = false;
+  std::vector<std::uint8_t> rigid_node_;  // 1 for the rigid impactor's nodes
+  double max_speed_ = 0.0;                // m/s, over all nodes after the last step
   double rigid_velocity_[2] = {0.0, 0.0};
   double rigid_spin_ = 0.0;
   std::vector<std::size_t> driven_dofs_;

@@ -1,0 +1,112 @@
+// Pointwise cohesive law of the 4-node joint (crack) elements: softening curves, the
+// opening/sliding -> stress law with irreversible damage, its energies, and Weibull strength
+// scatter (PHYSICS.md section 4). Values in, values out; no connectivity, no allocation.
+#pragma once
+
+namespace fdem::solver {
+
+// Softening curve z(D) on D in [0, 1]: z(0) = 1, z(1) = 0, non-increasing.
+//   Munjiza:     Evans & Marathe's fit used by Munjiza (a = 0.63, b = 1.8, c = 6.0),
+//                z = [1 - (a+b-1)/(a+b) exp(D (a+cb)/((a+b)(1-a-b)))] [a(1-D) + b(1-D)^c].
+//   Linear:      z = 1 - D.
+//   Exponential: z = (exp(-k D) - exp(-k)) / (1 - exp(-k)), k = kExponentialSofteningRate. The
+//                shifted form reaches z(1) = 0 exactly, so the joint breaks at D = 1 with no
+//                stress jump, unlike a plain exp(-k D) cut off at D = 1.
+enum class SofteningKind { Munjiza, Linear, Exponential };
+
+// k = 5 puts z(0.2) = 0.36: most of the strength is lost in the first fifth of the softening
+// range, the brittle "sharp drop then tail" shape Chen & Chan use for glass.
+inline constexpr double kExponentialSofteningRate = 5.0;
+
+// z(D); D is clamped to [0, 1].
+double softening(SofteningKind kind, double damage);
+// I_z = integral of z over [0, 1], in closed form: Munjiza 0.386307, linear 1/2, exponential
+// 1/k - exp(-k)/(1 - exp(-k)) = 0.193216.
+double softeningIntegral(SofteningKind kind);
+
+// Inputs of one joint material (one material pair: glass-glass, glass-interlayer, ...).
+struct JointParams {
+  double tensile_strength = 0;     // Pa, f_t (required, > 0)
+  double cohesion = 0;             // Pa, f_s = c, shear strength at zero normal stress (> 0)
+  double friction = 0;             // -, mu_i, internal friction of Mohr-Coulomb (>= 0)
+  double fracture_energy_I = 0;    // J/m^2, G_I (> 0)
+  double fracture_energy_II = 0;   // J/m^2, G_II (> 0)
+  double penalty = 0;              // Pa, p (~10E-100E)
+  double length = 0;               // m, h: the joint length that sets o_p = 2 h f_t / p
+  SofteningKind softening = SofteningKind::Munjiza;
+};
+
+// Derived constants the pointwise law reads; build once per material with jointConstants().
+//   o_p = 2 h f_t / p, s_p = 2 h f_s / p: the elastic range, so that the initial slope of the
+//     elastic curve, 2 f_t / o_p = p / h, equals the compression penalty's.
+//   o_t = G_I / (I_z f_t), s_t = G_II / (I_z f_s): the softening branch, whose area f_t o_t I_z
+//     is then exactly G_I (G_II). Munjiza's o_t = max(2 o_p, 3 G / f_t) dissipates
+//     3 I_z G = 1.16 G with his curve (more for small G): the energy ledger (V5b, V8) and the
+//     crack-speed and fragment-size physics depend on the fracture energy, so it is matched exactly.
+// s_p and s_t are for zero normal stress; under compression the law rescales them with the
+// Mohr-Coulomb strength (see jointStress).
+struct JointConstants {
+  double f_t = 0, f_s = 0, friction = 0, penalty = 0, length = 0;
+  double o_p = 0, s_p = 0, o_t = 0, s_t = 0;  // m
+  double softening_integral = 0;              // I_z
+  SofteningKind softening = SofteningKind::Munjiza;
+};
+
+// Validates `p` (throws std::invalid_argument naming the bad field) and derives the constants.
+JointConstants jointConstants(const JointParams& p);
+
+enum class JointMode { None, I, II, Mixed };
+
+struct JointPointResult {
+  double sigma = 0;   // Pa, normal stress, tension positive
+  double tau = 0;     // Pa, shear stress, the sign of the sliding
+  double damage = 0;  // D to store as the point's new history (>= the input damage_max, <= 1)
+  bool broken = false;
+  JointMode mode = JointMode::None;
+};
+
+// The law at one integration point. opening o and sliding s in m; damage_max is the point's
+// history (largest D so far).
+//   o < 0:        sigma = p o / h (penalty; never softened: closing faces are contact).
+//   0 <= o:       sigma = z(D) f_t g(o / o_p), g(x) = 2x - x^2 for x < 1, 1 beyond;
+//   shear:        tau = z(D) f_s' g(|s| / s_p') sign(s), with f_s' = c + mu_i max(-sigma, 0)
+//                 (Mohr-Coulomb), s_p' = 2 h f_s' / p and s_t' = G_II / (I_z f_s');
+//   damage:       D_now = sqrt(<(o - o_p)/o_t>^2 + <(|s| - s_p')/s_t'>^2), <x> = max(x, 0),
+//                 which is the single-mode formula when only one mode exceeds its range;
+//                 D = max(damage_max, D_now).
+// Unloading rule: the stress is the same function of (o, s) at fixed D, so after damage D the
+// point unloads and reloads along z(D) times the intact curve, to zero stress at o = 0. That
+// makes the law elastic at fixed D with the stored energy jointStoredEnergy (no energy is made
+// in an unload-reload cycle), dissipation happens only while D grows (z' <= 0), the stress never
+// exceeds the softened envelope, and it needs no history other than D.
+// Broken (D >= 1, also when damage_max >= 1 on entry): sigma = tau = 0 for any o, s, including
+// o < 0 — the element loop removes the joint and contact between the free faces takes over.
+// mode: by the share of D_now^2 from each mode (>= 90 %: that mode, else Mixed); in the elastic
+// range by the larger of o/o_p and |s|/s_p under the same rule; None when o <= 0 and s = 0.
+JointPointResult jointStress(double opening, double sliding, double damage_max,
+                             const JointConstants& c);
+
+// Energy per unit area stored in the point at fixed damage D (the potential whose derivatives
+// are sigma and tau at fixed D): p o^2 / (2h) for o < 0, else z(D) f_t o_p Phi(o / o_p), plus
+// z(D) f_s' s_p' Phi(|s| / s_p'), Phi(x) = x^2 - x^3/3 for x < 1, 2/3 + (x - 1) beyond. The
+// shear part is exact at zero or constant normal stress (Mohr-Coulomb couples the two).
+// Zero when broken.
+double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c);
+
+// Work per unit area of a full monotonic separation in one mode, closed form: the elastic
+// range (2/3) f o_p and the softening branch f o_t I_z (= G_I or G_II exactly).
+struct SeparationWork {
+  double elastic = 0;    // J/m^2
+  double softening = 0;  // J/m^2
+};
+SeparationWork separationWorkI(const JointConstants& c);
+SeparationWork separationWorkII(const JointConstants& c);
+
+// Weibull strength scatter: the factor x on f_t for one joint from a uniform variate u in (0, 1)
+// (the caller owns the seeded RNG), with modulus m and volume_ratio = V / V0 (the joint's
+// stressed volume over the volume at which f_t is the Weibull scale). Failure probability
+// P(x) = 1 - exp(-(V/V0) x^m), so x = (-ln(1 - u) V0 / V)^(1/m): larger joints are weaker.
+// Throws std::invalid_argument for u outside (0, 1), m <= 0 or volume_ratio <= 0.
+double strengthFactor(double u, double modulus, double volume_ratio);
+
+}  // namespace fdem::solver

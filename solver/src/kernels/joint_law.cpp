@@ -1,0 +1,202 @@
+// Pointwise cohesive law of the joint elements (PHYSICS.md section 4): softening curves, the
+// damage law, its energies and Weibull strength scatter. Values in, values out; no connectivity.
+#include "fdem/solver/kernels/joint_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace fdem::solver {
+
+namespace {
+
+// Evans & Marathe's constants as Munjiza uses them; c is an integer so that the closed-form
+// integral below is a finite recurrence.
+constexpr double kA = 0.63;
+constexpr double kB = 1.8;
+constexpr int kC = 6;
+constexpr double kAlpha = (kA + kB - 1.0) / (kA + kB);
+constexpr double kBeta = (kA + kC * kB) / ((kA + kB) * (1.0 - kA - kB));  // < 0
+
+// Share of D^2 (or of the squared utilisation) above which a point is said to be in one mode.
+constexpr double kDominantShare = 0.9;
+
+double intPow(double x, int n) {
+  double r = 1.0;
+  for (int i = 0; i < n; ++i) r *= x;
+  return r;
+}
+
+// Shape of the elastic range, g(x) = 2x - x^2 up to the peak at x = 1, flat beyond (the
+// softening then comes from z alone).
+double elasticShape(double x) {
+  return x < 1.0 ? x * (2.0 - x) : 1.0;
+}
+
+// Antiderivative of elasticShape, so that f o_p Phi(o / o_p) is the stored energy.
+double elasticShapeIntegral(double x) {
+  return x < 1.0 ? x * x * (1.0 - x / 3.0) : 2.0 / 3.0 + (x - 1.0);
+}
+
+double munjizaIntegral() {
+  // With u = 1 - D: integral of exp(beta D)(1 - D)^n = exp(beta) J_n,
+  // J_n = integral_0^1 u^n exp(gamma u) du, gamma = -beta, J_n = e^gamma/gamma - (n/gamma) J_(n-1).
+  // The recurrence is stable here: the amplification prod(n/gamma) = 6!/gamma^6 < 1.
+  const double gamma = -kBeta;
+  const double eg = std::exp(gamma);
+  double j = (eg - 1.0) / gamma;  // J_0
+  double j1 = 0.0;
+  for (int n = 1; n <= kC; ++n) {
+    j = eg / gamma - (n / gamma) * j;
+    if (n == 1) j1 = j;
+  }
+  const double polynomial = kA / 2.0 + kB / (kC + 1.0);
+  return polynomial - kAlpha * std::exp(kBeta) * (kA * j1 + kB * j);
+}
+
+double exponentialIntegral() {
+  const double k = kExponentialSofteningRate;
+  const double ek = std::exp(-k);
+  return 1.0 / k - ek / (1.0 - ek);
+}
+
+JointMode classify(double part_i, double part_ii) {
+  const double sum = part_i * part_i + part_ii * part_ii;
+  if (sum <= 0.0) return JointMode::None;
+  const double share_i = part_i * part_i / sum;
+  if (share_i >= kDominantShare) return JointMode::I;
+  if (share_i <= 1.0 - kDominantShare) return JointMode::II;
+  return JointMode::Mixed;
+}
+
+// The shear strength and elastic/softening ranges at the current normal stress. Scaling s_p with
+// f_s' keeps the initial shear stiffness at p/h whatever the compression, and scaling s_t with
+// 1/f_s' keeps the softening area at G_II.
+struct ShearRange {
+  double strength, s_p, s_t;
+};
+ShearRange shearRange(double opening, const JointConstants& c) {
+  const double compression = opening < 0.0 ? -c.penalty * opening / c.length : 0.0;
+  const double strength = c.f_s + c.friction * compression;
+  const double scale = strength / c.f_s;
+  return {strength, c.s_p * scale, c.s_t / scale};
+}
+
+void requirePositive(double value, const char* name) {
+  if (!(value > 0.0) || !std::isfinite(value))
+    throw std::invalid_argument(std::string(name) + " must be finite and > 0");
+}
+
+}  // namespace
+
+double softening(SofteningKind kind, double damage) {
+  const double d = std::clamp(damage, 0.0, 1.0);
+  switch (kind) {
+    case SofteningKind::Munjiza:
+      return (1.0 - kAlpha * std::exp(d * kBeta)) * (kA * (1.0 - d) + kB * intPow(1.0 - d, kC));
+    case SofteningKind::Linear:
+      return 1.0 - d;
+    case SofteningKind::Exponential: {
+      const double ek = std::exp(-kExponentialSofteningRate);
+      return (std::exp(-kExponentialSofteningRate * d) - ek) / (1.0 - ek);
+    }
+  }
+  return 0.0;
+}
+
+double softeningIntegral(SofteningKind kind) {
+  switch (kind) {
+    case SofteningKind::Munjiza:
+      return munjizaIntegral();
+    case SofteningKind::Linear:
+      return 0.5;
+    case SofteningKind::Exponential:
+      return exponentialIntegral();
+  }
+  return 0.0;
+}
+
+JointConstants jointConstants(const JointParams& p) {
+  requirePositive(p.tensile_strength, "joint law: tensile_strength");
+  requirePositive(p.cohesion, "joint law: cohesion");
+  requirePositive(p.fracture_energy_I, "joint law: fracture_energy_I");
+  requirePositive(p.fracture_energy_II, "joint law: fracture_energy_II");
+  requirePositive(p.penalty, "joint law: penalty");
+  requirePositive(p.length, "joint law: length");
+  if (!(p.friction >= 0.0) || !std::isfinite(p.friction))
+    throw std::invalid_argument("joint law: friction must be finite and >= 0");
+
+  JointConstants c;
+  c.f_t = p.tensile_strength;
+  c.f_s = p.cohesion;
+  c.friction = p.friction;
+  c.penalty = p.penalty;
+  c.length = p.length;
+  c.softening = p.softening;
+  c.softening_integral = softeningIntegral(p.softening);
+  c.o_p = 2.0 * p.length * p.tensile_strength / p.penalty;
+  c.s_p = 2.0 * p.length * p.cohesion / p.penalty;
+  c.o_t = p.fracture_energy_I / (c.softening_integral * p.tensile_strength);
+  c.s_t = p.fracture_energy_II / (c.softening_integral * p.cohesion);
+  return c;
+}
+
+JointPointResult jointStress(double opening, double sliding, double damage_max,
+                             const JointConstants& c) {
+  JointPointResult r;
+  if (damage_max >= 1.0) {
+    r.damage = 1.0;
+    r.broken = true;
+    return r;
+  }
+  const ShearRange shear = shearRange(opening, c);
+  const double abs_s = std::abs(sliding);
+  const double part_i = std::max(0.0, (opening - c.o_p) / c.o_t);
+  const double part_ii = std::max(0.0, (abs_s - shear.s_p) / shear.s_t);
+  const double damage = std::max({damage_max, std::hypot(part_i, part_ii), 0.0});
+  if (part_i > 0.0 || part_ii > 0.0)
+    r.mode = classify(part_i, part_ii);
+  else
+    r.mode = classify(std::max(opening, 0.0) / c.o_p, abs_s / shear.s_p);
+
+  if (damage >= 1.0) {
+    r.damage = 1.0;
+    r.broken = true;
+    return r;
+  }
+  const double z = softening(c.softening, damage);
+  r.damage = damage;
+  r.sigma = opening < 0.0 ? c.penalty * opening / c.length
+                          : z * c.f_t * elasticShape(opening / c.o_p);
+  r.tau = std::copysign(z * shear.strength * elasticShape(abs_s / shear.s_p), sliding);
+  return r;
+}
+
+double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c) {
+  if (damage >= 1.0) return 0.0;
+  const double z = softening(c.softening, damage);
+  const double normal = opening < 0.0 ? 0.5 * c.penalty * opening * opening / c.length
+                                      : z * c.f_t * c.o_p * elasticShapeIntegral(opening / c.o_p);
+  const ShearRange shear = shearRange(opening, c);
+  const double tangential =
+      z * shear.strength * shear.s_p * elasticShapeIntegral(std::abs(sliding) / shear.s_p);
+  return normal + tangential;
+}
+
+SeparationWork separationWorkI(const JointConstants& c) {
+  return {2.0 / 3.0 * c.f_t * c.o_p, c.f_t * c.o_t * c.softening_integral};
+}
+
+SeparationWork separationWorkII(const JointConstants& c) {
+  return {2.0 / 3.0 * c.f_s * c.s_p, c.f_s * c.s_t * c.softening_integral};
+}
+
+double strengthFactor(double u, double modulus, double volume_ratio) {
+  if (!(u > 0.0 && u < 1.0)) throw std::invalid_argument("strengthFactor: u must be in (0, 1)");
+  requirePositive(modulus, "strengthFactor: modulus");
+  requirePositive(volume_ratio, "strengthFactor: volume_ratio");
+  return std::pow(-std::log1p(-u) / volume_ratio, 1.0 / modulus);
+}
+
+}  // namespace fdem::solver
