@@ -167,8 +167,8 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
   }
   const double z = softening(c.softening, damage);
   r.damage = damage;
-  r.sigma = opening < 0.0 ? c.penalty * opening / c.length
-                          : z * c.f_t * elasticShape(opening / c.o_p);
+  r.sigma =
+      opening < 0.0 ? c.penalty * opening / c.length : z * c.f_t * elasticShape(opening / c.o_p);
   r.tau = std::copysign(z * shear.strength * elasticShape(abs_s / shear.s_p), sliding);
   return r;
 }

@@ -26,13 +26,13 @@ double softeningIntegral(SofteningKind kind);
 
 // Inputs of one joint material (one material pair: glass-glass, glass-interlayer, ...).
 struct JointParams {
-  double tensile_strength = 0;     // Pa, f_t (required, > 0)
-  double cohesion = 0;             // Pa, f_s = c, shear strength at zero normal stress (> 0)
-  double friction = 0;             // -, mu_i, internal friction of Mohr-Coulomb (>= 0)
-  double fracture_energy_I = 0;    // J/m^2, G_I (> 0)
-  double fracture_energy_II = 0;   // J/m^2, G_II (> 0)
-  double penalty = 0;              // Pa, p (~10E-100E)
-  double length = 0;               // m, h: the joint length that sets o_p = 2 h f_t / p
+  double tensile_strength = 0;    // Pa, f_t (required, > 0)
+  double cohesion = 0;            // Pa, f_s = c, shear strength at zero normal stress (> 0)
+  double friction = 0;            // -, mu_i, internal friction of Mohr-Coulomb (>= 0)
+  double fracture_energy_I = 0;   // J/m^2, G_I (> 0)
+  double fracture_energy_II = 0;  // J/m^2, G_II (> 0)
+  double penalty = 0;             // Pa, p (~10E-100E)
+  double length = 0;              // m, h: the joint length that sets o_p = 2 h f_t / p
   SofteningKind softening = SofteningKind::Munjiza;
 };
 
@@ -42,7 +42,8 @@ struct JointParams {
 //   o_t = G_I / (I_z f_t), s_t = G_II / (I_z f_s): the softening branch, whose area f_t o_t I_z
 //     is then exactly G_I (G_II). Munjiza's o_t = max(2 o_p, 3 G / f_t) dissipates
 //     3 I_z G = 1.16 G with his curve (more for small G): the energy ledger (V5b, V8) and the
-//     crack-speed and fragment-size physics depend on the fracture energy, so it is matched exactly.
+//     crack-speed and fragment-size physics depend on the fracture energy, so it is matched
+//     exactly.
 // s_p and s_t are for zero normal stress; under compression the law rescales them with the
 // Mohr-Coulomb strength (see jointStress).
 struct JointConstants {
