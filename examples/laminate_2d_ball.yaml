@@ -7,7 +7,7 @@
 # length l_cz = E G / f_t^2 = 0.28 mm) and every ply may fracture there.
 #
 # The solver runs it elastically for now (the fracture zones are meshed and tagged; joint elements
-# come next): about 27k steps of 1.5 ns to 40 us, under 2 minutes on 2 cores.
+# come next): about 27k steps of 1.5 ns to 40 us, about 70 s on 2 cores.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
