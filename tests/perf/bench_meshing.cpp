@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "../common/reference_materials.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/checks.hpp"
 #include "fdem/preprocess/mesher.hpp"
@@ -16,21 +17,7 @@ namespace {
 
 using namespace fdem;
 
-const char* kMaterials = R"(
-materials:
-  glass:
-    E: 70 GPa
-    nu: 0.22
-    density: 2500 kg/m3
-    fracture: {tensile_strength: 45 MPa, fracture_energy_I: 8 J/m2}
-  pvb:
-    model: viscoelastic
-    density: 1100 kg/m3
-    bulk_modulus: 2 GPa
-    long_term_shear_modulus: 0.69 MPa
-    prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]
-  steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
-)";
+const char* kMaterials = fdem::testing::kReferenceMaterials;
 
 // The laminate_2d_ball geometry with the impact zone meshed at `fine_mm`.
 std::string scene2d(double fine_mm) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../common/reference_materials.hpp"
 #include "fdem/common/files.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/checks.hpp"
@@ -17,23 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* kMaterials = R"(
-materials:
-  glass:
-    E: 70 GPa
-    nu: 0.22
-    density: 2500 kg/m3
-    fracture: {tensile_strength: 45 MPa, fracture_energy_I: 8 J/m2}
-  pvb:
-    model: viscoelastic
-    density: 1100 kg/m3
-    bulk_modulus: 2 GPa
-    long_term_shear_modulus: 0.69 MPa
-    prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]
-    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}
-  steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
-  rubber: {E: 5 MPa, nu: 0.45, density: 1200 kg/m3}
-)";
+const char* kMaterials = fdem::testing::kReferenceMaterials;
 
 const char* k2d = R"(name: small2d
 geometry:
