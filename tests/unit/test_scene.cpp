@@ -105,6 +105,9 @@ struct BadCase {
   std::vector<std::string> expected_in_message;
 };
 
+// What gtest (and so ctest's test list) shows of a case: its name, not its bytes.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.what; }
+
 class BadScene : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadScene, IsRejectedWithKeyPath) {
