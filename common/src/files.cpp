@@ -198,4 +198,12 @@ std::string sha256Hex(const std::string& bytes) {
   return hex;
 }
 
+std::string readFileBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "cannot read the file");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
 }  // namespace fdem

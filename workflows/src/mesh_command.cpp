@@ -15,13 +15,6 @@
 
 namespace fdem::workflows {
 
-std::string readFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int meshCommand(const MeshOptions& options) {
   using namespace fdem::preprocess;
   const Scene scene = loadScene(options.scene);

@@ -12,8 +12,6 @@
 
 namespace fdem::workflows {
 
-std::string readFileBytes(const std::string& path);  // mesh_command.cpp
-
 int solveCommand(const SolveOptions& options) {
   const Scene scene = loadScene(options.scene);
   const solver::MeshModel mesh = solver::readMesh(options.mesh);

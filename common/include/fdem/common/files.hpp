@@ -31,6 +31,9 @@ class StagedOutputs {
 // Writes text to path through a temporary file and a rename.
 void writeFileAtomically(const std::filesystem::path& path, const std::string& contents);
 
+// The whole content of a file (for input hashes); InputError naming the file if it cannot be read.
+std::string readFileBytes(const std::filesystem::path& path);
+
 // SHA-256 of bytes as lowercase hex (input hashes in run.json and the workflow manifest).
 std::string sha256Hex(const std::string& bytes);
 
