@@ -68,9 +68,7 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
     if (!nodes.fixed[i]) continue;
     nodes.v[i] =
         nodes.fixed_velocity[i];  // moving from t = 0: its kinetic energy is initial energy
-    if (nodes.fixed_velocity[i] != 0.0) driven_dofs_.push_back(i);
   }
-  driven_force_prev_.assign(driven_dofs_.size(), 0.0);
   for (const BodyInfo& b : model_.bodies)
     rigid_impactor_ = rigid_impactor_ || (b.rigid && b.is_impactor);
   rigid_node_.assign(nodes.count(), 0);
@@ -118,7 +116,6 @@ std::optional<StopReason> Simulation::computeInternalForces() {
         model_.bodies[model_.elements.body[e]].name, ply >= 0 ? fmt::format(", ply {}", ply) : "",
         report.inverted_jacobian, formatQuantity(time_, dim::kTime))};
   }
-  gatherElementForces(model_.incidence, model_.elements.nodal_force, f_internal_, &timers_);
   return std::nullopt;
 }
 
@@ -147,50 +144,92 @@ void Simulation::computeContact() {
   }
 }
 
-void Simulation::integrate() {
-  ScopedPhase phase(&timers_, "integrate");
+void Simulation::advanceNodes() {
+  // One pass over the nodes does what a step needs of them: gather the element forces (in the
+  // incidence order, so the sums do not depend on the thread count), book the work of every force
+  // over [t_{n-1}, t_n] (trapezoidal rule), keep the old state, update velocity and position, and
+  // sum the kinetic energy and the largest speed; the strain energy is summed in the same
+  // parallel region. Sums run over 64 fixed blocks: the same bits on any number of threads.
+  ScopedPhase phase(&timers_, "advance_nodes");
   NodeState& n = model_.nodes;
+  const ElementState& el = model_.elements;
   const double dt = settings_.dt;
-  // One pass over the nodes: keep the old state, update velocity and position, and sum the
-  // kinetic energy at t_n and the largest speed, in 64 fixed blocks (the same bits on any number
-  // of threads). A rigid impactor's nodes are moved and counted afterwards.
+  const bool book = !first_step_;
   constexpr std::ptrdiff_t kBlocks = 64;
-  std::array<double, kBlocks> kinetic{}, speed{};
+  enum { kKinetic, kSpeed2, kInternal, kContactN, kContactT, kExternal, kReaction, kStrain, kSums };
+  std::array<std::array<double, kSums>, kBlocks> part{};
   const auto nodes = static_cast<std::ptrdiff_t>(n.count());
-#pragma omp parallel for schedule(static) if (n.count() >= kParallelThreshold)
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    double ke = 0.0, vmax = 0.0;
-    for (std::ptrdiff_t k = nodes * b / kBlocks; k < nodes * (b + 1) / kBlocks; ++k) {
-      const auto node = static_cast<std::size_t>(k);
-      double v2 = 0.0, s2 = 0.0;
-      for (std::size_t i = 2 * node; i < 2 * node + 2; ++i) {
-        x_prev_[i] = n.x[i];
-        v_prev_[i] = n.v[i];
-        n.f[i] = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
-        if (n.fixed[i]) {
-          n.v[i] = n.fixed_velocity[i];
-        } else if (n.mass[node] > 0.0) {
-          n.v[i] += dt * n.f[i] / n.mass[node];
+  const auto elements = static_cast<std::ptrdiff_t>(el.count());
+  const std::int32_t* offsets = model_.incidence.offsets.data();
+  const std::int32_t* entries = model_.incidence.entries.data();
+  const double* nodal_force = el.nodal_force.data();
+#pragma omp parallel if (n.count() >= kParallelThreshold)
+  {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+      std::array<double, kSums> sum{};
+      for (std::ptrdiff_t k = nodes * b / kBlocks; k < nodes * (b + 1) / kBlocks; ++k) {
+        const auto node = static_cast<std::size_t>(k);
+        double gathered[2] = {0.0, 0.0};
+        for (std::int32_t j = offsets[node]; j < offsets[node + 1]; ++j) {
+          gathered[0] += nodal_force[2 * entries[j]];
+          gathered[1] += nodal_force[2 * entries[j] + 1];
         }
-        n.x[i] += dt * n.v[i];
-        const double v_full = 0.5 * (v_prev_[i] + n.v[i]);
-        v2 += v_full * v_full;
-        s2 += n.v[i] * n.v[i];
+        double v2 = 0.0, s2 = 0.0;
+        for (std::size_t d = 0; d < 2; ++d) {
+          const std::size_t i = 2 * node + d;
+          f_internal_[i] = gathered[d];
+          const double total = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
+          if (book) {
+            const double dx = n.x[i] - x_prev_[i];
+            sum[kInternal] += dx * (f_internal_prev_[i] + f_internal_[i]);
+            sum[kContactN] += dx * (f_contact_n_prev_[i] + f_contact_n_[i]);
+            sum[kContactT] += dx * (f_contact_t_prev_[i] + f_contact_t_[i]);
+            sum[kExternal] += dx * (f_external_prev_[i] + f_external_[i]);
+            // A driven dof's reaction balances the other forces on it (R = -f): external work.
+            if (n.fixed[i] && n.fixed_velocity[i] != 0.0) sum[kReaction] += dx * (n.f[i] + total);
+          }
+          x_prev_[i] = n.x[i];
+          v_prev_[i] = n.v[i];
+          n.f[i] = total;
+          if (n.fixed[i]) {
+            n.v[i] = n.fixed_velocity[i];
+          } else if (n.mass[node] > 0.0) {
+            n.v[i] += dt * total / n.mass[node];
+          }
+          n.x[i] += dt * n.v[i];
+          const double v_full = 0.5 * (v_prev_[i] + n.v[i]);
+          v2 += v_full * v_full;
+          s2 += n.v[i] * n.v[i];
+        }
+        if (rigid_node_[node]) continue;  // moved and counted after the pass
+        sum[kKinetic] += 0.5 * n.mass[node] * v2;
+        sum[kSpeed2] = std::max(sum[kSpeed2], s2);
       }
-      if (rigid_node_[node]) continue;
-      ke += 0.5 * n.mass[node] * v2;
-      vmax = std::max(vmax, s2);
+      for (int q = 0; q < kSums; ++q) part[static_cast<std::size_t>(b)][q] = sum[q];
     }
-    kinetic[static_cast<std::size_t>(b)] = ke;
-    speed[static_cast<std::size_t>(b)] = vmax;
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+      double strain = 0.0;
+      for (std::ptrdiff_t e = elements * b / kBlocks; e < elements * (b + 1) / kBlocks; ++e)
+        strain += el.strain_energy[static_cast<std::size_t>(e)];
+      part[static_cast<std::size_t>(b)][kStrain] = strain;
+    }
   }
-  if (rigid_impactor_) moveRigidImpactor();
-  double ke = 0.0, vmax2 = 0.0;
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    ke += kinetic[static_cast<std::size_t>(b)];
-    vmax2 = std::max(vmax2, speed[static_cast<std::size_t>(b)]);
+  std::array<double, kSums> total{};
+  for (const auto& p : part) {
+    for (int q = 0; q < kSums; ++q)
+      total[q] = q == kSpeed2 ? std::max(total[q], p[q]) : total[q] + p[q];
   }
+  ledger_.internal_work -= 0.5 * total[kInternal];
+  ledger_.contact_normal_work -= 0.5 * total[kContactN];
+  ledger_.contact_friction_work -= 0.5 * total[kContactT];
+  ledger_.external_work += 0.5 * total[kExternal];
+  ledger_.external_work -= 0.5 * total[kReaction];
+  ledger_.strain = total[kStrain];
+  double ke = total[kKinetic], vmax2 = total[kSpeed2];
   if (rigid_impactor_) {
+    moveRigidImpactor();
     for (std::int32_t k : model_.impactor_nodes) {
       double v2 = 0.0, s2 = 0.0;
       for (int d = 0; d < 2; ++d) {
@@ -253,40 +292,11 @@ void Simulation::moveRigidImpactor() {
   }
 }
 
-std::optional<StopReason> Simulation::bookEnergy() {
-  ScopedPhase phase(&timers_, "energy");
-  if (!first_step_) {
-    // Work over [t_{n-1}, t_n]: x_prev_ holds x_{n-1} until integrate() overwrites it. One pass
-    // over the arrays for the four ledgers.
-    const std::array<double, 4> w = trapezoidWorks(
-        x_prev_, model_.nodes.x,
-        {std::span<const double>(f_internal_prev_), f_contact_n_prev_, f_contact_t_prev_,
-         f_external_prev_},
-        {std::span<const double>(f_internal_), f_contact_n_, f_contact_t_, f_external_});
-    ledger_.internal_work += w[0];
-    ledger_.contact_normal_work += w[1];
-    ledger_.contact_friction_work += w[2];
-    ledger_.external_work -= w[3];
-  }
-  // A driven dof's reaction balances the other forces on it: R = -f, and its work is external.
-  for (std::size_t k = 0; k < driven_dofs_.size(); ++k) {
-    const std::size_t i = driven_dofs_[k];
-    const double f = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
-    if (!first_step_)
-      ledger_.external_work -= 0.5 * (model_.nodes.x[i] - x_prev_[i]) * (driven_force_prev_[k] + f);
-    driven_force_prev_[k] = f;
-  }
-  const ElementState& el = model_.elements;
-  ledger_.strain = parallelSum(el.count(), [&](std::size_t e) { return el.strain_energy[e]; });
-  return std::nullopt;
-}
-
 std::optional<StopReason> Simulation::step() {
   detectContactIfNeeded();
   if (auto stop = computeInternalForces()) return stop;
   computeContact();
-  bookEnergy();
-  integrate();
+  advanceNodes();
   // This step's forces become the previous ones (the next step overwrites the current arrays).
   std::swap(f_internal_prev_, f_internal_);
   std::swap(f_contact_n_prev_, f_contact_n_);

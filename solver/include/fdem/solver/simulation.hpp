@@ -1,5 +1,6 @@
-// The explicit FEM-DEM time loop: one step is a short list of verbs (detect contact, internal
-// forces, contact forces, external forces, integrate, book energy), each a call into its kernel.
+// The explicit FEM-DEM time loop: one step is a short list of verbs (detect contact, element
+// forces, contact forces, advance the nodes: gather, book energy, integrate), each a call into
+// its kernel.
 #pragma once
 
 #include <cstdint>
@@ -66,9 +67,8 @@ class Simulation {
   void detectContactIfNeeded();
   std::optional<StopReason> computeInternalForces();
   void computeContact();
-  void integrate();
+  void advanceNodes();
   void moveRigidImpactor();
-  std::optional<StopReason> bookEnergy();
 
   SolverModel model_;
   SimulationSettings settings_;
@@ -90,8 +90,6 @@ class Simulation {
   double max_speed_ = 0.0;                // m/s, over all nodes after the last step
   double rigid_velocity_[2] = {0.0, 0.0};
   double rigid_spin_ = 0.0;
-  std::vector<std::size_t> driven_dofs_;
-  std::vector<double> driven_force_prev_;
 
   // Contact.
   NbsDetector detector_;
