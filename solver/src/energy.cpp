@@ -16,38 +16,6 @@ double EnergyLedger::balanceError() const {
   return std::abs(total() - initial_total) / largest;
 }
 
-double trapezoidWork(std::span<const double> x_old, std::span<const double> x_new,
-                     std::span<const double> f_old, std::span<const double> f_new) {
-  return -0.5 * parallelSum(x_old.size(), [&](std::size_t i) {
-    return (x_new[i] - x_old[i]) * (f_old[i] + f_new[i]);
-  });
-}
-
-std::array<double, 4> trapezoidWorks(std::span<const double> x_old, std::span<const double> x_new,
-                                     const std::array<std::span<const double>, 4>& f_old,
-                                     const std::array<std::span<const double>, 4>& f_new) {
-  // Fixed 64-block association as in parallelSum, four sums per block.
-  constexpr std::ptrdiff_t kBlocks = 64;
-  std::array<std::array<double, 4>, kBlocks> partial{};
-  const auto count = static_cast<std::ptrdiff_t>(x_old.size());
-#pragma omp parallel for schedule(static) if (x_old.size() >= kParallelThreshold)
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    const std::ptrdiff_t lo = count * b / kBlocks, hi = count * (b + 1) / kBlocks;
-    std::array<double, 4> s{};
-    for (std::ptrdiff_t i = lo; i < hi; ++i) {
-      const double dx = x_new[i] - x_old[i];
-      for (int k = 0; k < 4; ++k) s[k] += dx * (f_old[k][i] + f_new[k][i]);
-    }
-    partial[static_cast<std::size_t>(b)] = s;
-  }
-  std::array<double, 4> total{};
-  for (const auto& s : partial) {
-    for (int k = 0; k < 4; ++k) total[k] += s[k];
-  }
-  for (double& t : total) t *= -0.5;
-  return total;
-}
-
 double kineticEnergy(std::span<const double> mass, std::span<const double> v_prev_half,
                      std::span<const double> v_next_half, int dim) {
   return parallelSum(mass.size(), [&](std::size_t i) {

@@ -1,6 +1,7 @@
 // The energy ledger (PHYSICS.md section 7): kinetic and stored energies, and the work of internal,
-// contact and external forces accumulated every step with the trapezoidal rule, so that
-// E_kin + W_internal + W_contact - W_external = E_kin(0) up to O(dt^2).
+// contact and external forces accumulated every step with the trapezoidal rule (in the solver's
+// pass over the nodes), so that E_kin + W_internal + W_contact - W_external = E_kin(0) up to
+// O(dt^2).
 #pragma once
 
 #include <array>
@@ -26,16 +27,6 @@ struct EnergyLedger {
   // |total - initial| over the largest term.
   double balanceError() const;
 };
-
-// Accumulates -1/2 (x_new - x_old) . (f_old + f_new): the work done on the material (or the
-// contact) by the nodes while forces f act on them.
-double trapezoidWork(std::span<const double> x_old, std::span<const double> x_new,
-                     std::span<const double> f_old, std::span<const double> f_new);
-
-// The same for several force arrays at once, in one pass over the coordinates.
-std::array<double, 4> trapezoidWorks(std::span<const double> x_old, std::span<const double> x_new,
-                                     const std::array<std::span<const double>, 4>& f_old,
-                                     const std::array<std::span<const double>, 4>& f_new);
 
 // Kinetic energy with full-step velocities (v_prev_half + v_next_half) / 2.
 double kineticEnergy(std::span<const double> mass, std::span<const double> v_prev_half,
