@@ -79,3 +79,12 @@ add_test(NAME bad_input_solve_density
                  ${CMAKE_SOURCE_DIR}/tests/data/bad/solve_density.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/solve_bad6)
 set_tests_properties(bad_input_solve_other_scene_mesh bad_input_solve_time_step_above_limit bad_input_solve_end_time
                      bad_input_solve_poisson bad_input_solve_density PROPERTIES FIXTURES_REQUIRED small_mesh)
+
+# A run that goes unstable stops with a message naming the cause and keeps its frames.
+add_test(NAME solve_unstable_run_stops
+         COMMAND ${CASE} 1 "stopped early.*(non-finite|energy balance|inverted)" ${OUT}/unstable -- ${FDEM} solve
+                 ${CMAKE_SOURCE_DIR}/tests/data/unstable_forced_dt.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/unstable)
+add_test(NAME solve_unstable_run_keeps_frames
+         COMMAND sh -c "grep -q '\"status\": \"stopped\"' ${OUT}/unstable/run.json && grep -q '<DataSet' ${OUT}/unstable/frames.pvd")
+set_tests_properties(solve_unstable_run_stops PROPERTIES FIXTURES_REQUIRED small_mesh FIXTURES_SETUP unstable_run)
+set_tests_properties(solve_unstable_run_keeps_frames PROPERTIES FIXTURES_REQUIRED unstable_run)
