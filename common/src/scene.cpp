@@ -385,9 +385,6 @@ void crossCheck(const Scene& sc, const SectionReader& root) {
   if (sc.impactor.present) {
     const SectionReader imp = root.section("impactor");
     requireKnown(imp, "material", sc.impactor.material, material_names, "a material name");
-    if (sc.impactor.rigid || sc.material(sc.impactor.material).model == MaterialModel::Rigid) {
-      // a rigid impactor needs only density and E (contact stiffness)
-    }
   }
   // Fracturing plies need fracture properties.
   const SectionReader mesh = root.section("mesh");

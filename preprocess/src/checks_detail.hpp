@@ -2,6 +2,7 @@
 // mesh_checks_cgal.cpp share (the CGAL part lives in its own file for compile time).
 #pragma once
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -9,6 +10,16 @@
 #include "fdem/preprocess/checks.hpp"
 
 namespace fdem::preprocess::detail {
+
+// Numbers in check messages: %g with a few digits, lengths in millimetres.
+inline std::string num(double v, int precision = 4) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
+  return buffer;
+}
+inline std::string mm(double metres) {
+  return num(metres * 1e3) + " mm";
+}
 
 // Throws InternalError when the arrays of a MeshData are inconsistent.
 void validateMesh(const MeshData& mesh);

@@ -19,6 +19,7 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -39,14 +40,8 @@ using Key = std::array<std::size_t, 3>;
 constexpr std::size_t kFirstReported = 10;  // offending items listed in details
 constexpr std::size_t kFirstInMessage = 3;  // ... and in the one-line message
 
-std::string num(double v, int precision = 4) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
-  return buffer;
-}
-std::string mm(double metres) {
-  return num(metres * 1e3) + " mm";
-}
+using detail::mm;
+using detail::num;
 
 std::string bodyName(const MeshData& mesh, std::size_t b) {
   return mesh.bodies[b].name.empty() ? "body " + std::to_string(b) : mesh.bodies[b].name;
@@ -341,26 +336,23 @@ OverlapResult overlappingCells(const Context& ctx, const std::vector<std::size_t
   if (first.empty() || second.empty()) return out;
   const auto topology =
       shared_is_overlap ? CGAL::Box_intersection_d::CLOSED : CGAL::Box_intersection_d::HALF_OPEN;
+  // The same search in 2D and 3D: only the box type and its bounding-box function differ.
+  auto search = [&](auto box_type, auto bbox) {
+    using Box = typename decltype(box_type)::type;
+    std::vector<Box> ba, bb;
+    ba.reserve(first.size());
+    bb.reserve(second.size());
+    for (std::size_t c : first) ba.emplace_back(bbox(c), c);
+    for (std::size_t c : second) bb.emplace_back(bbox(c), c);
+    CGAL::box_intersection_d(
+        ba.begin(), ba.end(), bb.begin(), bb.end(),
+        [&](const Box& x, const Box& y) { test(x.info(), y.info()); }, std::ptrdiff_t(10),
+        topology);
+  };
   if (ctx.dim == 2) {
-    std::vector<Box2> ba, bb;
-    ba.reserve(first.size());
-    bb.reserve(second.size());
-    for (std::size_t c : first) ba.emplace_back(ctx.cellBbox2(c), c);
-    for (std::size_t c : second) bb.emplace_back(ctx.cellBbox2(c), c);
-    CGAL::box_intersection_d(
-        ba.begin(), ba.end(), bb.begin(), bb.end(),
-        [&](const Box2& x, const Box2& y) { test(x.info(), y.info()); }, std::ptrdiff_t(10),
-        topology);
+    search(std::type_identity<Box2>{}, [&](std::size_t c) { return ctx.cellBbox2(c); });
   } else {
-    std::vector<Box3> ba, bb;
-    ba.reserve(first.size());
-    bb.reserve(second.size());
-    for (std::size_t c : first) ba.emplace_back(ctx.cellBbox3(c), c);
-    for (std::size_t c : second) bb.emplace_back(ctx.cellBbox3(c), c);
-    CGAL::box_intersection_d(
-        ba.begin(), ba.end(), bb.begin(), bb.end(),
-        [&](const Box3& x, const Box3& y) { test(x.info(), y.info()); }, std::ptrdiff_t(10),
-        topology);
+    search(std::type_identity<Box3>{}, [&](std::size_t c) { return ctx.cellBbox3(c); });
   }
   std::sort(out.pairs.begin(), out.pairs.end());
   out.pairs.erase(std::unique(out.pairs.begin(), out.pairs.end()), out.pairs.end());

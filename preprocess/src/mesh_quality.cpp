@@ -43,14 +43,8 @@ inline double cross2d(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
-std::string num(double v, int precision = 4) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
-  return buffer;
-}
-std::string mm(double metres) {
-  return num(metres * 1e3) + " mm";
-}
+using detail::mm;
+using detail::num;
 std::string deg(double radians) {
   return num(radians * kDegrees, 3) + " deg";
 }

@@ -40,7 +40,7 @@ const Material& cellMaterial(const Scene& scene, const MeshData& mesh, std::size
 
 }  // namespace
 
-CheckOptions checkOptionsFor(const Scene& scene, const MeshData& mesh) {
+CheckOptions checkOptionsFor(const Scene& scene) {
   CheckOptions o;
   const MeshChecks& c = scene.mesh.checks;
   o.min_angle_warning = c.min_angle_warning;
@@ -70,7 +70,6 @@ CheckOptions checkOptionsFor(const Scene& scene, const MeshData& mesh) {
     if (scene.mesh.impact_zone->around_point) z.point_height = scene.geometry.totalThickness();
     o.impact_zone = z;
   }
-  (void)mesh;
   return o;
 }
 

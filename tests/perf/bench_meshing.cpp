@@ -75,7 +75,7 @@ void runMeshing(benchmark::State& state, const std::string& text) {
     const preprocess::MeshOutput out = preprocess::meshScene(scene, msh);
     const auto t0 = std::chrono::steady_clock::now();
     const auto checks =
-        preprocess::runMeshChecks(out.mesh, preprocess::checkOptionsFor(scene, out.mesh));
+        preprocess::runMeshChecks(out.mesh, preprocess::checkOptionsFor(scene));
     check_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(checks.data());
     cells = out.mesh.cells.size();

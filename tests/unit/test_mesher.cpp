@@ -54,7 +54,7 @@ Meshed meshText(const std::string& text, const std::string& tag) {
   fs::create_directories(dir);
   m.msh = dir / "mesh.msh";
   m.out = meshScene(m.scene, m.msh);
-  m.checks = runMeshChecks(m.out.mesh, checkOptionsFor(m.scene, m.out.mesh));
+  m.checks = runMeshChecks(m.out.mesh, checkOptionsFor(m.scene));
   return m;
 }
 

@@ -106,7 +106,9 @@ struct BadCase {
 };
 
 // What gtest (and so ctest's test list) shows of a case: its name, not its bytes.
-void PrintTo(const BadCase& c, std::ostream* os) { *os << c.what; }
+void PrintTo(const BadCase& c, std::ostream* os) {
+  *os << c.what;
+}
 
 class BadScene : public ::testing::TestWithParam<BadCase> {};
 
@@ -181,8 +183,9 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Scene, WrongTypeIsRejected) {
-  const std::string msg = errorOf(edit("span: 100 mm", "span: 100 mm\n  plies: 3"));
-  EXPECT_FALSE(msg.empty());
+  // A list where a quantity is expected.
+  const std::string msg = errorOf(edit("span: 100 mm", "span: [100 mm, 50 mm]"));
+  EXPECT_NE(msg.find("geometry.span"), std::string::npos) << msg;
   const std::string msg2 =
       errorOf(edit("element_size: 2 mm", "element_size: 2 mm\n  min_elements_through_ply: four"));
   EXPECT_NE(msg2.find("mesh.min_elements_through_ply"), std::string::npos) << msg2;

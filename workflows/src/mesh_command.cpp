@@ -18,7 +18,6 @@ namespace fdem::workflows {
 int meshCommand(const MeshOptions& options) {
   using namespace fdem::preprocess;
   const Scene scene = loadScene(options.scene);
-  validateForMeshing(scene);
   const std::string scene_hash = sha256Hex(readFileBytes(options.scene));
   spdlog::info("meshing scene '{}' from {}", scene.name, options.scene);
 
@@ -26,7 +25,7 @@ int meshCommand(const MeshOptions& options) {
   const MeshOutput mesh = meshScene(scene, outputs.stage("mesh.msh"));
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<CheckResult> checks =
-      runMeshChecks(mesh.mesh, checkOptionsFor(scene, mesh.mesh));
+      runMeshChecks(mesh.mesh, checkOptionsFor(scene));
   const double check_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json report = buildMeshReport(scene, scene_hash, mesh, checks, check_seconds);

@@ -13,7 +13,7 @@
 namespace fdem::preprocess {
 
 // The check options a scene asks for (thresholds, gap, resolution, cohesive-zone lengths).
-CheckOptions checkOptionsFor(const Scene& scene, const MeshData& mesh);
+CheckOptions checkOptionsFor(const Scene& scene);
 
 struct TimeStepEstimate {
   double elastic = 0.0;       // s, min over elements of h_min / c_p

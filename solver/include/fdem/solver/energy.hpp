@@ -4,9 +4,7 @@
 // O(dt^2).
 #pragma once
 
-#include <array>
 #include <span>
-#include <string>
 
 namespace fdem::solver {
 
