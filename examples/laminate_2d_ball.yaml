@@ -6,8 +6,9 @@
 # The mesh is refined to 0.09 mm within 10 mm of the impact (a third of glass's cohesive-zone
 # length l_cz = E G / f_t^2 = 0.28 mm) and every ply may fracture there.
 #
-# The solver runs it elastically for now (the fracture zones are meshed and tagged; joint elements
-# come next): about 27k steps of 1.5 ns to 40 us, about 70 s on 2 cores.
+# The solver runs it elastically for now (solver.fracture: false below; the fracture zones are
+# meshed and tagged, and the joint elements exist): about 27k steps of 1.5 ns to 40 us, about 70 s
+# on 2 cores.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
@@ -87,3 +88,8 @@ solver:
   end_time: 40 us
   output_interval: 2 us
   contact: {penalty_factor: 10, friction: 0.1}
+  # The joint elements exist (solver.fracture) and pass their verification (V8, the patch test
+  # across joints), but cracking under this impact still creates energy in the ledger within
+  # 0.3 us of contact (see docs/verification.md): until that is found, this example solves the
+  # fracture zones as continuum. Set `fracture: true` to see the cracks start.
+  fracture: false

@@ -60,3 +60,6 @@ materials:
     E: 210 GPa
     nu: 0.3
     density: 7850 kg/m3
+interfaces:
+  - between: [glass, pvb]
+    bond: {tensile_strength: 8 MPa, fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}

@@ -6,7 +6,8 @@ file(GLOB FDEM_TEST_SOURCES CONFIGURE_DEPENDS
 foreach(source ${FDEM_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE ${FDEM_TEST_LIBS} GTest::gtest_main fdem_warnings)
+  target_link_libraries(${name} PRIVATE ${FDEM_TEST_LIBS} GTest::gtest_main Eigen3::Eigen
+                                        fdem_warnings)
   target_compile_definitions(${name} PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              FDEM_BINARY="$<TARGET_FILE:fdem>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -100,6 +100,8 @@ FractureProperties readFracture(const SectionReader& r) {
                 : soft == "exponential" ? Softening::Exponential
                                         : Softening::Munjiza;
   f.weibull_modulus = r.optionalNumber("weibull_modulus");
+  f.weibull_reference_length = r.optionalQuantity("weibull_reference_length");
+  f.weibull_seed = r.integer("weibull_seed");
   return f;
 }
 
@@ -348,6 +350,7 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   s.time_step_safety = r.number("time_step_safety");
   s.time_step = r.optionalQuantity("time_step");
   s.force_time_step = r.boolean("force_time_step");
+  s.fracture = r.boolean("fracture");
   if (s.force_time_step && !s.time_step)
     r.fail("force_time_step", "true only together with time_step");
   const SectionReader c = r.section("contact");
@@ -402,6 +405,24 @@ void crossCheck(const Scene& sc, const SectionReader& root) {
   for (std::size_t i = 0; i < sc.interfaces.size(); ++i) {
     for (const std::string& m : sc.interfaces[i].materials)
       requireKnown(ifaces[i], "between", m, material_names, "a material name");
+  }
+  // A fracturing ply next to a ply of another material gets joints on their common face: the
+  // bond between the two materials must be given.
+  for (std::size_t i = 0; i + 1 < sc.geometry.plies.size(); ++i) {
+    if (!sc.plyMayFracture(i) && !sc.plyMayFracture(i + 1)) continue;
+    const std::string& a = sc.geometry.plies[i].material;
+    const std::string& b = sc.geometry.plies[i + 1].material;
+    if (a == b) continue;
+    const bool bonded = std::any_of(sc.interfaces.begin(), sc.interfaces.end(), [&](const auto& f) {
+      return (f.materials[0] == a && f.materials[1] == b) ||
+             (f.materials[0] == b && f.materials[1] == a);
+    });
+    if (!bonded)
+      throw InputError(InputLocation{sc.file, "interfaces", 0, 0}, "(none for " + a + "/" + b + ")",
+                       "an entry `- between: [" + a + ", " + b +
+                           "]` with its `bond` (strength, fracture energies): plies '" +
+                           sc.geometry.plies[i].name + "' and '" + sc.geometry.plies[i + 1].name +
+                           "' meet in a fracture zone");
   }
   // Refinement inside the plate, sizes that can be meshed.
   const Geometry& g = sc.geometry;

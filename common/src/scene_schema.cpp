@@ -217,6 +217,13 @@ std::vector<SectionSpec> sceneSections() {
            number("weibull_modulus",
                   "Random strength per joint (Weibull modulus m); absent: uniform.")
                .positive(),
+           quantity("weibull_reference_length", kLength,
+                    "Joint length at which tensile_strength is the Weibull scale: longer joints "
+                    "are weaker (absent: no size effect).")
+               .positive(),
+           integer("weibull_seed", "Seed of the per-joint strengths (same seed, same run).")
+               .def("1")
+               .atLeast(0),
        }});
   s.push_back({"interface",
                "The bond between two materials where their plies meet.",
@@ -240,6 +247,10 @@ std::vector<SectionSpec> sceneSections() {
                     "A fixed dt (refused above the stable limit unless forced).")
                .positive(),
            boolean("force_time_step", "Accept a time_step above the stable limit.").def("false"),
+           boolean("fracture",
+                   "Joint elements in the mesh's fracture zones; false solves the zones as "
+                   "continuum (an elastic run on the same mesh).")
+               .def("true"),
            section("contact", "contact", "Contact penalty, friction and detection buffer."),
            quantityList("gravity", kAcceleration, "Gravity vector ([gx, gy] or [gx, gy, gz]).")
                .def("0"),

@@ -11,7 +11,8 @@ namespace fdem::solver {
 double EnergyLedger::balanceError() const {
   const double largest = std::max({std::abs(kinetic), std::abs(strain), std::abs(internal_work),
                                    std::abs(contact_normal_work), std::abs(contact_friction_work),
-                                   std::abs(external_work), std::abs(initial_total)});
+                                   std::abs(external_work), std::abs(initial_total),
+                                   std::abs(joint_stored), std::abs(fracture)});
   if (largest == 0.0) return 0.0;
   return std::abs(total() - initial_total) / largest;
 }

@@ -7,9 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
+#include <random>
 #include <unordered_map>
 
 #include "fdem/common/error.hpp"
+#include "fdem/common/units.hpp"
+#include "fdem/solver/fracture/node_splitting.hpp"
 
 namespace fdem::solver {
 namespace {
@@ -63,11 +67,109 @@ const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std
   return it->second;
 }
 
-void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set, bool fix_x, bool fix_y) {
-  for (std::int32_t n : set) {
-    if (fix_x) nodes.fixed[2 * n] = 1;
-    if (fix_y) nodes.fixed[2 * n + 1] = 1;
+// Copies of mesh node n are the model nodes [first_copy[n], first_copy[n + 1]) (node splitting
+// numbers them together); without splitting each node is its own single copy.
+void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set,
+             const std::vector<std::int32_t>& first_copy, bool fix_x, bool fix_y) {
+  for (std::int32_t m : set) {
+    for (std::int32_t n = first_copy[static_cast<std::size_t>(m)];
+         n < first_copy[static_cast<std::size_t>(m) + 1]; ++n) {
+      if (fix_x) nodes.fixed[2 * n] = 1;
+      if (fix_y) nodes.fixed[2 * n + 1] = 1;
+    }
   }
+}
+
+// A uniform variate in (0, 1) from 53 bits of a 64-bit draw: the same sequence on every
+// platform, unlike std::uniform_real_distribution.
+double openUnitVariate(std::mt19937_64& rng) {
+  return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
+}
+
+// The joint material of an edge between materials a and b: the material's own fracture law, or
+// the interface the scene gives for the pair. Its constants are set by finishJointMaterial once
+// the longest joint is known.
+struct PendingJointMaterial {
+  JointMaterial material;
+  JointParams params;
+  std::string key;  // the scene key of its fracture properties, for messages
+  double penalty_factor = 0.0;
+};
+
+PendingJointMaterial jointMaterialFor(const Scene& scene, const std::string& a,
+                                      const std::string& b) {
+  const Material& ma = scene.material(a);
+  const Material& mb = scene.material(b);
+  const FractureProperties* f = nullptr;
+  PendingJointMaterial pending;
+  JointMaterial& jm = pending.material;
+  double stiffness = 0.0;
+  if (a == b) {
+    if (!ma.fracture)
+      throw InputError(InputLocation{scene.file, "materials." + a + ".fracture", 0, 0}, "",
+                       "a fracture section: elements of '" + a + "' lie in a fracture zone");
+    f = &*ma.fracture;
+    pending.key = "materials." + a + ".fracture";
+    jm.name = a;
+    jm.kind = ma.model == MaterialModel::Viscoelastic ? JointKind::Tear : JointKind::Crack;
+    stiffness = ma.stiffness();
+  } else {
+    for (std::size_t k = 0; k < scene.interfaces.size(); ++k) {
+      const InterfaceSpec& i = scene.interfaces[k];
+      if ((i.materials[0] == a && i.materials[1] == b) ||
+          (i.materials[0] == b && i.materials[1] == a)) {
+        f = &i.bond;
+        pending.key = fmt::format("interfaces[{}].bond", k);
+      }
+    }
+    if (!f)
+      throw InputError(InputLocation{scene.file, "interfaces", 0, 0}, "",
+                       fmt::format("an entry `between: [{}, {}]` with its bond: plies of the two "
+                                   "materials meet in a fracture zone",
+                                   a, b));
+    jm.name = std::min(a, b) + "/" + std::max(a, b);
+    jm.kind = JointKind::Interface;
+    stiffness = std::min(ma.stiffness(), mb.stiffness());
+  }
+  JointParams& p = pending.params;
+  p.tensile_strength = f->tensile_strength;
+  p.cohesion = f->shear_strength;
+  p.friction = f->internal_friction;
+  p.fracture_energy_I = f->fracture_energy_I;
+  p.fracture_energy_II = f->fracture_energy_II;
+  p.penalty = f->penalty_factor * stiffness;
+  pending.penalty_factor = f->penalty_factor;
+  p.softening = f->softening == Softening::Linear        ? SofteningKind::Linear
+                : f->softening == Softening::Exponential ? SofteningKind::Exponential
+                                                         : SofteningKind::Munjiza;
+  jm.weibull_modulus = f->weibull_modulus.value_or(0.0);
+  return pending;
+}
+
+// Calibrates at the longest joint: the elastic range (2/3) f_t o_p = (4/3) h f_t^2 / p grows
+// with h, and must leave the softening branch a share of G (PHYSICS.md section 4).
+JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pending,
+                                  double longest) {
+  JointParams& p = pending.params;
+  p.length = longest;
+  const double elastic_i =
+      4.0 / 3.0 * longest * p.tensile_strength * p.tensile_strength / p.penalty;
+  const double elastic_ii = 4.0 / 3.0 * longest * p.cohesion * p.cohesion / p.penalty;
+  const double share = std::max(elastic_i / p.fracture_energy_I, elastic_ii / p.fracture_energy_II);
+  if (share > 0.5) {
+    // The largest joint length that keeps the elastic range under half of G.
+    const double h_max = longest * 0.5 / share;
+    throw InputError(
+        InputLocation{scene.file, pending.key + ".penalty_factor", 0, 0},
+        fmt::format("{:g}", pending.penalty_factor),
+        fmt::format("a joint penalty under which the elastic range of the longest '{}' joint ({}) "
+                    "stores at most half the fracture energy (now {:.0f} %): raise "
+                    "penalty_factor by {:.2g}x, or mesh the fracture zone finer than {}",
+                    pending.material.name, formatQuantity(longest, dim::kLength), 100 * share,
+                    2.0 * share, formatQuantity(h_max, dim::kLength)));
+  }
+  pending.material.constants = jointConstants(p);
+  return pending.material;
 }
 
 }  // namespace
@@ -135,12 +237,33 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     return it->second;
   };
 
+  // Node splitting in the fracture zones (a plain copy of the mesh without any).
+  const bool fractures =
+      scene.solver.fracture &&
+      std::any_of(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), [](auto f) { return f; });
+  SplitTopology split;
+  if (fractures) {
+    split = splitFractureZones(mesh.nodeCount(), mesh.cell_nodes, mesh.cell_fracture);
+  } else {
+    split.cell_nodes = mesh.cell_nodes;
+    split.original_node.resize(mesh.nodeCount());
+    std::iota(split.original_node.begin(), split.original_node.end(), 0);
+  }
+  std::vector<std::int32_t> first_copy(mesh.nodeCount() + 1, 0);
+  for (std::int32_t m : split.original_node) ++first_copy[static_cast<std::size_t>(m) + 1];
+  for (std::size_t m = 0; m < mesh.nodeCount(); ++m) first_copy[m + 1] += first_copy[m];
+
   // Nodes.
-  const std::size_t nn = mesh.nodeCount();
+  const std::size_t nn = split.original_node.size();
   NodeState& nodes = model.nodes;
   nodes.dim = 2;
-  nodes.x0 = mesh.x;
-  nodes.x = mesh.x;
+  nodes.x0.resize(2 * nn);
+  for (std::size_t i = 0; i < nn; ++i) {
+    const auto m = static_cast<std::size_t>(split.original_node[i]);
+    nodes.x0[2 * i] = mesh.x[2 * m];
+    nodes.x0[2 * i + 1] = mesh.x[2 * m + 1];
+  }
+  nodes.x = nodes.x0;
   nodes.v.assign(2 * nn, 0.0);
   nodes.f.assign(2 * nn, 0.0);
   nodes.mass.assign(nn, 0.0);
@@ -151,7 +274,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
   // Elements.
   const std::size_t ne = mesh.cellCount();
   ElementState& el = model.elements;
-  el.nodes = mesh.cell_nodes;
+  el.nodes = split.cell_nodes;
   el.material.resize(ne);
   el.body = mesh.cell_body;
   el.ply = mesh.cell_ply;
@@ -166,7 +289,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
         ply >= 0 ? scene.geometry.plies[ply].material : body_material[mesh.cell_body[e]];
     el.material[e] = lawOf(material);
     const std::int32_t* c = &el.nodes[3 * e];
-    if (!referenceGeometry(&mesh.x[2 * c[0]], &mesh.x[2 * c[1]], &mesh.x[2 * c[2]],
+    if (!referenceGeometry(&nodes.x0[2 * c[0]], &nodes.x0[2 * c[1]], &nodes.x0[2 * c[2]],
                            &el.inv_ref[4 * e], el.area0[e]))
       meshError(mesh, fmt::format("element {} is degenerate or clockwise", mesh.cell_tags[e]));
     const double m = model.laws[el.material[e]].density * el.area0[e] * model.depth / 3.0;
@@ -198,7 +321,9 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
   el.history.assign(static_cast<std::size_t>(el.history_stride) * ne, 0.0);
   model.incidence = buildNodeIncidence(nn, el.nodes, 3);
   model.element_tags = mesh.cell_tags;
-  model.node_tags = mesh.node_tags;
+  model.node_tags.resize(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+    model.node_tags[i] = mesh.node_tags[static_cast<std::size_t>(split.original_node[i])];
 
   // Supports from the mesh's groups.
   for (std::size_t k = 0; k < scene.geometry.supports.size(); ++k) {
@@ -206,18 +331,20 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     const std::string key = fmt::format("geometry.supports[{}] ({})", k, s.name);
     switch (s.type) {
       case SupportType::Simple:  // a roller: the vertical displacement is held
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), false, true);
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), first_copy, false, true);
         break;
       case SupportType::Clamped:
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), true, true);
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), first_copy, true, true);
         break;
       case SupportType::RubberStrip:
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name + "_base", key), true, true);
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name + "_base", key), first_copy, true,
+                true);
         break;
     }
   }
   if (scene.geometry.symmetry == Symmetry::Half)
-    fixDofs(nodes, requireNodeSet(mesh, "symmetry_x", "geometry.symmetry"), true, false);
+    fixDofs(nodes, requireNodeSet(mesh, "symmetry_x", "geometry.symmetry"), first_copy, true,
+            false);
 
   // The impactor's initial velocity: speed along the direction tilted `angle` from the downward
   // normal towards +x.
@@ -241,7 +368,8 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     model.contact_penalty[e] =
         scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
   }
-  if (impactor_body >= 0) {
+  if (impactor_body >= 0 || fractures) {
+    // On the mesh's own connectivity: split nodes would make every zone element look like surface.
     std::unordered_map<std::uint64_t, int> edge_uses;
     edge_uses.reserve(3 * ne);
     auto key = [](std::int32_t a, std::int32_t b) {
@@ -249,11 +377,11 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
       return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
     };
     for (std::size_t e = 0; e < ne; ++e) {
-      const std::int32_t* c = &el.nodes[3 * e];
+      const std::int32_t* c = &mesh.cell_nodes[3 * e];
       for (int k = 0; k < 3; ++k) edge_uses[key(c[k], c[(k + 1) % 3])] += 1;
     }
     for (std::size_t e = 0; e < ne; ++e) {
-      const std::int32_t* c = &el.nodes[3 * e];
+      const std::int32_t* c = &mesh.cell_nodes[3 * e];
       for (int k = 0; k < 3; ++k) {
         if (edge_uses[key(c[k], c[(k + 1) % 3])] == 1) {
           model.contact_active.push_back(static_cast<std::int32_t>(e));
@@ -261,6 +389,69 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
         }
       }
     }
+  }
+
+  // Joints: one material per material pair met, then each joint's length and strength.
+  if (fractures) {
+    JointState& joints = model.joints;
+    const std::size_t nj = split.joint_cells.size() / 2;
+    joints.resize(nj);
+    joints.nodes = split.joint_nodes;
+    joints.elements = split.joint_cells;
+    std::map<std::pair<std::string, std::string>, std::int32_t> joint_material_index;
+    std::vector<PendingJointMaterial> pending;
+    auto materialOf = [&](std::int32_t e) -> const std::string& {
+      return model
+          .material_names[static_cast<std::size_t>(el.material[static_cast<std::size_t>(e)])];
+    };
+    for (std::size_t j = 0; j < nj; ++j) {
+      const std::string& a = materialOf(joints.elements[2 * j]);
+      const std::string& b = materialOf(joints.elements[2 * j + 1]);
+      const auto pair = std::minmax(a, b);
+      auto [it, inserted] = joint_material_index.try_emplace(
+          std::make_pair(pair.first, pair.second), static_cast<std::int32_t>(pending.size()));
+      if (inserted) pending.push_back(jointMaterialFor(scene, a, b));
+      joints.material[j] = it->second;
+      const double* p0 = &nodes.x0[2 * static_cast<std::size_t>(joints.nodes[4 * j])];
+      const double* p1 = &nodes.x0[2 * static_cast<std::size_t>(joints.nodes[4 * j + 1])];
+      joints.length0[j] = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
+    }
+    std::vector<double> longest(pending.size(), 0.0);
+    for (std::size_t j = 0; j < nj; ++j) {
+      double& l = longest[static_cast<std::size_t>(joints.material[j])];
+      l = std::max(l, joints.length0[j]);
+    }
+    for (std::size_t k = 0; k < pending.size(); ++k)
+      model.joint_materials.push_back(
+          finishJointMaterial(scene, std::move(pending[k]), longest[k]));
+    // Weibull strengths: one seeded stream per joint material, drawn in joint order.
+    for (std::size_t k = 0; k < model.joint_materials.size(); ++k) {
+      const JointMaterial& jm = model.joint_materials[k];
+      if (jm.weibull_modulus <= 0.0) continue;
+      const FractureProperties* f = nullptr;
+      if (jm.kind == JointKind::Interface) {
+        for (const InterfaceSpec& i : scene.interfaces)
+          if (std::min(i.materials[0], i.materials[1]) + "/" +
+                  std::max(i.materials[0], i.materials[1]) ==
+              jm.name)
+            f = &i.bond;
+      } else {
+        f = &*scene.material(jm.name).fracture;
+      }
+      std::seed_seq seq{static_cast<std::uint64_t>(f->weibull_seed), static_cast<std::uint64_t>(k)};
+      std::mt19937_64 rng(seq);
+      for (std::size_t j = 0; j < nj; ++j) {
+        if (joints.material[j] != static_cast<std::int32_t>(k)) continue;
+        const double ratio =
+            f->weibull_reference_length ? joints.length0[j] / *f->weibull_reference_length : 1.0;
+        joints.strength[j] = strengthFactor(openUnitVariate(rng), jm.weibull_modulus, ratio);
+      }
+    }
+    model.joint_incidence = buildNodeIncidence(nn, joints.nodes, 4);
+    model.mesh_node = split.original_node;
+    // Every laminate element may end up on a crack face.
+    model.self_contact.assign(ne, 0);
+    for (std::size_t e = 0; e < ne; ++e) model.self_contact[e] = model.contact_group[e] == 0;
   }
   return model;
 }

@@ -129,14 +129,16 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
 
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
   std::string csv =
-      "time,kinetic,strain,dissipated,contact,friction,external_work,internal_work,total,balance_"
-      "error\n";
+      "time,kinetic,strain,joint,fracture,dissipated,contact,friction,external_work,internal_work,"
+      "joint_work,total,balance_error\n";
   for (const EnergySample& s : samples) {
     const EnergyLedger& l = s.ledger;
-    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}\n",
-                       s.time, l.kinetic, l.strain, l.dissipated(), l.contact_normal_work,
-                       l.contact_friction_work, l.external_work, l.internal_work, l.total(),
-                       l.balanceError());
+    csv += fmt::format(
+        "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}"
+        "\n",
+        s.time, l.kinetic, l.strain, l.joint_stored, l.fracture, l.dissipated(),
+        l.contact_normal_work, l.contact_friction_work, l.external_work, l.internal_work,
+        l.joint_work, l.total(), l.balanceError());
   }
   writeFileAtomically(dir_ / "energy.csv", csv);
 }

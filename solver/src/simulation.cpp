@@ -77,6 +77,15 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
   }
   x_prev_ = model_.nodes.x;
   v_prev_ = model_.nodes.v;
+  if (model_.joints.count() > 0) {
+    f_joint_prev_.assign(ndof, 0.0);
+    in_contact_.assign(model_.elements.count(), 0);
+    for (std::int32_t e : model_.contact_active) in_contact_[static_cast<std::size_t>(e)] = 1;
+    // Room for every element: activating crack faces never allocates in the loop.
+    model_.contact_active.reserve(model_.elements.count());
+    for (std::size_t j = 0; j < model_.joints.count(); ++j)
+      broken_joints_ += model_.joints.broken[j];
+  }
   for (std::size_t n = 0; n < model_.nodes.count(); ++n) {
     f_external_[2 * n] = model_.nodes.mass[n] * model_.gravity[0];
     f_external_[2 * n + 1] = model_.nodes.mass[n] * model_.gravity[1];
@@ -88,16 +97,18 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
 
 void Simulation::detectContactIfNeeded() {
   if (model_.contact_active.empty()) return;
-  if (!first_step_ && motion_since_detection_ < settings_.contact_buffer) return;
+  if (!first_step_ && !redetect_ && motion_since_detection_ < settings_.contact_buffer) return;
   ScopedPhase phase(&timers_, "contact_detection");
-  DetectionInput in{model_.nodes.x, model_.elements.nodes, model_.contact_active,
-                    model_.contact_group, settings_.contact_buffer};
+  DetectionInput in{model_.nodes.x,       model_.elements.nodes,    model_.contact_active,
+                    model_.contact_group, settings_.contact_buffer, model_.self_contact,
+                    model_.mesh_node};
   detector_.detect(in, new_couples_);
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
   std::swap(history_, new_history_);
   couple_forces_.resize(couples_.size());
   motion_since_detection_ = 0.0;
+  redetect_ = false;
   ++detections_;
 }
 
@@ -116,7 +127,36 @@ std::optional<StopReason> Simulation::computeInternalForces() {
         model_.bodies[model_.elements.body[e]].name, ply >= 0 ? fmt::format(", ply {}", ply) : "",
         report.inverted_jacobian, formatQuantity(time_, dim::kTime))};
   }
+  if (model_.joints.count() > 0) {
+    const JointForceParams jp{model_.joint_materials, model_.depth, time_, model_.friction};
+    const JointForceReport joints = computeJointForces(jp, model_.nodes.x, model_.joints, &timers_);
+    ledger_.joint_stored = joints.stored;
+    ledger_.fracture = joints.dissipated;
+    ledger_.joint_friction = joints.friction;
+    if (joints.newly_broken > 0) {
+      broken_joints_ += joints.newly_broken;
+      activateBrokenJoints();
+    }
+  }
   return std::nullopt;
+}
+
+void Simulation::activateBrokenJoints() {
+  // The faces of the joints that broke in this pass join contact (the joint kernel stamped them
+  // with the current time); detection runs at the next step so that they touch from then on.
+  const JointState& j = model_.joints;
+  for (std::size_t k = 0; k < j.count(); ++k) {
+    if (!j.broken[k] || j.break_time[k] != time_) continue;
+    for (int side = 0; side < 2; ++side) {
+      const std::int32_t e = j.elements[2 * k + static_cast<std::size_t>(side)];
+      if (in_contact_[static_cast<std::size_t>(e)] ||
+          model_.contact_group[static_cast<std::size_t>(e)] < 0)
+        continue;
+      in_contact_[static_cast<std::size_t>(e)] = 1;
+      model_.contact_active.push_back(e);
+    }
+  }
+  redetect_ = true;
 }
 
 void Simulation::computeContact() {
@@ -156,13 +196,28 @@ void Simulation::advanceNodes() {
   const double dt = settings_.dt;
   const bool book = !first_step_;
   constexpr std::ptrdiff_t kBlocks = 64;
-  enum { kKinetic, kSpeed2, kInternal, kContactN, kContactT, kExternal, kReaction, kStrain, kSums };
+  enum {
+    kKinetic,
+    kSpeed2,
+    kInternal,
+    kJoint,
+    kContactN,
+    kContactT,
+    kExternal,
+    kReaction,
+    kStrain,
+    kSums
+  };
   std::array<std::array<double, kSums>, kBlocks> part{};
   const auto nodes = static_cast<std::ptrdiff_t>(n.count());
   const auto elements = static_cast<std::ptrdiff_t>(el.count());
   const std::int32_t* offsets = model_.incidence.offsets.data();
   const std::int32_t* entries = model_.incidence.entries.data();
   const double* nodal_force = el.nodal_force.data();
+  const bool joints = model_.joints.count() > 0;
+  const std::int32_t* joint_offsets = joints ? model_.joint_incidence.offsets.data() : nullptr;
+  const std::int32_t* joint_entries = joints ? model_.joint_incidence.entries.data() : nullptr;
+  const double* joint_force = joints ? model_.joints.nodal_force.data() : nullptr;
 #pragma omp parallel if (n.count() >= kParallelThreshold)
   {
 #pragma omp for schedule(static)
@@ -175,20 +230,30 @@ void Simulation::advanceNodes() {
           gathered[0] += nodal_force[2 * entries[j]];
           gathered[1] += nodal_force[2 * entries[j] + 1];
         }
+        double joint_gathered[2] = {0.0, 0.0};
+        if (joints) {
+          for (std::int32_t j = joint_offsets[node]; j < joint_offsets[node + 1]; ++j) {
+            joint_gathered[0] += joint_force[2 * joint_entries[j]];
+            joint_gathered[1] += joint_force[2 * joint_entries[j] + 1];
+          }
+        }
         double v2 = 0.0, s2 = 0.0;
         for (std::size_t d = 0; d < 2; ++d) {
           const std::size_t i = 2 * node + d;
           f_internal_[i] = gathered[d];
-          const double total = f_internal_[i] + f_contact_n_[i] + f_contact_t_[i] + f_external_[i];
+          const double total = f_internal_[i] + joint_gathered[d] + f_contact_n_[i] +
+                               f_contact_t_[i] + f_external_[i];
           if (book) {
             const double dx = n.x[i] - x_prev_[i];
             sum[kInternal] += dx * (f_internal_prev_[i] + f_internal_[i]);
+            if (joints) sum[kJoint] += dx * (f_joint_prev_[i] + joint_gathered[d]);
             sum[kContactN] += dx * (f_contact_n_prev_[i] + f_contact_n_[i]);
             sum[kContactT] += dx * (f_contact_t_prev_[i] + f_contact_t_[i]);
             sum[kExternal] += dx * (f_external_prev_[i] + f_external_[i]);
             // A driven dof's reaction balances the other forces on it (R = -f): external work.
             if (n.fixed[i] && n.fixed_velocity[i] != 0.0) sum[kReaction] += dx * (n.f[i] + total);
           }
+          if (joints) f_joint_prev_[i] = joint_gathered[d];
           x_prev_[i] = n.x[i];
           v_prev_[i] = n.v[i];
           n.f[i] = total;
@@ -222,6 +287,7 @@ void Simulation::advanceNodes() {
       total[q] = q == kSpeed2 ? std::max(total[q], p[q]) : total[q] + p[q];
   }
   ledger_.internal_work -= 0.5 * total[kInternal];
+  ledger_.joint_work -= 0.5 * total[kJoint];
   ledger_.contact_normal_work -= 0.5 * total[kContactN];
   ledger_.contact_friction_work -= 0.5 * total[kContactT];
   ledger_.external_work += 0.5 * total[kExternal];
@@ -314,10 +380,26 @@ std::optional<StopReason> Simulation::step() {
   }
   const double error = ledger_.balanceError();
   if (error > settings_.energy_tolerance) {
+    // Where it runs away: the fastest node is where the unstable mode lives.
+    std::size_t fastest = 0;
+    double fastest_v2 = -1.0;
+    for (std::size_t k = 0; k < model_.nodes.count(); ++k) {
+      const double v2 = model_.nodes.v[2 * k] * model_.nodes.v[2 * k] +
+                        model_.nodes.v[2 * k + 1] * model_.nodes.v[2 * k + 1];
+      if (v2 > fastest_v2) {
+        fastest_v2 = v2;
+        fastest = k;
+      }
+    }
     return StopReason{fmt::format(
         "the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
-        "being created (an unstable time step, or a contact penalty too stiff)",
-        error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime))};
+        "being created (an unstable time step, or a contact or joint penalty too stiff); the "
+        "fastest node is {} (body '{}', {:.4g} m/s at x = {}, y = {})",
+        error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime),
+        model_.node_tags.empty() ? fastest : model_.node_tags[fastest],
+        model_.bodies[model_.nodes.body[fastest]].name, std::sqrt(fastest_v2),
+        formatQuantity(model_.nodes.x[2 * fastest], dim::kLength),
+        formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength))};
   }
   // Buffer use for the next detection: the largest distance any node moved, twice.
   motion_since_detection_ += 2.0 * settings_.dt * max_speed_;
@@ -352,6 +434,14 @@ std::size_t Simulation::memoryBytes() const {
     b += bytesOf(*v);
   b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) +
        bytesOf(couple_forces_);
+  const JointState& j = model_.joints;
+  b += bytesOf(j.nodes) + bytesOf(j.elements) + bytesOf(j.material) + bytesOf(j.length0) +
+       bytesOf(j.strength) + bytesOf(j.damage) + bytesOf(j.last_separation) + bytesOf(j.stored) +
+       bytesOf(j.dissipated) + bytesOf(j.nodal_force) + bytesOf(j.broken) + bytesOf(j.mode) +
+       bytesOf(j.break_time);
+  b += bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries) +
+       bytesOf(model_.self_contact) + bytesOf(model_.mesh_node) + bytesOf(f_joint_prev_) +
+       bytesOf(in_contact_) + bytesOf(j.friction);
   return b;
 }
 

@@ -82,6 +82,33 @@ double elasticOmegaSquared(const SolverModel& model) {
       for (int k = 0; k < 6; ++k) element_force[6 * e + k] = f(k);
     });
     gatherElementForces(model.incidence, element_force, out);
+    // Intact joints: at each Gauss point a spring of stiffness p w (per unit depth, p / h over a
+    // length w h) between the two faces, the same in opening and sliding (the initial slopes of
+    // the law are both p / h).
+    const JointState& jt = model.joints;
+    constexpr double kInvSqrt3 = 0.57735026918962576451;
+    const double xi[2] = {0.5 - 0.5 * kInvSqrt3, 0.5 + 0.5 * kInvSqrt3};
+    for (std::size_t j = 0; j < jt.count(); ++j) {
+      if (jt.broken[j]) continue;
+      const std::int32_t* nd = &jt.nodes[4 * j];
+      const double k =
+          0.5 * model.depth *
+          model.joint_materials[static_cast<std::size_t>(jt.material[j])].constants.penalty;
+      for (double t : xi) {
+        const double w[4] = {-(1.0 - t), -t, t, 1.0 - t};  // relative motion B - A at the point
+        for (int d = 0; d < 2; ++d) {
+          double rel = 0.0;
+          for (int a = 0; a < 4; ++a) {
+            const std::size_t i = 2 * static_cast<std::size_t>(nd[a]) + static_cast<std::size_t>(d);
+            rel += w[a] * scale[i] * q[i];
+          }
+          for (int a = 0; a < 4; ++a) {
+            const std::size_t i = 2 * static_cast<std::size_t>(nd[a]) + static_cast<std::size_t>(d);
+            out[i] += w[a] * k * rel;
+          }
+        }
+      }
+    }
     for (std::size_t i = 0; i < ndof; ++i) out[i] *= scale[i];
   };
   std::vector<double> q(ndof), q_prev(ndof, 0.0), w(ndof);
@@ -148,7 +175,9 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
     const MaterialLaw& law = model.laws[el.material[e]];
     if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid) continue;
     double dt = s.elastic_dt;
-    if (contact_penalty_factor > 0.0 && active[e]) {
+    // Self-contacting elements may become crack faces: their penalty bound counts from the start.
+    const bool may_touch = active[e] || (!model.self_contact.empty() && model.self_contact[e]);
+    if (contact_penalty_factor > 0.0 && may_touch) {
       // omega = (2 / h) sqrt(p / rho) with h the smallest altitude (PHYSICS.md section 1).
       const std::int32_t* c = &el.nodes[3 * e];
       double longest = 0.0;

@@ -19,7 +19,7 @@ mesh:
   fracture:
     - {plies: [outer, inner], radius: 3 mm}
   checks: {downgrade: [cohesive_zone]}
-solver: {end_time: 20 us, output_interval: 1 us, time_step: 40 ns, force_time_step: true}
+solver: {end_time: 20 us, output_interval: 1 us, time_step: 40 ns, force_time_step: true, fracture: false}
 materials:
   glass:
     E: 70 GPa
@@ -33,3 +33,6 @@ materials:
     long_term_shear_modulus: 0.69 MPa
     prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]
   steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
+interfaces:
+  - between: [glass, pvb]
+    bond: {tensile_strength: 8 MPa, fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}

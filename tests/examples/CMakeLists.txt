@@ -49,7 +49,7 @@ add_test(NAME example_laminate_2d_ball_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_2d_ball.yaml
                  ${OUT}/ball_solve 1e-3
                  "s/element_size: 0.09 mm, transition: 25 mm/element_size: 0.3 mm, transition: 15 mm/"
-                 "s/^  fracture:/  checks: {downgrade: [cohesive_zone]}\\n  fracture:/"
+                 "s/^  fracture:$/  checks: {downgrade: [cohesive_zone]}\\n  fracture:/"
                  "s/end_time: 40 us/end_time: 12 us/")
 add_test(NAME example_hertz_cylinder_2d_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/hertz_cylinder_2d.yaml

@@ -19,7 +19,8 @@ frames=$(grep -c '<DataSet' "$r/frames.pvd")
 for f in $(sed -n 's/.*file="\([^"]*\)".*/\1/p' "$r/frames.pvd"); do
   [[ -s "$r/$f" ]] || { echo "FAIL: frame $f missing" >&2; exit 1; }
 done
-worst=$(awk -F, 'NR > 1 { e = $10 + 0; if (e > w) w = e } END { printf "%.3g", w + 0 }' "$r/energy.csv")
+worst=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "balance_error") c = i; next }
+  { e = $c + 0; if (e > w) w = e } END { if (!c) exit 1; printf "%.3g", w + 0 }' "$r/energy.csv")
 awk -v w="$worst" -v m="$max_error" 'BEGIN { exit !(w < m) }' || { echo "FAIL: energy balance error $worst >= $max_error" >&2; exit 1; }
 peak=$(awk -F, 'NR > 1 { f = $3 + 0; if (f > p) p = f } END { printf "%.6g", p + 0 }' "$r/impactor.csv")
 awk -v p="$peak" 'BEGIN { exit !(p > 0) }' || { echo "FAIL: no contact force in impactor.csv" >&2; exit 1; }

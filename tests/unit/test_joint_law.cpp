@@ -108,8 +108,9 @@ TEST(JointLaw, DerivedConstants) {
   EXPECT_DOUBLE_EQ(c.o_p, 2.0 * p.length * p.tensile_strength / p.penalty);
   EXPECT_DOUBLE_EQ(c.s_p, 2.0 * p.length * p.cohesion / p.penalty);
   const double iz = softeningIntegral(SofteningKind::Munjiza);
-  EXPECT_DOUBLE_EQ(c.o_t, p.fracture_energy_I / (iz * p.tensile_strength));
-  EXPECT_DOUBLE_EQ(c.s_t, p.fracture_energy_II / (iz * p.cohesion));
+  EXPECT_DOUBLE_EQ(c.o_t,
+                   (p.fracture_energy_I - 2.0 / 3.0 * c.f_t * c.o_p) / (iz * p.tensile_strength));
+  EXPECT_DOUBLE_EQ(c.s_t, (p.fracture_energy_II - 2.0 / 3.0 * c.f_s * c.s_p) / (iz * p.cohesion));
   // Munjiza's o_t = 3 G / f_t (here > 2 o_p) would dissipate 3 I_z G = 1.16 G.
   EXPECT_NEAR(3.0 * iz, 1.159, 1e-3);
 
@@ -122,6 +123,44 @@ TEST(JointLaw, DerivedConstants) {
   bad = p;
   bad.fracture_energy_II = std::nan("");
   EXPECT_THROW(jointConstants(bad), std::invalid_argument);
+  // A joint whose elastic range alone would store G cannot be calibrated.
+  bad = p;
+  bad.length =
+      1.01 * 0.75 * p.fracture_energy_I * p.penalty / (p.tensile_strength * p.tensile_strength);
+  EXPECT_THROW(jointConstants(bad), std::invalid_argument);
+}
+
+TEST(JointLaw, ScaledConstantsKeepTheFractureEnergy) {
+  const JointParams p = glassParams(SofteningKind::Munjiza);
+  const JointConstants base = jointConstants(p);
+  for (double length : {0.25 * p.length, 0.5 * p.length}) {
+    for (double factor : {0.7, 1.0, 1.2}) {
+      const JointConstants c = scaledJointConstants(base, length, factor);
+      JointParams q = p;
+      q.length = length;
+      q.tensile_strength = factor * p.tensile_strength;
+      q.cohesion = factor * p.cohesion;
+      const JointConstants direct = jointConstants(q);
+      EXPECT_NEAR(c.o_p, direct.o_p, 1e-14 * direct.o_p);
+      EXPECT_NEAR(c.o_t, direct.o_t, 1e-12 * direct.o_t);
+      EXPECT_NEAR(c.s_t, direct.s_t, 1e-12 * direct.s_t);
+      const SeparationWork w = separationWorkI(c);
+      EXPECT_NEAR(w.elastic + w.softening, p.fracture_energy_I, 1e-12 * p.fracture_energy_I);
+    }
+  }
+}
+
+TEST(JointLaw, PointEnergyIsTheStoredEnergy) {
+  const JointConstants c = jointConstants(glassParams(SofteningKind::Munjiza));
+  for (double o : {-0.5 * c.o_p, 0.0, 0.4 * c.o_p, 1.3 * c.o_p, c.o_p + 0.5 * c.o_t}) {
+    for (double s : {0.0, 0.3 * c.s_p, -2.0 * c.s_p}) {
+      for (double d : {0.0, 0.2}) {
+        const JointPointResult r = jointStress(o, s, d, c);
+        const double stored = jointStoredEnergy(o, s, r.damage, c);
+        EXPECT_NEAR(r.energy, stored, 1e-12 * std::max(stored, c.f_t * c.o_p)) << o << " " << s;
+      }
+    }
+  }
 }
 
 TEST(JointLaw, ElasticRangeClosedForm) {
@@ -190,13 +229,16 @@ TEST(JointLaw, MohrCoulombStrengthGrowsWithCompression) {
   EXPECT_NEAR(jointStress(0.5 * c.o_p, c.s_p, 0.0, c).tau, c.f_s, 1e-9 * c.f_s);
 }
 
-TEST(JointLaw, SofteningBranchDissipatesExactlyG) {
+TEST(JointLaw, FullSeparationDissipatesExactlyG) {
   for (SofteningKind kind : kAllKinds) {
     const JointParams p = glassParams(kind);
     const JointConstants c = jointConstants(p);
-    const double work_i = monotonicWork(c, false, c.o_p, c.o_p + c.o_t);
+    // The whole separation, elastic range and softening, does exactly G.
+    const double work_i =
+        monotonicWork(c, false, 0.0, c.o_p) + monotonicWork(c, false, c.o_p, c.o_p + c.o_t);
     EXPECT_NEAR(work_i, p.fracture_energy_I, 1e-6 * p.fracture_energy_I) << static_cast<int>(kind);
-    const double work_ii = monotonicWork(c, true, c.s_p, c.s_p + c.s_t);
+    const double work_ii =
+        monotonicWork(c, true, 0.0, c.s_p) + monotonicWork(c, true, c.s_p, c.s_p + c.s_t);
     EXPECT_NEAR(work_ii, p.fracture_energy_II, 1e-6 * p.fracture_energy_II)
         << static_cast<int>(kind);
     // The elastic range: (2/3) f o_p.
@@ -205,8 +247,10 @@ TEST(JointLaw, SofteningBranchDissipatesExactlyG) {
     EXPECT_NEAR(monotonicWork(c, true, 0.0, c.s_p), 2.0 / 3.0 * c.f_s * c.s_p,
                 1e-9 * c.f_s * c.s_p);
     // The closed forms agree.
-    EXPECT_NEAR(separationWorkI(c).softening, p.fracture_energy_I, 1e-12 * p.fracture_energy_I);
-    EXPECT_NEAR(separationWorkII(c).softening, p.fracture_energy_II, 1e-12 * p.fracture_energy_II);
+    EXPECT_NEAR(separationWorkI(c).softening + separationWorkI(c).elastic, p.fracture_energy_I,
+                1e-12 * p.fracture_energy_I);
+    EXPECT_NEAR(separationWorkII(c).softening + separationWorkII(c).elastic, p.fracture_energy_II,
+                1e-12 * p.fracture_energy_II);
     EXPECT_DOUBLE_EQ(separationWorkI(c).elastic, 2.0 / 3.0 * c.f_t * c.o_p);
     EXPECT_DOUBLE_EQ(separationWorkII(c).elastic, 2.0 / 3.0 * c.f_s * c.s_p);
     // The full separation ends broken with zero stress.
@@ -232,7 +276,8 @@ TEST(JointLaw, DamageIsIrreversibleAndReloadStaysBelowEnvelope) {
     for (int i = 0; i <= n; ++i) path.push_back(0.8 * o_half * i / n);  // partial reload
     double damage = 0.0;
     bool loaded = false;
-    for (double o : path) {
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const double o = path[k];
       const JointPointResult r = jointStress(o, 0.0, damage, c);
       ASSERT_GE(r.damage, damage);
       ASSERT_LE(r.sigma, envelope(o) * (1.0 + 1e-12) + 1e-9);
@@ -243,7 +288,7 @@ TEST(JointLaw, DamageIsIrreversibleAndReloadStaysBelowEnvelope) {
                     1e-9 * c.f_t);
       }
       damage = r.damage;
-      if (o == o_half) loaded = true;
+      if (k == static_cast<std::size_t>(n)) loaded = true;  // the end of the loading leg
     }
     EXPECT_TRUE(loaded);
     EXPECT_NEAR(damage, 0.5, 1e-12);

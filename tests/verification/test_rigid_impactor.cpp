@@ -31,7 +31,8 @@ Outcome impact(const std::string& angle) {
   const std::string from = "gap: 0.1 mm, velocity: 10 m/s}";
   text.replace(text.find(from), from.size(),
                "gap: 0.02 mm, velocity: 10 m/s, rigid: true, angle: " + angle + "}");
-  text.replace(text.find("materials:"), 10, "solver: {contact: {friction: 0.5}}\nmaterials:");
+  const std::string solver = "  fracture: false\n";
+  text.replace(text.find(solver), solver.size(), solver + "  contact: {friction: 0.5}\n");
   const Scene scene = parseScene(InputDocument::fromString(text, "rigid.yaml"));
   const auto msh = std::filesystem::temp_directory_path() / "fdem_test_rigid.msh";
   preprocess::meshScene(scene, msh);

@@ -57,6 +57,34 @@ bool isFinite(const Circle& c) {
 // |c_i - c_j| < r_i + r_j + 2b, squared to spare a root per pair; reach <= 0 (a negative buffer)
 // keeps nothing rather than flipping sign when squared. dx, dy and reach are formed by the callers
 // in the same order of operations, and addition commutes exactly, so both paths agree to the bit.
+// Slot group code: the contact group times 2, plus 1 when the element self-contacts.
+inline std::int32_t groupCode(const DetectionInput& in, std::int32_t element) {
+  const auto e = static_cast<std::size_t>(element);
+  const std::int32_t self = in.self_contact.empty() ? 0 : (in.self_contact[e] ? 1 : 0);
+  return 2 * in.contact_group[e] + self;
+}
+
+bool shareNode(const DetectionInput& in, std::int32_t i, std::int32_t j) {
+  const std::int32_t* a = &in.element_nodes[3 * static_cast<std::size_t>(i)];
+  const std::int32_t* b = &in.element_nodes[3 * static_cast<std::size_t>(j)];
+  auto id = [&](std::int32_t n) {
+    return in.node_identity.empty() ? n : in.node_identity[static_cast<std::size_t>(n)];
+  };
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q)
+      if (id(a[p]) == id(b[q])) return true;
+  return false;
+}
+
+// Couples join different groups, or two self-contacting elements of one group that were not
+// neighbours in the mesh (no shared node, split copies counting as one): neighbours touch through
+// their joint.
+inline bool mayTouch(const DetectionInput& in, std::int32_t i, std::int32_t code_i, std::int32_t j,
+                     std::int32_t code_j) {
+  if ((code_i >> 1) != (code_j >> 1)) return true;
+  return (code_i & code_j & 1) && !shareNode(in, i, j);
+}
+
 inline bool closeEnough(double dx, double dy, double reach) {
   return reach > 0.0 && dx * dx + dy * dy < reach * reach;
 }
@@ -273,7 +301,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
       const std::int32_t slot = cursor[static_cast<std::size_t>(cell_of_[p])]++;
       const std::int32_t e = ids[p];
       slots_[static_cast<std::size_t>(slot)] = {centre_[2 * p], centre_[2 * p + 1], radius_[p], e,
-                                                in.contact_group[static_cast<std::size_t>(e)]};
+                                                groupCode(in, e)};
       // From here on the element's slot: the search reads the element itself from there, next
       // to its neighbours in cache, not from five arrays in element order.
       cell_of_[p] = slot;
@@ -296,7 +324,8 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
         const auto range = std::span(slots_).subspan(begin, end - begin);
         if (candidates.size() < kept + range.size()) candidates.resize(kept + range.size());
         for (const Slot& s : range)
-          if (s.element > i && s.group != group && closeEnough(x - s.x, y - s.y, r + s.r + two_b))
+          if (s.element > i && closeEnough(x - s.x, y - s.y, r + s.r + two_b) &&
+              mayTouch(in, i, group, s.element, s.group))
             candidates[kept++] = {i, s.element};
       });
       const auto first = candidates.begin(), last = first + static_cast<std::ptrdiff_t>(kept);
@@ -324,8 +353,7 @@ std::vector<Couple> bruteForceCouples(const DetectionInput& in) {
     const std::int32_t i = in.active[p];
     for (std::size_t q = p + 1; q < n; ++q) {
       const std::int32_t j = in.active[q];
-      if (!isFinite(circles[q]) || in.contact_group[static_cast<std::size_t>(i)] ==
-                                       in.contact_group[static_cast<std::size_t>(j)])
+      if (!isFinite(circles[q]) || !mayTouch(in, i, groupCode(in, i), j, groupCode(in, j)))
         continue;
       const Circle& a = circles[p];
       const Circle& b = circles[q];

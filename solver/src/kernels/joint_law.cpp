@@ -137,8 +137,15 @@ JointConstants jointConstants(const JointParams& p) {
   c.softening_integral = softeningIntegral(p.softening);
   c.o_p = 2.0 * p.length * p.tensile_strength / p.penalty;
   c.s_p = 2.0 * p.length * p.cohesion / p.penalty;
-  c.o_t = p.fracture_energy_I / (c.softening_integral * p.tensile_strength);
-  c.s_t = p.fracture_energy_II / (c.softening_integral * p.cohesion);
+  c.G_I = p.fracture_energy_I;
+  c.G_II = p.fracture_energy_II;
+  const double elastic_i = 2.0 / 3.0 * c.f_t * c.o_p, elastic_ii = 2.0 / 3.0 * c.f_s * c.s_p;
+  if (elastic_i >= c.G_I || elastic_ii >= c.G_II)
+    throw std::invalid_argument(
+        "joint law: the elastic range (2/3) f o_p = (4/3) h f^2 / p alone stores more than the "
+        "fracture energy: raise the penalty or shorten the joint");
+  c.o_t = (c.G_I - elastic_i) / (c.softening_integral * c.f_t);
+  c.s_t = (c.G_II - elastic_ii) / (c.softening_integral * c.f_s);
   return c;
 }
 
@@ -165,12 +172,39 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
     r.broken = true;
     return r;
   }
-  const double z = softening(c.softening, damage);
+  // Intact points (the bulk of them, every step) skip the softening curve's exp and powers.
+  const double z = damage > 0.0 ? softening(c.softening, damage) : 1.0;
   r.damage = damage;
-  r.sigma =
-      opening < 0.0 ? c.penalty * opening / c.length : z * c.f_t * elasticShape(opening / c.o_p);
-  r.tau = std::copysign(z * shear.strength * elasticShape(abs_s / shear.s_p), sliding);
+  if (opening < 0.0) {
+    r.sigma = c.penalty * opening / c.length;
+    r.energy = 0.5 * c.penalty * opening * opening / c.length;
+  } else {
+    const double x = opening / c.o_p;
+    r.sigma = z * c.f_t * elasticShape(x);
+    r.energy = z * c.f_t * c.o_p * elasticShapeIntegral(x);
+  }
+  const double xs = abs_s / shear.s_p;
+  r.tau = std::copysign(z * shear.strength * elasticShape(xs), sliding);
+  r.energy += z * shear.strength * shear.s_p * elasticShapeIntegral(xs);
   return r;
+}
+
+JointConstants scaledJointConstants(const JointConstants& base, double length,
+                                    double strength_factor) {
+  JointConstants c = base;
+  const double length_ratio = length / base.length;
+  c.length = length;
+  c.f_t = base.f_t * strength_factor;
+  c.f_s = base.f_s * strength_factor;
+  c.o_p = base.o_p * length_ratio * strength_factor;
+  c.s_p = base.s_p * length_ratio * strength_factor;
+  // The softening branch takes what the elastic range leaves of G; a joint so long or strong
+  // that its elastic range alone exceeds G (model building refuses nominal ones) keeps a
+  // vanishing branch and breaks at the peak.
+  const double floor_i = 1e-6 * c.o_p, floor_ii = 1e-6 * c.s_p;
+  c.o_t = std::max((c.G_I - 2.0 / 3.0 * c.f_t * c.o_p) / (c.softening_integral * c.f_t), floor_i);
+  c.s_t = std::max((c.G_II - 2.0 / 3.0 * c.f_s * c.s_p) / (c.softening_integral * c.f_s), floor_ii);
+  return c;
 }
 
 double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c) {

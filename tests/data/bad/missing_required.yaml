@@ -30,3 +30,6 @@ materials:
     long_term_shear_modulus: 0.69 MPa
     prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]
   steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
+interfaces:
+  - between: [glass, pvb]
+    bond: {tensile_strength: 8 MPa, fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}

@@ -124,6 +124,8 @@ struct FractureProperties {
   double penalty_factor = 0.0;      // joint penalty p = factor * E
   Softening softening = Softening::Munjiza;
   std::optional<double> weibull_modulus;  // random strength per joint when given
+  std::optional<double> weibull_reference_length;  // m; absent: no size effect
+  long weibull_seed = 1;
 };
 
 struct Material {
@@ -167,6 +169,7 @@ struct SolverSpec {
   double time_step_safety = 0.0;
   std::optional<double> time_step;  // s, user dt
   bool force_time_step = false;
+  bool fracture = true;  // joints in the fracture zones
   ContactSpec contact;
   std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
   double energy_tolerance = 0.0;                 // relative ledger balance that stops the run

@@ -16,11 +16,20 @@ struct EnergyLedger {
   double contact_friction_work = 0.0;  // work into friction (dissipated)
   double external_work = 0.0;          // work of gravity and prescribed motions on the model
   double initial_total = 0.0;          // E_kin + strain at t = 0
+  // Joints: energy stored in them and released by their damage, from the joint law, and the work
+  // of their forces from the node pass; the two sides agree up to the integration error, which
+  // the balance therefore measures.
+  double joint_stored = 0.0;
+  double fracture = 0.0;
+  double joint_work = 0.0;
+  double joint_friction = 0.0;  // friction between the faces of broken joints (dissipated)
 
   // Dissipated in the material: damping and viscoelastic relaxation.
   double dissipated() const { return internal_work - strain; }
+  // E_kin + E_strain + E_damping + E_joint + E_fracture + W_contact - W_ext (PHYSICS.md section 7).
   double total() const {
-    return kinetic + internal_work + contact_normal_work + contact_friction_work - external_work;
+    return kinetic + internal_work + joint_stored + fracture + joint_friction +
+           contact_normal_work + contact_friction_work - external_work;
   }
   // |total - initial| over the largest term.
   double balanceError() const;

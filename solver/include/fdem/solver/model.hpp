@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fdem/common/scene.hpp"
+#include "fdem/solver/fracture/joints.hpp"
 #include "fdem/solver/kernels/element_forces.hpp"
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/state.hpp"
@@ -32,13 +33,24 @@ struct SolverModel {
   std::array<double, 2> gravity{0.0, 0.0};  // m/s2
 
   // Contact: elements on a body's surface, their contact group (the body) and penalty (Pa).
+  // Elements that may crack off (self_contact 1) also touch elements of their own group that
+  // share no node with them; the solver adds an element to contact_active when one of its joints
+  // breaks.
   std::vector<std::int32_t> contact_active;
-  std::vector<std::int32_t> contact_group;  // per element, -1: never in contact
-  std::vector<double> contact_penalty;      // per element
+  std::vector<std::int32_t> contact_group;     // per element, -1: never in contact
+  std::vector<std::uint8_t> self_contact;      // per element; empty: no self-contact
+  std::vector<double> contact_penalty;         // per element
   double friction = 0.0;
 
+  // Fracture: joints on every edge of the fracture zones (nodes split there), their material
+  // table and the node -> joint incidence for the gather. No joints: no fracture zone.
+  JointState joints;
+  std::vector<JointMaterial> joint_materials;
+  NodeIncidence joint_incidence;
+  std::vector<std::int32_t> mesh_node;  // per node: the mesh node it copies (empty: no splitting)
+
   std::vector<std::size_t> element_tags;  // gmsh tags, for messages
-  std::vector<std::size_t> node_tags;
+  std::vector<std::size_t> node_tags;        // the mesh node's tag (shared by its split copies)
   std::vector<std::int32_t> impactor_nodes;  // empty without an impactor
   std::size_t history_terms = 0;             // Prony terms of the widest viscoelastic law
 };

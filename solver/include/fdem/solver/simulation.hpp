@@ -59,6 +59,7 @@ class Simulation {
   const PhaseTimers& timers() const { return timers_; }
   std::size_t couples() const { return couples_.size(); }
   std::int64_t detections() const { return detections_; }
+  std::size_t brokenJoints() const { return broken_joints_; }
   // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element
   // figure.
   std::size_t memoryBytes() const;
@@ -69,6 +70,7 @@ class Simulation {
   void computeContact();
   void advanceNodes();
   void moveRigidImpactor();
+  void activateBrokenJoints();
 
   SolverModel model_;
   SimulationSettings settings_;
@@ -82,6 +84,8 @@ class Simulation {
   std::vector<double> f_contact_n_, f_contact_n_prev_, f_contact_t_, f_contact_t_prev_;
   std::vector<double> f_external_, f_external_prev_;
   std::vector<double> x_prev_, v_prev_;
+  // Joint forces gathered at the last step (overwritten in place by the node pass).
+  std::vector<double> f_joint_prev_;
   // Dofs whose prescribed velocity is not zero, and the total force on each at the last step: the
   // work of their reactions is external work.
   // A rigid impactor: velocity of its centre of mass and spin (rad/s).
@@ -96,6 +100,9 @@ class Simulation {
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory> history_, new_history_;
   std::vector<CoupleForces> couple_forces_;
+  std::vector<std::uint8_t> in_contact_;  // per element: 1 when in model_.contact_active
+  bool redetect_ = false;                 // a joint broke: its faces need couples now
+  std::size_t broken_joints_ = 0;
   double motion_since_detection_ = 0.0;
   std::int64_t detections_ = 0;
   bool first_step_ = true;

@@ -24,15 +24,20 @@ struct DetectionInput {
   std::span<const double> x;                     // m, node coordinates, 2 per node
   std::span<const std::int32_t> element_nodes;   // 3 per element
   std::span<const std::int32_t> active;          // elements that may touch (e.g. surface elements)
-  std::span<const std::int32_t> contact_group;   // per element: couples only across groups
+  std::span<const std::int32_t> contact_group;   // per element: couples only across groups...
   double buffer = 0.0;                           // m, b
+  std::span<const std::uint8_t> self_contact;    // ...or of self-contacting elements (1) of one
+                                                 // group sharing no node; empty: none
+  std::span<const std::int32_t> node_identity;   // per node: which nodes count as shared (split
+                                                 // copies of one mesh node); empty: the node ids
 };
 
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.
 class NbsDetector {
  public:
-  // Couples (sorted, unique) of active elements of different contact groups whose bounding
-  // circles (centroid, largest centroid-to-node distance) are closer than 2b.
+  // Couples (sorted, unique) of active elements that may touch (different contact groups, or two
+  // self-contacting elements sharing no node) whose bounding circles (centroid, largest
+  // centroid-to-node distance) are closer than 2b.
   void detect(const DetectionInput& in, std::vector<Couple>& couples, PhaseTimers* timers = nullptr);
 
   std::size_t cellCount() const { return cell_count_; }  // grid cells of the last detection

@@ -39,16 +39,19 @@ struct JointParams {
 // Derived constants the pointwise law reads; build once per material with jointConstants().
 //   o_p = 2 h f_t / p, s_p = 2 h f_s / p: the elastic range, so that the initial slope of the
 //     elastic curve, 2 f_t / o_p = p / h, equals the compression penalty's.
-//   o_t = G_I / (I_z f_t), s_t = G_II / (I_z f_s): the softening branch, whose area f_t o_t I_z
-//     is then exactly G_I (G_II). Munjiza's o_t = max(2 o_p, 3 G / f_t) dissipates
-//     3 I_z G = 1.16 G with his curve (more for small G): the energy ledger (V5b, V8) and the
-//     crack-speed and fragment-size physics depend on the fracture energy, so it is matched
-//     exactly.
+//   o_t = (G_I - (2/3) f_t o_p) / (I_z f_t), s_t alike with G_II, f_s, s_p: the softening branch
+//     takes what the elastic range's (2/3) f o_p leaves, so a full separation (elastic range,
+//     then softening) does exactly G_I (G_II) of work per unit area, whatever h and p. Munjiza's
+//     o_t = max(2 o_p, 3 G / f_t) dissipates 3 I_z G = 1.16 G with his curve (more for small
+//     G): the energy ledger (V8), the crack speed and the fragment sizes depend on the fracture
+//     energy, so it is matched exactly. jointConstants throws when (2/3) f o_p >= G.
 // s_p and s_t are for zero normal stress; under compression the law rescales them with the
-// Mohr-Coulomb strength (see jointStress).
+// Mohr-Coulomb strength (see jointStress), which keeps the softening area but grows the elastic
+// range's: mode II under compression does a little more than G_II.
 struct JointConstants {
   double f_t = 0, f_s = 0, friction = 0, penalty = 0, length = 0;
   double o_p = 0, s_p = 0, o_t = 0, s_t = 0;  // m
+  double G_I = 0, G_II = 0;                   // J/m^2
   double softening_integral = 0;              // I_z
   SofteningKind softening = SofteningKind::Munjiza;
 };
@@ -56,11 +59,19 @@ struct JointConstants {
 // Validates `p` (throws std::invalid_argument naming the bad field) and derives the constants.
 JointConstants jointConstants(const JointParams& p);
 
+// The constants of one joint of length h whose strengths are scaled by x (Weibull scatter; 1
+// without): f_t, f_s and o_p, s_p scale with x (and o_p, s_p with h), and o_t, s_t follow from
+// G_I, G_II as in jointConstants, so every joint does exactly G of work to separate. `base`
+// comes from jointConstants() at any length.
+JointConstants scaledJointConstants(const JointConstants& base, double length,
+                                    double strength_factor);
+
 enum class JointMode { None, I, II, Mixed };
 
 struct JointPointResult {
   double sigma = 0;   // Pa, normal stress, tension positive
   double tau = 0;     // Pa, shear stress, the sign of the sliding
+  double energy = 0;  // J/m^2, stored at (o, s) and the new D (= jointStoredEnergy)
   double damage = 0;  // D to store as the point's new history (>= the input damage_max, <= 1)
   bool broken = false;
   JointMode mode = JointMode::None;
@@ -71,7 +82,7 @@ struct JointPointResult {
 //   o < 0:        sigma = p o / h (penalty; never softened: closing faces are contact).
 //   0 <= o:       sigma = z(D) f_t g(o / o_p), g(x) = 2x - x^2 for x < 1, 1 beyond;
 //   shear:        tau = z(D) f_s' g(|s| / s_p') sign(s), with f_s' = c + mu_i max(-sigma, 0)
-//                 (Mohr-Coulomb), s_p' = 2 h f_s' / p and s_t' = G_II / (I_z f_s');
+//                 (Mohr-Coulomb), s_p' = s_p f_s' / f_s and s_t' = s_t f_s / f_s';
 //   damage:       D_now = sqrt(<(o - o_p)/o_t>^2 + <(|s| - s_p')/s_t'>^2), <x> = max(x, 0),
 //                 which is the single-mode formula when only one mode exceeds its range;
 //                 D = max(damage_max, D_now).
@@ -95,7 +106,7 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
 double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c);
 
 // Work per unit area of a full monotonic separation in one mode, closed form: the elastic
-// range (2/3) f o_p and the softening branch f o_t I_z (= G_I or G_II exactly).
+// range (2/3) f o_p and the softening branch f o_t I_z (together G_I or G_II exactly).
 struct SeparationWork {
   double elastic = 0;    // J/m^2
   double softening = 0;  // J/m^2

@@ -1,0 +1,85 @@
+// Joint (crack) elements of the fracture zones (PHYSICS.md section 4): the 4-node joints that
+// node splitting puts on every edge there, their force kernel, and the record of broken joints.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fdem/solver/kernels/joint_law.hpp"
+#include "fdem/solver/parallel.hpp"
+
+namespace fdem::solver {
+
+// What a joint separates: a crack inside a brittle ply, the bond between two materials
+// (debonding), or the interlayer itself (tearing).
+enum class JointKind : std::uint8_t { Crack = 0, Interface = 1, Tear = 2 };
+
+// One entry of the joint material table (one material pair).
+struct JointMaterial {
+  std::string name;  // "glass" for a ply's own joints, "glass/pvb" for an interface
+  JointKind kind = JointKind::Crack;
+  JointConstants constants;    // at constants.length; scaled per joint by scaledJointConstants
+  double weibull_modulus = 0;  // 0: every joint has the nominal strength
+};
+
+// Joints as structure-of-arrays. Nodes 0, 1 lie on side A along the edge (A's counter-clockwise
+// order), 3 and 2 face them on side B: the opening is measured from A's face to B's.
+struct JointState {
+  static constexpr int kPoints = 2;     // 2-point Gauss integration along the joint
+  std::vector<std::int32_t> nodes;      // [4 n]
+  std::vector<std::int32_t> elements;   // [2 n]: A, B
+  std::vector<std::int32_t> material;   // [n], index into the joint material table
+  std::vector<double> length0;          // m, reference length h [n]
+  std::vector<double> strength;         // Weibull factor on the strengths [n], 1 without
+  std::vector<double> damage;           // D at each integration point [kPoints n], 0..1
+  std::vector<double> last_separation;  // m, per point [2 kPoints n]: while intact the opening
+                                        // and sliding of the last pass (the dissipation's
+                                        // trapezoid); once broken, 0 and the sliding at which
+                                        // the faces stick (Coulomb friction)
+  std::vector<double> stored;           // J (J/m in 2D), energy stored at t [n]
+  std::vector<double> dissipated;       // J (J/m in 2D), released by damage so far [n]
+  std::vector<double> friction;         // J (J/m in 2D), friction of its broken faces [n]
+  std::vector<double> nodal_force;      // N, x and y on each of the 4 nodes [8 n]
+  std::vector<std::uint8_t> broken;     // 1 once damaged through [n]
+  std::vector<std::uint8_t> mode;       // JointMode of the last damage growth (or the break) [n]
+  std::vector<double> break_time;       // s, -1 while intact [n]
+
+  std::size_t count() const { return length0.size(); }
+  // Sizes every per-joint array for n joints (nodes, elements, material, length0 set by the
+  // caller afterwards) and sets the rest to the intact state.
+  void resize(std::size_t n);
+};
+
+struct JointForceParams {
+  std::span<const JointMaterial> materials;
+  double depth = 1.0;     // m, out-of-plane thickness (1 in plane strain)
+  double time = 0.0;      // s, stamped on joints that break in this pass
+  double friction = 0.0;  // Coulomb coefficient between broken faces
+};
+
+struct JointForceReport {
+  std::size_t newly_broken = 0;
+  double stored = 0.0;      // sum of JointState::stored after the pass
+  double dissipated = 0.0;  // sum of JointState::dissipated after the pass
+  double friction = 0.0;    // sum of JointState::friction after the pass
+};
+
+// Stress, damage, energies and nodal forces of every joint at positions x. Joints that reach
+// D >= 1 at every integration point break (break_time = time); from then on they carry no
+// tension, and their faces, which were neighbours, touch through the joint itself: the
+// compression penalty p o / h where they overlap (o < 0) and Coulomb friction with a stick
+// penalty p / h, capped at mu |sigma|. This face contact is exactly conservative, where the
+// distributed potential between two triangles is not (a deforming pair gains or loses a few
+// per cent of f r per cycle, which crack faces vibrating at the joint frequency turn into a
+// runaway); general contact skips the pair (they share a mesh node) and handles every other.
+// Sums run over fixed blocks: the same bits on any number of threads.
+JointForceReport computeJointForces(const JointForceParams& p, std::span<const double> x,
+                                    JointState& joints, PhaseTimers* timers = nullptr);
+
+// Largest point damage of each element's joints (0 for elements with none, 1 for broken).
+void elementDamage(const JointState& joints, std::size_t element_count, std::vector<double>& out);
+
+}  // namespace fdem::solver

@@ -1,0 +1,273 @@
+// The joint element loop: opening and sliding of each joint from its 4 nodes, the pointwise law
+// at 2 Gauss points, and the forces that pull the faces together (PHYSICS.md section 4).
+#include "fdem/solver/fracture/joints.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace fdem::solver {
+
+void JointState::resize(std::size_t n) {
+  nodes.resize(4 * n);
+  elements.resize(2 * n);
+  material.resize(n);
+  length0.resize(n);
+  strength.assign(n, 1.0);
+  damage.assign(kPoints * n, 0.0);
+  last_separation.assign(2 * kPoints * n, 0.0);
+  stored.assign(n, 0.0);
+  dissipated.assign(n, 0.0);
+  friction.assign(n, 0.0);
+  nodal_force.assign(8 * n, 0.0);
+  broken.assign(n, 0);
+  mode.assign(n, static_cast<std::uint8_t>(JointMode::None));
+  break_time.assign(n, -1.0);
+}
+
+namespace {
+
+// Gauss points on [0, 1] and their weight (per unit length).
+constexpr double kInvSqrt3 = 0.57735026918962576451;
+constexpr std::array<double, 2> kPoint = {0.5 - 0.5 * kInvSqrt3, 0.5 + 0.5 * kInvSqrt3};
+constexpr double kWeight = 0.5;
+
+struct JointResult {
+  double stored = 0.0;
+  bool broke = false;
+};
+
+// Opening and sliding at a joint's two ends, and its frame.
+struct JointFrame {
+  double ex, ey, nx, ny, h;
+  double o0, o1, s0, s1;
+};
+
+JointFrame jointFrame(const double* x, const std::int32_t* nd, double length0) {
+  const double* x0 = &x[2 * nd[0]];
+  const double* x1 = &x[2 * nd[1]];
+  const double* x2 = &x[2 * nd[2]];
+  const double* x3 = &x[2 * nd[3]];
+  // Direction along the joint from the mid-points of its two ends; n points from A into B (A lies
+  // to the left of 0 -> 1).
+  const double tx = 0.5 * ((x1[0] + x2[0]) - (x0[0] + x3[0]));
+  const double ty = 0.5 * ((x1[1] + x2[1]) - (x0[1] + x3[1]));
+  const double length = std::hypot(tx, ty);
+  JointFrame f;
+  // A joint squeezed to a point has no direction; the reference length keeps the law defined and
+  // the faces' contact takes over.
+  const bool degenerate = !(length > 1e-12 * length0);
+  f.h = degenerate ? length0 : length;
+  f.ex = degenerate ? 1.0 : tx / length;
+  f.ey = degenerate ? 0.0 : ty / length;
+  f.nx = f.ey;
+  f.ny = -f.ex;
+  const double d0x = x3[0] - x0[0], d0y = x3[1] - x0[1];
+  const double d1x = x2[0] - x1[0], d1y = x2[1] - x1[1];
+  f.o0 = d0x * f.nx + d0y * f.ny;
+  f.o1 = d1x * f.nx + d1y * f.ny;
+  f.s0 = d0x * f.ex + d0y * f.ey;
+  f.s1 = d1x * f.ex + d1y * f.ey;
+  return f;
+}
+
+// The forces are the exact gradient of the joint's energy W = sum_g w psi(o_g, s_g), w = h/2
+// per point (times the depth), frame included: with t = ((x1+x2) - (x0+x3))/2, h = |t|, e = t/h,
+// de = n (n.dt)/h, dn = -e (n.dt)/h, so do_k = dd_k.n - s_k (n.dt)/h, ds_k = dd_k.e +
+// o_k (n.dt)/h and dh = e.dt. Besides the tractions on the faces, each point then adds
+// G = w/h [psi e + (tau o - sigma s) n] along t: the energy's line tension and the frame's turn.
+// Without these terms faces that slide by a fair part of h (broken joints do) feel a
+// non-conservative force that pumps energy into their vibration.
+struct FrameForce {
+  double gx = 0.0, gy = 0.0;  // sum of G over the points
+};
+
+// Adds a point's traction (sigma along n, tau along e, on B; the opposite on A) to the 4 nodes by
+// the linear shape functions, and its frame term to `frame`.
+void addPointForce(double* f, FrameForce& frame, const JointFrame& fr, double xi, double o,
+                   double sl, double sigma, double tau, double energy, double weight) {
+  const double fx = -(sigma * fr.nx + tau * fr.ex) * weight;
+  const double fy = -(sigma * fr.ny + tau * fr.ey) * weight;
+  f[0] -= (1.0 - xi) * fx;
+  f[1] -= (1.0 - xi) * fy;
+  f[2] -= xi * fx;
+  f[3] -= xi * fy;
+  f[4] += xi * fx;
+  f[5] += xi * fy;
+  f[6] += (1.0 - xi) * fx;
+  f[7] += (1.0 - xi) * fy;
+  const double turn = tau * o - sigma * sl;
+  frame.gx += weight / fr.h * (energy * fr.ex + turn * fr.nx);
+  frame.gy += weight / fr.h * (energy * fr.ey + turn * fr.ny);
+}
+
+// f = -dW/dx of the frame terms: dt = (dx1 + dx2 - dx0 - dx3) / 2.
+void addFrameForce(double* f, const FrameForce& g) {
+  f[0] += 0.5 * g.gx;
+  f[1] += 0.5 * g.gy;
+  f[2] -= 0.5 * g.gx;
+  f[3] -= 0.5 * g.gy;
+  f[4] -= 0.5 * g.gx;
+  f[5] -= 0.5 * g.gy;
+  f[6] += 0.5 * g.gx;
+  f[7] += 0.5 * g.gy;
+}
+
+// Stored energy at damage D; at D >= 1 the compression the faces keep (their contact carries it
+// on), so a joint that breaks while squeezed does not count that energy as dissipated.
+double storedAfter(double o, double sl, double damage, const JointConstants& c) {
+  if (damage < 1.0) return jointStoredEnergy(o, sl, damage, c);
+  return o < 0.0 ? 0.5 * c.penalty * o * o / c.length : 0.0;
+}
+
+// A broken joint: its faces' contact (compression penalty, Coulomb friction with a stick
+// penalty). Returns the stored energy.
+double brokenFaceForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j,
+                        double* f) {
+  const double penalty =
+      p.materials[static_cast<std::size_t>(s.material[j])].constants.penalty / s.length0[j];
+  const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  const double weight = kWeight * fr.h * p.depth;
+  double stored = 0.0;
+  FrameForce frame;
+  for (int g = 0; g < JointState::kPoints; ++g) {
+    const double xi = kPoint[static_cast<std::size_t>(g)];
+    const double o = (1.0 - xi) * fr.o0 + xi * fr.o1;
+    const double sl = (1.0 - xi) * fr.s0 + xi * fr.s1;
+    double& anchor =
+        s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g)) + 1];
+    if (o >= 0.0) {
+      anchor = sl;  // apart: no friction, the faces stick wherever they touch again
+      continue;
+    }
+    const double sigma = penalty * o;
+    double tau = penalty * (sl - anchor);
+    const double cap = p.friction * -sigma;
+    if (std::abs(tau) > cap) {
+      // Slipping: the stick point follows, and the slip it makes is dissipated.
+      const double slip_to = sl - std::copysign(cap / penalty, tau);
+      s.friction[j] += cap * std::abs(slip_to - anchor) * weight;
+      anchor = slip_to;
+      tau = std::copysign(cap, tau);
+    }
+    const double energy = 0.5 * (sigma * o + tau * tau / penalty);
+    stored += energy * weight;
+    addPointForce(f, frame, fr, xi, o, sl, sigma, tau, energy, weight);
+  }
+  addFrameForce(f, frame);
+  return stored;
+}
+
+JointResult jointForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j) {
+  double* f = &s.nodal_force[8 * j];
+  std::fill(f, f + 8, 0.0);
+  if (s.broken[j]) {
+    s.stored[j] = brokenFaceForces(p, x, s, j, f);
+    return {s.stored[j], false};
+  }
+  const JointConstants c = scaledJointConstants(
+      p.materials[static_cast<std::size_t>(s.material[j])].constants, s.length0[j], s.strength[j]);
+  const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  const double weight = kWeight * fr.h * p.depth;
+  double stored = 0.0;
+  bool all_broken = true;
+  FrameForce frame;
+  for (int g = 0; g < JointState::kPoints; ++g) {
+    const double xi = kPoint[static_cast<std::size_t>(g)];
+    const double o = (1.0 - xi) * fr.o0 + xi * fr.o1;
+    const double sl = (1.0 - xi) * fr.s0 + xi * fr.s1;
+    const std::size_t point = JointState::kPoints * j + static_cast<std::size_t>(g);
+    double& damage = s.damage[point];
+    double* last = &s.last_separation[2 * point];
+    const JointPointResult r = jointStress(o, sl, damage, c);
+    if (r.damage > damage) {
+      // Energy released as D grows: the stored energy at the old D minus at the new, averaged
+      // over the separations at the start and end of the step (the trapezoidal rule of
+      // -dpsi/dD dD along the step). Summed over a full separation it is the work of the law,
+      // G, to second order in the step.
+      const double at_end = jointStoredEnergy(o, sl, damage, c) - storedAfter(o, sl, r.damage, c);
+      const double at_start = jointStoredEnergy(last[0], last[1], damage, c) -
+                              storedAfter(last[0], last[1], r.damage, c);
+      s.dissipated[j] += 0.5 * (at_start + at_end) * weight;
+      s.mode[j] = static_cast<std::uint8_t>(r.mode);
+      damage = r.damage;
+    }
+    last[0] = o;
+    last[1] = sl;
+    all_broken = all_broken && r.broken;
+    stored += r.energy * weight;
+    // Traction on B (tension pulls it back towards A, shear resists the sliding); A gets the
+    // opposite.
+    addPointForce(f, frame, fr, xi, o, sl, r.sigma, r.tau, r.energy, weight);
+  }
+  addFrameForce(f, frame);
+  if (all_broken) {
+    s.broken[j] = 1;
+    std::fill(f, f + 8, 0.0);
+    // The faces stick where they are (the sliding at the break).
+    for (int g = 0; g < JointState::kPoints; ++g) {
+      double* last =
+          &s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g))];
+      last[0] = 0.0;
+    }
+    s.stored[j] = brokenFaceForces(p, x, s, j, f);
+    return {s.stored[j], true};
+  }
+  s.stored[j] = stored;
+  return {stored, false};
+}
+
+}  // namespace
+
+JointForceReport computeJointForces(const JointForceParams& p, std::span<const double> x,
+                                    JointState& joints, PhaseTimers* timers) {
+  ScopedPhase phase(timers, "joint_forces");
+  JointForceReport report;
+  const auto n = static_cast<std::ptrdiff_t>(joints.count());
+  if (n == 0) return report;
+  constexpr std::ptrdiff_t kBlocks = 64;
+  struct Part {
+    double stored = 0.0, dissipated = 0.0, friction = 0.0;
+    std::size_t broke = 0;
+  };
+  std::array<Part, kBlocks> part{};
+#pragma omp parallel for schedule(static) if (joints.count() >= kParallelThreshold)
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    Part sum;
+    for (std::ptrdiff_t k = n * b / kBlocks; k < n * (b + 1) / kBlocks; ++k) {
+      const auto j = static_cast<std::size_t>(k);
+      const JointResult r = jointForces(p, x.data(), joints, j);
+      sum.stored += r.stored;
+      sum.dissipated += joints.dissipated[j];
+      sum.friction += joints.friction[j];
+      if (r.broke) {
+        joints.break_time[j] = p.time;
+        ++sum.broke;
+      }
+    }
+    part[static_cast<std::size_t>(b)] = sum;
+  }
+  for (const Part& q : part) {
+    report.stored += q.stored;
+    report.dissipated += q.dissipated;
+    report.friction += q.friction;
+    report.newly_broken += q.broke;
+  }
+  return report;
+}
+
+void elementDamage(const JointState& joints, std::size_t element_count, std::vector<double>& out) {
+  out.assign(element_count, 0.0);
+  for (std::size_t j = 0; j < joints.count(); ++j) {
+    double d = joints.broken[j] ? 1.0 : 0.0;
+    for (int g = 0; g < JointState::kPoints; ++g)
+      d = std::max(d, joints.damage[JointState::kPoints * j + static_cast<std::size_t>(g)]);
+    for (int side = 0; side < 2; ++side) {
+      double& e =
+          out[static_cast<std::size_t>(joints.elements[2 * j + static_cast<std::size_t>(side)])];
+      e = std::max(e, d);
+    }
+  }
+}
+
+}  // namespace fdem::solver

@@ -1,0 +1,264 @@
+// Joint elements in the solver: node splitting's topology, the patch test across unbroken joints
+// (error of order E/p, falling as p grows), V8 (a bar broken at one joint dissipates G times its
+// cross-section in the ledger), fragments and mass after the break, and thread independence.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "fdem/solver/fracture/fragments.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/simulation.hpp"
+#include "structured.hpp"
+
+namespace fdem::solver {
+namespace {
+
+std::string fracturingGlass(double penalty_factor, const std::string& more = "") {
+  return "{E: 70 GPa, nu: 0.22, density: 2500 kg/m3, fracture: {tensile_strength: 45 MPa, "
+         "fracture_energy_I: 8 J/m2, penalty_factor: " +
+         std::to_string(penalty_factor) + more + "}}";
+}
+
+// Flags the cells whose centroid x lies in [x_lo, x_hi) as fracturing.
+void flagZone(MeshModel& mesh, double x_lo, double x_hi) {
+  for (std::size_t c = 0; c < mesh.cellCount(); ++c) {
+    double cx = 0.0;
+    for (int k = 0; k < 3; ++k) cx += mesh.x[2 * mesh.cell_nodes[3 * c + k]] / 3.0;
+    mesh.cell_fracture[c] = cx >= x_lo && cx < x_hi ? 1 : 0;
+  }
+}
+
+TEST(NodeSplitting, ZoneElementsOwnTheirNodesAndEveryZoneEdgeHasAJoint) {
+  MeshModel mesh = testing::structuredStrip(4e-3, 1e-3, 8, 2);
+  flagZone(mesh, 1e-3, 2.5e-3);
+  const Scene scene = testing::stripScene(4e-3, 1e-3, "plane_strain", "", fracturingGlass(50));
+  const SolverModel model = buildModel(scene, mesh);
+
+  std::size_t zone = 0;
+  std::set<std::int32_t> continuum_nodes;
+  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<std::size_t>> edges;
+  for (std::size_t c = 0; c < mesh.cellCount(); ++c) {
+    zone += mesh.cell_fracture[c];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = mesh.cell_nodes[3 * c + k], b = mesh.cell_nodes[3 * c + (k + 1) % 3];
+      if (!mesh.cell_fracture[c]) continuum_nodes.insert(a);
+      edges[{std::min(a, b), std::max(a, b)}].push_back(c);
+    }
+  }
+  std::size_t expected_joints = 0;
+  for (const auto& [edge, cells] : edges)
+    expected_joints +=
+        cells.size() == 2 && (mesh.cell_fracture[cells[0]] || mesh.cell_fracture[cells[1]]);
+  EXPECT_EQ(model.nodes.count(), 3 * zone + continuum_nodes.size());
+  ASSERT_EQ(model.joints.count(), expected_joints);
+  EXPECT_GT(expected_joints, 10u);
+
+  const auto& x0 = model.nodes.x0;
+  for (std::size_t j = 0; j < model.joints.count(); ++j) {
+    const std::int32_t* n = &model.joints.nodes[4 * j];
+    // Facing nodes are copies of one mesh node.
+    EXPECT_EQ(x0[2 * n[0]], x0[2 * n[3]]);
+    EXPECT_EQ(x0[2 * n[0] + 1], x0[2 * n[3] + 1]);
+    EXPECT_EQ(x0[2 * n[1]], x0[2 * n[2]]);
+    EXPECT_EQ(x0[2 * n[1] + 1], x0[2 * n[2] + 1]);
+    // Nodes 0, 1 belong to A, which lies on the left of 0 -> 1; 2, 3 to B on the right.
+    for (int side = 0; side < 2; ++side) {
+      const std::int32_t e = model.joints.elements[2 * j + side];
+      const std::int32_t* en = &model.elements.nodes[3 * e];
+      const std::int32_t p = n[side == 0 ? 0 : 3], q = n[side == 0 ? 1 : 2];
+      ASSERT_TRUE(std::count(en, en + 3, p) == 1 && std::count(en, en + 3, q) == 1);
+      const std::int32_t third =
+          en[0] != p && en[0] != q ? en[0] : (en[1] != p && en[1] != q ? en[1] : en[2]);
+      const double cross = (x0[2 * q] - x0[2 * p]) * (x0[2 * third + 1] - x0[2 * p + 1]) -
+                           (x0[2 * q + 1] - x0[2 * p + 1]) * (x0[2 * third] - x0[2 * p]);
+      EXPECT_EQ(cross > 0, side == 0) << "joint " << j;
+    }
+    EXPECT_EQ(model.joint_materials[model.joints.material[j]].kind, JointKind::Crack);
+  }
+  // Splitting moves no mass: the nodes carry rho A exactly.
+  double mass = 0.0;
+  for (double m : model.nodes.mass) mass += m;
+  EXPECT_NEAR(mass, 2500.0 * 4e-3 * 1e-3, 1e-15);
+  // One fragment while every joint holds.
+  std::vector<std::int32_t> fragment;
+  EXPECT_EQ(labelFragments(model.nodes.count(), model.elements.nodes, model.joints, fragment), 1u);
+}
+
+// Nodal forces (elements plus joints) at positions x, velocities zero.
+std::vector<double> totalForce(SolverModel& m, const std::vector<double>& x) {
+  const std::vector<double> zero(x.size(), 0.0);
+  ElementForceParams ep{m.laws, m.plane, m.depth, 0.0};
+  computeElementForces(ep, x, zero, m.elements);
+  std::vector<double> f(x.size(), 0.0), fj(x.size(), 0.0);
+  gatherElementForces(m.incidence, m.elements.nodal_force, f);
+  if (m.joints.count() > 0) {
+    computeJointForces({m.joint_materials, m.depth, 0.0}, x, m.joints);
+    gatherElementForces(m.joint_incidence, m.joints.nodal_force, fj);
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] += fj[i];
+  }
+  return f;
+}
+
+// Static uniaxial stretch of a strip whose middle third is a fracture zone: the small-strain
+// stiffness by central differences of the force kernels, the left edge on rollers, the right
+// edge moved by delta. Returns the largest nodal displacement error against the exact uniform
+// field, over delta.
+double stretchError(double penalty_factor) {
+  const double length = 3e-3, height = 1e-3, strain = 1e-6;
+  MeshModel mesh = testing::structuredStrip(length, height, 6, 2, 0.15, 7);
+  flagZone(mesh, 1e-3, 2e-3);
+  const Scene scene =
+      testing::stripScene(length, height, "plane_strain", "", fracturingGlass(penalty_factor));
+  SolverModel model = buildModel(scene, mesh);
+  const std::size_t ndof = model.nodes.x0.size();
+  const double nu = 0.22, lateral = -nu / (1.0 - nu) * strain;
+  // Prescribed: x on the left (0) and right (strain L) edges, y at the bottom-left corner.
+  std::vector<int> prescribed(ndof, 0);
+  std::vector<double> target(ndof, 0.0);
+  for (std::size_t n = 0; n < model.nodes.count(); ++n) {
+    const double X = model.nodes.x0[2 * n], Y = model.nodes.x0[2 * n + 1];
+    target[2 * n] = strain * X;
+    target[2 * n + 1] = lateral * Y;
+    if (X < 1e-12 || X > length - 1e-12) prescribed[2 * n] = 1;
+    if (X < 1e-12 && Y < 1e-12) prescribed[2 * n + 1] = 1;
+  }
+  const double eps = 1e-12;
+  Eigen::MatrixXd K(ndof, ndof);
+  for (std::size_t i = 0; i < ndof; ++i) {
+    std::vector<double> xp = model.nodes.x0, xm = model.nodes.x0;
+    xp[i] += eps;
+    xm[i] -= eps;
+    const std::vector<double> fp = totalForce(model, xp), fm = totalForce(model, xm);
+    for (std::size_t r = 0; r < ndof; ++r) K(r, i) = -(fp[r] - fm[r]) / (2 * eps);
+  }
+  std::vector<Eigen::Index> free_dofs, fixed_dofs;
+  for (std::size_t i = 0; i < ndof; ++i)
+    (prescribed[i] ? fixed_dofs : free_dofs).push_back(static_cast<Eigen::Index>(i));
+  Eigen::VectorXd up(fixed_dofs.size());
+  for (std::size_t k = 0; k < fixed_dofs.size(); ++k) up(k) = target[fixed_dofs[k]];
+  const Eigen::MatrixXd Kff = K(free_dofs, free_dofs), Kfp = K(free_dofs, fixed_dofs);
+  const Eigen::VectorXd uf = Kff.fullPivLu().solve(-Kfp * up);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < free_dofs.size(); ++k)
+    worst = std::max(worst, std::abs(uf(k) - target[free_dofs[k]]));
+  return worst / (strain * length);
+}
+
+TEST(JointPatch, StretchAcrossUnbrokenJointsIsExactUpToEOverP) {
+  const double e10 = stretchError(10), e100 = stretchError(100), e1000 = stretchError(1000);
+  std::printf("patch test across joints: error/delta = %.3g (p = 10E), %.3g (100E), %.3g (1000E)\n",
+              e10, e100, e1000);
+  // The joints add compliance ~ h / p per joint layer: an error of order E/p...
+  EXPECT_LT(e10, 1.0 / 10);
+  EXPECT_LT(e100, 1.0 / 100);
+  EXPECT_LT(e1000, 1.0 / 1000);
+  // ...that falls with p (about 1/p).
+  EXPECT_GT(e10 / e100, 5.0);
+  EXPECT_GT(e100 / e1000, 5.0);
+  EXPECT_GT(e1000, 0.0);
+}
+
+// V8: a laterally restrained glass bar pulled at both ends at +-v; the two waves (each 0.75 f_t)
+// meet in the middle, where the stress then exceeds f_t: the middle section breaks (and later,
+// with the ends still pulling, a second one), and the ledger books G times the broken area.
+struct BarResult {
+  double fracture = 0.0, expected = 0.0, balance = 0.0, mass_before = 0.0, mass_after = 0.0;
+  double worst_joint = 0.0, unbroken = 0.0, joint_sum = 0.0;
+  std::size_t broken = 0, fragments = 0;
+  std::vector<double> x;
+};
+
+BarResult pullBarApart() {
+  // Cells 1 mm long and 0.1 mm high: the zone's other joints lie 1 mm from the middle, farther
+  // than the superposed stress travels while the middle joint softens (~50 ns).
+  const double cell = 1e-3, length = 4 * cell, height = 2e-4;
+  MeshModel mesh = testing::structuredStrip(length, height, 4, 2);
+  flagZone(mesh, cell, 2 * cell);  // the column left of the middle: its right edge is x = L/2
+  const Scene scene = testing::stripScene(length, height, "plane_strain", "", fracturingGlass(50));
+  SolverModel model = buildModel(scene, mesh);
+  const double rho = 2500.0, lambda_ = scene.material("glass").lambda(),
+               mu = scene.material("glass").mu();
+  const double c_p = std::sqrt((lambda_ + 2 * mu) / rho);
+  const double v = 0.75 * 45e6 / (rho * c_p);
+  for (std::size_t n = 0; n < model.nodes.count(); ++n) {
+    const double X = model.nodes.x0[2 * n];
+    model.nodes.fixed[2 * n + 1] = 1;  // uniaxial strain: a 1D bar
+    if (X < 1e-12 || X > length - 1e-12) {
+      model.nodes.fixed[2 * n] = 1;
+      model.nodes.fixed_velocity[2 * n] = X < 1e-12 ? -v : v;
+    }
+  }
+  BarResult r;
+  for (double m : model.nodes.mass) r.mass_before += m;
+  SimulationSettings settings = settingsFor(scene, model);
+  settings.end_time = 0.8e-6;
+  Simulation sim(std::move(model), settings);
+  while (sim.time() < settings.end_time) {
+    const auto stop = sim.step();
+    EXPECT_FALSE(stop.has_value()) << stop->message;
+    if (stop) break;
+  }
+  const SolverModel& m = sim.model();
+  r.fracture = sim.ledger().fracture;
+  // Every broken joint did G over its area; the damaged ones what their damage released.
+  for (std::size_t j = 0; j < m.joints.count(); ++j) {
+    r.joint_sum += m.joints.dissipated[j];
+    if (m.joints.broken[j]) {
+      r.expected += 8.0 * m.joints.length0[j] * m.depth;
+      r.worst_joint =
+          std::max(r.worst_joint,
+                   std::abs(m.joints.dissipated[j] / (8.0 * m.joints.length0[j] * m.depth) - 1.0));
+    } else {
+      r.unbroken += m.joints.dissipated[j];
+    }
+  }
+  r.balance = sim.ledger().balanceError();
+  r.broken = sim.brokenJoints();
+  std::vector<std::int32_t> fragment;
+  r.fragments = labelFragments(m.nodes.count(), m.elements.nodes, m.joints, fragment);
+  std::vector<double> fragment_mass(r.fragments, 0.0);
+  for (std::size_t e = 0; e < m.elements.count(); ++e)
+    fragment_mass[fragment[e]] += rho * m.elements.area0[e] * m.depth;
+  for (double fm : fragment_mass) r.mass_after += fm;
+  r.x = m.nodes.x;
+  return r;
+}
+
+TEST(V8FractureEnergy, BrokenJointsDissipateGTimesTheirArea) {
+  const BarResult r = pullBarApart();
+  std::printf(
+      "V8: fracture energy %.6g J/m, G x broken area %.6g J/m (%+.3f %%; worst joint "
+      "%.3f %%), in unbroken joints %.3g J/m, balance %.2e, %zu joints broken, %zu "
+      "fragments\n",
+      r.fracture, r.expected, 100 * (r.fracture / r.expected - 1), 100 * r.worst_joint, r.unbroken,
+      r.balance, r.broken, r.fragments);
+  ASSERT_GE(r.broken, 2u);      // at least the middle section (two joints, one per row of cells)
+  EXPECT_EQ(r.broken % 2, 0u);  // whole sections
+  EXPECT_EQ(r.fragments, r.broken / 2 + 1);
+  EXPECT_LT(r.worst_joint, 0.005);
+  EXPECT_NEAR(r.fracture, r.expected, 0.005 * r.expected);
+  EXPECT_NEAR(r.fracture, r.joint_sum, 1e-12 * r.joint_sum);  // the ledger sums the joints
+  EXPECT_LT(r.unbroken, 0.01 * r.expected);
+  EXPECT_LT(r.balance, 0.01);
+  EXPECT_NEAR(r.mass_after, r.mass_before, 1e-14 * r.mass_before);
+}
+
+TEST(V8FractureEnergy, OneAndTwoThreadsGiveTheSameBits) {
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const BarResult one = pullBarApart();
+  omp_set_num_threads(2);
+  const BarResult two = pullBarApart();
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one.fracture, two.fracture);
+  EXPECT_TRUE(one.x == two.x);
+}
+
+}  // namespace
+}  // namespace fdem::solver
