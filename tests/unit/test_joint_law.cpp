@@ -316,21 +316,22 @@ TEST(JointLaw, StoredEnergyIsThePotentialAtFixedDamage) {
   EXPECT_EQ(jointStoredEnergy(0.5 * c.o_p, 0.5 * c.s_p, 1.0, c), 0.0);
 }
 
-TEST(JointLaw, BrokenJointCarriesNoStress) {
+TEST(JointLaw, BrokenJointCarriesOnlyCompression) {
   const JointConstants c = jointConstants(glassParams(SofteningKind::Munjiza));
   const JointPointResult snap = jointStress(c.o_p + 1.01 * c.o_t, 0.0, 0.7, c);
   EXPECT_TRUE(snap.broken);
   EXPECT_EQ(snap.damage, 1.0);
   EXPECT_EQ(snap.sigma, 0.0);
   EXPECT_EQ(snap.mode, JointMode::I);
-  // Afterwards nothing, even when the faces close: contact owns that.
+  // Afterwards no tension and no shear; closing faces still meet the compression penalty.
   for (double o : {0.5 * c.o_p, 0.0, -c.o_p, -100.0 * c.o_p}) {
     for (double s : {0.0, 0.5 * c.s_p, -2.0 * c.s_p}) {
       const JointPointResult r = jointStress(o, s, snap.damage, c);
       EXPECT_TRUE(r.broken);
-      EXPECT_EQ(r.sigma, 0.0);
+      EXPECT_EQ(r.sigma, o < 0.0 ? c.penalty * o / c.length : 0.0);
       EXPECT_EQ(r.tau, 0.0);
       EXPECT_EQ(r.damage, 1.0);
+      EXPECT_EQ(r.energy, jointStoredEnergy(o, s, 1.0, c));
     }
   }
 }

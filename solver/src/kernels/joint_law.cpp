@@ -90,6 +90,21 @@ void requirePositive(double value, const char* name) {
 
 }  // namespace
 
+// A broken point: no tension, no shear; closing faces still meet the compression penalty, so a
+// joint broken at one point does not let its faces sink into each other there before the rest
+// of it breaks (the energy of that overlap would come back, unpaid, when the faces' contact
+// takes over).
+static JointPointResult brokenPoint(double opening, const JointConstants& c) {
+  JointPointResult r;
+  r.damage = 1.0;
+  r.broken = true;
+  if (opening < 0.0) {
+    r.sigma = c.penalty * opening / c.length;
+    r.energy = 0.5 * c.penalty * opening * opening / c.length;
+  }
+  return r;
+}
+
 double softening(SofteningKind kind, double damage) {
   const double d = std::clamp(damage, 0.0, 1.0);
   switch (kind) {
@@ -152,11 +167,7 @@ JointConstants jointConstants(const JointParams& p) {
 JointPointResult jointStress(double opening, double sliding, double damage_max,
                              const JointConstants& c) {
   JointPointResult r;
-  if (damage_max >= 1.0) {
-    r.damage = 1.0;
-    r.broken = true;
-    return r;
-  }
+  if (damage_max >= 1.0) return brokenPoint(opening, c);
   const ShearRange shear = shearRange(opening, c);
   const double abs_s = std::abs(sliding);
   const double part_i = std::max(0.0, (opening - c.o_p) / c.o_t);
@@ -168,9 +179,9 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
     r.mode = classify(std::max(opening, 0.0) / c.o_p, abs_s / shear.s_p);
 
   if (damage >= 1.0) {
-    r.damage = 1.0;
-    r.broken = true;
-    return r;
+    JointPointResult b = brokenPoint(opening, c);
+    b.mode = r.mode;
+    return b;
   }
   // Intact points (the bulk of them, every step) skip the softening curve's exp and powers.
   const double z = damage > 0.0 ? softening(c.softening, damage) : 1.0;
@@ -208,7 +219,7 @@ JointConstants scaledJointConstants(const JointConstants& base, double length,
 }
 
 double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c) {
-  if (damage >= 1.0) return 0.0;
+  if (damage >= 1.0) return opening < 0.0 ? 0.5 * c.penalty * opening * opening / c.length : 0.0;
   const double z = softening(c.softening, damage);
   const double normal = opening < 0.0 ? 0.5 * c.penalty * opening * opening / c.length
                                       : z * c.f_t * c.o_p * elasticShapeIntegral(opening / c.o_p);

@@ -91,8 +91,9 @@ struct JointPointResult {
 // makes the law elastic at fixed D with the stored energy jointStoredEnergy (no energy is made
 // in an unload-reload cycle), dissipation happens only while D grows (z' <= 0), the stress never
 // exceeds the softened envelope, and it needs no history other than D.
-// Broken (D >= 1, also when damage_max >= 1 on entry): sigma = tau = 0 for any o, s, including
-// o < 0 — the element loop removes the joint and contact between the free faces takes over.
+// Broken (D >= 1, also when damage_max >= 1 on entry): tau = 0, and sigma = 0 in tension; closing
+// faces (o < 0) still meet the penalty p o / h, so faces broken at one point do not sink into
+// each other before the whole joint has broken (the joint loop then takes over their contact).
 // mode: by the share of D_now^2 from each mode (>= 90 %: that mode, else Mixed); in the elastic
 // range by the larger of o/o_p and |s|/s_p under the same rule; None when o <= 0 and s = 0.
 JointPointResult jointStress(double opening, double sliding, double damage_max,
@@ -102,7 +103,7 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
 // are sigma and tau at fixed D): p o^2 / (2h) for o < 0, else z(D) f_t o_p Phi(o / o_p), plus
 // z(D) f_s' s_p' Phi(|s| / s_p'), Phi(x) = x^2 - x^3/3 for x < 1, 2/3 + (x - 1) beyond. The
 // shear part is exact at zero or constant normal stress (Mohr-Coulomb couples the two).
-// Zero when broken.
+// When broken only the compression penalty's p o^2 / (2h) for o < 0.
 double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c);
 
 // Work per unit area of a full monotonic separation in one mode, closed form: the elastic
