@@ -90,6 +90,6 @@ solver:
   contact: {penalty_factor: 10, friction: 0.1}
   # The joint elements exist (solver.fracture) and pass their verification (V8, the patch test
   # across joints), but cracking under this impact still creates energy in the ledger within
-  # 0.3 us of contact (see docs/verification.md): until that is found, this example solves the
+  # about 20 us of contact (see docs/verification.md): until that is fixed, this example solves the
   # fracture zones as continuum. Set `fracture: true` to see the cracks start.
   fracture: false

@@ -587,6 +587,9 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                          {{"detections", sim.detections()},
                           {"couples", sim.couples()},
                           {"buffer", settings.contact_buffer}}},
+                        {"fracture",
+                         {{"joints", sim.model().joints.count()},
+                          {"broken_joints", sim.brokenJoints()}}},
                         {"phases", phases},
                         {"warnings", nlohmann::json::array()}};
   writer.writeRunJson(run);
