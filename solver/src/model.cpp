@@ -449,9 +449,24 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     }
     model.joint_incidence = buildNodeIncidence(nn, joints.nodes, 4);
     model.mesh_node = split.original_node;
-    // Every laminate element may end up on a crack face.
+    model.released_offsets.assign(ne + 1, 0);
+    for (std::int32_t e : joints.elements)
+      ++model.released_offsets[static_cast<std::size_t>(e) + 1];
+    for (std::size_t e = 0; e < ne; ++e) model.released_offsets[e + 1] += model.released_offsets[e];
+    model.released_partners.assign(joints.elements.size(), -1);
+    // Every laminate element may end up on a crack face, and the elements of the joints search
+    // for contact from the start. Adding them only when a joint breaks would let a fragment pass
+    // unseen into the intact elements ahead of it, and their first contact, born deep, push it
+    // out with energy nothing had stored (measured: several joules in laminate_2d_ball).
+    // Neighbours never pair (they touch through their joints), so intact zones add few couples.
     model.self_contact.assign(ne, 0);
     for (std::size_t e = 0; e < ne; ++e) model.self_contact[e] = model.contact_group[e] == 0;
+    std::vector<std::uint8_t> active(ne, 0);
+    for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
+    for (std::int32_t e : joints.elements) active[static_cast<std::size_t>(e)] = 1;
+    model.contact_active.clear();
+    for (std::size_t e = 0; e < ne; ++e)
+      if (active[e]) model.contact_active.push_back(static_cast<std::int32_t>(e));
   }
   return model;
 }

@@ -13,11 +13,13 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/solver/fracture/fragments.hpp"
 
 namespace fdem::solver {
 namespace fs = std::filesystem;
@@ -30,6 +32,94 @@ vtkNew<vtkDoubleArray> namedArray(const char* name, int components, vtkIdType tu
   a->SetNumberOfComponents(components);
   a->SetNumberOfTuples(tuples);
   return a;
+}
+
+vtkNew<vtkIntArray> namedIntArray(const char* name, vtkIdType tuples) {
+  vtkNew<vtkIntArray> a;
+  a->SetName(name);
+  a->SetNumberOfValues(tuples);
+  return a;
+}
+
+// Writes a grid as compressed appended VTK XML under a temporary name, then renames it.
+void writeGrid(vtkUnstructuredGrid* grid, const fs::path& final_path) {
+  const fs::path temp = final_path.parent_path() / (".tmp-" + final_path.filename().string());
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetFileName(temp.string().c_str());
+  writer->SetInputData(grid);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1) throw InternalError("could not write " + final_path.string());
+  fs::rename(temp, final_path);
+}
+
+std::string collection(const std::vector<std::pair<double, std::string>>& files) {
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  for (const auto& [t, file] : files)
+    pvd += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t,
+                       file);
+  pvd += "  </Collection>\n</VTKFile>\n";
+  return pvd;
+}
+
+// Broken and damaged joints as line cells from the mid-point of one end (nodes 0 and 3) to the
+// other's (1 and 2), in the current configuration.
+vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
+  const JointState& j = model.joints;
+  const std::vector<double>& x = model.nodes.x;
+  std::vector<std::size_t> shown;
+  for (std::size_t k = 0; k < j.count(); ++k) {
+    double d = j.broken[k] ? 1.0 : 0.0;
+    for (int g = 0; g < JointState::kPoints; ++g)
+      d = std::max(d, j.damage[JointState::kPoints * k + static_cast<std::size_t>(g)]);
+    if (d > 0.0) shown.push_back(k);
+  }
+  const auto n = static_cast<vtkIdType>(shown.size());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(2 * n);
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->Allocate(n);
+  auto break_time = namedArray("break_time", 1, n);
+  auto damage = namedArray("damage", 1, n);
+  auto dissipated = namedArray("dissipated", 1, n);
+  auto mode = namedIntArray("mode", n);
+  auto kind = namedIntArray("kind", n);
+  auto layer = namedIntArray("layer", n);
+  auto broken = namedIntArray("broken", n);
+  for (vtkIdType c = 0; c < n; ++c) {
+    const std::size_t k = shown[static_cast<std::size_t>(c)];
+    const std::int32_t* nd = &j.nodes[4 * k];
+    auto mid = [&](int a, int b, int d) {
+      return 0.5 * (x[2 * static_cast<std::size_t>(nd[a]) + static_cast<std::size_t>(d)] +
+                    x[2 * static_cast<std::size_t>(nd[b]) + static_cast<std::size_t>(d)]);
+    };
+    points->SetPoint(2 * c, mid(0, 3, 0), mid(0, 3, 1), 0.0);
+    points->SetPoint(2 * c + 1, mid(1, 2, 0), mid(1, 2, 1), 0.0);
+    const vtkIdType ids[2] = {2 * c, 2 * c + 1};
+    grid->InsertNextCell(VTK_LINE, 2, ids);
+    double d = j.broken[k] ? 1.0 : 0.0;
+    for (int g = 0; g < JointState::kPoints; ++g)
+      d = std::max(d, j.damage[JointState::kPoints * k + static_cast<std::size_t>(g)]);
+    break_time->SetValue(c, j.break_time[k]);
+    damage->SetValue(c, d);
+    dissipated->SetValue(c, j.dissipated[k]);
+    mode->SetValue(c, j.mode[k]);
+    kind->SetValue(
+        c, static_cast<int>(model.joint_materials[static_cast<std::size_t>(j.material[k])].kind));
+    layer->SetValue(c, model.elements.ply[static_cast<std::size_t>(j.elements[2 * k])]);
+    broken->SetValue(c, j.broken[k]);
+  }
+  for (vtkDataArray* a :
+       {static_cast<vtkDataArray*>(break_time), static_cast<vtkDataArray*>(damage),
+        static_cast<vtkDataArray*>(dissipated), static_cast<vtkDataArray*>(mode),
+        static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
+        static_cast<vtkDataArray*>(broken)})
+    grid->GetCellData()->AddArray(a);
+  return grid;
 }
 
 }  // namespace
@@ -105,26 +195,33 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
   grid->GetCellData()->AddArray(body);
   grid->GetCellData()->AddArray(ply);
 
-  const std::string name = fmt::format("frame_{:05d}.vtu", frames_.size());
-  const fs::path final_path = dir_ / name;
-  const fs::path temp = dir_ / (".tmp-" + name);
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetFileName(temp.string().c_str());
-  writer->SetInputData(grid);
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1) throw InternalError("could not write " + final_path.string());
-  fs::rename(temp, final_path);
-  frames_.emplace_back(time, name);
+  if (model.joints.count() > 0) {
+    std::vector<double> damage;
+    std::vector<std::int32_t> fragment;
+    elementDamage(model.joints, el.count(), damage);
+    labelFragments(nodes.count(), el.nodes, model.joints, fragment);
+    auto damage_array = namedArray("damage", 1, ne);
+    auto fragment_array = namedIntArray("fragment", ne);
+    for (vtkIdType e = 0; e < ne; ++e) {
+      damage_array->SetValue(e, damage[static_cast<std::size_t>(e)]);
+      fragment_array->SetValue(e, fragment[static_cast<std::size_t>(e)]);
+    }
+    grid->GetCellData()->AddArray(damage_array);
+    grid->GetCellData()->AddArray(fragment_array);
 
-  std::string pvd =
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-  for (const auto& [t, file] : frames_)
-    pvd += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t,
-                       file);
-  pvd += "  </Collection>\n</VTKFile>\n";
-  writeFileAtomically(dir_ / "frames.pvd", pvd);
+    const std::string cracks = fmt::format("cracks_{:05d}.vtu", frames_.size());
+    writeGrid(crackGrid(model), dir_ / cracks);
+    cracks_.emplace_back(time, cracks);
+    writeFileAtomically(dir_ / "cracks.pvd", collection(cracks_));
+    // The final state under a fixed name: each frame's cracks replace it.
+    fs::copy_file(dir_ / cracks, dir_ / ".tmp-cracks.vtu", fs::copy_options::overwrite_existing);
+    fs::rename(dir_ / ".tmp-cracks.vtu", dir_ / "cracks.vtu");
+  }
+
+  const std::string name = fmt::format("frame_{:05d}.vtu", frames_.size());
+  writeGrid(grid, dir_ / name);
+  frames_.emplace_back(time, name);
+  writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
 }
 
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {

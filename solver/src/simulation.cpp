@@ -79,10 +79,6 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
   v_prev_ = model_.nodes.v;
   if (model_.joints.count() > 0) {
     f_joint_prev_.assign(ndof, 0.0);
-    in_contact_.assign(model_.elements.count(), 0);
-    for (std::int32_t e : model_.contact_active) in_contact_[static_cast<std::size_t>(e)] = 1;
-    // Room for every element: activating crack faces never allocates in the loop.
-    model_.contact_active.reserve(model_.elements.count());
     for (std::size_t j = 0; j < model_.joints.count(); ++j)
       broken_joints_ += model_.joints.broken[j];
   }
@@ -101,7 +97,7 @@ void Simulation::detectContactIfNeeded() {
   ScopedPhase phase(&timers_, "contact_detection");
   DetectionInput in{model_.nodes.x,       model_.elements.nodes,    model_.contact_active,
                     model_.contact_group, settings_.contact_buffer, model_.self_contact,
-                    model_.mesh_node};
+                    model_.mesh_node,     model_.released_offsets,  model_.released_partners};
   detector_.detect(in, new_couples_);
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
@@ -133,27 +129,29 @@ std::optional<StopReason> Simulation::computeInternalForces() {
     ledger_.joint_stored = joints.stored;
     ledger_.fracture = joints.dissipated;
     ledger_.joint_friction = joints.friction;
-    if (joints.newly_broken > 0) {
-      broken_joints_ += joints.newly_broken;
-      activateBrokenJoints();
-    }
+    broken_joints_ += joints.newly_broken;
+    if (joints.newly_released > 0) releaseJoints();
   }
   return std::nullopt;
 }
 
-void Simulation::activateBrokenJoints() {
-  // The faces of the joints that broke in this pass join contact (the joint kernel stamped them
-  // with the current time); detection runs at the next step so that they touch from then on.
-  const JointState& j = model_.joints;
+void Simulation::releaseJoints() {
+  // A released joint's two elements may pair in general contact from the next detection on.
+  JointState& j = model_.joints;
   for (std::size_t k = 0; k < j.count(); ++k) {
-    if (!j.broken[k] || j.break_time[k] != time_) continue;
-    for (int side = 0; side < 2; ++side) {
-      const std::int32_t e = j.elements[2 * k + static_cast<std::size_t>(side)];
-      if (in_contact_[static_cast<std::size_t>(e)] ||
-          model_.contact_group[static_cast<std::size_t>(e)] < 0)
-        continue;
-      in_contact_[static_cast<std::size_t>(e)] = 1;
-      model_.contact_active.push_back(e);
+    if (j.broken[k] != 2) continue;
+    const std::int32_t a = j.elements[2 * k], b = j.elements[2 * k + 1];
+    for (auto [self, other] : {std::pair{a, b}, std::pair{b, a}}) {
+      const auto e = static_cast<std::size_t>(self);
+      bool listed = false;
+      std::int32_t free_slot = -1;
+      for (std::int32_t q = model_.released_offsets[e]; q < model_.released_offsets[e + 1]; ++q) {
+        const std::int32_t p = model_.released_partners[static_cast<std::size_t>(q)];
+        listed = listed || p == other;
+        if (p < 0 && free_slot < 0) free_slot = q;
+      }
+      if (!listed && free_slot >= 0)
+        model_.released_partners[static_cast<std::size_t>(free_slot)] = other;
     }
   }
   redetect_ = true;
@@ -440,8 +438,9 @@ std::size_t Simulation::memoryBytes() const {
        bytesOf(j.dissipated) + bytesOf(j.nodal_force) + bytesOf(j.broken) + bytesOf(j.mode) +
        bytesOf(j.break_time);
   b += bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries) +
-       bytesOf(model_.self_contact) + bytesOf(model_.mesh_node) + bytesOf(f_joint_prev_) +
-       bytesOf(in_contact_) + bytesOf(j.friction);
+       bytesOf(model_.self_contact) + bytesOf(model_.released_offsets) +
+       bytesOf(model_.released_partners) + bytesOf(model_.mesh_node) + bytesOf(f_joint_prev_) +
+       bytesOf(j.friction);
   return b;
 }
 
@@ -567,31 +566,30 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   nlohmann::json phases = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
-  nlohmann::json run = {{"fdem_version", FDEM_VERSION},
-                        {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
-                        {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
-                        {"status", summary.stopped ? "stopped" : "completed"},
-                        {"stop_reason", summary.stopped ? summary.stopped->message : ""},
-                        {"dt", settings.dt},
-                        {"stable_dt", limit.dt},
-                        {"steps", summary.steps},
-                        {"simulated_time", sim.time()},
-                        {"elements", elements},
-                        {"nodes", sim.model().nodes.count()},
-                        {"threads", omp_get_max_threads()},
-                        {"wall_seconds", summary.wall_seconds},
-                        {"element_steps_per_second", summary.element_steps_per_second},
-                        {"energy_balance_error", summary.energy_balance_error},
-                        {"frames", summary.frames},
-                        {"contact",
-                         {{"detections", sim.detections()},
-                          {"couples", sim.couples()},
-                          {"buffer", settings.contact_buffer}}},
-                        {"fracture",
-                         {{"joints", sim.model().joints.count()},
-                          {"broken_joints", sim.brokenJoints()}}},
-                        {"phases", phases},
-                        {"warnings", nlohmann::json::array()}};
+  nlohmann::json run = {
+      {"fdem_version", FDEM_VERSION},
+      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+      {"status", summary.stopped ? "stopped" : "completed"},
+      {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+      {"dt", settings.dt},
+      {"stable_dt", limit.dt},
+      {"steps", summary.steps},
+      {"simulated_time", sim.time()},
+      {"elements", elements},
+      {"nodes", sim.model().nodes.count()},
+      {"threads", omp_get_max_threads()},
+      {"wall_seconds", summary.wall_seconds},
+      {"element_steps_per_second", summary.element_steps_per_second},
+      {"energy_balance_error", summary.energy_balance_error},
+      {"frames", summary.frames},
+      {"contact",
+       {{"detections", sim.detections()},
+        {"couples", sim.couples()},
+        {"buffer", settings.contact_buffer}}},
+      {"fracture", {{"joints", sim.model().joints.count()}, {"broken_joints", sim.brokenJoints()}}},
+      {"phases", phases},
+      {"warnings", nlohmann::json::array()}};
   writer.writeRunJson(run);
   return summary;
 }

@@ -57,7 +57,7 @@ void detection(benchmark::State& state, bool far_fragment) {
   const Mesh& mesh = structuredMesh(state.range(0), far_fragment);
   const int threads = omp_get_max_threads();
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  const DetectionInput input{mesh.x, mesh.nodes, mesh.active, mesh.group, 0.1 * kSide, {}, {}};
+  const DetectionInput input{mesh.x, mesh.nodes, mesh.active, mesh.group, 0.1 * kSide, {}, {}, {}, {}};
   NbsDetector detector;
   std::vector<Couple> couples;
   detector.detect(input, couples);  // warm-up: the detector and the output reach their sizes

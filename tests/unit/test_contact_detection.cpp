@@ -95,7 +95,7 @@ struct Layout {
     active.push_back(e);
     return e;
   }
-  DetectionInput input() const { return {x, nodes, active, group, buffer, {}, {}}; }
+  DetectionInput input() const { return {x, nodes, active, group, buffer, {}, {}, {}, {}}; }
 };
 
 std::vector<Couple> nbs(const Layout& layout, NbsDetector* detector = nullptr) {

@@ -76,13 +76,22 @@ bool shareNode(const DetectionInput& in, std::int32_t i, std::int32_t j) {
   return false;
 }
 
+bool released(const DetectionInput& in, std::int32_t i, std::int32_t j) {
+  if (in.released_offsets.empty()) return false;
+  const auto e = static_cast<std::size_t>(i);
+  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
+    if (in.released_partners[static_cast<std::size_t>(k)] == j) return true;
+  return false;
+}
+
 // Couples join different groups, or two self-contacting elements of one group that were not
-// neighbours in the mesh (no shared node, split copies counting as one): neighbours touch through
-// their joint.
+// neighbours in the mesh (no shared node, split copies counting as one; neighbours touch through
+// their joints), unless they are the two sides of a released joint.
 inline bool mayTouch(const DetectionInput& in, std::int32_t i, std::int32_t code_i, std::int32_t j,
                      std::int32_t code_j) {
   if ((code_i >> 1) != (code_j >> 1)) return true;
-  return (code_i & code_j & 1) && !shareNode(in, i, j);
+  if (!(code_i & code_j & 1)) return false;
+  return !shareNode(in, i, j) || released(in, i, j);
 }
 
 inline bool closeEnough(double dx, double dy, double reach) {

@@ -35,6 +35,7 @@ constexpr double kWeight = 0.5;
 struct JointResult {
   double stored = 0.0;
   bool broke = false;
+  bool released = false;
 };
 
 // Opening and sliding at a joint's two ends, and its frame.
@@ -121,12 +122,22 @@ double storedAfter(double o, double sl, double damage, const JointConstants& c) 
 }
 
 // A broken joint: its faces' contact (compression penalty, Coulomb friction with a stick
-// penalty). Returns the stored energy.
+// penalty). Returns the stored energy; releases the joint (state 2, no forces from then on) when
+// its faces have parted by a joint length or slid past each other by half of one, where they no
+// longer face each other and general contact takes over; what the joint still stored is then
+// booked as friction.
 double brokenFaceForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j,
-                        double* f) {
+                        double* f, bool& released) {
   const double penalty =
       p.materials[static_cast<std::size_t>(s.material[j])].constants.penalty / s.length0[j];
   const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  const double h0 = s.length0[j];
+  if (std::min(fr.o0, fr.o1) > h0 || std::abs(0.5 * (fr.s0 + fr.s1)) > 0.5 * h0) {
+    s.friction[j] += s.stored[j];
+    s.broken[j] = 2;
+    released = true;
+    return 0.0;
+  }
   const double weight = kWeight * fr.h * p.depth;
   double stored = 0.0;
   FrameForce frame;
@@ -161,9 +172,14 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
 JointResult jointForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j) {
   double* f = &s.nodal_force[8 * j];
   std::fill(f, f + 8, 0.0);
+  if (s.broken[j] == 2) {
+    s.stored[j] = 0.0;
+    return {};
+  }
   if (s.broken[j]) {
-    s.stored[j] = brokenFaceForces(p, x, s, j, f);
-    return {s.stored[j], false};
+    bool released = false;
+    s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
+    return {s.stored[j], false, released};
   }
   const JointConstants c = scaledJointConstants(
       p.materials[static_cast<std::size_t>(s.material[j])].constants, s.length0[j], s.strength[j]);
@@ -210,8 +226,10 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
           &s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g))];
       last[0] = 0.0;
     }
-    s.stored[j] = brokenFaceForces(p, x, s, j, f);
-    return {s.stored[j], true};
+    bool released = false;
+    s.stored[j] = 0.0;
+    s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
+    return {s.stored[j], true, released};
   }
   s.stored[j] = stored;
   return {stored, false};
@@ -228,7 +246,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
   constexpr std::ptrdiff_t kBlocks = 64;
   struct Part {
     double stored = 0.0, dissipated = 0.0, friction = 0.0;
-    std::size_t broke = 0;
+    std::size_t broke = 0, released = 0;
   };
   std::array<Part, kBlocks> part{};
 #pragma omp parallel for schedule(static) if (joints.count() >= kParallelThreshold)
@@ -244,6 +262,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
         joints.break_time[j] = p.time;
         ++sum.broke;
       }
+      sum.released += r.released;
     }
     part[static_cast<std::size_t>(b)] = sum;
   }
@@ -252,6 +271,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
     report.dissipated += q.dissipated;
     report.friction += q.friction;
     report.newly_broken += q.broke;
+    report.newly_released += q.released;
   }
   return report;
 }

@@ -37,9 +37,9 @@ struct SolverModel {
   // share no node with them; the solver adds an element to contact_active when one of its joints
   // breaks.
   std::vector<std::int32_t> contact_active;
-  std::vector<std::int32_t> contact_group;     // per element, -1: never in contact
-  std::vector<std::uint8_t> self_contact;      // per element; empty: no self-contact
-  std::vector<double> contact_penalty;         // per element
+  std::vector<std::int32_t> contact_group;  // per element, -1: never in contact
+  std::vector<std::uint8_t> self_contact;   // per element; empty: no self-contact
+  std::vector<double> contact_penalty;      // per element
   double friction = 0.0;
 
   // Fracture: joints on every edge of the fracture zones (nodes split there), their material
@@ -47,9 +47,12 @@ struct SolverModel {
   JointState joints;
   std::vector<JointMaterial> joint_materials;
   NodeIncidence joint_incidence;
-  std::vector<std::int32_t> mesh_node;  // per node: the mesh node it copies (empty: no splitting)
+  // Per element (CSR), one slot per joint: -1, and the other side once the joint is released
+  // (its broken faces apart), when contact detection may pair the two again.
+  std::vector<std::int32_t> released_offsets, released_partners;
+  std::vector<std::int32_t> mesh_node;  // per node: the mesh node it copies
 
-  std::vector<std::size_t> element_tags;  // gmsh tags, for messages
+  std::vector<std::size_t> element_tags;     // gmsh tags, for messages
   std::vector<std::size_t> node_tags;        // the mesh node's tag (shared by its split copies)
   std::vector<std::int32_t> impactor_nodes;  // empty without an impactor
   std::size_t history_terms = 0;             // Prony terms of the widest viscoelastic law

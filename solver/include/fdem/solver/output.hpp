@@ -1,5 +1,5 @@
 // What a run writes for ParaView and for postprocess: frames (frame_NNNNN.vtu listed in
-// frames.pvd with their times), energy.csv, impactor.csv and run.json, each written under a
+// frames.pvd with their times), cracks, energy.csv, impactor.csv and run.json, each written under a
 // temporary name and renamed, so a killed run leaves only whole files.
 #pragma once
 
@@ -29,7 +29,9 @@ struct EnergySample {
 class ResultsWriter {
  public:
   explicit ResultsWriter(std::filesystem::path dir);
-  // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten.
+  // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten; with
+  // joints also the cell data damage and fragment, cracks_NNNNN.vtu (damaged and broken joints
+  // as lines) listed in cracks.pvd, and cracks.vtu, the latest of them.
   // contact_force: N/m per node (x, y), written as point data when given.
   void writeFrame(double time, const SolverModel& model,
                   std::span<const double> contact_force = {});
@@ -42,6 +44,7 @@ class ResultsWriter {
  private:
   std::filesystem::path dir_;
   std::vector<std::pair<double, std::string>> frames_;
+  std::vector<std::pair<double, std::string>> cracks_;  // cracks_NNNNN.vtu with joints
 };
 
 }  // namespace fdem::solver

@@ -70,7 +70,7 @@ class Simulation {
   void computeContact();
   void advanceNodes();
   void moveRigidImpactor();
-  void activateBrokenJoints();
+  void releaseJoints();
 
   SolverModel model_;
   SimulationSettings settings_;
@@ -100,8 +100,7 @@ class Simulation {
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory> history_, new_history_;
   std::vector<CoupleForces> couple_forces_;
-  std::vector<std::uint8_t> in_contact_;  // per element: 1 when in model_.contact_active
-  bool redetect_ = false;                 // a joint broke: its faces need couples now
+  bool redetect_ = false;  // a joint was released: its two sides may pair now
   std::size_t broken_joints_ = 0;
   double motion_since_detection_ = 0.0;
   std::int64_t detections_ = 0;

@@ -21,15 +21,19 @@ struct Couple {
 };
 
 struct DetectionInput {
-  std::span<const double> x;                     // m, node coordinates, 2 per node
-  std::span<const std::int32_t> element_nodes;   // 3 per element
-  std::span<const std::int32_t> active;          // elements that may touch (e.g. surface elements)
-  std::span<const std::int32_t> contact_group;   // per element: couples only across groups...
-  double buffer = 0.0;                           // m, b
-  std::span<const std::uint8_t> self_contact;    // ...or of self-contacting elements (1) of one
-                                                 // group sharing no node; empty: none
-  std::span<const std::int32_t> node_identity;   // per node: which nodes count as shared (split
-                                                 // copies of one mesh node); empty: the node ids
+  std::span<const double> x;                    // m, node coordinates, 2 per node
+  std::span<const std::int32_t> element_nodes;  // 3 per element
+  std::span<const std::int32_t> active;         // elements that may touch (e.g. surface elements)
+  std::span<const std::int32_t> contact_group;  // per element: couples only across groups...
+  double buffer = 0.0;                          // m, b
+  std::span<const std::uint8_t> self_contact;   // ...or of self-contacting elements (1) of one
+                                                // group sharing no node; empty: none
+  // Per node: the mesh node it copies (split copies count as shared); empty: the node ids.
+  std::span<const std::int32_t> node_identity;
+  // Per element (CSR): partners that may pair although they share a mesh node (the other side of
+  // a released joint); -1 entries are ignored. Empty: none.
+  std::span<const std::int32_t> released_offsets;
+  std::span<const std::int32_t> released_partners;
 };
 
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.
@@ -38,13 +42,14 @@ class NbsDetector {
   // Couples (sorted, unique) of active elements that may touch (different contact groups, or two
   // self-contacting elements sharing no node) whose bounding circles (centroid, largest
   // centroid-to-node distance) are closer than 2b.
-  void detect(const DetectionInput& in, std::vector<Couple>& couples, PhaseTimers* timers = nullptr);
+  void detect(const DetectionInput& in, std::vector<Couple>& couples,
+              PhaseTimers* timers = nullptr);
 
   std::size_t cellCount() const { return cell_count_; }  // grid cells of the last detection
 
  private:
-  std::vector<double> centre_;   // 2 per active element
-  std::vector<double> radius_;   // per active element
+  std::vector<double> centre_;  // 2 per active element
+  std::vector<double> radius_;  // per active element
   std::vector<std::int64_t> cell_of_;
   std::vector<std::int32_t> cell_start_, order_;
   std::size_t cell_count_ = 0;

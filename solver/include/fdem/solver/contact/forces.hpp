@@ -19,10 +19,10 @@ struct CoupleHistory {
 };
 
 struct ContactParams {
-  std::span<const double> penalty;  // Pa, per element: the couple uses the smaller of its two
-  double friction = 0.0;            // Coulomb coefficient mu
+  std::span<const double> penalty;        // Pa, per element: the couple uses the smaller of its two
+  double friction = 0.0;                  // Coulomb coefficient mu
   double tangential_penalty_ratio = 1.0;  // p_t = ratio x p_c (per unit length of slip)
-  double dt = 0.0;                  // s, for the slip increment
+  double dt = 0.0;                        // s, for the slip increment
 };
 
 // Forces on the 6 nodes of a couple (first element's 3 nodes, then the second's), x and y,
@@ -34,16 +34,16 @@ struct CoupleForces {
 
 // Evaluates every couple (positions x and half-step velocities v): writes forces[c] and updates
 // history[c] (same length as couples).
-void computeContactForces(const ContactParams& p, std::span<const double> x, std::span<const double> v,
-                          std::span<const std::int32_t> element_nodes, std::span<const Couple> couples,
-                          std::span<CoupleHistory> history, std::span<CoupleForces> forces,
-                          PhaseTimers* timers = nullptr);
+void computeContactForces(const ContactParams& p, std::span<const double> x,
+                          std::span<const double> v, std::span<const std::int32_t> element_nodes,
+                          std::span<const Couple> couples, std::span<CoupleHistory> history,
+                          std::span<CoupleForces> forces, PhaseTimers* timers = nullptr);
 
 // The force of one contactor triangle on one target triangle (both given by their 3 corner
 // positions, counter-clockwise): adds to f_contactor and f_target (3 nodes x 2) the normal forces
 // with penalty p. Exposed for unit tests of the potential integration.
-void potentialForce(const double contactor[6], const double target[6], double penalty, double f_contactor[6],
-                    double f_target[6]);
+void potentialForce(const double contactor[6], const double target[6], double penalty,
+                    double f_contactor[6], double f_target[6]);
 
 // Carries each couple's history over to a new couple list (both sorted): couples that persist keep
 // their slip, new ones start at zero.

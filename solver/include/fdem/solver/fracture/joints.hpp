@@ -43,7 +43,8 @@ struct JointState {
   std::vector<double> dissipated;       // J (J/m in 2D), released by damage so far [n]
   std::vector<double> friction;         // J (J/m in 2D), friction of its broken faces [n]
   std::vector<double> nodal_force;      // N, x and y on each of the 4 nodes [8 n]
-  std::vector<std::uint8_t> broken;     // 1 once damaged through [n]
+  std::vector<std::uint8_t> broken;     // 0 intact, 1 broken (faces touch through it), 2
+                                        // released (faces apart: general contact only) [n]
   std::vector<std::uint8_t> mode;       // JointMode of the last damage growth (or the break) [n]
   std::vector<double> break_time;       // s, -1 while intact [n]
 
@@ -62,6 +63,7 @@ struct JointForceParams {
 
 struct JointForceReport {
   std::size_t newly_broken = 0;
+  std::size_t newly_released = 0;
   double stored = 0.0;      // sum of JointState::stored after the pass
   double dissipated = 0.0;  // sum of JointState::dissipated after the pass
   double friction = 0.0;    // sum of JointState::friction after the pass
@@ -74,7 +76,8 @@ struct JointForceReport {
 // penalty p / h, capped at mu |sigma|. This face contact is exactly conservative, where the
 // distributed potential between two triangles is not (a deforming pair gains or loses a few
 // per cent of f r per cycle, which crack faces vibrating at the joint frequency turn into a
-// runaway); general contact skips the pair (they share a mesh node) and handles every other.
+// runaway). Once the faces have parted by a joint length, or slid by half of one, the joint is
+// released (state 2) and general contact takes the pair over.
 // Sums run over fixed blocks: the same bits on any number of threads.
 JointForceReport computeJointForces(const JointForceParams& p, std::span<const double> x,
                                     JointState& joints, PhaseTimers* timers = nullptr);
