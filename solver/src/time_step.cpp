@@ -91,9 +91,12 @@ double elasticOmegaSquared(const SolverModel& model) {
     for (std::size_t j = 0; j < jt.count(); ++j) {
       if (jt.broken[j]) continue;
       const std::int32_t* nd = &jt.nodes[4 * j];
+      // Internal friction adds its stick spring in shear under compression: counted in both
+      // directions, a bound on the safe side.
+      const JointConstants& jc =
+          model.joint_materials[static_cast<std::size_t>(jt.material[j])].constants;
       const double k =
-          0.5 * model.depth *
-          model.joint_materials[static_cast<std::size_t>(jt.material[j])].constants.penalty;
+          0.5 * model.depth * jc.penalty * (jc.friction > 0.0 ? 1.0 + kFrictionStickShare : 1.0);
       for (double t : xi) {
         const double w[4] = {-(1.0 - t), -t, t, 1.0 - t};  // relative motion B - A at the point
         for (int d = 0; d < 2; ++d) {

@@ -208,25 +208,42 @@ TEST(JointLaw, CompressionPenaltyIsLinearAndUndamaged) {
   }
 }
 
-TEST(JointLaw, MohrCoulombStrengthGrowsWithCompression) {
+TEST(JointLaw, CohesionIgnoresCompressionAndFrictionAddsMohrCoulomb) {
   const JointConstants c = jointConstants(glassParams(SofteningKind::Munjiza));
   const double o = -0.5 * c.o_p;
-  const double sigma = c.penalty * o / c.length;  // -f_t
-  const double strength = c.f_s + c.friction * (-sigma);
-  // Peak of the elastic shear range at the compressed strength, still undamaged.
-  const double s_peak = 2.0 * c.length * strength / c.penalty;
-  const JointPointResult peak = jointStress(o, s_peak, 0.0, c);
-  EXPECT_NEAR(peak.tau, strength, 1e-9 * strength);
-  EXPECT_NEAR(peak.sigma, sigma, 1e-9 * c.f_t);
-  EXPECT_EQ(peak.damage, 0.0);
-  // A sliding that damages an unloaded joint leaves a compressed one intact.
-  EXPECT_GT(jointStress(0.0, 1.1 * c.s_p, 0.0, c).damage, 0.0);
-  EXPECT_EQ(jointStress(o, 1.1 * c.s_p, 0.0, c).damage, 0.0);
-  // Initial shear stiffness stays p / h under compression.
-  const double s = 1e-6 * c.s_p;
-  EXPECT_NEAR(jointStress(o, s, 0.0, c).tau / s, c.penalty / c.length, 1e-5 * c.penalty / c.length);
-  // Tension does not raise the shear strength.
-  EXPECT_NEAR(jointStress(0.5 * c.o_p, c.s_p, 0.0, c).tau, c.f_s, 1e-9 * c.f_s);
+  const double sigma = c.penalty * o / c.length;  // -f_t / 2... of the penalty
+  // The cohesive shear depends on the sliding alone: the same at any compression.
+  for (double s : {0.3 * c.s_p, c.s_p, 1.1 * c.s_p}) {
+    EXPECT_EQ(jointStress(o, s, 0.0, c).tau, jointStress(0.0, s, 0.0, c).tau);
+    EXPECT_EQ(jointStress(o, s, 0.0, c).damage, jointStress(0.0, s, 0.0, c).damage);
+  }
+  EXPECT_NEAR(jointStress(o, c.s_p, 0.0, c).tau, c.f_s, 1e-9 * c.f_s);
+  EXPECT_NEAR(jointStress(o, 0.0, 0.0, c).sigma, sigma, 1e-9 * c.f_t);
+  // Friction: sticks elastically up to mu |sigma|, then slips at that stress and dissipates it
+  // per unit of slip; the strength of the whole is c + mu |sigma| (Mohr-Coulomb).
+  const double k = kFrictionStickShare * c.penalty / c.length;
+  const double cap = c.friction * -sigma;
+  const JointFrictionResult stuck = jointFriction(sigma, 0.5 * cap / k, 0.0, 0.0, c.friction, k);
+  EXPECT_NEAR(stuck.tau, 0.5 * cap, 1e-12 * cap);
+  EXPECT_EQ(stuck.anchor, 0.0);
+  EXPECT_EQ(stuck.dissipated, 0.0);
+  EXPECT_NEAR(stuck.energy, 0.5 * stuck.tau * stuck.tau / k, 1e-18);
+  const double far = 3.0 * cap / k;
+  const JointFrictionResult slip = jointFriction(sigma, far, 0.0, 0.0, c.friction, k);
+  EXPECT_NEAR(slip.tau, cap, 1e-12 * cap);
+  EXPECT_NEAR(slip.anchor, far - cap / k, 1e-12 * far);
+  // From rest (tau before 0) to the cap: the slip times the mean stress.
+  EXPECT_NEAR(slip.dissipated, 0.5 * cap * (far - cap / k), 1e-12 * cap * far);
+  const double total = jointStress(o, c.s_p, 0.0, c).tau + slip.tau;
+  EXPECT_NEAR(total, c.f_s + c.friction * -sigma, 1e-9 * c.f_s);
+  // Reversing from the slipped state sticks again at the new anchor.
+  const JointFrictionResult back =
+      jointFriction(sigma, slip.anchor, far, slip.anchor, c.friction, k);
+  EXPECT_EQ(back.tau, 0.0);
+  // Open faces carry no friction and re-anchor where they are.
+  const JointFrictionResult open = jointFriction(0.1 * c.f_t, far, 0.0, 0.0, c.friction, k);
+  EXPECT_EQ(open.tau, 0.0);
+  EXPECT_EQ(open.anchor, far);
 }
 
 TEST(JointLaw, FullSeparationDissipatesExactlyG) {

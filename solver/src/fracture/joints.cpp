@@ -16,6 +16,7 @@ void JointState::resize(std::size_t n) {
   strength.assign(n, 1.0);
   damage.assign(kPoints * n, 0.0);
   last_separation.assign(2 * kPoints * n, 0.0);
+  stick.assign(kPoints * n, 0.0);
   stored.assign(n, 0.0);
   dissipated.assign(n, 0.0);
   friction.assign(n, 0.0);
@@ -145,25 +146,20 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
     const double xi = kPoint[static_cast<std::size_t>(g)];
     const double o = (1.0 - xi) * fr.o0 + xi * fr.o1;
     const double sl = (1.0 - xi) * fr.s0 + xi * fr.s1;
-    double& anchor =
-        s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g)) + 1];
-    if (o >= 0.0) {
-      anchor = sl;  // apart: no friction, the faces stick wherever they touch again
-      continue;
-    }
-    const double sigma = penalty * o;
-    double tau = penalty * (sl - anchor);
-    const double cap = p.friction * -sigma;
-    if (std::abs(tau) > cap) {
-      // Slipping: the stick point follows, and the slip it makes is dissipated.
-      const double slip_to = sl - std::copysign(cap / penalty, tau);
-      s.friction[j] += cap * std::abs(slip_to - anchor) * weight;
-      anchor = slip_to;
-      tau = std::copysign(cap, tau);
-    }
-    const double energy = 0.5 * (sigma * o + tau * tau / penalty);
+    const std::size_t point = JointState::kPoints * j + static_cast<std::size_t>(g);
+    double& anchor = s.stick[point];
+    double* last = &s.last_separation[2 * point];
+    const double sigma = o < 0.0 ? penalty * o : 0.0;
+    const JointFrictionResult fric =
+        jointFriction(sigma, sl, last[1], anchor, p.friction, kFrictionStickShare * penalty);
+    anchor = fric.anchor;
+    last[0] = o;
+    last[1] = sl;
+    s.friction[j] += fric.dissipated * weight;
+    if (o >= 0.0) continue;  // apart
+    const double energy = 0.5 * sigma * o + fric.energy;
     stored += energy * weight;
-    addPointForce(f, frame, fr, xi, o, sl, sigma, tau, energy, weight);
+    addPointForce(f, frame, fr, xi, o, sl, sigma, fric.tau, energy, weight);
   }
   addFrameForce(f, frame);
   return stored;
@@ -208,24 +204,25 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
       s.mode[j] = static_cast<std::uint8_t>(r.mode);
       damage = r.damage;
     }
+    all_broken = all_broken && r.broken;
+    // Mohr-Coulomb's compression term: internal friction on top of the cohesion.
+    double& anchor = s.stick[point];
+    const JointFrictionResult fric = jointFriction(r.sigma, sl, last[1], anchor, c.friction,
+                                                   kFrictionStickShare * c.penalty / c.length);
+    anchor = fric.anchor;
     last[0] = o;
     last[1] = sl;
-    all_broken = all_broken && r.broken;
-    stored += r.energy * weight;
+    s.friction[j] += fric.dissipated * weight;
+    const double energy = r.energy + fric.energy;
+    stored += energy * weight;
     // Traction on B (tension pulls it back towards A, shear resists the sliding); A gets the
     // opposite.
-    addPointForce(f, frame, fr, xi, o, sl, r.sigma, r.tau, r.energy, weight);
+    addPointForce(f, frame, fr, xi, o, sl, r.sigma, r.tau + fric.tau, energy, weight);
   }
   addFrameForce(f, frame);
   if (all_broken) {
     s.broken[j] = 1;
     std::fill(f, f + 8, 0.0);
-    // The faces stick where they are (the sliding at the break).
-    for (int g = 0; g < JointState::kPoints; ++g) {
-      double* last =
-          &s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g))];
-      last[0] = 0.0;
-    }
     bool released = false;
     s.stored[j] = 0.0;
     s.stored[j] = brokenFaceForces(p, x, s, j, f, released);

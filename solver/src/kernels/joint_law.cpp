@@ -70,19 +70,6 @@ JointMode classify(double part_i, double part_ii) {
   return JointMode::Mixed;
 }
 
-// The shear strength and elastic/softening ranges at the current normal stress. Scaling s_p with
-// f_s' keeps the initial shear stiffness at p/h whatever the compression, and scaling s_t with
-// 1/f_s' keeps the softening area at G_II.
-struct ShearRange {
-  double strength, s_p, s_t;
-};
-ShearRange shearRange(double opening, const JointConstants& c) {
-  const double compression = opening < 0.0 ? -c.penalty * opening / c.length : 0.0;
-  const double strength = c.f_s + c.friction * compression;
-  const double scale = strength / c.f_s;
-  return {strength, c.s_p * scale, c.s_t / scale};
-}
-
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value))
     throw std::invalid_argument(std::string(name) + " must be finite and > 0");
@@ -168,15 +155,14 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
                              const JointConstants& c) {
   JointPointResult r;
   if (damage_max >= 1.0) return brokenPoint(opening, c);
-  const ShearRange shear = shearRange(opening, c);
   const double abs_s = std::abs(sliding);
   const double part_i = std::max(0.0, (opening - c.o_p) / c.o_t);
-  const double part_ii = std::max(0.0, (abs_s - shear.s_p) / shear.s_t);
+  const double part_ii = std::max(0.0, (abs_s - c.s_p) / c.s_t);
   const double damage = std::max({damage_max, std::hypot(part_i, part_ii), 0.0});
   if (part_i > 0.0 || part_ii > 0.0)
     r.mode = classify(part_i, part_ii);
   else
-    r.mode = classify(std::max(opening, 0.0) / c.o_p, abs_s / shear.s_p);
+    r.mode = classify(std::max(opening, 0.0) / c.o_p, abs_s / c.s_p);
 
   if (damage >= 1.0) {
     JointPointResult b = brokenPoint(opening, c);
@@ -194,9 +180,9 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
     r.sigma = z * c.f_t * elasticShape(x);
     r.energy = z * c.f_t * c.o_p * elasticShapeIntegral(x);
   }
-  const double xs = abs_s / shear.s_p;
-  r.tau = std::copysign(z * shear.strength * elasticShape(xs), sliding);
-  r.energy += z * shear.strength * shear.s_p * elasticShapeIntegral(xs);
+  const double xs = abs_s / c.s_p;
+  r.tau = std::copysign(z * c.f_s * elasticShape(xs), sliding);
+  r.energy += z * c.f_s * c.s_p * elasticShapeIntegral(xs);
   return r;
 }
 
@@ -223,9 +209,7 @@ double jointStoredEnergy(double opening, double sliding, double damage, const Jo
   const double z = softening(c.softening, damage);
   const double normal = opening < 0.0 ? 0.5 * c.penalty * opening * opening / c.length
                                       : z * c.f_t * c.o_p * elasticShapeIntegral(opening / c.o_p);
-  const ShearRange shear = shearRange(opening, c);
-  const double tangential =
-      z * shear.strength * shear.s_p * elasticShapeIntegral(std::abs(sliding) / shear.s_p);
+  const double tangential = z * c.f_s * c.s_p * elasticShapeIntegral(std::abs(sliding) / c.s_p);
   return normal + tangential;
 }
 
@@ -235,6 +219,29 @@ SeparationWork separationWorkI(const JointConstants& c) {
 
 SeparationWork separationWorkII(const JointConstants& c) {
   return {2.0 / 3.0 * c.f_s * c.s_p, c.f_s * c.s_t * c.softening_integral};
+}
+
+JointFrictionResult jointFriction(double sigma, double sliding, double previous_sliding,
+                                  double anchor, double mu, double stiffness) {
+  JointFrictionResult r;
+  // The stress of the last step (the stick point is where that step left it).
+  const double tau_before = stiffness * (previous_sliding - anchor);
+  if (!(sigma < 0.0) || mu <= 0.0) {
+    r.anchor = sliding;  // open (or frictionless): the faces stick wherever they close again
+  } else {
+    const double cap = mu * -sigma;
+    r.anchor = anchor;
+    r.tau = stiffness * (sliding - anchor);
+    if (std::abs(r.tau) > cap) {
+      r.anchor = sliding - std::copysign(cap / stiffness, r.tau);  // slipping: it follows
+      r.tau = std::copysign(cap, r.tau);
+    }
+    r.energy = 0.5 * r.tau * r.tau / stiffness;
+  }
+  // Work of the stress over the step (trapezoid) minus the stick spring's gain: the slip times
+  // the mean of the stresses before and after, exact for the solver's trapezoidal ledger.
+  r.dissipated = 0.5 * (tau_before + r.tau) * (r.anchor - anchor);
+  return r;
 }
 
 double strengthFactor(double u, double modulus, double volume_ratio) {

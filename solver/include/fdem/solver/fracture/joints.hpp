@@ -35,10 +35,9 @@ struct JointState {
   std::vector<double> length0;          // m, reference length h [n]
   std::vector<double> strength;         // Weibull factor on the strengths [n], 1 without
   std::vector<double> damage;           // D at each integration point [kPoints n], 0..1
-  std::vector<double> last_separation;  // m, per point [2 kPoints n]: while intact the opening
-                                        // and sliding of the last pass (the dissipation's
-                                        // trapezoid); once broken, 0 and the sliding at which
-                                        // the faces stick (Coulomb friction)
+  std::vector<double> last_separation;  // m, opening and sliding at each point at the last pass
+                                        // [2 kPoints n], for the dissipation's trapezoid
+  std::vector<double> stick;            // m, the friction's stick point at each point [kPoints n]
   std::vector<double> stored;           // J (J/m in 2D), energy stored at t [n]
   std::vector<double> dissipated;       // J (J/m in 2D), released by damage so far [n]
   std::vector<double> friction;         // J (J/m in 2D), friction of its broken faces [n]

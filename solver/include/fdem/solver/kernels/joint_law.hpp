@@ -45,9 +45,10 @@ struct JointParams {
 //     o_t = max(2 o_p, 3 G / f_t) dissipates 3 I_z G = 1.16 G with his curve (more for small
 //     G): the energy ledger (V8), the crack speed and the fragment sizes depend on the fracture
 //     energy, so it is matched exactly. jointConstants throws when (2/3) f o_p >= G.
-// s_p and s_t are for zero normal stress; under compression the law rescales them with the
-// Mohr-Coulomb strength (see jointStress), which keeps the softening area but grows the elastic
-// range's: mode II under compression does a little more than G_II.
+// Mohr-Coulomb's compression term is friction, not cohesion: the cohesive law below depends on
+// the sliding alone (so it is elastic at fixed damage, with a potential), and the joint adds a
+// Coulomb friction mu_i |sigma| under compression (jointFriction), which dissipates when it slips.
+// The shear strength of an intact joint is then z(D) c + mu_i max(-sigma, 0).
 struct JointConstants {
   double f_t = 0, f_s = 0, friction = 0, penalty = 0, length = 0;
   double o_p = 0, s_p = 0, o_t = 0, s_t = 0;  // m
@@ -77,13 +78,12 @@ struct JointPointResult {
   JointMode mode = JointMode::None;
 };
 
-// The law at one integration point. opening o and sliding s in m; damage_max is the point's
-// history (largest D so far).
+// The cohesive law at one integration point. opening o and sliding s in m; damage_max is the
+// point's history (largest D so far).
 //   o < 0:        sigma = p o / h (penalty; never softened: closing faces are contact).
 //   0 <= o:       sigma = z(D) f_t g(o / o_p), g(x) = 2x - x^2 for x < 1, 1 beyond;
-//   shear:        tau = z(D) f_s' g(|s| / s_p') sign(s), with f_s' = c + mu_i max(-sigma, 0)
-//                 (Mohr-Coulomb), s_p' = s_p f_s' / f_s and s_t' = s_t f_s / f_s';
-//   damage:       D_now = sqrt(<(o - o_p)/o_t>^2 + <(|s| - s_p')/s_t'>^2), <x> = max(x, 0),
+//   shear:        tau = z(D) f_s g(|s| / s_p) sign(s) (f_s the cohesion c);
+//   damage:       D_now = sqrt(<(o - o_p)/o_t>^2 + <(|s| - s_p)/s_t>^2), <x> = max(x, 0),
 //                 which is the single-mode formula when only one mode exceeds its range;
 //                 D = max(damage_max, D_now).
 // Unloading rule: the stress is the same function of (o, s) at fixed D, so after damage D the
@@ -101,8 +101,7 @@ JointPointResult jointStress(double opening, double sliding, double damage_max,
 
 // Energy per unit area stored in the point at fixed damage D (the potential whose derivatives
 // are sigma and tau at fixed D): p o^2 / (2h) for o < 0, else z(D) f_t o_p Phi(o / o_p), plus
-// z(D) f_s' s_p' Phi(|s| / s_p'), Phi(x) = x^2 - x^3/3 for x < 1, 2/3 + (x - 1) beyond. The
-// shear part is exact at zero or constant normal stress (Mohr-Coulomb couples the two).
+// z(D) f_s s_p Phi(|s| / s_p), Phi(x) = x^2 - x^3/3 for x < 1, 2/3 + (x - 1) beyond.
 // When broken only the compression penalty's p o^2 / (2h) for o < 0.
 double jointStoredEnergy(double opening, double sliding, double damage, const JointConstants& c);
 
@@ -114,6 +113,27 @@ struct SeparationWork {
 };
 SeparationWork separationWorkI(const JointConstants& c);
 SeparationWork separationWorkII(const JointConstants& c);
+
+// Coulomb friction between two faces pressed together with normal stress sigma (< 0), with a
+// stick penalty: tau = k (s - anchor), capped at mu |sigma|; while capped the anchor follows the
+// sliding. Open faces (sigma >= 0) carry nothing and re-anchor at the current sliding. The slip
+// dissipates (tau_before + tau) / 2 times the anchor's move, tau_before = k (s_before - anchor):
+// the work of the friction stress over the step minus what its stick spring gained, as the
+// solver's trapezoidal ledger books it. Used for the internal friction of intact joints (mu_i)
+// and between the faces of broken ones.
+struct JointFrictionResult {
+  double tau = 0;         // Pa
+  double anchor = 0;      // m, the new stick point
+  double dissipated = 0;  // J/m^2 in this call
+  double energy = 0;      // J/m^2, in the stick spring: tau^2 / (2k)
+};
+JointFrictionResult jointFriction(double sigma, double sliding, double previous_sliding,
+                                  double anchor, double mu, double stiffness);
+
+// The stick penalty of joint friction as a share of the joint's p / h: stiff enough that the
+// elastic slip is a fraction of o_p, soft enough that intact joints under compression stiffen
+// in shear by only a quarter (the stable time step counts it).
+inline constexpr double kFrictionStickShare = 0.25;
 
 // Weibull strength scatter: the factor x on f_t for one joint from a uniform variate u in (0, 1)
 // (the caller owns the seeded RNG), with modulus m and volume_ratio = V / V0 (the joint's
