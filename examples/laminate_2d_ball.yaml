@@ -3,21 +3,25 @@
 # What it shows: a 4.76 / 1.52 / 4.76 mm glass / PVB / glass laminate, simply supported 90 mm
 # apart, hit at mid-span by the ASTM E1996 small missile (2 g steel ball, R = 3.97 mm) at
 # 39.6 m/s. In plane strain the ball is a cylinder of the same radius (0.39 kg per metre of depth).
-# The mesh is refined to 0.09 mm within 10 mm of the impact (a third of glass's cohesive-zone
-# length l_cz = E G / f_t^2 = 0.28 mm) and every ply may fracture there.
+# Within 5 mm of the impact every ply may fracture: joint elements crack the glass, debond the
+# glass/PVB interface and tear the PVB; broken faces touch through friction and contact.
 #
-# The solver runs it elastically for now (solver.fracture: false below; the fracture zones are
-# meshed and tagged, and the joint elements exist): about 27k steps of 1.5 ns to 40 us, about 70 s
-# on 2 cores.
+# Resolution: 0.15 mm in the impact zone, so the default runs in about 1.5 minutes on 2 cores
+# (24k steps of 0.83 ns to 20 us; 22k triangles, 17k joints). That resolves glass's cohesive zone
+# l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is downgraded to a
+# warning: the crack pattern still depends on the mesh. For a mesh-independent pattern set
+# impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm: 76k
+# triangles, 95k joints, dt 0.48 ns, about 25 minutes to 20 us.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
 #             build/bin/fdem solve THIS --mesh out/ball/mesh/mesh.msh --out out/ball/results)
 # Look:  out/.../mesh_preview.vtu in ParaView, colour by `ply`, `fracture_zone` or `quality`;
 #        mesh_report.json lists the checks, element counts, the stable time step and joint count.
-#        out/.../results/frames.pvd: colour by `max_principal_stress` (tension under the ball's
-#        contact edge in the outer ply, flexural tension at the back of the inner ply);
-#        impactor.csv: the contact force pulse (about 1.3 to 13.6 us) and the rebound.
+#        out/.../results/frames.pvd: colour by `fragment` or `damage` (and `max_principal_stress`);
+#        cracks.pvd (lines per damaged or broken joint): colour by `kind`, `break_time`, `layer`;
+#        run.json: `fracture.broken_by_ply`; energy.csv: fracture and friction energies;
+#        impactor.csv: the contact force pulse and the rebound.
 name: laminate_2d_ball
 description: ASTM E1996 small missile (2 g steel ball, 39.6 m/s) on 4.76/1.52/4.76 mm glass/PVB/glass
 
@@ -43,10 +47,11 @@ impactor:
 
 mesh:
   element_size: 2 mm
-  impact_zone: {radius: 10 mm, element_size: 0.09 mm, transition: 25 mm}
+  impact_zone: {radius: 6 mm, element_size: 0.15 mm, transition: 20 mm}
   min_elements_through_ply: 4
   fracture:
-    - {plies: [outer, interlayer, inner], radius: 10 mm}
+    - {plies: [outer, interlayer, inner], radius: 5 mm}
+  checks: {downgrade: [cohesive_zone]}  # 0.15 mm: see the resolution note above
 
 materials:
   glass:
@@ -85,11 +90,6 @@ interfaces:
     bond: {tensile_strength: 8 MPa, fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}
 
 solver:
-  end_time: 40 us
+  end_time: 20 us
   output_interval: 2 us
   contact: {penalty_factor: 10, friction: 0.1}
-  # The joint elements exist (solver.fracture) and pass their verification (V8, the patch test
-  # across joints), but cracking under this impact still creates energy in the ledger within
-  # about 20 us of contact (see docs/verification.md): until that is fixed, this example solves the
-  # fracture zones as continuum. Set `fracture: true` to see the cracks start.
-  fracture: false

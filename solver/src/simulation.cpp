@@ -563,33 +563,54 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   if (has_impactor) writer.writeImpactor(impactor);
   summary.frames = writer.frameCount();
 
+  // Broken joints by ply (of side A) and kind, for the report and the user's first look.
+  nlohmann::json broken_by = nlohmann::json::object();
+  {
+    const SolverModel& m = sim.model();
+    const char* kinds[] = {"crack", "interface", "tear"};
+    for (std::size_t j = 0; j < m.joints.count(); ++j) {
+      if (!m.joints.broken[j]) continue;
+      const int ply = m.elements.ply[static_cast<std::size_t>(m.joints.elements[2 * j])];
+      const std::string layer =
+          ply >= 0 && static_cast<std::size_t>(ply) < scene.geometry.plies.size()
+              ? scene.geometry.plies[static_cast<std::size_t>(ply)].name
+              : "other";
+      const auto kind = static_cast<std::size_t>(
+          m.joint_materials[static_cast<std::size_t>(m.joints.material[j])].kind);
+      auto& entry = broken_by[layer];
+      if (entry.is_null()) entry = nlohmann::json::object();
+      entry[kinds[kind]] = entry.value(kinds[kind], 0) + 1;
+    }
+  }
   nlohmann::json phases = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
-  nlohmann::json run = {
-      {"fdem_version", FDEM_VERSION},
-      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
-      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
-      {"status", summary.stopped ? "stopped" : "completed"},
-      {"stop_reason", summary.stopped ? summary.stopped->message : ""},
-      {"dt", settings.dt},
-      {"stable_dt", limit.dt},
-      {"steps", summary.steps},
-      {"simulated_time", sim.time()},
-      {"elements", elements},
-      {"nodes", sim.model().nodes.count()},
-      {"threads", omp_get_max_threads()},
-      {"wall_seconds", summary.wall_seconds},
-      {"element_steps_per_second", summary.element_steps_per_second},
-      {"energy_balance_error", summary.energy_balance_error},
-      {"frames", summary.frames},
-      {"contact",
-       {{"detections", sim.detections()},
-        {"couples", sim.couples()},
-        {"buffer", settings.contact_buffer}}},
-      {"fracture", {{"joints", sim.model().joints.count()}, {"broken_joints", sim.brokenJoints()}}},
-      {"phases", phases},
-      {"warnings", nlohmann::json::array()}};
+  nlohmann::json run = {{"fdem_version", FDEM_VERSION},
+                        {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+                        {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+                        {"status", summary.stopped ? "stopped" : "completed"},
+                        {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+                        {"dt", settings.dt},
+                        {"stable_dt", limit.dt},
+                        {"steps", summary.steps},
+                        {"simulated_time", sim.time()},
+                        {"elements", elements},
+                        {"nodes", sim.model().nodes.count()},
+                        {"threads", omp_get_max_threads()},
+                        {"wall_seconds", summary.wall_seconds},
+                        {"element_steps_per_second", summary.element_steps_per_second},
+                        {"energy_balance_error", summary.energy_balance_error},
+                        {"frames", summary.frames},
+                        {"contact",
+                         {{"detections", sim.detections()},
+                          {"couples", sim.couples()},
+                          {"buffer", settings.contact_buffer}}},
+                        {"fracture",
+                         {{"joints", sim.model().joints.count()},
+                          {"broken_joints", sim.brokenJoints()},
+                          {"broken_by_ply", broken_by}}},
+                        {"phases", phases},
+                        {"warnings", nlohmann::json::array()}};
   writer.writeRunJson(run);
   return summary;
 }

@@ -48,13 +48,21 @@ add_test(NAME docs_input_key_reference
 add_test(NAME example_laminate_2d_ball_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_2d_ball.yaml
                  ${OUT}/ball_solve 1e-3
-                 "s/element_size: 0.09 mm, transition: 25 mm/element_size: 0.3 mm, transition: 15 mm/"
-                 "s/^  fracture:$/  checks: {downgrade: [cohesive_zone]}\\n  fracture:/"
-                 "s/end_time: 40 us/end_time: 12 us/")
+                 "s/element_size: 0.15 mm, transition: 20 mm/element_size: 0.3 mm, transition: 15 mm/"
+                 "s/end_time: 20 us/end_time: 12 us/")
 add_test(NAME example_hertz_cylinder_2d_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/hertz_cylinder_2d.yaml
                  ${OUT}/hertz_solve 1e-3 "s/element_size: 0.015 mm/element_size: 0.05 mm/" "s/end_time: 22 us/end_time: 6 us/")
-set_tests_properties(example_laminate_2d_ball_solve example_hertz_cylinder_2d_solve PROPERTIES TIMEOUT 600)
+# The example at its default size, as ./run.sh runs it: both glass plies must crack (the outer
+# under the ball, the inner in bending), with the ledger within 1 %.
+add_test(NAME example_laminate_2d_ball_fractures
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_2d_ball.yaml
+                 ${OUT}/ball_default 1e-2)
+add_test(NAME example_laminate_2d_ball_cracks
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_cracks.sh ${OUT}/ball_default/results outer inner)
+set_tests_properties(example_laminate_2d_ball_cracks PROPERTIES DEPENDS example_laminate_2d_ball_fractures)
+set_tests_properties(example_laminate_2d_ball_solve example_hertz_cylinder_2d_solve
+                     example_laminate_2d_ball_fractures PROPERTIES TIMEOUT 900)
 
 # Bad input to `fdem solve`: exit 2, the problem named, nothing written.
 set(SMALL ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml)

@@ -25,6 +25,11 @@ constexpr std::int64_t kMaxCell = std::int64_t{1} << 30;
 // the same counting sort. That keeps the sparse case linear (expected) where sorting 64-bit cell
 // keys would be N log N, and one code path for both.
 constexpr std::int64_t kDenseCellsPerElement = 4;
+// Elements whose bounding radius exceeds this many times the median are binned apart: the cell
+// size follows the others, so a graded mesh (0.09 mm at the impact, 2 mm far away) does not
+// crowd thousands of small elements into each cell; each large element then searches the cells
+// its reach covers.
+constexpr double kLargeRadiusFactor = 4.0;
 constexpr std::int64_t kDenseCellsSlack = 16;
 
 struct Circle {
@@ -182,6 +187,29 @@ struct Grid {
               cell_start[row[1] + inBlock(x1, cy) + 1]);
     }
   }
+
+  // Calls visit(begin, end) on slot ranges that hold every element binned in the cells the box
+  // [x - reach, x + reach] x [y - reach, y + reach] touches; hashed buckets may repeat or hold
+  // unrelated cells (the caller's criterion and deduplication sort them out).
+  template <class Visit>
+  void forBox(double x, double y, double reach, std::span<const std::int32_t> cell_start,
+              Visit&& visit) const {
+    const std::int64_t x0 = cellCoord(x - reach, lo_x, inv_d);
+    const std::int64_t y0 = cellCoord(y - reach, lo_y, inv_d);
+    const std::int64_t x1 = std::min(cellCoord(x + reach, lo_x, inv_d), nx - 1);
+    const std::int64_t y1 = std::min(cellCoord(y + reach, lo_y, inv_d), ny - 1);
+    for (std::int64_t cy = y0; cy <= y1; ++cy) {
+      if (dense) {
+        visit(cell_start[static_cast<std::size_t>(cy * nx + x0)],
+              cell_start[static_cast<std::size_t>(cy * nx + x1) + 1]);
+        continue;
+      }
+      for (std::int64_t cx = x0; cx <= x1; ++cx) {
+        const std::size_t b = bucketOf(cx, cy, block_mask);
+        visit(cell_start[b], cell_start[b + 1]);
+      }
+    }
+  }
 };
 
 // parallelFor over the chunks, each one thread's contiguous share of the elements; the team is
@@ -256,6 +284,30 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
     all.valid += k.valid;
   }
   const double two_b = 2.0 * in.buffer;
+  // Large elements apart (see kLargeRadiusFactor): they leave the grid to the others.
+  large_.clear();
+  if (all.valid > 8) {
+    radius_work_.clear();
+    for (std::size_t p = 0; p < n; ++p)
+      if (cell_of_[p] >= 0) radius_work_.push_back(radius_[p]);
+    const auto middle = radius_work_.begin() + static_cast<std::ptrdiff_t>(radius_work_.size() / 2);
+    std::nth_element(radius_work_.begin(), middle, radius_work_.end());
+    const double limit = kLargeRadiusFactor * *middle;
+    if (all.r_max > limit) {
+      double r_small = 0.0;
+      for (std::size_t p = 0; p < n; ++p) {
+        if (cell_of_[p] < 0) continue;
+        if (radius_[p] > limit) {
+          large_.push_back(p);
+          cell_of_[p] = -1;
+        } else {
+          r_small = std::max(r_small, radius_[p]);
+        }
+      }
+      all.r_max = r_small;
+      all.valid -= large_.size();
+    }
+  }
   const double d = 2.0 * (all.r_max + in.buffer) * (1.0 + kCellMargin);
   // No pair can be closer than r_i + r_j + 2b <= d <= 0.
   if (all.valid < 2 || !(d > 0.0)) return;
@@ -346,6 +398,39 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
     ScopedPhase phase(timers, "detect.gather");
     for (std::size_t c = 1; c < chunk_count; ++c)
       couples.insert(couples.end(), chunks_[c].couples.begin(), chunks_[c].couples.end());
+  }
+  if (!large_.empty()) {
+    // Each large element against the binned ones in the cells its reach covers, and against the
+    // other large ones; merged into the sorted list.
+    ScopedPhase phase(timers, "detect.large");
+    large_couples_.clear();
+    for (std::size_t a = 0; a < large_.size(); ++a) {
+      const std::size_t p = large_[a];
+      const std::int32_t i = ids[p], code = groupCode(in, i);
+      const double x = centre_[2 * p], y = centre_[2 * p + 1], r = radius_[p];
+      grid.forBox(x, y, r + all.r_max + two_b, cell_start_,
+                  [&](std::int32_t begin, std::int32_t end) {
+                    for (const Slot& s : std::span(slots_).subspan(begin, end - begin))
+                      if (closeEnough(x - s.x, y - s.y, r + s.r + two_b) &&
+                          mayTouch(in, i, code, s.element, s.group))
+                        large_couples_.push_back({std::min(i, s.element), std::max(i, s.element)});
+                  });
+      for (std::size_t b = a + 1; b < large_.size(); ++b) {
+        const std::size_t q = large_[b];
+        const std::int32_t j = ids[q];
+        if (closeEnough(x - centre_[2 * q], y - centre_[2 * q + 1], r + radius_[q] + two_b) &&
+            mayTouch(in, i, code, j, groupCode(in, j)))
+          large_couples_.push_back({std::min(i, j), std::max(i, j)});
+      }
+    }
+    std::sort(large_couples_.begin(), large_couples_.end());
+    large_couples_.erase(std::unique(large_couples_.begin(), large_couples_.end()),
+                         large_couples_.end());
+    // Merged through a kept buffer: no allocation once it has grown.
+    merged_.resize(couples.size() + large_couples_.size());
+    std::merge(couples.begin(), couples.end(), large_couples_.begin(), large_couples_.end(),
+               merged_.begin());
+    couples.assign(merged_.begin(), merged_.end());
   }
   assert(std::adjacent_find(couples.begin(), couples.end(), std::greater_equal<>()) ==
          couples.end());

@@ -74,6 +74,10 @@ class NbsDetector {
   };
   std::vector<Slot> slots_;    // per binned element
   std::vector<Chunk> chunks_;  // per thread
+  // Elements far larger than the median, searched apart, and what they found.
+  std::vector<std::size_t> large_;
+  std::vector<double> radius_work_;
+  std::vector<Couple> large_couples_, merged_;
 };
 
 // The same couples by testing every pair: O(N^2), for tests.
