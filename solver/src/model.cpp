@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
@@ -67,17 +68,117 @@ const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std
   return it->second;
 }
 
-// Copies of mesh node n are the model nodes [first_copy[n], first_copy[n + 1]) (node splitting
-// numbers them together); without splitting each node is its own single copy.
-void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set,
-             const std::vector<std::int32_t>& first_copy, bool fix_x, bool fix_y) {
+// The model nodes that copy each mesh node (CSR): one each without splitting.
+struct NodeCopies {
+  std::vector<std::int32_t> offsets, nodes;
+};
+
+NodeCopies copiesOf(std::size_t mesh_nodes, const std::vector<std::int32_t>& original_node) {
+  NodeCopies c;
+  c.offsets.assign(mesh_nodes + 1, 0);
+  for (std::int32_t m : original_node) ++c.offsets[static_cast<std::size_t>(m) + 1];
+  for (std::size_t m = 0; m < mesh_nodes; ++m) c.offsets[m + 1] += c.offsets[m];
+  c.nodes.resize(original_node.size());
+  std::vector<std::int32_t> cursor(c.offsets.begin(), c.offsets.end() - 1);
+  for (std::size_t n = 0; n < original_node.size(); ++n)
+    c.nodes[static_cast<std::size_t>(cursor[static_cast<std::size_t>(original_node[n])]++)] =
+        static_cast<std::int32_t>(n);
+  return c;
+}
+
+void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set, const NodeCopies& copies,
+             bool fix_x, bool fix_y) {
   for (std::int32_t m : set) {
-    for (std::int32_t n = first_copy[static_cast<std::size_t>(m)];
-         n < first_copy[static_cast<std::size_t>(m) + 1]; ++n) {
+    for (std::int32_t k = copies.offsets[static_cast<std::size_t>(m)];
+         k < copies.offsets[static_cast<std::size_t>(m) + 1]; ++k) {
+      const std::int32_t n = copies.nodes[static_cast<std::size_t>(k)];
       if (fix_x) nodes.fixed[2 * n] = 1;
       if (fix_y) nodes.fixed[2 * n + 1] = 1;
     }
   }
+}
+
+// The mesh with its cells sorted along a Morton (Z-order) curve of their centroids: neighbours in
+// space become neighbours in memory, which the split model (three times the nodes, gathered by
+// elements and joints) needs to stay cache-friendly. Nodes are renumbered after splitting.
+MeshModel cellsAlongMortonCurve(const MeshModel& mesh) {
+  const std::size_t nc = mesh.cellCount();
+  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double hi[2] = {-lo[0], -lo[1]};
+  std::vector<double> centre(2 * nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (int d = 0; d < 2; ++d) {
+      double sum = 0.0;
+      for (int k = 0; k < 3; ++k)
+        sum += mesh.x[2 * static_cast<std::size_t>(
+                              mesh.cell_nodes[3 * c + static_cast<std::size_t>(k)]) +
+                      static_cast<std::size_t>(d)];
+      centre[2 * c + static_cast<std::size_t>(d)] = sum / 3.0;
+      lo[d] = std::min(lo[d], sum / 3.0);
+      hi[d] = std::max(hi[d], sum / 3.0);
+    }
+  }
+  auto spread = [](std::uint64_t v) {  // the low 21 bits onto the even bits
+    v &= 0x1fffff;
+    v = (v | (v << 16)) & 0x0000ffff0000ffffULL;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffULL;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    v = (v | (v << 2)) & 0x3333333333333333ULL;
+    v = (v | (v << 1)) & 0x5555555555555555ULL;
+    return v;
+  };
+  const double scale = static_cast<double>((1 << 21) - 1) /
+                       std::max({hi[0] - lo[0], hi[1] - lo[1], std::numeric_limits<double>::min()});
+  std::vector<std::pair<std::uint64_t, std::size_t>> key(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    const auto ix = static_cast<std::uint64_t>((centre[2 * c] - lo[0]) * scale);
+    const auto iy = static_cast<std::uint64_t>((centre[2 * c + 1] - lo[1]) * scale);
+    key[c] = {spread(ix) | (spread(iy) << 1), c};
+  }
+  std::sort(key.begin(), key.end());
+  MeshModel sorted = mesh;
+  for (std::size_t k = 0; k < nc; ++k) {
+    const std::size_t c = key[k].second;
+    for (int j = 0; j < 3; ++j)
+      sorted.cell_nodes[3 * k + static_cast<std::size_t>(j)] =
+          mesh.cell_nodes[3 * c + static_cast<std::size_t>(j)];
+    sorted.cell_tags[k] = mesh.cell_tags[c];
+    sorted.cell_ply[k] = mesh.cell_ply[c];
+    sorted.cell_body[k] = mesh.cell_body[c];
+    sorted.cell_fracture[k] = mesh.cell_fracture[c];
+  }
+  return sorted;
+}
+
+// Renumbers the split nodes by first use in cell order (the cells' own copies then sit together),
+// and orders the joints by their first cell.
+void renumberForLocality(SplitTopology& t) {
+  const std::size_t nn = t.original_node.size();
+  std::vector<std::int32_t> new_id(nn, -1);
+  std::int32_t next = 0;
+  for (std::int32_t& n : t.cell_nodes) {
+    std::int32_t& id = new_id[static_cast<std::size_t>(n)];
+    if (id < 0) id = next++;
+    n = id;
+  }
+  std::vector<std::int32_t> original(nn);
+  for (std::size_t n = 0; n < nn; ++n)
+    if (new_id[n] >= 0) original[static_cast<std::size_t>(new_id[n])] = t.original_node[n];
+  t.original_node = std::move(original);
+  for (std::int32_t& n : t.joint_nodes) n = new_id[static_cast<std::size_t>(n)];
+  const std::size_t nj = t.joint_cells.size() / 2;
+  std::vector<std::size_t> order(nj);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return t.joint_cells[2 * a] < t.joint_cells[2 * b];
+  });
+  std::vector<std::int32_t> cells(2 * nj), nodes(4 * nj);
+  for (std::size_t k = 0; k < nj; ++k) {
+    std::copy_n(&t.joint_cells[2 * order[k]], 2, &cells[2 * k]);
+    std::copy_n(&t.joint_nodes[4 * order[k]], 4, &nodes[4 * k]);
+  }
+  t.joint_cells = std::move(cells);
+  t.joint_nodes = std::move(nodes);
 }
 
 // A uniform variate in (0, 1) from 53 bits of a 64-bit draw: the same sequence on every
@@ -174,7 +275,14 @@ JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pendi
 
 }  // namespace
 
-SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
+SolverModel buildModel(const Scene& scene, const MeshModel& input) {
+  // With fracture zones the cells are reordered for locality (see cellsAlongMortonCurve).
+  const bool fractures =
+      scene.solver.fracture &&
+      std::any_of(input.cell_fracture.begin(), input.cell_fracture.end(), [](auto f) { return f; });
+  MeshModel sorted;
+  if (fractures) sorted = cellsAlongMortonCurve(input);
+  const MeshModel& mesh = fractures ? sorted : input;
   if (mesh.dimension != 2 || scene.geometry.dimension != SpatialDimension::Two)
     throw InputError(
         InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
@@ -238,20 +346,16 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
   };
 
   // Node splitting in the fracture zones (a plain copy of the mesh without any).
-  const bool fractures =
-      scene.solver.fracture &&
-      std::any_of(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), [](auto f) { return f; });
   SplitTopology split;
   if (fractures) {
     split = splitFractureZones(mesh.nodeCount(), mesh.cell_nodes, mesh.cell_fracture);
+    renumberForLocality(split);
   } else {
     split.cell_nodes = mesh.cell_nodes;
     split.original_node.resize(mesh.nodeCount());
     std::iota(split.original_node.begin(), split.original_node.end(), 0);
   }
-  std::vector<std::int32_t> first_copy(mesh.nodeCount() + 1, 0);
-  for (std::int32_t m : split.original_node) ++first_copy[static_cast<std::size_t>(m) + 1];
-  for (std::size_t m = 0; m < mesh.nodeCount(); ++m) first_copy[m + 1] += first_copy[m];
+  const NodeCopies copies = copiesOf(mesh.nodeCount(), split.original_node);
 
   // Nodes.
   const std::size_t nn = split.original_node.size();
@@ -331,20 +435,19 @@ SolverModel buildModel(const Scene& scene, const MeshModel& mesh) {
     const std::string key = fmt::format("geometry.supports[{}] ({})", k, s.name);
     switch (s.type) {
       case SupportType::Simple:  // a roller: the vertical displacement is held
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), first_copy, false, true);
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), copies, false, true);
         break;
       case SupportType::Clamped:
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), first_copy, true, true);
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name, key), copies, true, true);
         break;
       case SupportType::RubberStrip:
-        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name + "_base", key), first_copy, true,
+        fixDofs(nodes, requireNodeSet(mesh, "support_" + s.name + "_base", key), copies, true,
                 true);
         break;
     }
   }
   if (scene.geometry.symmetry == Symmetry::Half)
-    fixDofs(nodes, requireNodeSet(mesh, "symmetry_x", "geometry.symmetry"), first_copy, true,
-            false);
+    fixDofs(nodes, requireNodeSet(mesh, "symmetry_x", "geometry.symmetry"), copies, true, false);
 
   // The impactor's initial velocity: speed along the direction tilted `angle` from the downward
   // normal towards +x.

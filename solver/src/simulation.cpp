@@ -60,8 +60,8 @@ SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
 Simulation::Simulation(SolverModel model, SimulationSettings settings)
     : model_(std::move(model)), settings_(settings) {
   const std::size_t ndof = model_.nodes.x.size();
-  for (auto* a : {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
-                  &f_contact_t_prev_, &f_external_, &f_external_prev_})
+  for (auto* a :
+       {&f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_, &f_contact_t_prev_})
     a->assign(ndof, 0.0);
   NodeState& nodes = model_.nodes;
   for (std::size_t i = 0; i < nodes.v.size(); ++i) {
@@ -82,11 +82,6 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
     for (std::size_t j = 0; j < model_.joints.count(); ++j)
       broken_joints_ += model_.joints.broken[j];
   }
-  for (std::size_t n = 0; n < model_.nodes.count(); ++n) {
-    f_external_[2 * n] = model_.nodes.mass[n] * model_.gravity[0];
-    f_external_[2 * n + 1] = model_.nodes.mass[n] * model_.gravity[1];
-  }
-  f_external_prev_ = f_external_;
   ledger_.kinetic = kineticEnergy(model_.nodes.mass, model_.nodes.v, model_.nodes.v, 2);
   ledger_.initial_total = ledger_.kinetic;
 }
@@ -192,6 +187,7 @@ void Simulation::advanceNodes() {
   NodeState& n = model_.nodes;
   const ElementState& el = model_.elements;
   const double dt = settings_.dt;
+  const double gravity[2] = {model_.gravity[0], model_.gravity[1]};
   const bool book = !first_step_;
   constexpr std::ptrdiff_t kBlocks = 64;
   enum {
@@ -238,19 +234,22 @@ void Simulation::advanceNodes() {
         double v2 = 0.0, s2 = 0.0;
         for (std::size_t d = 0; d < 2; ++d) {
           const std::size_t i = 2 * node + d;
-          f_internal_[i] = gathered[d];
-          const double total = f_internal_[i] + joint_gathered[d] + f_contact_n_[i] +
-                               f_contact_t_[i] + f_external_[i];
+          // Gravity is the only external load: m g, the same at every step.
+          const double external = n.mass[node] * gravity[d];
+          const double total =
+              gathered[d] + joint_gathered[d] + f_contact_n_[i] + f_contact_t_[i] + external;
           if (book) {
             const double dx = n.x[i] - x_prev_[i];
-            sum[kInternal] += dx * (f_internal_prev_[i] + f_internal_[i]);
+            sum[kInternal] += dx * (f_internal_prev_[i] + gathered[d]);
             if (joints) sum[kJoint] += dx * (f_joint_prev_[i] + joint_gathered[d]);
             sum[kContactN] += dx * (f_contact_n_prev_[i] + f_contact_n_[i]);
             sum[kContactT] += dx * (f_contact_t_prev_[i] + f_contact_t_[i]);
-            sum[kExternal] += dx * (f_external_prev_[i] + f_external_[i]);
+            sum[kExternal] += dx * 2.0 * external;
             // A driven dof's reaction balances the other forces on it (R = -f): external work.
             if (n.fixed[i] && n.fixed_velocity[i] != 0.0) sum[kReaction] += dx * (n.f[i] + total);
           }
+          // This step's forces become the previous ones, in place: each dof is its own node's.
+          f_internal_prev_[i] = gathered[d];
           if (joints) f_joint_prev_[i] = joint_gathered[d];
           x_prev_[i] = n.x[i];
           v_prev_[i] = n.v[i];
@@ -362,7 +361,6 @@ std::optional<StopReason> Simulation::step() {
   computeContact();
   advanceNodes();
   // This step's forces become the previous ones (the next step overwrites the current arrays).
-  std::swap(f_internal_prev_, f_internal_);
   std::swap(f_contact_n_prev_, f_contact_n_);
   std::swap(f_contact_t_prev_, f_contact_t_);
   if (!std::isfinite(ledger_.kinetic)) {
@@ -426,9 +424,8 @@ std::size_t Simulation::memoryBytes() const {
        bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
        bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) + bytesOf(model_.node_tags) +
        bytesOf(model_.impactor_nodes);
-  for (const auto* v :
-       {&f_internal_, &f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
-        &f_contact_t_prev_, &f_external_, &f_external_prev_, &x_prev_, &v_prev_})
+  for (const auto* v : {&f_internal_prev_, &f_contact_n_, &f_contact_n_prev_, &f_contact_t_,
+                        &f_contact_t_prev_, &x_prev_, &v_prev_})
     b += bytesOf(*v);
   b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) +
        bytesOf(couple_forces_);

@@ -1,5 +1,6 @@
 // Whole-step benchmark of the explicit solver: a 2D laminate (laminate_2d_ball geometry) with the
-// impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads. Prints
+// impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads, elastic (joints 0)
+// and with joint elements on every edge within 10 mm of the impact (joints 1). Prints
 // triangle-steps per second, each phase's share, NBS detection time per element and memory per
 // triangle (the capacities of the solver's arrays). A figure, not a timed test: run
 // build/bin/bench_solver on a Release build.
@@ -23,7 +24,20 @@ namespace {
 
 using namespace fdem;
 
-std::string sceneText(double fine_mm) {
+std::string sceneText(double fine_mm, bool joints) {
+  const std::string fracture = joints ? R"(
+  fracture: [{plies: [outer, interlayer, inner], radius: 10 mm}])"
+                                      : "";
+  const std::string glass_fracture =
+      joints ? ", fracture: {tensile_strength: 45 MPa, fracture_energy_I: 8 J/m2, "
+               "internal_friction: 0.5}"
+             : "";
+  const std::string pvb_fracture =
+      joints ? "\n    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}" : "";
+  const std::string interfaces =
+      joints ? "interfaces: [{between: [glass, pvb], bond: {tensile_strength: 8 MPa, "
+               "fracture_energy_I: 600 J/m2}}]\n"
+             : "";
   return fmt::format(R"(name: bench
 geometry:
   dimension: 2d
@@ -37,19 +51,19 @@ impactor: {{shape: cylinder, radius: 3.97 mm, material: steel, gap: 0.0005 mm, v
 mesh:
   element_size: 2 mm
   impact_zone: {{radius: 10 mm, element_size: {} mm, transition: 25 mm}}
-  checks: {{downgrade: [cohesive_zone]}}
+  checks: {{downgrade: [cohesive_zone]}}{}
 materials:
-  glass: {{E: 70 GPa, nu: 0.22, density: 2500 kg/m3}}
+  glass: {{E: 70 GPa, nu: 0.22, density: 2500 kg/m3{}}}
   pvb:
     model: viscoelastic
     density: 1100 kg/m3
     bulk_modulus: 2 GPa
     long_term_shear_modulus: 0.69 MPa
-    prony: [{{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}}]
+    prony: [{{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}}]{}
   steel: {{E: 210 GPa, nu: 0.3, density: 7850 kg/m3}}
-solver: {{contact: {{penalty_factor: 10, friction: 0.1}}}}
+{}solver: {{contact: {{penalty_factor: 10, friction: 0.1}}}}
 )",
-                     fine_mm);
+                     fine_mm, fracture, glass_fracture, pvb_fracture, interfaces);
 }
 
 struct Case {
@@ -58,14 +72,15 @@ struct Case {
 };
 
 // Meshing a million triangles takes gmsh ~20 s: each size is meshed once.
-const Case& meshedCase(int fine_um) {
-  static std::map<int, std::unique_ptr<Case>> cache;
-  auto& slot = cache[fine_um];
+const Case& meshedCase(int fine_um, bool joints) {
+  static std::map<std::pair<int, bool>, std::unique_ptr<Case>> cache;
+  auto& slot = cache[{fine_um, joints}];
   if (!slot) {
     slot = std::make_unique<Case>();
-    slot->scene = parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0), "bench.yaml"));
-    const auto msh =
-        std::filesystem::temp_directory_path() / fmt::format("fdem_bench_solver_{}.msh", fine_um);
+    slot->scene =
+        parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0, joints), "bench.yaml"));
+    const auto msh = std::filesystem::temp_directory_path() /
+                     fmt::format("fdem_bench_solver_{}_{}.msh", fine_um, joints ? 1 : 0);
     preprocess::meshScene(slot->scene, msh);
     slot->mesh = solver::readMesh(msh);
   }
@@ -75,7 +90,8 @@ const Case& meshedCase(int fine_um) {
 void BM_Step(benchmark::State& state) {
   const int fine_um = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const Case& c = meshedCase(fine_um);
+  const bool joints = state.range(2) != 0;
+  const Case& c = meshedCase(fine_um, joints);
   omp_set_num_threads(threads);
   solver::SolverModel model = solver::buildModel(c.scene, c.mesh);
   const solver::SimulationSettings settings = solver::settingsFor(c.scene, model);
@@ -95,6 +111,7 @@ void BM_Step(benchmark::State& state) {
       static_cast<double>(elements) * static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["bytes_per_triangle"] = memory / static_cast<double>(elements);
   state.counters["couples"] = static_cast<double>(sim.couples());
+  state.counters["joints"] = static_cast<double>(sim.model().joints.count());
   double total = 0;
   std::map<std::string, double> phase;
   for (const auto& [label, e] : sim.timers().entries()) {
@@ -112,8 +129,9 @@ void BM_Step(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Step)
-    ->ArgsProduct({{300, 75, 24}, {1, 2}})
-    ->ArgNames({"fine_um", "threads"})
+    ->ArgsProduct({{300, 75, 24}, {1, 2}, {0}})
+    ->ArgsProduct({{300, 75}, {1, 2}, {1}})
+    ->ArgNames({"fine_um", "threads", "joints"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0)
     ->UseRealTime();

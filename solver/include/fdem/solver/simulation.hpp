@@ -80,9 +80,8 @@ class Simulation {
   PhaseTimers timers_;
 
   // Force arrays at this step and the last (for the trapezoidal work), and the last displacement.
-  std::vector<double> f_internal_, f_internal_prev_;
+  std::vector<double> f_internal_prev_;  // element forces of the last step (updated in place)
   std::vector<double> f_contact_n_, f_contact_n_prev_, f_contact_t_, f_contact_t_prev_;
-  std::vector<double> f_external_, f_external_prev_;
   std::vector<double> x_prev_, v_prev_;
   // Joint forces gathered at the last step (overwritten in place by the node pass).
   std::vector<double> f_joint_prev_;
