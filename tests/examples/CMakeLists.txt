@@ -4,7 +4,7 @@ set(FDEM $<TARGET_FILE:fdem>)
 set(CASE ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh)
 set(OUT ${CMAKE_BINARY_DIR}/test-out)
 
-foreach(example laminate_2d_ball laminate_3d_plate)
+foreach(example laminate_2d_ball laminate_3d_plate laminate_interlayer_stiff)
   add_test(NAME example_${example}_mesh
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
                    ${CMAKE_SOURCE_DIR}/examples/${example}.yaml ${OUT}/${example})
@@ -61,8 +61,18 @@ add_test(NAME example_laminate_2d_ball_fractures
 add_test(NAME example_laminate_2d_ball_cracks
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_cracks.sh ${OUT}/ball_default/results outer inner)
 set_tests_properties(example_laminate_2d_ball_cracks PROPERTIES DEPENDS example_laminate_2d_ball_fractures)
+add_test(NAME example_laminate_interlayer_stiff_solve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_interlayer_stiff.yaml
+                 ${OUT}/stiff_solve 1e-2
+                 "s/element_size: 0.15 mm, transition: 20 mm/element_size: 0.3 mm, transition: 15 mm/"
+                 "s/end_time: 20 us/end_time: 12 us/")
+add_test(NAME example_laminate_interlayer_stiff_cracks
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_cracks.sh ${OUT}/stiff_solve/results outer)
+set_tests_properties(example_laminate_interlayer_stiff_cracks PROPERTIES DEPENDS
+                     example_laminate_interlayer_stiff_solve)
 set_tests_properties(example_laminate_2d_ball_solve example_hertz_cylinder_2d_solve
-                     example_laminate_2d_ball_fractures PROPERTIES TIMEOUT 900)
+                     example_laminate_2d_ball_fractures example_laminate_interlayer_stiff_solve
+                     PROPERTIES TIMEOUT 900)
 
 # Bad input to `fdem solve`: exit 2, the problem named, nothing written.
 set(SMALL ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml)
