@@ -17,18 +17,14 @@
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
+#include "small_fracturing.hpp"
 
 namespace fdem::solver {
 namespace {
 
 Scene fracturingScene() {
-  std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/data/small_2d.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string off = "  fracture: false";
-  text.replace(text.find(off), off.size(), "  fracture: true");
-  return parseScene(InputDocument::fromString(text, "small_2d_fracturing.yaml"));
+  return parseScene(
+      InputDocument::fromString(testing::smallFracturingSceneText(), "small_2d_fracturing.yaml"));
 }
 
 struct Outcome {

@@ -16,19 +16,14 @@
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
+#include "small_fracturing.hpp"
 #include "structured.hpp"
 
 namespace fdem::solver {
 namespace {
 
 std::string smallFracturing() {
-  std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/data/small_2d.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string off = "  fracture: false";
-  text.replace(text.find(off), off.size(), "  fracture: true");
-  return text;
+  return testing::smallFracturingSceneText();
 }
 
 void replaceOnce(std::string& text, const std::string& from, const std::string& to) {
