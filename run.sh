@@ -16,7 +16,12 @@ if grep -Eq '^\s*dimension:\s*2d' "$scene"; then
 fi
 echo
 echo "outputs of $name:"
-for f in "$out"/mesh/* "$out"/results/frames.pvd "$out"/results/*.csv "$out"/results/run.json; do
+for f in "$out"/mesh/* "$out"/results/frames.pvd "$out"/results/cracks.pvd "$out"/results/cracks.vtu \
+         "$out"/results/*.csv "$out"/results/run.json; do
   [[ -e "$f" ]] && echo "  $f"
 done
-echo "open $out/mesh/mesh_preview.vtu and $out/results/frames.pvd in ParaView"
+if [[ -e "$out/results/cracks.pvd" ]]; then
+  echo "open $out/results/frames.pvd (colour by fragment) and $out/results/cracks.pvd in ParaView"
+else
+  echo "open $out/mesh/mesh_preview.vtu and $out/results/frames.pvd in ParaView"
+fi
