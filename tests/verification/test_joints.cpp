@@ -1,8 +1,9 @@
 // Joint elements in the solver: node splitting's topology, the patch test across unbroken joints
-// (error of order E/p, falling as p grows), V8 (a bar broken at one joint dissipates G times its
-// cross-section in the ledger), fragments and mass after the break, and thread independence.
+// (error of order E/p, falling as p grows), V8 (broken joints dissipate G times their area in the
+// ledger), fragments and mass after the break, and V9 (the speed of a running mode-I crack).
+// Thread independence with joints is tested on a whole fracturing impact
+// (test_fracturing_impact): these models are too small to run in parallel.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -247,17 +248,6 @@ TEST(V8FractureEnergy, BrokenJointsDissipateGTimesTheirArea) {
   EXPECT_LT(r.unbroken, 0.01 * r.expected);
   EXPECT_LT(r.balance, 0.01);
   EXPECT_NEAR(r.mass_after, r.mass_before, 1e-14 * r.mass_before);
-}
-
-TEST(V8FractureEnergy, OneAndTwoThreadsGiveTheSameBits) {
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const BarResult one = pullBarApart();
-  omp_set_num_threads(2);
-  const BarResult two = pullBarApart();
-  omp_set_num_threads(threads);
-  EXPECT_EQ(one.fracture, two.fracture);
-  EXPECT_TRUE(one.x == two.x);
 }
 
 }  // namespace
