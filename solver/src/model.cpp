@@ -195,6 +195,7 @@ struct PendingJointMaterial {
   JointParams params;
   std::string key;  // the scene key of its fracture properties, for messages
   double penalty_factor = 0.0;
+  const FractureProperties* properties = nullptr;  // in the scene
 };
 
 PendingJointMaterial jointMaterialFor(const Scene& scene, const std::string& a,
@@ -240,6 +241,7 @@ PendingJointMaterial jointMaterialFor(const Scene& scene, const std::string& a,
   p.fracture_energy_II = f->fracture_energy_II;
   p.penalty = f->penalty_factor * stiffness;
   pending.penalty_factor = f->penalty_factor;
+  pending.properties = f;
   p.softening = f->softening == Softening::Linear        ? SofteningKind::Linear
                 : f->softening == Softening::Exponential ? SofteningKind::Exponential
                                                          : SofteningKind::Munjiza;
@@ -524,23 +526,17 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
       double& l = longest[static_cast<std::size_t>(joints.material[j])];
       l = std::max(l, joints.length0[j]);
     }
-    for (std::size_t k = 0; k < pending.size(); ++k)
+    std::vector<const FractureProperties*> properties;
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      properties.push_back(pending[k].properties);
       model.joint_materials.push_back(
           finishJointMaterial(scene, std::move(pending[k]), longest[k]));
+    }
     // Weibull strengths: one seeded stream per joint material, drawn in joint order.
     for (std::size_t k = 0; k < model.joint_materials.size(); ++k) {
       const JointMaterial& jm = model.joint_materials[k];
       if (jm.weibull_modulus <= 0.0) continue;
-      const FractureProperties* f = nullptr;
-      if (jm.kind == JointKind::Interface) {
-        for (const InterfaceSpec& i : scene.interfaces)
-          if (std::min(i.materials[0], i.materials[1]) + "/" +
-                  std::max(i.materials[0], i.materials[1]) ==
-              jm.name)
-            f = &i.bond;
-      } else {
-        f = &*scene.material(jm.name).fracture;
-      }
+      const FractureProperties* f = properties[k];
       std::seed_seq seq{static_cast<std::uint64_t>(f->weibull_seed), static_cast<std::uint64_t>(k)};
       std::mt19937_64 rng(seq);
       for (std::size_t j = 0; j < nj; ++j) {

@@ -71,10 +71,7 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
   const std::vector<double>& x = model.nodes.x;
   std::vector<std::size_t> shown;
   for (std::size_t k = 0; k < j.count(); ++k) {
-    double d = j.broken[k] ? 1.0 : 0.0;
-    for (int g = 0; g < JointState::kPoints; ++g)
-      d = std::max(d, j.damage[JointState::kPoints * k + static_cast<std::size_t>(g)]);
-    if (d > 0.0) shown.push_back(k);
+    if (jointDamage(j, k) > 0.0) shown.push_back(k);
   }
   const auto n = static_cast<vtkIdType>(shown.size());
   vtkNew<vtkPoints> points;
@@ -101,11 +98,8 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
     points->SetPoint(2 * c + 1, mid(1, 2, 0), mid(1, 2, 1), 0.0);
     const vtkIdType ids[2] = {2 * c, 2 * c + 1};
     grid->InsertNextCell(VTK_LINE, 2, ids);
-    double d = j.broken[k] ? 1.0 : 0.0;
-    for (int g = 0; g < JointState::kPoints; ++g)
-      d = std::max(d, j.damage[JointState::kPoints * k + static_cast<std::size_t>(g)]);
     break_time->SetValue(c, j.break_time[k]);
-    damage->SetValue(c, d);
+    damage->SetValue(c, jointDamage(j, k));
     dissipated->SetValue(c, j.dissipated[k]);
     mode->SetValue(c, j.mode[k]);
     kind->SetValue(

@@ -86,8 +86,6 @@ double elasticOmegaSquared(const SolverModel& model) {
     // length w h) between the two faces, the same in opening and sliding (the initial slopes of
     // the law are both p / h).
     const JointState& jt = model.joints;
-    constexpr double kInvSqrt3 = 0.57735026918962576451;
-    const double xi[2] = {0.5 - 0.5 * kInvSqrt3, 0.5 + 0.5 * kInvSqrt3};
     for (std::size_t j = 0; j < jt.count(); ++j) {
       if (jt.broken[j]) continue;
       const std::int32_t* nd = &jt.nodes[4 * j];
@@ -95,9 +93,9 @@ double elasticOmegaSquared(const SolverModel& model) {
       // directions, a bound on the safe side.
       const JointConstants& jc =
           model.joint_materials[static_cast<std::size_t>(jt.material[j])].constants;
-      const double k =
-          0.5 * model.depth * jc.penalty * (jc.friction > 0.0 ? 1.0 + kFrictionStickShare : 1.0);
-      for (double t : xi) {
+      const double k = kJointGaussWeight * model.depth * jc.penalty *
+                       (jc.friction > 0.0 ? 1.0 + kFrictionStickShare : 1.0);
+      for (double t : kJointGaussPoint) {
         const double w[4] = {-(1.0 - t), -t, t, 1.0 - t};  // relative motion B - A at the point
         for (int d = 0; d < 2; ++d) {
           double rel = 0.0;

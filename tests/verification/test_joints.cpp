@@ -91,6 +91,25 @@ TEST(NodeSplitting, ZoneElementsOwnTheirNodesAndEveryZoneEdgeHasAJoint) {
   EXPECT_EQ(labelFragments(model.nodes.count(), model.elements.nodes, model.joints, fragment), 1u);
 }
 
+TEST(NodeSplitting, WeibullStrengthsAreSeededAndFollowTheModulus) {
+  MeshModel mesh = testing::structuredStrip(8e-3, 2e-3, 40, 10);
+  std::fill(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), 1);
+  auto strengths = [&](int seed) {
+    const Scene scene = testing::stripScene(
+        8e-3, 2e-3, "plane_strain", "",
+        fracturingGlass(50, ", weibull_modulus: 6, weibull_seed: " + std::to_string(seed)));
+    return buildModel(scene, mesh).joints.strength;
+  };
+  const std::vector<double> a = strengths(3), again = strengths(3), other = strengths(4);
+  EXPECT_EQ(a, again);  // reproducible
+  EXPECT_NE(a, other);  // the seed matters
+  double mean = 0.0;
+  for (double x : a) mean += x / static_cast<double>(a.size());
+  // x = (-ln(1 - u))^(1/m) has the mean Gamma(1 + 1/m) = 0.9277 for m = 6.
+  EXPECT_NEAR(mean, std::tgamma(1.0 + 1.0 / 6.0), 0.02);
+  EXPECT_GT(a.size(), 1000u);
+}
+
 // Nodal forces (elements plus joints) at positions x, velocities zero.
 std::vector<double> totalForce(SolverModel& m, const std::vector<double>& x) {
   const std::vector<double> zero(x.size(), 0.0);

@@ -28,11 +28,6 @@ void JointState::resize(std::size_t n) {
 
 namespace {
 
-// Gauss points on [0, 1] and their weight (per unit length).
-constexpr double kInvSqrt3 = 0.57735026918962576451;
-constexpr std::array<double, 2> kPoint = {0.5 - 0.5 * kInvSqrt3, 0.5 + 0.5 * kInvSqrt3};
-constexpr double kWeight = 0.5;
-
 struct JointResult {
   double stored = 0.0;
   bool broke = false;
@@ -43,6 +38,15 @@ struct JointResult {
 struct JointFrame {
   double ex, ey, nx, ny, h;
   double o0, o1, s0, s1;
+
+  // Position, opening and sliding at Gauss point g (linear between the ends).
+  struct Point {
+    double xi, opening, sliding;
+  };
+  Point at(int g) const {
+    const double xi = kJointGaussPoint[g];
+    return {xi, (1.0 - xi) * o0 + xi * o1, (1.0 - xi) * s0 + xi * s1};
+  }
 };
 
 JointFrame jointFrame(const double* x, const std::int32_t* nd, double length0) {
@@ -139,13 +143,11 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
     released = true;
     return 0.0;
   }
-  const double weight = kWeight * fr.h * p.depth;
+  const double weight = kJointGaussWeight * fr.h * p.depth;
   double stored = 0.0;
   FrameForce frame;
   for (int g = 0; g < JointState::kPoints; ++g) {
-    const double xi = kPoint[static_cast<std::size_t>(g)];
-    const double o = (1.0 - xi) * fr.o0 + xi * fr.o1;
-    const double sl = (1.0 - xi) * fr.s0 + xi * fr.s1;
+    const auto [xi, o, sl] = fr.at(g);
     const std::size_t point = JointState::kPoints * j + static_cast<std::size_t>(g);
     double& anchor = s.stick[point];
     double* last = &s.last_separation[2 * point];
@@ -180,14 +182,12 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
   const JointConstants c = scaledJointConstants(
       p.materials[static_cast<std::size_t>(s.material[j])].constants, s.length0[j], s.strength[j]);
   const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
-  const double weight = kWeight * fr.h * p.depth;
+  const double weight = kJointGaussWeight * fr.h * p.depth;
   double stored = 0.0;
   bool all_broken = true;
   FrameForce frame;
   for (int g = 0; g < JointState::kPoints; ++g) {
-    const double xi = kPoint[static_cast<std::size_t>(g)];
-    const double o = (1.0 - xi) * fr.o0 + xi * fr.o1;
-    const double sl = (1.0 - xi) * fr.s0 + xi * fr.s1;
+    const auto [xi, o, sl] = fr.at(g);
     const std::size_t point = JointState::kPoints * j + static_cast<std::size_t>(g);
     double& damage = s.damage[point];
     double* last = &s.last_separation[2 * point];
@@ -224,7 +224,6 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
     s.broken[j] = 1;
     std::fill(f, f + 8, 0.0);
     bool released = false;
-    s.stored[j] = 0.0;
     s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
     return {s.stored[j], true, released};
   }
@@ -273,12 +272,17 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
   return report;
 }
 
+double jointDamage(const JointState& joints, std::size_t j) {
+  double d = joints.broken[j] ? 1.0 : 0.0;
+  for (int g = 0; g < JointState::kPoints; ++g)
+    d = std::max(d, joints.damage[JointState::kPoints * j + static_cast<std::size_t>(g)]);
+  return d;
+}
+
 void elementDamage(const JointState& joints, std::size_t element_count, std::vector<double>& out) {
   out.assign(element_count, 0.0);
   for (std::size_t j = 0; j < joints.count(); ++j) {
-    double d = joints.broken[j] ? 1.0 : 0.0;
-    for (int g = 0; g < JointState::kPoints; ++g)
-      d = std::max(d, joints.damage[JointState::kPoints * j + static_cast<std::size_t>(g)]);
+    const double d = jointDamage(joints, j);
     for (int side = 0; side < 2; ++side) {
       double& e =
           out[static_cast<std::size_t>(joints.elements[2 * j + static_cast<std::size_t>(side)])];

@@ -13,6 +13,12 @@
 
 namespace fdem::solver {
 
+// The 2 Gauss points of a joint on [0, 1] (from node 0's end to node 1's) and their weight per
+// unit length: the force kernel and the stable time step both integrate with them.
+inline constexpr double kJointGaussPoint[2] = {0.5 - 0.5 * 0.57735026918962576451,
+                                               0.5 + 0.5 * 0.57735026918962576451};
+inline constexpr double kJointGaussWeight = 0.5;
+
 // What a joint separates: a crack inside a brittle ply, the bond between two materials
 // (debonding), or the interlayer itself (tearing).
 enum class JointKind : std::uint8_t { Crack = 0, Interface = 1, Tear = 2 };
@@ -80,6 +86,9 @@ struct JointForceReport {
 // Sums run over fixed blocks: the same bits on any number of threads.
 JointForceReport computeJointForces(const JointForceParams& p, std::span<const double> x,
                                     JointState& joints, PhaseTimers* timers = nullptr);
+
+// Largest point damage of joint j, 1 once it broke.
+double jointDamage(const JointState& joints, std::size_t j);
 
 // Largest point damage of each element's joints (0 for elements with none, 1 for broken).
 void elementDamage(const JointState& joints, std::size_t element_count, std::vector<double>& out);
