@@ -6,4 +6,5 @@ target_include_directories(fdem_postprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 # (vtkXMLDataParser, used for .pvd files) with it. Eigen (the cone's line fits) stays private too.
 target_link_libraries(fdem_postprocess
   PUBLIC fdem_common
-  PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML Eigen3::Eigen fdem_warnings)
+  PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML Eigen3::Eigen nlohmann_json::nlohmann_json
+          fdem_warnings)

@@ -177,6 +177,8 @@ CrackNetwork buildCrackNetwork(std::span<const CrackSegment> segments,
       segment = next;
     }
     line.closed = node == start;
+    line.first_node = start;
+    line.last_node = node;
     line.initiation_time =
         segments[earliest].break_time >= 0.0 ? segments[earliest].break_time : -1.0;
     const CrackSegment& init = segments[earliest];
@@ -264,8 +266,10 @@ std::string_view crackClassName(CrackClass c) {
   return "other";
 }
 
-CrackClass classifyCrack(const CrackPolyline& polyline, const ImpactGeometry& impact,
-                         const ClassificationParams& params) {
+namespace {
+
+CrackClass classify(const CrackPolyline& polyline, const ImpactGeometry& impact,
+                    const ClassificationParams& params, bool cone_rule) {
   if (polyline.kind == kJointKindInterface) return CrackClass::kInterfaceDebond;
   if (polyline.kind == kJointKindTear) return CrackClass::kInterlayerTear;
   if (polyline.points.size() < 2 || polyline.layer < 0 ||
@@ -280,7 +284,7 @@ CrackClass classifyCrack(const CrackPolyline& polyline, const ImpactGeometry& im
   const double angle = polyline.angle_to_surface_deg;
   auto from_axis = [&](const Point2& p) { return p[0] - impact.x_impact; };
 
-  if (polyline.layer == 0 && !impact.plies.empty()) {
+  if (cone_rule && polyline.layer == 0 && !impact.plies.empty()) {
     const double ring = std::abs(from_axis(upper));
     const bool at_surface = std::abs(upper[1] - impact.plies[0].y_top) <= band;
     const bool at_ring = ring >= params.ring_min_factor * impact.contact_radius &&
@@ -301,12 +305,36 @@ CrackClass classifyCrack(const CrackPolyline& polyline, const ImpactGeometry& im
   return CrackClass::kOther;
 }
 
+}  // namespace
+
+CrackClass classifyCrack(const CrackPolyline& polyline, const ImpactGeometry& impact,
+                         const ClassificationParams& params) {
+  return classify(polyline, impact, params, true);
+}
+
 NetworkClasses classifyNetwork(const CrackNetwork& network, const ImpactGeometry& impact,
                                const ClassificationParams& params) {
   NetworkClasses classes;
   classes.of_polyline.reserve(network.polylines.size());
   for (const CrackPolyline& line : network.polylines) {
-    const CrackClass c = classifyCrack(line, impact, params);
+    const CrackClass c = classify(line, impact, params, true);
+    classes.of_polyline.push_back(c);
+    classes.length[c] += line.length;
+  }
+  return classes;
+}
+
+NetworkClasses classifyNetwork(const CrackNetwork& network, const ImpactGeometry& impact,
+                               std::span<const std::size_t> cone_polylines,
+                               const ClassificationParams& params) {
+  std::vector<bool> on_cone(network.polylines.size(), false);
+  for (std::size_t i : cone_polylines)
+    if (i < on_cone.size()) on_cone[i] = true;
+  NetworkClasses classes;
+  classes.of_polyline.reserve(network.polylines.size());
+  for (std::size_t i = 0; i < network.polylines.size(); ++i) {
+    const CrackPolyline& line = network.polylines[i];
+    const CrackClass c = on_cone[i] ? CrackClass::kCone : classify(line, impact, params, false);
     classes.of_polyline.push_back(c);
     classes.length[c] += line.length;
   }

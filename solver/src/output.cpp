@@ -87,6 +87,10 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
   auto kind = namedIntArray("kind", n);
   auto layer = namedIntArray("layer", n);
   auto broken = namedIntArray("broken", n);
+  // The line's ends moved by this from the reference configuration: analyses that measure
+  // against the original surfaces (crack classes, cone angle) work on points − displacement.
+  auto displacement = namedArray("displacement", 3, 2 * n);
+  const std::vector<double>& x0 = model.nodes.x0;
   for (vtkIdType c = 0; c < n; ++c) {
     const std::size_t k = shown[static_cast<std::size_t>(c)];
     const std::int32_t* nd = &j.nodes[4 * k];
@@ -96,6 +100,13 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
     };
     points->SetPoint(2 * c, mid(0, 3, 0), mid(0, 3, 1), 0.0);
     points->SetPoint(2 * c + 1, mid(1, 2, 0), mid(1, 2, 1), 0.0);
+    auto moved = [&](int a, int b, int d) {
+      const auto ia = 2 * static_cast<std::size_t>(nd[a]) + static_cast<std::size_t>(d);
+      const auto ib = 2 * static_cast<std::size_t>(nd[b]) + static_cast<std::size_t>(d);
+      return 0.5 * ((x[ia] - x0[ia]) + (x[ib] - x0[ib]));
+    };
+    displacement->SetTuple3(2 * c, moved(0, 3, 0), moved(0, 3, 1), 0.0);
+    displacement->SetTuple3(2 * c + 1, moved(1, 2, 0), moved(1, 2, 1), 0.0);
     const vtkIdType ids[2] = {2 * c, 2 * c + 1};
     grid->InsertNextCell(VTK_LINE, 2, ids);
     break_time->SetValue(c, j.break_time[k]);
@@ -113,6 +124,7 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
         static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
         static_cast<vtkDataArray*>(broken)})
     grid->GetCellData()->AddArray(a);
+  grid->GetPointData()->AddArray(displacement);
   return grid;
 }
 

@@ -1,6 +1,7 @@
 // `fdem solve`: scene + mesh -> frames, energy ledger, impactor history, run.json.
 #include <fmt/format.h>
 #include <omp.h>
+#include <filesystem>
 #include <spdlog/spdlog.h>
 
 #include "fdem/common/files.hpp"
@@ -23,7 +24,8 @@ int solveCommand(const SolveOptions& options) {
   }
   solver::RunOptions run;
   run.out_dir = options.out;
-  run.scene_file = options.scene;
+  // Absolute, so that `fdem post` finds the scene from any working directory.
+  run.scene_file = std::filesystem::absolute(options.scene).lexically_normal().string();
   run.scene_hash = sha256Hex(readFileBytes(options.scene));
   run.mesh_file = options.mesh;
   run.mesh_hash = sha256Hex(readFileBytes(options.mesh));

@@ -57,6 +57,10 @@ struct CrackPolyline {
   // parallel to it (x axis), 90° perpendicular.
   double angle_to_surface_deg = 0;
   bool closed = false;
+  // Graph nodes at its two ends (0 … CrackNetwork::node_count − 1): polylines that meet at a
+  // branch point share it.
+  std::size_t first_node = 0;
+  std::size_t last_node = 0;
 };
 
 struct CrackNetwork {
@@ -146,6 +150,12 @@ struct NetworkClasses {
   std::map<CrackClass, double> length;
 };
 NetworkClasses classifyNetwork(const CrackNetwork& network, const ImpactGeometry& impact,
+                               const ClassificationParams& params = {});
+// As above, with the cone already found (the polylines of traced flanks, traceConeFlanks): those
+// are cone and the others are classified by the rules without rule 2, so that a short piece of
+// crack near the ring is not taken for a cone on its own.
+NetworkClasses classifyNetwork(const CrackNetwork& network, const ImpactGeometry& impact,
+                               std::span<const std::size_t> cone_polylines,
                                const ClassificationParams& params = {});
 
 // The points of the polylines of one class (e.g. the cone's, for fitCone), in polyline order.

@@ -1,0 +1,136 @@
+// The analysis of one 2D results directory as `fdem post` reports it: impact summary, crack
+// network and classes, Hertzian cone, fragments, energies and back-face deflection, and the
+// report files (report.json, report.md, fragments.csv, cracks.csv) written from it.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fdem/postprocess/cone.hpp"
+#include "fdem/postprocess/crack_network.hpp"
+#include "fdem/postprocess/fragments.hpp"
+#include "fdem/postprocess/results_dir.hpp"
+
+namespace fdem::postprocess {
+
+struct RunAnalysisParams {
+  ClassificationParams classification;
+  ConeTraceParams cone;
+  // Used when the run's scene does not give post.cone_reference_angle.
+  double cone_reference_deg = 22.0;
+  int histogram_bins = 20;  // used when the scene does not give post.histogram_bins
+};
+
+struct PlyInfo {
+  std::string name;     // from the scene, or ply0, ply1, …
+  std::string material; // from the scene; empty without it
+  bool glass = false;   // density ≥ 2000 kg/m³ (glass ≈ 2500, interlayers 950–1250)
+  PlyBounds bounds;     // reference faces
+  double density = 0;   // kg/m³
+  double crack_length = 0;       // m, broken joints of kind crack in the ply
+  double first_crack_time = -1;  // s, −1 when the ply did not crack
+  // The crack front of the ply: the largest distance from the impact point of the crack joints
+  // broken by each time (one sample per broken joint, ascending in time), and its growth speed
+  // (least-squares slope over the samples; 0 when fewer than two distinct times).
+  std::vector<double> front_time, front_radius;
+  double front_speed = 0;
+  double fracture_energy = 0;  // J/m, released by the ply's crack joints
+};
+
+struct TimeSeries {
+  std::string label;
+  std::vector<double> time, value;
+};
+
+struct ImpactSummary {
+  double peak_force = 0;  // N/m, magnitude
+  double peak_time = 0;
+  double contact_start = -1;
+  double contact_end = -1;
+  bool contact_ongoing_at_end = false;
+  Point2 initial_velocity{}, final_velocity{};  // m/s
+  double impactor_mass = 0;                     // kg/m, 0 when the frames hold no impactor
+  double impactor_energy_initial = 0;           // J/m, ½ m v²
+  double impactor_energy_final = 0;
+  TimeSeries force;  // N/m against s
+};
+
+// Energies at the end of the run (J/m): the ledger's terms and the fracture energy split by
+// mechanism from the cracks file's per-joint dissipated energy.
+struct EnergySplit {
+  double glass_fracture = 0;      // kind crack, in glass plies
+  double interface_debonding = 0; // kind interface
+  double interlayer_tearing = 0;  // kind tear
+  double ledger_fracture = 0;     // energy.csv `fracture`
+  double joint_friction = 0;
+  double contact_friction = 0;
+  double material_dissipation = 0;  // damping and viscoelastic relaxation
+  double absorbed_by_target = 0;    // the impactor's kinetic energy lost
+  std::vector<TimeSeries> history;  // energy.csv columns against time
+};
+
+// The back face (the bottom of the last ply): its largest downward displacement over the frames.
+struct Deflection {
+  double max_deflection = 0;  // m, ≥ 0 (downward)
+  double time = 0;            // s, of the frame where it is reached
+  double x = 0;               // m, where
+  TimeSeries history;         // per frame, the largest downward displacement
+};
+
+struct RunAnalysis {
+  std::filesystem::path results;
+  std::size_t frame_count = 0;
+  double first_time = 0, last_time = 0;
+  bool scene_used = false;
+  double cone_reference_deg = 22.0;
+  int histogram_bins = 20;
+
+  std::vector<PlyInfo> plies;
+  ImpactGeometry impact;  // axis, contact radius, ply faces
+  double y_top = 0;       // the impacted surface
+
+  std::filesystem::path cracks_file;  // empty without a fracture zone
+  std::vector<CrackJoint> joints;     // damaged or broken
+  // The network, classes, cone and pieces are measured in the reference configuration, against
+  // the original faces (a crushed zone under the impactor moves the surface by millimetres);
+  // in the current one only for cracks files without `displacement` (older results).
+  bool cracks_in_reference = false;
+  std::vector<CrackSegment> broken;  // broken joints, in that configuration
+  CrackNetwork network;
+  NetworkClasses classes;
+  std::vector<double> polyline_speed;  // m/s per polyline (crackFront), 0 when not measurable
+  ConeFit cone;
+
+  ResultsFrame last_frame;
+  FragmentSummary fragments;
+  MassCheck mass;
+  std::vector<double> glass_sizes;  // m, equivalent diameters of the glass pieces
+  SizeHistogram histogram;
+  WeibullFit weibull;
+  PowerLawFit power_law;
+
+  ImpactSummary impact_summary;
+  EnergySplit energy;
+  Deflection deflection;
+};
+
+// Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
+// run.json with its scene when present). Throws InputError naming the file (and array or
+// column) for a directory that is empty, incomplete or malformed.
+RunAnalysis analyseRun(const std::filesystem::path& results, const RunAnalysisParams& params = {});
+
+// A picture the report shows: file name relative to the report directory, and its caption.
+struct ReportPicture {
+  std::string file;
+  std::string caption;
+};
+
+std::string reportJson(const RunAnalysis& analysis, const std::vector<ReportPicture>& pictures);
+std::string reportMarkdown(const RunAnalysis& analysis, const std::vector<ReportPicture>& pictures,
+                           const std::string& pictures_note);
+std::string fragmentsCsv(const RunAnalysis& analysis);
+std::string cracksCsv(const RunAnalysis& analysis);
+
+}  // namespace fdem::postprocess

@@ -1,0 +1,387 @@
+// The analysis of a results directory and the report files written from it (see run_report.hpp).
+// Everything comes from the files through the VTK readers and the CSV/JSON parsers; the scene is
+// used, when run.json names one that still loads, only for names and reference values.
+#include "fdem/postprocess/run_report.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+
+#include "fdem/common/error.hpp"
+#include "fdem/common/files.hpp"
+#include "fdem/common/scene.hpp"
+#include "fdem/postprocess/vtu_reader.hpp"
+
+namespace fdem::postprocess {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double kGlassDensityThreshold = 2000.0;  // kg/m³: glass ≈ 2500, interlayers ≤ 1250
+constexpr double kContactThreshold = 1e-3;         // of the peak force: in contact
+
+// The scene the results came from, when run.json names it and it still loads.
+std::optional<Scene> sceneOfRun(const json& run, const fs::path& results) {
+  if (!run.contains("scene") || !run["scene"].is_object() || !run["scene"].contains("file") ||
+      !run["scene"]["file"].is_string())
+    return std::nullopt;
+  const fs::path file = run["scene"]["file"].get<std::string>();
+  for (const fs::path& candidate :
+       {file, results / file, results.parent_path() / file.filename()}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(candidate, ec)) continue;
+    try {
+      return loadScene(candidate.string());
+    } catch (const std::exception& e) {
+      spdlog::warn("the scene {} does not load ({}); going on without it", candidate.string(),
+                   e.what());
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+// Densities by ply and by body from the scene: body 0 the laminate, then the rubber strips in
+// scene order, then the impactor (docs/output.md, `body`).
+DensityFallback densitiesOfScene(const Scene& scene) {
+  DensityFallback fallback;
+  for (const Ply& ply : scene.geometry.plies)
+    fallback.by_ply.push_back(scene.material(ply.material).density);
+  fallback.by_body.push_back(0.0);
+  for (const Support& s : scene.geometry.supports)
+    if (s.type == SupportType::RubberStrip) fallback.by_body.push_back(scene.material(s.material).density);
+  if (scene.impactor.present) fallback.by_body.push_back(scene.material(scene.impactor.material).density);
+  return fallback;
+}
+
+double leastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() < 2 || x.front() == x.back()) return 0.0;
+  double mean_x = 0, mean_y = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    mean_x += x[i];
+    mean_y += y[i];
+  }
+  mean_x /= static_cast<double>(x.size());
+  mean_y /= static_cast<double>(x.size());
+  double covariance = 0, variance = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    covariance += (x[i] - mean_x) * (y[i] - mean_y);
+    variance += (x[i] - mean_x) * (x[i] - mean_x);
+  }
+  return variance > 0 ? covariance / variance : 0.0;
+}
+
+double finiteOr(double value, double fallback) {
+  return std::isfinite(value) ? value : fallback;
+}
+
+void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame& first) {
+  const auto time = impactor.column("time");
+  const auto force_x = impactor.column("force_x");
+  const auto force_y = impactor.column("force_y");
+  const auto velocity_x = impactor.column("velocity_x");
+  const auto velocity_y = impactor.column("velocity_y");
+  if (time.empty()) throw InputError(impactor.path.string(), "has no samples");
+  ImpactSummary& s = a.impact_summary;
+  s.force.label = "contact force";
+  s.force.time = time;
+  s.peak_time = time.front();
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    const double f = std::hypot(force_x[i], force_y[i]);
+    s.force.value.push_back(f);
+    if (f > s.peak_force) {
+      s.peak_force = f;
+      s.peak_time = time[i];
+    }
+  }
+  for (std::size_t i = 0; i < time.size(); ++i)
+    if (s.peak_force > 0 && s.force.value[i] > kContactThreshold * s.peak_force) {
+      if (s.contact_start < 0) s.contact_start = time[i];
+      s.contact_end = time[i];
+    }
+  s.contact_ongoing_at_end =
+      s.peak_force > 0 && s.force.value.back() > kContactThreshold * s.peak_force;
+  s.initial_velocity = {velocity_x.front(), velocity_y.front()};
+  s.final_velocity = {velocity_x.back(), velocity_y.back()};
+  // The impactor is the last body and lies outside the laminate (docs/output.md, `body`).
+  int impactor_body = 0;
+  for (std::size_t c = 0; c < first.body.size(); ++c)
+    if (first.mesh.ply[c] < 0) impactor_body = std::max(impactor_body, first.body[c]);
+  if (impactor_body > 0)
+    for (std::size_t c = 0; c < first.body.size(); ++c)
+      if (first.body[c] == impactor_body) s.impactor_mass += first.mesh.cell_mass[c];
+  auto kinetic = [&](const Point2& v) { return 0.5 * s.impactor_mass * (v[0] * v[0] + v[1] * v[1]); };
+  s.impactor_energy_initial = kinetic(s.initial_velocity);
+  s.impactor_energy_final = kinetic(s.final_velocity);
+}
+
+void analyseEnergy(RunAnalysis& a, const CsvTable& energy) {
+  EnergySplit& e = a.energy;
+  auto last = [&](const char* column) {
+    if (!energy.hasColumn(column)) return 0.0;
+    const auto values = energy.column(column);
+    return values.empty() ? 0.0 : finiteOr(values.back(), 0.0);
+  };
+  e.ledger_fracture = last("fracture");
+  e.joint_friction = last("joint_friction");
+  e.contact_friction = last("friction");
+  e.material_dissipation = last("dissipated");
+  e.absorbed_by_target =
+      a.impact_summary.impactor_energy_initial - a.impact_summary.impactor_energy_final;
+  for (const auto& j : a.joints) {
+    const double w = finiteOr(j.dissipated, 0.0);
+    if (j.segment.kind == kJointKindInterface) {
+      e.interface_debonding += w;
+    } else if (j.segment.kind == kJointKindTear) {
+      e.interlayer_tearing += w;
+    } else {
+      e.glass_fracture += w;
+      const int p = j.segment.layer;
+      if (p >= 0 && static_cast<std::size_t>(p) < a.plies.size())
+        a.plies[static_cast<std::size_t>(p)].fracture_energy += w;
+    }
+  }
+  const auto time = energy.column("time");
+  for (const auto& name : energy.header) {
+    if (name == "time" || name == "balance_error") continue;
+    e.history.push_back({name, time, energy.column(name)});
+  }
+}
+
+// The back face: the bottom of the last ply, found on the first frame's reference positions.
+void analyseDeflection(RunAnalysis& a, const std::vector<PvdEntry>& entries,
+                       const ResultsFrame& first, const DensityFallback* fallback) {
+  const PlyBounds& back = a.plies.back().bounds;
+  const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
+  std::vector<bool> on_back(first.reference_points.size(), false);
+  const int last_ply = static_cast<int>(a.plies.size()) - 1;
+  for (std::size_t c = 0; c < first.mesh.triangles.size(); ++c)
+    if (first.mesh.ply[c] == last_ply)
+      for (auto node : first.mesh.triangles[c]) {
+        const auto n = static_cast<std::size_t>(node);
+        if (std::abs(first.reference_points[n][1] - back.y_bottom) <= tolerance) on_back[n] = true;
+      }
+  Deflection& d = a.deflection;
+  d.history.label = "back-face deflection";
+  for (std::size_t f = 0; f < entries.size(); ++f) {
+    const ResultsFrame frame =
+        f == 0 ? first : readResultsFrame(entries[f].file, fallback);
+    if (frame.displacement.size() != on_back.size())
+      throw InputError(entries[f].file.string(),
+                       fmt::format("has {} points, the first frame {}", frame.displacement.size(),
+                                   on_back.size()));
+    double largest = 0, where = 0;
+    for (std::size_t n = 0; n < on_back.size(); ++n)
+      if (on_back[n] && -frame.displacement[n][1] > largest) {
+        largest = -frame.displacement[n][1];
+        where = frame.reference_points[n][0];
+      }
+    d.history.time.push_back(entries[f].time);
+    d.history.value.push_back(largest);
+    if (largest > d.max_deflection) {
+      d.max_deflection = largest;
+      d.time = entries[f].time;
+      d.x = where;
+    }
+    if (f + 1 == entries.size()) a.last_frame = frame;
+  }
+}
+
+void analyseCracks(RunAnalysis& a, const RunAnalysisParams& params) {
+  for (const auto& j : a.joints)
+    if (j.broken) a.broken.push_back(a.cracks_in_reference ? j.reference : j.segment);
+  a.network = buildCrackNetwork(a.broken);
+  const ConeTrace trace = traceConeFlanks(a.network, a.impact, params.cone);
+  a.cone = trace.fit;
+  a.classes = classifyNetwork(a.network, a.impact, trace.polylines(), params.classification);
+  a.polyline_speed.reserve(a.network.polylines.size());
+  for (const auto& line : a.network.polylines) {
+    const CrackFront front = crackFront(line, a.broken);
+    a.polyline_speed.push_back(front.valid ? front.speed : 0.0);
+  }
+  for (const auto& [layer_kind, length] : a.network.length_by_layer_kind)
+    if (layer_kind.second == kJointKindCrack && layer_kind.first >= 0 &&
+        static_cast<std::size_t>(layer_kind.first) < a.plies.size())
+      a.plies[static_cast<std::size_t>(layer_kind.first)].crack_length += length;
+  // Crack fronts: the farthest broken crack joint from the impact point, in break-time order.
+  std::vector<std::vector<std::pair<double, double>>> by_ply(a.plies.size());
+  for (const auto& s : a.broken) {
+    if (s.kind != kJointKindCrack || s.layer < 0 ||
+        static_cast<std::size_t>(s.layer) >= a.plies.size() || s.break_time < 0)
+      continue;
+    const double mx = 0.5 * (s.a[0] + s.b[0]) - a.impact.x_impact;
+    const double my = 0.5 * (s.a[1] + s.b[1]) - a.y_top;
+    by_ply[static_cast<std::size_t>(s.layer)].emplace_back(s.break_time, std::hypot(mx, my));
+  }
+  for (std::size_t p = 0; p < a.plies.size(); ++p) {
+    auto& samples = by_ply[p];
+    std::sort(samples.begin(), samples.end());
+    PlyInfo& ply = a.plies[p];
+    double farthest = -1;
+    for (const auto& [t, r] : samples)
+      if (r > farthest) {
+        farthest = r;
+        ply.front_time.push_back(t);
+        ply.front_radius.push_back(r);
+      }
+    if (!samples.empty()) ply.first_crack_time = samples.front().first;
+    ply.front_speed = leastSquaresSlope(ply.front_time, ply.front_radius);
+  }
+}
+
+void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
+  std::vector<bool> glass;
+  for (const auto& p : a.plies) glass.push_back(p.glass);
+  // Cut edges are found where the broken joints lie, in the configuration of the joint lines.
+  FragmentMesh cut_mesh = a.last_frame.mesh;
+  if (a.cracks_in_reference) cut_mesh.points = a.last_frame.reference_points;
+  const PieceLabels labels = labelPiecesFromCracks(cut_mesh, a.broken, glass);
+  a.fragments = analyseFragments(a.last_frame.mesh, glass, &labels);
+  const FragmentSummary reference = analyseFragments(first.mesh, glass);
+  a.mass = checkMassConservation(a.fragments.total_mass, reference.total_mass);
+  for (const auto& piece : a.fragments.pieces)
+    if (piece.brittle && piece.equivalent_diameter > 0)
+      a.glass_sizes.push_back(piece.equivalent_diameter);
+  a.histogram = sizeHistogram(a.glass_sizes, a.histogram_bins);
+  a.weibull = fitWeibull(a.glass_sizes);
+  a.power_law = fitPowerLaw(a.glass_sizes);
+}
+
+}  // namespace
+
+RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params) {
+  std::error_code ec;
+  if (!fs::is_directory(results, ec))
+    throw InputError(results.string(), "is not a directory (the results of `fdem solve`)");
+  if (fs::is_empty(results, ec))
+    throw InputError(results.string(), "is empty: no frames.pvd (run `fdem solve` first)");
+  const fs::path pvd = results / "frames.pvd";
+  if (!fs::exists(pvd))
+    throw InputError(pvd.string(), "is missing (the collection of frames `fdem solve` writes)");
+  const auto entries = readPvd(pvd);
+  if (entries.empty()) throw InputError(pvd.string(), "lists no frames");
+  for (const auto& entry : entries)
+    if (!fs::is_regular_file(entry.file))
+      throw InputError(pvd.string(),
+                       fmt::format("lists {}, which is missing", entry.file.string()));
+
+  RunAnalysis a;
+  a.results = results;
+  a.frame_count = entries.size();
+  a.first_time = entries.front().time;
+  a.last_time = entries.back().time;
+
+  json run = json::object();
+  if (const fs::path run_file = results / "run.json"; fs::exists(run_file)) {
+    try {
+      run = json::parse(readFileBytes(run_file));
+    } catch (const json::exception& e) {
+      throw InputError(run_file.string(), fmt::format("is not valid JSON: {}", e.what()));
+    }
+  }
+  const std::optional<Scene> scene = sceneOfRun(run, results);
+  std::optional<DensityFallback> fallback;
+  if (scene) fallback = densitiesOfScene(*scene);
+  const DensityFallback* density_fallback = fallback ? &*fallback : nullptr;
+
+  const ResultsFrame first = readResultsFrame(entries.front().file, density_fallback);
+  int ply_count = 0;
+  for (int p : first.mesh.ply) ply_count = std::max(ply_count, p + 1);
+  if (ply_count == 0)
+    throw InputError(entries.front().file.string(), "array 'ply' marks no cell of the laminate");
+  a.plies.resize(static_cast<std::size_t>(ply_count));
+  for (auto& p : a.plies)
+    p.bounds = {std::numeric_limits<double>::max(), std::numeric_limits<double>::lowest()};
+  for (std::size_t c = 0; c < first.mesh.triangles.size(); ++c) {
+    const int p = first.mesh.ply[c];
+    if (p < 0) continue;
+    PlyInfo& ply = a.plies[static_cast<std::size_t>(p)];
+    for (auto node : first.mesh.triangles[c]) {
+      const double y = first.reference_points[static_cast<std::size_t>(node)][1];
+      ply.bounds.y_bottom = std::min(ply.bounds.y_bottom, y);
+      ply.bounds.y_top = std::max(ply.bounds.y_top, y);
+    }
+    ply.density = first.mesh.density[c];
+  }
+  a.scene_used = scene && scene->geometry.plies.size() == a.plies.size();
+  for (std::size_t p = 0; p < a.plies.size(); ++p) {
+    PlyInfo& ply = a.plies[p];
+    ply.name = a.scene_used ? scene->geometry.plies[p].name : fmt::format("ply{}", p);
+    if (a.scene_used) ply.material = scene->geometry.plies[p].material;
+    // By density, scene or not: interlayers may have fracture properties too (PVB tears).
+    ply.glass = ply.density >= kGlassDensityThreshold;
+    a.impact.plies.push_back(ply.bounds);
+  }
+  a.cone_reference_deg = scene && scene->post.cone_reference_angle > 0
+                             ? scene->post.cone_reference_angle * 180.0 / std::numbers::pi
+                             : params.cone_reference_deg;
+  a.histogram_bins =
+      scene && scene->post.histogram_bins > 0 ? scene->post.histogram_bins : params.histogram_bins;
+
+  const CsvTable impactor = readCsv(results / "impactor.csv");
+  const CsvTable energy = readCsv(results / "energy.csv");
+  analyseImpact(a, impactor, first);
+  // The impact point: the impactor's initial x (it moves along y) on the top face of ply 0.
+  a.impact.x_impact = impactor.column("position_x").front();
+  a.y_top = a.plies.front().bounds.y_top;
+
+  // Contact radius: the contact nodes' largest distance from the axis in the frame nearest the
+  // peak force (one frame read; a sweep over all frames would cost a read per frame).
+  {
+    std::size_t nearest = 0;
+    const double peak_time = a.impact_summary.peak_time;
+    for (std::size_t i = 0; i < entries.size(); ++i)
+      if (std::abs(entries[i].time - peak_time) < std::abs(entries[nearest].time - peak_time))
+        nearest = i;
+    const VtuFile frame(entries[nearest].file);
+    if (frame.hasPointArray("contact_force")) {
+      const auto contact = frame.pointArrayDouble("contact_force", 3);
+      const auto points = frame.points();
+      const auto ply = frame.cellArrayInt("ply");
+      const auto cells = frame.cells();
+      std::vector<bool> on_laminate(points.size(), false);
+      for (std::size_t c = 0; c < ply.size(); ++c)
+        if (ply[c] >= 0)
+          for (auto k = cells.offsets[c]; k < cells.offsets[c + 1]; ++k)
+            on_laminate[static_cast<std::size_t>(cells.connectivity[static_cast<std::size_t>(k)])] =
+                true;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        if (on_laminate[i] && std::hypot(contact[3 * i], contact[3 * i + 1]) > 0)
+          a.impact.contact_radius =
+              std::max(a.impact.contact_radius, std::abs(points[i][0] - a.impact.x_impact));
+    }
+  }
+
+  analyseDeflection(a, entries, first, density_fallback);
+  if (a.last_frame.mesh.triangles.size() != first.mesh.triangles.size())
+    throw InputError(entries.back().file.string(),
+                     fmt::format("has {} cells, the first frame {}",
+                                 a.last_frame.mesh.triangles.size(), first.mesh.triangles.size()));
+
+  // The last cracks: cracks.vtu, else the last file of cracks.pvd, else none (no fracture zone).
+  if (fs::exists(results / "cracks.vtu")) {
+    a.cracks_file = results / "cracks.vtu";
+  } else if (fs::exists(results / "cracks.pvd")) {
+    const auto crack_entries = readPvd(results / "cracks.pvd");
+    if (!crack_entries.empty()) a.cracks_file = crack_entries.back().file;
+  }
+  if (!a.cracks_file.empty()) {
+    CrackJoints cracks = readCrackJoints(a.cracks_file);
+    a.joints = std::move(cracks.joints);
+    a.cracks_in_reference = cracks.has_reference;
+  }
+  analyseCracks(a, params);
+  analyseEnergy(a, energy);
+  analyseFragmentsOf(a, first);
+  return a;
+}
+
+}  // namespace fdem::postprocess
