@@ -18,7 +18,13 @@ option(FDEM_BUILD_BENCHMARKS "Build the benchmarks in tests/perf" ON)
 include(FdemWarnings)
 
 find_package(Gmsh REQUIRED)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+# The rendering modules are for the report's pictures (postprocess/src/pictures.cpp); Debian's
+# VTK renders through X only, hence X11 for HeadlessDisplay's check that a display answers.
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel IOXML IOImage
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle
+  ChartsCore RenderingContext2D RenderingContextOpenGL2 ViewsContext2D)
+find_package(X11 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(CGAL REQUIRED)

@@ -7,6 +7,7 @@ packages=(
   libgmsh-dev libvtk9-dev libeigen3-dev libyaml-cpp-dev libcgal-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb  # the report's pictures render through X: HeadlessDisplay starts Xvfb
 )
 missing=()
 for p in "${packages[@]}"; do
