@@ -5,6 +5,8 @@
 // headless display starts and stops its own Xvfb; bad inputs are std::invalid_argument.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fdem/postprocess/pictures.hpp"
@@ -499,6 +502,54 @@ TEST(HeadlessDisplay, StartsAndStopsItsOwnXvfbWithoutDisplay) {
   EXPECT_FALSE(processExists(server));
   EXPECT_EQ(xvfbChildren(), 0);
   EXPECT_EQ(std::getenv("DISPLAY"), nullptr);  // as it was before
+}
+
+TEST(HeadlessDisplay, NoServerLeftByAnExceptionOrACrash) {
+  EnvGuard keep_display("DISPLAY");
+  ::unsetenv("DISPLAY");
+  try {
+    HeadlessDisplay display;
+    if (!display.available()) GTEST_SKIP() << display.reason();
+    renderCrackPattern(picture(), "/nonexistent_dir/x.png", 400, 300);
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_EQ(xvfbChildren(), 0);
+
+  // A process that dies without running the destructor (as on a crash in VTK): its Xvfb gets
+  // SIGTERM from the kernel. As a subreaper, this process inherits the orphan and can see it end.
+  ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(fds[0]);
+    auto* display = new HeadlessDisplay;  // never deleted: the crash
+    const int pid = display->available() ? display->serverPid() : -1;
+    (void)!::write(fds[1], &pid, sizeof pid);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  int server = -1;
+  const bool got = ::read(fds[0], &server, sizeof server) == static_cast<ssize_t>(sizeof server);
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  bool reaped = false;
+  if (got && server > 0) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (!reaped && std::chrono::steady_clock::now() < deadline) {
+      reaped = ::waitpid(server, &status, WNOHANG) == server;
+      if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!reaped) {
+      ::kill(server, SIGKILL);
+      ::waitpid(server, &status, 0);
+    }
+  }
+  ::prctl(PR_SET_CHILD_SUBREAPER, 0);
+  ASSERT_TRUE(got && server > 0) << "the child had no Xvfb of its own";
+  EXPECT_TRUE(reaped) << "Xvfb " << server << " outlived its parent by 3 s";
 }
 
 TEST(HeadlessDisplay, ReplacesADeadDisplayAndPutsItBack) {
