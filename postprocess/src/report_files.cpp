@@ -42,7 +42,8 @@ json timeOrNull(double t) {
 
 }  // namespace
 
-std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& pictures) {
+std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& pictures,
+                       const std::string& pictures_note) {
   json report;
   report["fdem_version"] = FDEM_VERSION;
   report["results"] = a.results.string();
@@ -103,6 +104,8 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
       {"free_glass_pieces", f.free_glass_pieces},
       {"free_glass_mass", f.free_glass_mass},
       {"total_mass", f.total_mass},
+      {"single_element_pieces", a.single_element_pieces},
+      {"single_element_mass", a.single_element_mass},
       {"histogram", {{"edges", a.histogram.edges}, {"counts", a.histogram.counts}}},
       {"weibull",
        {{"valid", a.weibull.valid},
@@ -156,6 +159,7 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   json picture_list = json::array();
   for (const auto& p : pictures) picture_list.push_back({{"file", p.file}, {"caption", p.caption}});
   report["pictures"] = picture_list;
+  report["pictures_note"] = pictures_note;
   return report.dump(2) + "\n";
 }
 
@@ -187,6 +191,7 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   md += fmt::format("- impact axis x = {} m, top surface y = {} m, contact radius {} m\n\n",
                     num(a.impact.x_impact), num(a.y_top), num(a.impact.contact_radius));
   picture("force.png");
+  picture("deflection.png");
 
   md += "## Energy (J/m)\n\n| term | energy |\n|---|---|\n";
   md += fmt::format("| impactor kinetic energy, start | {} |\n", num(s.impactor_energy_initial));
@@ -242,6 +247,10 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   const FragmentSummary& f = a.fragments;
   md += fmt::format("## Fragments\n\n- {} pieces, {} of glass, {} free glass pieces ({} kg/m)\n",
                     f.pieces.size(), f.glass_pieces, f.free_glass_pieces, num(f.free_glass_mass));
+  md += fmt::format(
+      "- {} glass pieces are single elements ({} kg/m): below the mesh's resolution (crushed "
+      "glass); the laws below are fitted to the {} pieces of two or more elements\n",
+      a.single_element_pieces, num(a.single_element_mass), a.resolved_glass_sizes.size());
   md += a.weibull.valid ? fmt::format("- Weibull: k = {}, λ = {} m, KS D = {}\n",
                                       num(a.weibull.shape_k), num(a.weibull.scale_lambda),
                                       num(a.weibull.ks_distance))

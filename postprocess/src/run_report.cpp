@@ -249,10 +249,18 @@ void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
   a.mass = checkMassConservation(a.fragments.total_mass, reference.total_mass);
   for (const auto& piece : a.fragments.pieces)
     if (piece.brittle && piece.equivalent_diameter > 0)
+    {
       a.glass_sizes.push_back(piece.equivalent_diameter);
+      if (piece.cell_count >= 2) {
+        a.resolved_glass_sizes.push_back(piece.equivalent_diameter);
+      } else {
+        ++a.single_element_pieces;
+        a.single_element_mass += piece.mass;
+      }
+    }
   a.histogram = sizeHistogram(a.glass_sizes, a.histogram_bins);
-  a.weibull = fitWeibull(a.glass_sizes);
-  a.power_law = fitPowerLaw(a.glass_sizes);
+  a.weibull = fitWeibull(a.resolved_glass_sizes);
+  a.power_law = fitPowerLaw(a.resolved_glass_sizes);
 }
 
 }  // namespace
@@ -325,6 +333,7 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
                              : params.cone_reference_deg;
   a.histogram_bins =
       scene && scene->post.histogram_bins > 0 ? scene->post.histogram_bins : params.histogram_bins;
+  a.render = !scene || scene->post.render;
 
   const CsvTable impactor = readCsv(results / "impactor.csv");
   const CsvTable energy = readCsv(results / "energy.csv");

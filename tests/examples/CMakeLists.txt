@@ -136,7 +136,11 @@ add_test(NAME post_bad_no_pvd
 add_test(NAME post_bad_missing_frame
          COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_bad4 missing_frame 2 "frames.pvd.*frame_[0-9]+.vtu.*missing")
 add_test(NAME post_bad_missing_array
-         COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_bad5 missing_array 2 "frame_[0-9]+.vtu.*density")
+         COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_bad5 missing_array 2 "frame_[0-9]+.vtu.*velocity")
+add_test(NAME post_old_results
+         COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_old old_results 0 "report in")
+add_test(NAME post_bad_old_results_no_scene
+         COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_bad_old old_results_no_scene 2 "frame_[0-9]+.vtu.*density")
 add_test(NAME post_bad_wrong_type
          COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_bad6 wrong_type 2 "frame_[0-9]+.vtu.*ply")
 add_test(NAME post_bad_missing_impactor_csv
@@ -145,4 +149,5 @@ add_test(NAME post_no_cracks
          COMMAND ${POST_CASE} ${FDEM} ${POST_RESULTS} ${OUT}/post_nocracks no_cracks 0 "no cone")
 set_tests_properties(post_bad_missing_dir post_bad_empty_dir post_bad_no_pvd post_bad_missing_frame
                      post_bad_missing_array post_bad_wrong_type post_bad_missing_impactor_csv
-                     post_no_cracks PROPERTIES FIXTURES_REQUIRED post_results)
+                     post_no_cracks post_old_results post_bad_old_results_no_scene
+                     PROPERTIES FIXTURES_REQUIRED post_results)

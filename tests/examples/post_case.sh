@@ -28,7 +28,20 @@ case $case in
   missing | empty | whole) ;;
   no_pvd) rm "$copy/frames.pvd" ;;
   missing_frame) rm "$copy/$(last_frame)" ;;
-  missing_array) edit_vtu "$copy/$(last_frame)" 'Name="density"' 'Name="dens1ty"' ;;
+  missing_array) edit_vtu "$copy/$(last_frame)" 'Name="velocity"' 'Name="vel0city"' ;;
+  # Results written before frames carried `density` (and cracks `displacement`): densities come
+  # from the scene run.json names, cracks are measured in the current configuration.
+  old_results)
+    for f in "$copy"/frame_*.vtu; do edit_vtu "$f" 'Name="density"' 'Name="dens1ty"'; done
+    for f in "$copy"/cracks*.vtu; do
+      if grep -aq 'Name="displacement"' "$f"; then edit_vtu "$f" 'Name="displacement"' 'Name="d1splacement"'; fi
+    done
+    ;;
+  # The same, and the scene is gone: nothing says what the densities were.
+  old_results_no_scene)
+    for f in "$copy"/frame_*.vtu; do edit_vtu "$f" 'Name="density"' 'Name="dens1ty"'; done
+    python3 -c "import json,sys; p=sys.argv[1]; r=json.load(open(p)); r['scene']['file']='/nonexistent/scene.yaml'; json.dump(r, open(p,'w'))" "$copy/run.json"
+    ;;
   wrong_type) edit_vtu "$copy/$(last_frame)" 'type="Int32" Name="ply"' 'type="Float32" Name="ply"' ;;
   missing_csv) rm "$copy/impactor.csv" ;;
   # The state before any crack: only the first frame (t = 0) listed, no cracks files.
@@ -39,6 +52,17 @@ case $case in
   *) echo "post_case.sh: unknown case $case" >&2; exit 1 ;;
 esac
 "$here/cli_case.sh" "$expected" "$pattern" "$work/report" -- "$fdem" post "$copy" --out "$work/report"
+if [[ $case == old_results ]]; then
+  python3 - "$work/report/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+ok = (r["scene_used"] and r["mass_conservation"]["conserved"] and r["cracks"]["configuration"] == "current"
+      and r["cracks"]["polylines"] > 0 and [p["brittle"] for p in r["plies"]] == [True, False, True])
+print(f"old results: scene used {r['scene_used']}, {r['cracks']['configuration']} configuration, "
+      f"{r['cracks']['polylines']} cracks, mass {r['mass_conservation']['relative_error']:.2e}")
+sys.exit(0 if ok else 1)
+PY
+fi
 if [[ $case == no_cracks ]]; then
   python3 - "$work/report/report.json" <<'PY'
 import json, sys

@@ -48,7 +48,23 @@ if len(frag) - 1 != f["pieces"]: fail.append("fragments.csv rows")
 cr = open(f"{d}/cracks.csv").read().splitlines()
 if not cr[0].startswith("polyline,ply,kind,class,length"): fail.append("cracks.csv header")
 if len(cr) - 1 != c["polylines"]: fail.append("cracks.csv rows")
-if "later step" not in open(f"{d}/report.md").read(): fail.append("report.md")
+md = open(f"{d}/report.md").read()
+# The pictures: each listed one exists, is a PNG of some size, and report.md shows it.
+expected = {"cracks_impact_zone.png", "cracks.png", "fragment_sizes.png", "fragment_cdf.png",
+            "energy.png", "force.png", "deflection.png"}
+listed = {p["file"] for p in r["pictures"]}
+if listed != expected: fail.append(f"pictures {sorted(listed)} ({r['pictures_note']})")
+for name in listed:
+    path = f"{d}/{name}"
+    if not os.path.exists(path) or open(path, "rb").read(8) != b"\x89PNG\r\n\x1a\n" or os.path.getsize(path) < 5000:
+        fail.append(f"{name} is not a rendered PNG")
+    if f"]({name})" not in md: fail.append(f"report.md does not show {name}")
+if not s["max_back_face_deflection"] > 0: fail.append("no back-face deflection")
+if not s["impactor_mass"] > 0 or not s["energy"]["absorbed"] > 0: fail.append("impactor energy")
+if not abs(s["energy"]["glass_fracture"] - s["energy"]["fracture"]) <= 0.05 * s["energy"]["fracture"]:
+    fail.append(f"glass fracture {s['energy']['glass_fracture']} vs ledger {s['energy']['fracture']}")
+if not c["front"][outer]["speed"] > 0: fail.append("no crack-front speed in the outer ply")
+if c["configuration"] != "reference": fail.append("cracks not measured in the reference configuration")
 if fail:
     print("FAIL:", "; ".join(fail), file=sys.stderr); sys.exit(1)
 print(f"ok: crack length per ply {c['crack_length_per_ply']}, {f['glass_pieces']} glass pieces, "

@@ -9,6 +9,7 @@
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/postprocess/pictures.hpp"
 #include "fdem/postprocess/run_report.hpp"
 #include "fdem/workflows/cli.hpp"
 
@@ -26,10 +27,6 @@ std::string num(double v) {
 
 int postCommand(const PostOptions& options) {
   const pp::RunAnalysis analysis = pp::analyseRun(options.results);
-  std::vector<pp::ReportPicture> pictures;
-  const std::string pictures_note =
-      "Pictures (crack pattern, size histogram, energy and force histories) are a later step; "
-      "this report holds the numbers only.";
 
   // Everything is written to a temporary directory beside REPORT_DIR, then moved into place, so
   // a failure leaves nothing half-written.
@@ -38,8 +35,31 @@ int postCommand(const PostOptions& options) {
   staging += ".tmp-post";
   fs::remove_all(staging);
   fs::create_directories(staging);
+
+  // Pictures are part of the report, but the numbers stand without them: a machine without X or
+  // Xvfb still gets its report, which says why the pictures are missing.
+  std::vector<pp::ReportPicture> pictures;
+  std::string pictures_note;
+  if (!analysis.render || options.no_pictures) {
+    pictures_note = options.no_pictures ? "Pictures were not rendered (--no-pictures)."
+                                        : "Pictures were not rendered (the scene sets "
+                                          "post.render: false).";
+  } else {
+    const pp::HeadlessDisplay display;
+    if (!display.available()) {
+      pictures_note = fmt::format("Pictures were not rendered: {}.", display.reason());
+    } else {
+      try {
+        pictures = pp::renderReportPictures(analysis, staging);
+      } catch (const std::exception& e) {
+        pictures.clear();
+        pictures_note = fmt::format("Pictures were not rendered: {}.", e.what());
+      }
+    }
+    if (!pictures_note.empty()) spdlog::warn("post: {}", pictures_note);
+  }
   std::vector<std::string> files{"report.json", "fragments.csv", "cracks.csv", "report.md"};
-  writeFileAtomically(staging / "report.json", pp::reportJson(analysis, pictures));
+  writeFileAtomically(staging / "report.json", pp::reportJson(analysis, pictures, pictures_note));
   writeFileAtomically(staging / "fragments.csv", pp::fragmentsCsv(analysis));
   writeFileAtomically(staging / "cracks.csv", pp::cracksCsv(analysis));
   writeFileAtomically(staging / "report.md",

@@ -86,6 +86,7 @@ struct RunAnalysis {
   bool scene_used = false;
   double cone_reference_deg = 22.0;
   int histogram_bins = 20;
+  bool render = true;  // the scene's post.render (true without a scene)
 
   std::vector<PlyInfo> plies;
   ImpactGeometry impact;  // axis, contact radius, ply faces
@@ -107,6 +108,11 @@ struct RunAnalysis {
   FragmentSummary fragments;
   MassCheck mass;
   std::vector<double> glass_sizes;  // m, equivalent diameters of the glass pieces
+  // Pieces of one element are below the mesh's resolution (a crushed zone breaks every joint):
+  // counted apart, and the laws are fitted to the pieces of two or more elements.
+  std::size_t single_element_pieces = 0;
+  double single_element_mass = 0;             // kg/m
+  std::vector<double> resolved_glass_sizes;  // m, the glass pieces of ≥ 2 elements
   SizeHistogram histogram;
   WeibullFit weibull;
   PowerLawFit power_law;
@@ -127,7 +133,16 @@ struct ReportPicture {
   std::string caption;
 };
 
-std::string reportJson(const RunAnalysis& analysis, const std::vector<ReportPicture>& pictures);
+// Renders the report's pictures into dir (an X display must answer: see HeadlessDisplay):
+// cracks_impact_zone.png (reference configuration, coloured by class), cracks.png (the whole
+// laminate, deformed), fragment_sizes.png, fragment_cdf.png (with the fitted laws), energy.png,
+// force.png and deflection.png. Pictures without data (no glass pieces) are left out.
+std::vector<ReportPicture> renderReportPictures(const RunAnalysis& analysis,
+                                                const std::filesystem::path& dir);
+
+// pictures_note: why pictures are missing (empty when they were rendered).
+std::string reportJson(const RunAnalysis& analysis, const std::vector<ReportPicture>& pictures,
+                       const std::string& pictures_note);
 std::string reportMarkdown(const RunAnalysis& analysis, const std::vector<ReportPicture>& pictures,
                            const std::string& pictures_note);
 std::string fragmentsCsv(const RunAnalysis& analysis);

@@ -34,6 +34,7 @@ int solveCommand(const SolveOptions& options);
 struct PostOptions {
   std::string results;  // the results directory of `fdem solve`
   std::string out;      // the report directory
+  bool no_pictures = false;
 };
 int postCommand(const PostOptions& options);
 

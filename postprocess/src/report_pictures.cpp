@@ -1,0 +1,184 @@
+// The pictures of a run report, drawn from a RunAnalysis with the picture module.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "fdem/postprocess/pictures.hpp"
+#include "fdem/postprocess/run_report.hpp"
+
+namespace fdem::postprocess {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kMicro = 1e6;  // s → µs
+constexpr double kMilli = 1e3;  // m → mm
+
+std::vector<std::string> classNames() {
+  std::vector<std::string> names;
+  for (int c = 0; c <= static_cast<int>(CrackClass::kOther); ++c)
+    names.emplace_back(crackClassName(static_cast<CrackClass>(c)));
+  return names;
+}
+
+PictureMesh pictureMesh(const RunAnalysis& a, bool reference) {
+  PictureMesh mesh;
+  const ResultsFrame& frame = a.last_frame;
+  mesh.points = reference ? frame.reference_points : frame.mesh.points;
+  mesh.triangles.reserve(frame.mesh.triangles.size());
+  for (const auto& t : frame.mesh.triangles)
+    mesh.triangles.push_back(
+        {static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+  mesh.ply = frame.mesh.ply;
+  for (const PlyInfo& ply : a.plies) mesh.ply_is_glass.push_back(ply.glass);
+  return mesh;
+}
+
+// The broken joints coloured by the class of their polyline, in the configuration the network was
+// built in (reference, or current for older cracks files).
+std::vector<PictureCrack> pictureCracks(const RunAnalysis& a, bool reference) {
+  std::vector<PictureCrack> cracks;
+  std::vector<int> class_of_segment(a.broken.size(), static_cast<int>(CrackClass::kOther));
+  for (std::size_t i = 0; i < a.network.polylines.size(); ++i)
+    for (std::size_t s : a.network.polylines[i].segments)
+      class_of_segment[s] = static_cast<int>(a.classes.of_polyline[i]);
+  // a.broken holds the broken joints in order; map them back to their current lines if wanted.
+  std::size_t k = 0;
+  for (const CrackJoint& j : a.joints) {
+    if (!j.broken) continue;
+    const CrackSegment& s = reference || !a.cracks_in_reference ? a.broken[k] : j.segment;
+    cracks.push_back({{s.a[0], s.a[1]}, {s.b[0], s.b[1]}, class_of_segment[k]});
+    ++k;
+  }
+  return cracks;
+}
+
+std::vector<double> scaled(const std::vector<double>& v, double factor) {
+  std::vector<double> out(v.size());
+  std::transform(v.begin(), v.end(), out.begin(), [&](double x) { return factor * x; });
+  return out;
+}
+
+}  // namespace
+
+std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::path& dir) {
+  std::vector<ReportPicture> pictures;
+  const double thickness = a.plies.front().bounds.y_top - a.plies.back().bounds.y_bottom;
+  const std::array<double, 2> impact_point{a.impact.x_impact, a.y_top};
+
+  {
+    CrackPicture zoom;
+    const bool reference = a.cracks_in_reference;
+    zoom.mesh = pictureMesh(a, reference);
+    zoom.cracks = pictureCracks(a, reference);
+    zoom.class_names = classNames();
+    // Two laminate thicknesses either side of the axis: the cone, the crushed zone and the
+    // inner ply's bending cracks below the impact.
+    zoom.window = {a.impact.x_impact - 2.0 * thickness, a.impact.x_impact + 2.0 * thickness,
+                   a.plies.back().bounds.y_bottom - 0.05 * thickness,
+                   a.y_top + 0.05 * thickness};
+    zoom.impact_point = impact_point;
+    zoom.title = fmt::format("Cracks under the impact at t = {:.4g} µs ({} configuration)",
+                             kMicro * a.last_time, reference ? "reference" : "deformed");
+    renderCrackPattern(zoom, dir / "cracks_impact_zone.png", 1600, 900);
+    pictures.push_back({"cracks_impact_zone.png",
+                        fmt::format("Broken joints coloured by crack class, ±{:.3g} mm about the "
+                                    "impact axis, in the {} configuration.",
+                                    2.0 * kMilli * thickness, reference ? "reference" : "deformed")});
+  }
+  {
+    CrackPicture whole;
+    whole.mesh = pictureMesh(a, false);
+    whole.cracks = pictureCracks(a, false);
+    whole.class_names = classNames();
+    whole.impact_point = impact_point;
+    whole.title = fmt::format("Whole laminate at t = {:.4g} µs (deformed)", kMicro * a.last_time);
+    renderCrackPattern(whole, dir / "cracks.png", 1800, 500);
+    pictures.push_back({"cracks.png", "The whole section, deformed, cracks coloured by class."});
+  }
+  if (!a.histogram.counts.empty()) {
+    Chart chart;
+    chart.kind = Chart::Kind::kBars;
+    chart.title = fmt::format("Glass fragment sizes ({} pieces)", a.glass_sizes.size());
+    chart.x_label = "equivalent diameter (mm), bin centre";
+    chart.y_label = "pieces";
+    chart.log_x = true;
+    ChartSeries bars{"pieces", {}, {}};
+    for (std::size_t b = 0; b < a.histogram.counts.size(); ++b) {
+      // Bins are equal in log d: the centre is the geometric mean of the edges.
+      bars.x.push_back(kMilli * std::sqrt(a.histogram.edges[b] * a.histogram.edges[b + 1]));
+      bars.y.push_back(static_cast<double>(a.histogram.counts[b]));
+    }
+    chart.series.push_back(std::move(bars));
+    plotChart(chart, dir / "fragment_sizes.png");
+    pictures.push_back({"fragment_sizes.png",
+                        "Histogram of the glass pieces' equivalent diameters (log bins)."});
+
+    const CumulativeDistribution cdf = cumulativeDistribution(a.resolved_glass_sizes);
+    Chart cumulative;
+    cumulative.title = "Cumulative size distribution of the glass pieces of two or more elements";
+    cumulative.x_label = "equivalent diameter (mm)";
+    cumulative.y_label = "fraction no larger";
+    cumulative.log_x = true;
+    cumulative.series.push_back({"measured", scaled(cdf.size, kMilli), cdf.fraction});
+    if (a.weibull.valid || a.power_law.valid) {
+      ChartSeries weibull{fmt::format("Weibull k = {:.3g}", a.weibull.shape_k), {}, {}};
+      ChartSeries power{fmt::format("power law b = {:.3g}", a.power_law.exponent_b), {}, {}};
+      const double lo = cdf.size.front(), hi = cdf.size.back();
+      constexpr int kSamples = 100;
+      for (int i = 0; i <= kSamples; ++i) {
+        const double d = lo * std::pow(hi / lo, static_cast<double>(i) / kSamples);
+        weibull.x.push_back(kMilli * d);
+        weibull.y.push_back(1.0 - std::exp(-std::pow(d / a.weibull.scale_lambda, a.weibull.shape_k)));
+        power.x.push_back(kMilli * d);
+        power.y.push_back(1.0 - std::pow(d / a.power_law.size_min, -a.power_law.exponent_b));
+      }
+      if (a.weibull.valid) cumulative.series.push_back(std::move(weibull));
+      if (a.power_law.valid) cumulative.series.push_back(std::move(power));
+    }
+    if (!cdf.size.empty()) {
+      plotChart(cumulative, dir / "fragment_cdf.png");
+      pictures.push_back({"fragment_cdf.png",
+                          "Cumulative distribution of the sizes of the glass pieces of two or more "
+                          "elements, with the fitted laws."});
+    }
+  }
+  {
+    Chart chart;
+    chart.title = "Energy ledger";
+    chart.x_label = "time (µs)";
+    chart.y_label = "energy (J/m)";
+    for (const TimeSeries& s : a.energy.history)
+      if (s.label != "external_work" && s.label != "internal_work" && s.label != "joint_work")
+        chart.series.push_back({s.label, scaled(s.time, kMicro), s.value});
+    if (!chart.series.empty() && chart.series.front().x.size() >= 2) {
+      plotChart(chart, dir / "energy.png");
+      pictures.push_back({"energy.png", "Energy history (energy.csv): where the impact's "
+                                        "energy goes."});
+    }
+  }
+  if (a.impact_summary.force.time.size() >= 2) {
+    Chart chart;
+    chart.title = "Contact force on the impactor";
+    chart.x_label = "time (µs)";
+    chart.y_label = "force (kN/m)";
+    chart.series.push_back({"contact force", scaled(a.impact_summary.force.time, kMicro),
+                            scaled(a.impact_summary.force.value, 1e-3)});
+    plotChart(chart, dir / "force.png");
+    pictures.push_back({"force.png", "Contact force magnitude against time (impactor.csv)."});
+  }
+  if (a.deflection.history.time.size() >= 2) {
+    Chart chart;
+    chart.title = "Back-face deflection";
+    chart.x_label = "time (µs)";
+    chart.y_label = "largest downward displacement (mm)";
+    chart.series.push_back({"back face", scaled(a.deflection.history.time, kMicro),
+                            scaled(a.deflection.history.value, kMilli)});
+    plotChart(chart, dir / "deflection.png");
+    pictures.push_back({"deflection.png", "The back face's largest downward displacement, per frame."});
+  }
+  return pictures;
+}
+
+}  // namespace fdem::postprocess
