@@ -7,13 +7,13 @@
 # glass/PVB interface and tear the PVB; broken faces touch through friction and contact.
 #
 # Resolution: 0.15 mm in the impact zone, so the default runs in about 1.5 minutes on 2 cores
-# (24k steps of 0.83 ns to 20 us; 22k triangles, 17k joints). That resolves glass's cohesive zone
+# (29k steps of 0.69 ns to 20 us; 25k triangles, 19k joints). That resolves glass's cohesive zone
 # l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is downgraded to a
 # warning: the crack pattern still depends on the mesh. For a mesh-independent pattern set
 # impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm: 76k
 # triangles, 95k joints, dt 0.48 ns, about 25 minutes to 20 us.
 #
-# Run:   ./run.sh examples/laminate_2d_ball.yaml
+# Run:   ./run.sh examples/laminate_2d_ball.yaml   (mesh, solve and the `fdem post` report)
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
 #             build/bin/fdem solve THIS --mesh out/ball/mesh/mesh.msh --out out/ball/results)
 # Look:  out/.../mesh_preview.vtu in ParaView, colour by `ply`, `fracture_zone` or `quality`;
@@ -47,6 +47,9 @@ impactor:
 
 mesh:
   element_size: 2 mm
+  # Delaunay, not frontal: frontal meshes a uniform zone in near-equilateral rows whose edges at
+  # 0° and ±60° the cracks follow, so a cone's angle would be the mesh's (fdem post warns).
+  algorithm: delaunay
   impact_zone: {radius: 6 mm, element_size: 0.15 mm, transition: 20 mm}
   min_elements_through_ply: 4
   fracture:

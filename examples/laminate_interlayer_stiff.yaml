@@ -35,6 +35,9 @@ impactor:
 
 mesh:
   element_size: 2 mm
+  # Delaunay, not frontal: frontal meshes a uniform zone in near-equilateral rows whose edges at
+  # 0° and ±60° the cracks follow, so a cone's angle would be the mesh's (fdem post warns).
+  algorithm: delaunay
   impact_zone: {radius: 6 mm, element_size: 0.15 mm, transition: 20 mm}
   min_elements_through_ply: 4
   fracture:
