@@ -63,6 +63,12 @@ add_test(NAME example_laminate_2d_ball_fractures
 add_test(NAME example_laminate_2d_ball_cracks
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_cracks.sh ${OUT}/ball_default/results outer inner)
 set_tests_properties(example_laminate_2d_ball_cracks PROPERTIES DEPENDS example_laminate_2d_ball_fractures)
+# The report of that run, as ./run.sh writes it: cracks in both plies, a measured cone, pictures.
+add_test(NAME example_laminate_2d_ball_post
+         COMMAND sh -c "\"$0\" post \"$1/results\" --out \"$1/report\" && \"$2\" \"$1/report\""
+                 ${FDEM} ${OUT}/ball_default ${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh)
+set_tests_properties(example_laminate_2d_ball_post PROPERTIES DEPENDS example_laminate_2d_ball_fractures
+                     ENVIRONMENT "POST_EXPECT_CONE=1;POST_CRACKED_PLIES=outer inner")
 add_test(NAME example_laminate_interlayer_stiff_solve
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_interlayer_stiff.yaml
                  ${OUT}/stiff_solve 1e-2

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# Checks a `fdem post` report of a fracturing laminate run: report.json's keys and the values that
+# could go wrong (crack length in the outer ply, fragments, mass conservation, contact force,
+# deflection, energies, crack front), the CSV headers, and that every picture is a rendered PNG
+# shown in report.md.
+# With POST_EXPECT_CONE=1 the report must name a cone whose flanks are measured (not along mesh
+# lines); POST_CRACKED_PLIES="outer inner" names plies that must have cracks.
+# Usage: [POST_MIN_GLASS_PIECES=N] [POST_EXPECT_CONE=1] [POST_CRACKED_PLIES=...] check_report.sh DIR
+set -eu
+report=$1
+for f in report.json report.md fragments.csv cracks.csv; do
+  [[ -s "$report/$f" ]] || { echo "FAIL: $f missing" >&2; exit 1; }
+done
+python3 - "$report" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+r = json.load(open(f"{d}/report.json"))
+fail = []
+for key in ["cracks", "cone", "fragments", "mass_conservation", "impact_summary", "plies", "impact"]:
+    if key not in r: fail.append(f"no key {key}")
+c = r["cracks"]
+outer = r["plies"][0]["name"]
+if not c["crack_length_per_ply"][outer] > 0: fail.append(f"no crack length in {outer}")
+for k in ["polylines", "branch_points", "total_length", "length_per_class"]: c[k]
+cone = r["cone"]
+if cone["verdict"] not in ("cone", "no cone"): fail.append("cone verdict")
+if cone["reference_angle_deg"] <= 0: fail.append("cone reference angle")
+f = r["fragments"]
+min_pieces = int(os.environ.get("POST_MIN_GLASS_PIECES", "2"))
+if not f["glass_pieces"] >= min_pieces: fail.append(f"{f['glass_pieces']} glass pieces, expected >= {min_pieces}")
+if not f["glass_pieces"] >= 2: fail.append(f"{f['glass_pieces']} glass pieces (a cracked ply has >= 2 with the other ply)")
+if [p["brittle"] for p in r["plies"]] != [True, False, True]: fail.append("glass plies should be outer and inner")
+if not f["glass_pieces"] - f["free_glass_pieces"] >= 1: fail.append("no glass piece bonded to the interlayer")
+for k in ["shape_k", "scale_lambda", "ks_distance"]: f["weibull"][k]
+for k in ["exponent_b", "size_min", "ks_distance"]: f["power_law"][k]
+m = r["mass_conservation"]
+if not (m["conserved"] and abs(m["relative_error"]) <= 1e-9 and m["reference"] > 0): fail.append(f"mass {m}")
+s = r["impact_summary"]
+if not s["peak_contact_force"] > 0: fail.append("no contact force")
+if not s["contact_duration"] > 0: fail.append("no contact duration")
+if s["first_crack_time"][outer] is None or s["first_crack_time"][outer] < 0: fail.append("no first crack time")
+for k in ["fracture", "joint_friction", "friction", "dissipated"]: s["energy"][k]
+if not s["energy"]["fracture"] > 0: fail.append("no fracture energy")
+frag = open(f"{d}/fragments.csv").read().splitlines()
+if not frag[0].startswith("piece,ply,brittle,bonded,cells,mass,area,equivalent_diameter"): fail.append("fragments.csv header")
+if len(frag) - 1 != f["pieces"]: fail.append("fragments.csv rows")
+cr = open(f"{d}/cracks.csv").read().splitlines()
+if not cr[0].startswith("polyline,ply,kind,class,length"): fail.append("cracks.csv header")
+if len(cr) - 1 != c["polylines"]: fail.append("cracks.csv rows")
+md = open(f"{d}/report.md").read()
+# The pictures: each listed one exists, is a PNG of some size, and report.md shows it.
+expected = {"cracks_impact_zone.png", "cracks.png", "fragment_sizes.png", "fragment_cdf.png",
+            "energy.png", "force.png", "deflection.png"}
+listed = {p["file"] for p in r["pictures"]}
+if listed != expected: fail.append(f"pictures {sorted(listed)} ({r['pictures_note']})")
+for name in listed:
+    path = f"{d}/{name}"
+    if not os.path.exists(path) or open(path, "rb").read(8) != b"\x89PNG\r\n\x1a\n" or os.path.getsize(path) < 5000:
+        fail.append(f"{name} is not a rendered PNG")
+    if f"]({name})" not in md: fail.append(f"report.md does not show {name}")
+if not s["max_back_face_deflection"] > 0: fail.append("no back-face deflection")
+if not s["impactor_mass"] > 0 or not s["energy"]["absorbed"] > 0: fail.append("impactor energy")
+if not abs(s["energy"]["glass_fracture"] - s["energy"]["fracture"]) <= 0.05 * s["energy"]["fracture"]:
+    fail.append(f"glass fracture {s['energy']['glass_fracture']} vs ledger {s['energy']['fracture']}")
+if not c["front"][outer]["speed"] > 0: fail.append("no crack-front speed in the outer ply")
+if c["configuration"] != "reference": fail.append("cracks not measured in the reference configuration")
+if os.environ.get("POST_EXPECT_CONE") == "1":
+    if not cone["found"]: fail.append("no cone")
+    for side in ("left", "right"):
+        if cone[side] and cone[side]["follows_mesh_lines"]: fail.append(f"{side} flank follows mesh lines")
+for ply in os.environ.get("POST_CRACKED_PLIES", "").split():
+    if not c["crack_length_per_ply"].get(ply, 0) > 0: fail.append(f"no cracks in {ply}")
+if fail:
+    print("FAIL:", "; ".join(fail), file=sys.stderr); sys.exit(1)
+angles = ", ".join(f"{k} {cone[k]['angle_deg']:.1f} deg" for k in ("left", "right") if cone[k])
+print(f"ok: crack length per ply {c['crack_length_per_ply']}, {f['glass_pieces']} glass pieces, "
+      f"{cone['verdict']} ({angles}), deflection {s['max_back_face_deflection']:.3g} m, "
+      f"peak force {s['peak_contact_force']:.4g} N/m, {len(r['pictures'])} pictures")
+PY
