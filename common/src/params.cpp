@@ -556,13 +556,7 @@ std::string Schema::markdown() const {
 // InputDocument.
 
 namespace {
-YAML::Node parseDocument(const std::string& text, const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(locationAt(path, {}, e.mark), {}, "malformed YAML: " + e.msg);
-  }
+YAML::Node requireTopLevelMapping(YAML::Node root, const std::string& path) {
   if (!present(root)) {
     throw InputError(path, "the file is empty; expected a mapping of keys at the top level");
   }
@@ -573,6 +567,16 @@ YAML::Node parseDocument(const std::string& text, const std::string& path) {
             (root.IsSequence() ? "a list" : "the single value '" + nodeText(root) + "'"));
   }
   return root;
+}
+
+YAML::Node parseDocument(const std::string& text, const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(locationAt(path, {}, e.mark), {}, "malformed YAML: " + e.msg);
+  }
+  return requireTopLevelMapping(std::move(root), path);
 }
 }  // namespace
 
@@ -595,6 +599,11 @@ InputDocument InputDocument::load(const std::string& path) {
   if (in.bad())
     throw InputError(path, std::string("cannot read the file: ") + std::strerror(errno));
   return InputDocument(parseDocument(contents.str(), path), path);
+}
+
+InputDocument InputDocument::fromNode(YAML::Node root, std::string path) {
+  YAML::Node checked = requireTopLevelMapping(std::move(root), path);
+  return InputDocument(std::move(checked), std::move(path));
 }
 
 InputDocument InputDocument::fromString(const std::string& yaml_text, std::string pretend_path) {

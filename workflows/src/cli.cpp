@@ -7,6 +7,7 @@
 #include "fdem/common/error.hpp"
 #include "fdem/common/log.hpp"
 #include "fdem/common/scene.hpp"
+#include "fdem/workflows/workflow.hpp"
 
 namespace fdem::workflows {
 
@@ -55,10 +56,32 @@ int runCli(int argc, char** argv) {
                    "Report directory (report.json, report.md, fragments.csv, cracks.csv)")
       ->required();
 
+  RunCommandOptions run;
+  auto* run_cmd = app.add_subcommand(
+      "run",
+      "Run a workflow: mesh, solve and post every case of a sweep, skipping what did not change");
+  run_cmd->add_option("workflow", run.workflow, "Workflow file (YAML)")->required();
+  run_cmd
+      ->add_option("--out", run.out,
+                   "Output directory: DIR/<case>/{mesh,results,report}, DIR/manifest.json")
+      ->required();
+  run_cmd->add_flag("--force", run.force, "Re-run every stage, changed or not");
+  run_cmd
+      ->add_option("--from", run.from, "Re-run this stage and the later ones (mesh, solve, post)")
+      ->check(CLI::IsMember({"mesh", "solve", "post"}));
+  run_cmd
+      ->add_option("--jobs", run.jobs,
+                   "Cases run at once (processes); the cores are divided among them")
+      ->check(CLI::Range(1, 1024));
+  run_cmd->footer(
+      "Exit codes: 0 every case done, 2 bad workflow input (nothing run), 3 some case failed "
+      "(the others ran; DIR/manifest.json says why), 1 internal failure.");
+
   CheckCommandOptions check;
   bool print_schema = false;
-  auto* check_cmd = app.add_subcommand("check", "Validate a scene file without running anything");
-  check_cmd->add_option("scene", check.scene, "Scene file (YAML)");
+  auto* check_cmd =
+      app.add_subcommand("check", "Validate a scene or workflow file without running anything");
+  check_cmd->add_option("scene", check.scene, "Scene or workflow file (YAML)");
   check_cmd->add_option("--out", check.out, "Also write DIR/check.json with the summary");
   check_cmd->add_flag("--print-schema", print_schema,
                       "Print the reference of every scene key (Markdown)");
@@ -77,6 +100,7 @@ int runCli(int argc, char** argv) {
     if (*mesh_cmd) return meshCommand(mesh);
     if (*solve_cmd) return solveCommand(solve);
     if (*post_cmd) return postCommand(post);
+    if (*run_cmd) return runCommand(run);
     if (*check_cmd) {
       if (print_schema) {
         std::cout << sceneSchema().markdown();
@@ -86,6 +110,7 @@ int runCli(int argc, char** argv) {
         std::cerr << "fdem check: a scene file is required (or --print-schema)\n";
         return kExitBadInput;
       }
+      if (isWorkflowFile(check.scene)) return checkWorkflowCommand(check);
       return checkCommand(check);
     }
   } catch (const InputError& e) {

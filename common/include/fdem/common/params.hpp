@@ -123,6 +123,9 @@ class InputDocument {
  public:
   static InputDocument load(const std::string& path);
   static InputDocument fromString(const std::string& yaml_text, std::string pretend_path);
+  // A tree built or edited in memory (a workflow case's scene), keeping the marks of its nodes so
+  // that messages point at the lines they came from.
+  static InputDocument fromNode(YAML::Node root, std::string path);
   const YAML::Node& root() const { return root_; }
   const std::string& path() const { return *path_; }
 

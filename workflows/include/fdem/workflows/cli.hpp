@@ -1,5 +1,5 @@
 // The `fdem` command line: parses arguments, runs a subcommand, maps failures to exit codes
-// (0 success, 1 internal failure, 2 bad input).
+// (0 success, 1 internal failure, 2 bad input, 3 some case of a workflow failed).
 #pragma once
 
 #include <string>
@@ -22,6 +22,8 @@ struct CheckCommandOptions {
   std::string out;  // optional: write check.json there
 };
 int checkCommand(const CheckCommandOptions& options);
+// `fdem check` on a workflow file: every case's scene validated.
+int checkWorkflowCommand(const CheckCommandOptions& options);
 
 struct SolveOptions {
   std::string scene;
@@ -36,5 +38,14 @@ struct PostOptions {
   std::string out;      // the report directory
 };
 int postCommand(const PostOptions& options);
+
+struct RunCommandOptions {
+  std::string workflow;
+  std::string out;
+  bool force = false;
+  std::string from;  // empty, or the first stage to re-run: mesh, solve, post
+  int jobs = 1;
+};
+int runCommand(const RunCommandOptions& options);
 
 }  // namespace fdem::workflows
