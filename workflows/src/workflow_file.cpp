@@ -121,6 +121,12 @@ bool present(const YAML::Node& n) {
   return n.IsDefined() && !n.IsNull();
 }
 
+// A key of a mapping, or an undefined node (yaml-cpp throws on a key of a missing node).
+YAML::Node childNode(const YAML::Node& parent, const char* key) {
+  if (parent.IsDefined() && parent.IsMap() && parent[key]) return parent[key];
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
 InputLocation locationOf(const std::string& file, const std::string& key_path,
                          const YAML::Node& n) {
   InputLocation loc{file, key_path, 0, 0};
@@ -241,7 +247,9 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
   const std::vector<Token> tokens = tokenize(text, where);
   ScenePath path;
   const SectionSpec* section = &schema.root();
-  YAML::Node node = scene;
+  // Walked with reset(): assigning a yaml-cpp node would overwrite the node it refers to.
+  YAML::Node node;
+  node.reset(scene);
   const auto fail = [&](const std::string& expected, const std::string& hint = {}) {
     throw InputError(where, text, expected, hint);
   };
@@ -272,7 +280,7 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
     switch (p->kind) {
       case ParamKind::Section:
         section = &schema.section(p->element_section);
-        node = child;
+        node.reset(child);
         break;
       case ParamKind::Map: {
         if (last) {
@@ -290,7 +298,7 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
         path.text += "." + entry;
         path.leaf = nullptr;
         section = &schema.section(p->element_section);
-        node = childOf(child, entry);
+        node.reset(childOf(child, entry));
         break;
       }
       case ParamKind::List: {
@@ -329,7 +337,7 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
         path.text += fmt::format("[{}]", *index);
         path.leaf = nullptr;
         section = &schema.section(p->element_section);
-        node = child[*index];
+        node.reset(child[*index]);
         break;
       }
       default:
@@ -360,13 +368,14 @@ void assign(YAML::Node root, const Assignment& a) {
       node.reset(next);
       continue;
     }
-    if (!present(node[s.name])) node[s.name] = YAML::Node(YAML::NodeType::Map);
+    // A list element's list exists (resolvePath checked); an absent section is created.
+    const bool list_follows = segments[i + 1].kind == ScenePath::Kind::Index;
+    if (!list_follows && !present(node[s.name])) node[s.name] = YAML::Node(YAML::NodeType::Map);
     YAML::Node next = node[s.name];
-    if (!next.IsMap()) {
+    if (list_follows ? !next.IsSequence() : !next.IsMap()) {
       throw InputError(a.where, a.text,
-                       fmt::format("a path through mappings: the scene's '{}' is '{}', not a "
-                                   "mapping of keys",
-                                   s.name, flowText(next)));
+                       fmt::format("a path through {}: the scene's '{}' is '{}'",
+                                   list_follows ? "a list" : "mappings", s.name, flowText(next)));
     }
     node.reset(next);
   }
@@ -572,7 +581,7 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
                                       const YAML::Node& scene, const std::string& file,
                                       const Schema& schema) {
   std::vector<SweepParameter> params;
-  const YAML::Node parameters = raw_sweep["parameters"];
+  const YAML::Node parameters = childNode(raw_sweep, "parameters");
   if (!parameters.IsMap() || parameters.size() == 0)
     sweep.fail("parameters",
                "a mapping of at least one scene key path to a list of values or "
@@ -620,8 +629,9 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
 }
 
 std::vector<Case> expandCases(const std::vector<SweepParameter>& sweep, Combine combine,
-                              const SectionReader& sweep_reader) {
-  if (sweep.empty()) return {Case{"base", {}}};
+                              const std::optional<SectionReader>& reader) {
+  if (sweep.empty() || !reader) return {Case{"base", {}}};
+  const SectionReader& sweep_reader = *reader;
   std::vector<std::vector<std::size_t>> picks;  // per case, the value index of each parameter
   if (combine == Combine::Zip) {
     const std::size_t n = sweep.front().values.size();
@@ -733,7 +743,7 @@ Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
   }
   YAML::Node base = loadBaseScene(w);
 
-  w.overrides = readOverrides(raw["overrides"], base, path);
+  w.overrides = readOverrides(childNode(raw, "overrides"), base, path);
 
   const SectionReader stages = root.section("stages");
   w.stop_after = *stageFromName(stages.choice("stop_after"));
@@ -741,7 +751,7 @@ Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
   // The post options are the scene's post keys, checked by the scene's table here and applied
   // after the overrides.
   const SectionReader post = stages.section("post");
-  const YAML::Node raw_post = raw["stages"]["post"];
+  const YAML::Node raw_post = childNode(childNode(raw, "stages"), "post");
   if (raw_post.IsMap()) {
     for (auto it = raw_post.begin(); it != raw_post.end(); ++it) {
       const std::string key = it->first.Scalar();
@@ -760,10 +770,11 @@ Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
   }
 
   const YAML::Node with_overrides = sceneWithOverrides(w);
-  const SectionReader sweep = root.section("sweep");
+  std::optional<SectionReader> sweep;
   if (root.has("sweep")) {
-    w.combine = sweep.choice("combine") == "zip" ? Combine::Zip : Combine::Product;
-    w.sweep = readSweep(sweep, raw["sweep"], with_overrides, path, schema);
+    sweep.emplace(root.section("sweep"));
+    w.combine = sweep->choice("combine") == "zip" ? Combine::Zip : Combine::Product;
+    w.sweep = readSweep(*sweep, childNode(raw, "sweep"), with_overrides, path, schema);
   }
   std::vector<const Assignment*> all;
   for (const Assignment& a : w.overrides) all.push_back(&a);
