@@ -33,8 +33,7 @@ add_test(NAME failed_check_writes_nothing
 
 add_test(NAME cli_version COMMAND ${CASE} 0 "^fdem [0-9]+\\.[0-9]+\\.[0-9]+" ${OUT}/v -- ${FDEM} --version)
 add_test(NAME cli_help COMMAND ${CASE} 0 "mesh.*check|check.*mesh" ${OUT}/h -- ${FDEM} --help)
-add_test(NAME cli_help_lists_no_future_subcommand COMMAND ${CASE} 0 "" ${OUT}/h2 -- ${FDEM} --help)
-set_tests_properties(cli_help_lists_no_future_subcommand PROPERTIES FAIL_REGULAR_EXPRESSION "  run ")
+add_test(NAME cli_help_lists_run COMMAND ${CASE} 0 "  run .*workflow" ${OUT}/h2 -- ${FDEM} --help)
 add_test(NAME cli_mesh_help COMMAND ${CASE} 0 "--out" ${OUT}/h3 -- ${FDEM} mesh --help)
 add_test(NAME cli_unknown_subcommand COMMAND ${CASE} 2 "" ${OUT}/h4 -- ${FDEM} simulate x.yaml)
 add_test(NAME cli_mesh_needs_out COMMAND ${CASE} 2 "--out" ${OUT}/h5 -- ${FDEM} mesh ${CMAKE_SOURCE_DIR}/tests/data/small_2d.yaml)
@@ -146,3 +145,32 @@ add_test(NAME post_no_cracks
 set_tests_properties(post_bad_missing_dir post_bad_empty_dir post_bad_no_pvd post_bad_missing_frame
                      post_bad_missing_array post_bad_wrong_type post_bad_missing_impactor_csv
                      post_no_cracks PROPERTIES FIXTURES_REQUIRED post_results)
+
+# `fdem run`: a tiny 2-case workflow end to end and re-run (every stage skipped; a material change
+# re-runs solve and post, not mesh), a failing case that does not stop the other, and a run killed
+# mid-solve that resumes. Bad workflow input: exit 2, the key named, nothing written.
+set(WORKFLOW_RUN ${CMAKE_CURRENT_SOURCE_DIR}/workflow_run.sh)
+foreach(mode rerun failure resume)
+  add_test(NAME workflow_run_${mode} COMMAND ${WORKFLOW_RUN} ${FDEM} ${SMALL} ${OUT}/workflow_${mode} ${mode})
+  set_tests_properties(workflow_run_${mode} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+endforeach()
+set(WORKFLOW_DATA ${CMAKE_SOURCE_DIR}/tests/data/workflows)
+add_test(NAME workflow_bad_unknown_path
+         COMMAND ${CASE} 2 "unknown_path.yaml:4.*materials.glas.E.*one of: glass, pvb, steel" ${OUT}/wf_bad1 --
+                 ${FDEM} run ${WORKFLOW_DATA}/unknown_path.yaml --out ${OUT}/wf_bad1)
+add_test(NAME workflow_bad_zip_lengths
+         COMMAND ${CASE} 2 "sweep.combine.*equal length" ${OUT}/wf_bad2 --
+                 ${FDEM} run ${WORKFLOW_DATA}/zip_lengths.yaml --out ${OUT}/wf_bad2)
+add_test(NAME workflow_bad_case_scene
+         COMMAND ${CASE} 2 "bad_case_scene.yaml:6.*impactor.velocity: got '-5 m/s'" ${OUT}/wf_bad3 --
+                 ${FDEM} run ${WORKFLOW_DATA}/bad_case_scene.yaml --out ${OUT}/wf_bad3)
+add_test(NAME workflow_check_bad_case
+         COMMAND ${CASE} 2 "impactor.velocity: got '-5 m/s'" ${OUT}/wf_bad4 --
+                 ${FDEM} check ${WORKFLOW_DATA}/bad_case_scene.yaml)
+add_test(NAME workflow_check_valid
+         COMMAND ${CASE} 0 "workflow 'tiny study' is valid: 3 case\\(s\\)" ${OUT}/wf_ok --
+                 ${FDEM} check ${WORKFLOW_DATA}/tiny_study.yaml)
+add_test(NAME workflow_run_needs_out
+         COMMAND ${CASE} 2 "--out" ${OUT}/wf_bad5 -- ${FDEM} run ${WORKFLOW_DATA}/tiny_study.yaml)
+add_test(NAME workflow_run_bad_from
+         COMMAND ${CASE} 2 "--from" ${OUT}/wf_bad6 -- ${FDEM} run ${WORKFLOW_DATA}/tiny_study.yaml --out ${OUT}/wf_bad6 --from report)
