@@ -84,8 +84,9 @@ case $mode in
     a=pvb.long_term_shear_modulus=0.69MPa b=pvb.long_term_shear_modulus=2MPa
     "$fdem" check "$wf" 2>&1 | tee "$out/check.txt"
     grep -q "2 case(s)" "$out/check.txt" || fail "fdem check does not list 2 cases"
-    run first
+    run first --jobs 2
     [[ $code -eq 0 ]] || fail "first run exit code $code"
+    grep -q "2 job(s), 1 thread(s) each" "$log" || fail "the first run did not run 2 jobs"
     check_manifest $a:mesh=done $a:solve=done $a:post=done $b:mesh=done $b:solve=done $b:post=done
     for c in $a $b; do
       [[ -s "$dir/$c/report/report.json" && -s "$dir/$c/results/frames.pvd" && -s "$dir/$c/mesh/mesh.msh" ]] ||
@@ -120,7 +121,7 @@ c = next(c for c in m["cases"] if c["name"] == sys.argv[2])
 e = c["stages"]["solve"]
 assert m["status"] == "failed" and m["cases_failed"] == 1, m["status"]
 assert c["status"] == "failed", c["status"]
-assert e["exit_code"] == 1 and e["error"].startswith("exit code 1:") and "stopped early" in e["error"], e
+assert e["exit_code"] == 1 and e["error"].startswith("exit code 1: scene.yaml: the run stopped early"), e
 assert e["failed_outputs"].endswith("results.failed"), e
 print("failed case reported:", e["error"])
 PY

@@ -162,7 +162,8 @@ TEST(WorkflowSweep, BadRanges) {
       {range("impactor.velocity", "{from: 0 m/s, to: 20 m/s, steps: 3, scale: log}"), "> 0"},
       {range("impactor.velocity", "{from: 10 MPa, to: 20 m/s, steps: 3}"), "expected a velocity"},
       {range("impactor.velocity", "{from: 10 m/s, steps: 3}"), "velocity.to: missing"},
-      {range("impactor.velocity", "{from: 1 m/s, to: 2 m/s, steps: 3, scale: cubic}"), "one of: linear, log"},
+      {range("impactor.velocity", "{from: 1 m/s, to: 2 m/s, steps: 3, scale: cubic}"),
+       "one of: linear, log"},
       {range("impactor.velocity", "{from: 1 m/s, to: 2 m/s, step: 3}"), "did you mean 'steps'"},
       {range("name", "{from: 1, to: 2, steps: 2}"), "numeric key"},
       {range("impactor.velocity", "[]"), "at least one value"},
@@ -240,8 +241,8 @@ TEST(WorkflowOverrides, UnknownPathsAreErrorsNamingThem) {
     EXPECT_NE(e.find("test_workflow.yaml:3"), std::string::npos) << e;
   }
   // The same rule for sweep paths.
-  const std::string e = errorOf(
-      "scene: small_2d.yaml\nsweep:\n  parameters:\n    impactor.velocty: [1 m/s]\n");
+  const std::string e =
+      errorOf("scene: small_2d.yaml\nsweep:\n  parameters:\n    impactor.velocty: [1 m/s]\n");
   EXPECT_NE(e.find("impactor.velocty"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'velocity'"), std::string::npos) << e;
 }
@@ -306,9 +307,10 @@ TEST(WorkflowFile, InlineSceneAndStages) {
   std::string scene, line;
   while (std::getline(in, line))
     if (!line.empty() && line[0] != '#') scene += "  " + line + "\n";
-  const Workflow w = parse("name: inline study\nstages:\n  stop_after: solve\n  solve: {threads: "
-                           "1}\n  post: {histogram_bins: 7}\nscene:\n" +
-                           scene);
+  const Workflow w = parse(
+      "name: inline study\nstages:\n  stop_after: solve\n  solve: {threads: "
+      "1}\n  post: {histogram_bins: 7}\nscene:\n" +
+      scene);
   EXPECT_EQ(w.name, "inline study");
   EXPECT_TRUE(w.scene_file.empty());
   EXPECT_EQ(w.stop_after, Stage::Solve);

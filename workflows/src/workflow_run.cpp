@@ -101,7 +101,14 @@ std::string lastErrorLine(const fs::path& log) {
     if (line.find("error:") != std::string::npos || line.find("[error]") != std::string::npos)
       last_error = line;
   }
-  return last_error.empty() ? last : last_error;
+  std::string line_found = last_error.empty() ? last : last_error;
+  // The stage's logger prefix says nothing the manifest does not.
+  for (const char* prefix : {"[fdem] error: ", "[fdem] "})
+    if (line_found.rfind(prefix, 0) == 0) {
+      line_found.erase(0, std::strlen(prefix));
+      break;
+    }
+  return line_found;
 }
 
 // The solver's latest progress ("42% t = 3.1 us ...") from the end of its log.
@@ -200,6 +207,7 @@ class Runner {
   std::string started_at_;
   Clock::time_point t0_ = Clock::now();
   std::size_t ran_ = 0, skipped_ = 0, failed_stages_ = 0;
+  bool interrupted_ = false;
 };
 
 void Runner::loadPreviousManifest() {
@@ -412,6 +420,10 @@ void Runner::fail(CaseState& c, Stage s, const std::string& error, int exit_code
     fs::rename(partial, kept, ec);
     if (!ec) e["failed_outputs"] = fs::relative(kept, out_).string();
   }
+  const std::string kept_note =
+      e.contains("failed_outputs")
+          ? fmt::format(" (its outputs are kept in {})", e["failed_outputs"].get<std::string>())
+          : std::string();
   for (std::size_t k = static_cast<std::size_t>(s) + 1; k < stageCount(); ++k) {
     c.entry["stages"][std::string(stageName(kAllStages[k]))] = {
         {"status", "not_run"}, {"error", "the " + name + " stage failed"}};
@@ -419,7 +431,7 @@ void Runner::fail(CaseState& c, Stage s, const std::string& error, int exit_code
   c.failed = c.finished = true;
   c.entry["status"] = "failed";
   ++failed_stages_;
-  spdlog::error("{} {}: failed: {}", tag(c), name, error);
+  spdlog::error("{} {}: failed{}: {}", tag(c), name, kept_note, error);
 }
 
 void Runner::onExit(CaseState& c, int wait_status) {
@@ -587,6 +599,7 @@ int Runner::run() {
     if (g_stop_signal != 0) {
       const int sig = g_stop_signal;
       spdlog::error("interrupted by signal {}: stopping the running stages", sig);
+      interrupted_ = true;
       interruptAll(sig);
       result = 128 + sig;
       break;
@@ -633,16 +646,20 @@ int Runner::run() {
   writeManifest();
   ::close(lock_fd);
 
-  std::size_t failed = 0;
+  std::size_t failed = 0, done = 0;
   for (const CaseState& c : cases_) {
+    done += c.finished && !c.failed;
     if (!c.failed) continue;
     ++failed;
     for (const auto& [stage, e] : c.entry["stages"].items())
       if (e.value("status", "") == "failed")
         spdlog::error("case {} failed at {}: {}", c.spec->name, stage, e.value("error", ""));
   }
-  spdlog::info("{} of {} case(s) done, {} failed; manifest {}", cases_.size() - failed,
-               cases_.size(), failed, (out_ / "manifest.json").string());
+  spdlog::info("{} of {} case(s) done, {} failed{}; manifest {}", done, cases_.size(), failed,
+               done + failed < cases_.size()
+                   ? fmt::format(", {} not started", cases_.size() - done - failed)
+                   : std::string(),
+               (out_ / "manifest.json").string());
   if (result >= 0) return result;
   return failed > 0 ? kExitSomeCasesFailed : kExitSuccess;
 }
