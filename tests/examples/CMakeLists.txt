@@ -170,6 +170,8 @@ add_test(NAME workflow_check_bad_case
 add_test(NAME workflow_check_valid
          COMMAND ${CASE} 0 "workflow 'tiny study' is valid: 3 case\\(s\\)" ${OUT}/wf_ok --
                  ${FDEM} check ${WORKFLOW_DATA}/tiny_study.yaml)
+add_test(NAME workflow_run_on_a_scene
+         COMMAND ${CASE} 2 "small_2d.yaml: is a scene, not a workflow" ${OUT}/wf_bad7 -- ${FDEM} run ${SMALL} --out ${OUT}/wf_bad7)
 add_test(NAME workflow_run_needs_out
          COMMAND ${CASE} 2 "--out" ${OUT}/wf_bad5 -- ${FDEM} run ${WORKFLOW_DATA}/tiny_study.yaml)
 add_test(NAME workflow_run_bad_from

@@ -146,6 +146,13 @@ PY
       sleep 0.05
     done
     grep -qs '% t = ' "$dir/$a/logs/solve.log" || { kill -9 $pid; fail "the solve never made progress"; }
+    # A second runner on the same directory is refused while the first holds it.
+    set +e
+    "$fdem" run "$wf" --out "$dir" >"$out/log_second_runner.txt" 2>&1
+    second=$?
+    set -e
+    grep -q "in use by another" "$out/log_second_runner.txt" && [[ $second -eq 2 ]] ||
+      { kill -9 $pid; cat "$out/log_second_runner.txt"; fail "a second runner was not refused (exit $second)"; }
     kill -9 $pid
     wait $pid 2>/dev/null || true
     cat "$log"

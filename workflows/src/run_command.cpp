@@ -21,6 +21,11 @@ int runCommand(const RunCommandOptions& options) {
       throw InputError("--from",
                        fmt::format("got '{}', expected one of: mesh, solve, post", options.from));
   }
+  if (!isWorkflowFile(options.workflow))
+    throw InputError(options.workflow,
+                     "is a scene, not a workflow (it has no top-level `scene` key): mesh and "
+                     "solve it with `fdem mesh` and `fdem solve`, or name it in a workflow's "
+                     "`scene:`");
   // Every case is validated before anything is written: bad input leaves DIR untouched.
   const Workflow workflow = loadWorkflow(options.workflow);
   WorkflowRunOptions run;
