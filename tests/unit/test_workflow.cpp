@@ -403,6 +403,8 @@ TEST(WorkflowHashes, StageUpToDateNeedsAFinishedEntryTheSameHashAndItsOutputs) {
   for (const char* status : {"failed", "running", "interrupted", "not_run", "outdated"})
     EXPECT_FALSE(stageUpToDate({{"status", status}, {"input_hash", "h"}}, "h", true)) << status;
   EXPECT_FALSE(stageUpToDate(nlohmann::json::object(), "h", true));
+  EXPECT_FALSE(stageUpToDate({{"status", 1}, {"input_hash", "h"}}, "h", true));
+  EXPECT_FALSE(stageUpToDate(nlohmann::json::array(), "h", true));
 }
 
 }  // namespace

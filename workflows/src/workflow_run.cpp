@@ -37,11 +37,21 @@ const std::vector<std::string>& requiredOutputs(Stage s) {
   return s == Stage::Mesh ? mesh : s == Stage::Solve ? solve : post;
 }
 
+namespace {
+// A text field of a manifest entry; a hand-edited manifest may hold anything, and what is not a
+// string vouches for nothing.
+std::string textField(const json& entry, const char* key) {
+  if (!entry.is_object()) return {};
+  const auto it = entry.find(key);
+  return it != entry.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+}  // namespace
+
 bool stageUpToDate(const json& previous, const std::string& input_hash, bool outputs_exist) {
-  if (!previous.is_object() || !outputs_exist) return false;
-  const std::string status = previous.value("status", "");
+  if (!outputs_exist) return false;
+  const std::string status = textField(previous, "status");
   return (status == "done" || status == "skipped") &&
-         previous.value("input_hash", "") == input_hash;
+         textField(previous, "input_hash") == input_hash;
 }
 
 namespace {
@@ -231,10 +241,19 @@ void Runner::loadPreviousManifest() {
   for (const json& c : previous["cases"]) {
     if (!c.is_object() || !c.contains("name") || !c["name"].is_string()) continue;
     json entry = c;
+    if (entry.contains("stages") && entry["stages"].is_object()) {
+      json stages = json::object();
+      for (const Stage s : kAllStages) {  // what is not a stage entry is dropped
+        const std::string name(stageName(s));
+        if (entry["stages"].contains(name) && entry["stages"][name].is_object())
+          stages[name] = entry["stages"][name];
+      }
+      entry["stages"] = stages;
+    }
     // A stage that was running when the last run died is not done: say so.
     if (entry.contains("stages") && entry["stages"].is_object())
       for (auto& [name, stage] : entry["stages"].items())
-        if (stage.is_object() && stage.value("status", "") == "running") {
+        if (textField(stage, "status") == "running") {
           stage["status"] = "interrupted";
           stage["error"] = "the run that started it ended before it finished";
         }
@@ -333,7 +352,7 @@ void Runner::launch(CaseState& c, Stage s, const std::string& hash) {
   for (std::size_t k = stageCount(); k < std::size(kAllStages); ++k) {
     const std::string later(stageName(kAllStages[k]));
     json& e = c.entry["stages"];
-    if (e.contains(later) && e[later].value("status", "") != "outdated") {
+    if (e.contains(later) && textField(e[later], "status") != "outdated") {
       e[later]["status"] = "outdated";
       e[later]["error"] = "made before the " + name + " stage was re-run";
     }
@@ -652,8 +671,8 @@ int Runner::run() {
     if (!c.failed) continue;
     ++failed;
     for (const auto& [stage, e] : c.entry["stages"].items())
-      if (e.value("status", "") == "failed")
-        spdlog::error("case {} failed at {}: {}", c.spec->name, stage, e.value("error", ""));
+      if (textField(e, "status") == "failed")
+        spdlog::error("case {} failed at {}: {}", c.spec->name, stage, textField(e, "error"));
   }
   spdlog::info("{} of {} case(s) done, {} failed{}; manifest {}", done, cases_.size(), failed,
                done + failed < cases_.size()
