@@ -145,7 +145,10 @@ std::string exponentForm(const Dimension& d) {
     if (exponent == 0) return;
     if (!out.empty()) out += ' ';
     out += symbol;
-    if (exponent != 1) out += "^" + std::to_string(exponent);
+    if (exponent != 1) {
+      out += '^';
+      out += std::to_string(exponent);
+    }
   };
   add(d.length, "m");
   add(d.mass, "kg");

@@ -160,6 +160,9 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   for (const auto& p : pictures) picture_list.push_back({{"file", p.file}, {"caption", p.caption}});
   report["pictures"] = picture_list;
   report["pictures_note"] = pictures_note;
+  json timing = json::object();
+  for (const auto& [phase, seconds] : a.seconds) timing[phase] = seconds;
+  report["timing"] = timing;
   return report.dump(2) + "\n";
 }
 

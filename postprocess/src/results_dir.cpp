@@ -104,6 +104,12 @@ ResultsFrame readResultsFrame(const fs::path& path, const DensityFallback* densi
                                  points[i][1] - displacement[3 * i + 1]};
     frame.mesh.velocity[i] = {velocity[3 * i], velocity[3 * i + 1]};
   }
+  if (vtu.hasPointArray("contact_force")) {
+    const auto contact = vtu.pointArrayDouble("contact_force", 3);
+    frame.contact_force.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      frame.contact_force[i] = {contact[3 * i], contact[3 * i + 1]};
+  }
   const CellConnectivity cells = vtu.cells();
   const std::size_t cell_count = vtu.cellCount();
   frame.mesh.triangles.resize(cell_count);

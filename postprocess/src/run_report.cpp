@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -78,6 +79,20 @@ double leastSquaresSlope(const std::vector<double>& x, const std::vector<double>
   }
   return variance > 0 ? covariance / variance : 0.0;
 }
+
+// Seconds since the last call (the first: since construction).
+class PhaseClock {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return seconds;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 double finiteOr(double value, double fallback) {
   return std::isfinite(value) ? value : fallback;
@@ -156,8 +171,25 @@ void analyseEnergy(RunAnalysis& a, const CsvTable& energy) {
   }
 }
 
-// The back face: the bottom of the last ply, found on the first frame's reference positions.
-void analyseDeflection(RunAnalysis& a, const std::vector<PvdEntry>& entries,
+// Contact radius: the contact nodes' largest distance from the axis in the frame nearest the
+// peak force.
+double contactRadius(const ResultsFrame& frame, double x_impact) {
+  if (frame.contact_force.empty()) return 0.0;
+  std::vector<bool> on_laminate(frame.mesh.points.size(), false);
+  for (std::size_t c = 0; c < frame.mesh.triangles.size(); ++c)
+    if (frame.mesh.ply[c] >= 0)
+      for (auto node : frame.mesh.triangles[c]) on_laminate[static_cast<std::size_t>(node)] = true;
+  double radius = 0.0;
+  for (std::size_t i = 0; i < frame.mesh.points.size(); ++i)
+    if (on_laminate[i] && std::hypot(frame.contact_force[i][0], frame.contact_force[i][1]) > 0)
+      radius = std::max(radius, std::abs(frame.mesh.points[i][0] - x_impact));
+  return radius;
+}
+
+// One pass over the frames (each read once): the back face's deflection (the bottom of the last
+// ply, found on the first frame's reference positions), the contact radius in the frame nearest
+// the peak force, and the last frame kept.
+void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries,
                        const ResultsFrame& first, const DensityFallback* fallback) {
   const PlyBounds& back = a.plies.back().bounds;
   const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
@@ -169,11 +201,15 @@ void analyseDeflection(RunAnalysis& a, const std::vector<PvdEntry>& entries,
         const auto n = static_cast<std::size_t>(node);
         if (std::abs(first.reference_points[n][1] - back.y_bottom) <= tolerance) on_back[n] = true;
       }
+  std::size_t nearest_peak = 0;
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (std::abs(entries[i].time - a.impact_summary.peak_time) <
+        std::abs(entries[nearest_peak].time - a.impact_summary.peak_time))
+      nearest_peak = i;
   Deflection& d = a.deflection;
   d.history.label = "back-face deflection";
   for (std::size_t f = 0; f < entries.size(); ++f) {
-    const ResultsFrame frame =
-        f == 0 ? first : readResultsFrame(entries[f].file, fallback);
+    ResultsFrame frame = f == 0 ? first : readResultsFrame(entries[f].file, fallback);
     if (frame.displacement.size() != on_back.size())
       throw InputError(entries[f].file.string(),
                        fmt::format("has {} points, the first frame {}", frame.displacement.size(),
@@ -191,7 +227,8 @@ void analyseDeflection(RunAnalysis& a, const std::vector<PvdEntry>& entries,
       d.time = entries[f].time;
       d.x = where;
     }
-    if (f + 1 == entries.size()) a.last_frame = frame;
+    if (f == nearest_peak) a.impact.contact_radius = contactRadius(frame, a.impact.x_impact);
+    if (f + 1 == entries.size()) a.last_frame = std::move(frame);
   }
 }
 
@@ -281,6 +318,7 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
       throw InputError(pvd.string(),
                        fmt::format("lists {}, which is missing", entry.file.string()));
 
+  PhaseClock clock;
   RunAnalysis a;
   a.results = results;
   a.frame_count = entries.size();
@@ -342,38 +380,13 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   a.impact.x_impact = impactor.column("position_x").front();
   a.y_top = a.plies.front().bounds.y_top;
 
-  // Contact radius: the contact nodes' largest distance from the axis in the frame nearest the
-  // peak force (one frame read; a sweep over all frames would cost a read per frame).
-  {
-    std::size_t nearest = 0;
-    const double peak_time = a.impact_summary.peak_time;
-    for (std::size_t i = 0; i < entries.size(); ++i)
-      if (std::abs(entries[i].time - peak_time) < std::abs(entries[nearest].time - peak_time))
-        nearest = i;
-    const VtuFile frame(entries[nearest].file);
-    if (frame.hasPointArray("contact_force")) {
-      const auto contact = frame.pointArrayDouble("contact_force", 3);
-      const auto points = frame.points();
-      const auto ply = frame.cellArrayInt("ply");
-      const auto cells = frame.cells();
-      std::vector<bool> on_laminate(points.size(), false);
-      for (std::size_t c = 0; c < ply.size(); ++c)
-        if (ply[c] >= 0)
-          for (auto k = cells.offsets[c]; k < cells.offsets[c + 1]; ++k)
-            on_laminate[static_cast<std::size_t>(cells.connectivity[static_cast<std::size_t>(k)])] =
-                true;
-      for (std::size_t i = 0; i < points.size(); ++i)
-        if (on_laminate[i] && std::hypot(contact[3 * i], contact[3 * i + 1]) > 0)
-          a.impact.contact_radius =
-              std::max(a.impact.contact_radius, std::abs(points[i][0] - a.impact.x_impact));
-    }
-  }
-
-  analyseDeflection(a, entries, first, density_fallback);
+  analyseFrames(a, entries, first, density_fallback);
   if (a.last_frame.mesh.triangles.size() != first.mesh.triangles.size())
     throw InputError(entries.back().file.string(),
                      fmt::format("has {} cells, the first frame {}",
                                  a.last_frame.mesh.triangles.size(), first.mesh.triangles.size()));
+
+  a.seconds.emplace_back("frames", clock.lap());
 
   // The last cracks: cracks.vtu, else the last file of cracks.pvd, else none (no fracture zone).
   if (fs::exists(results / "cracks.vtu")) {
@@ -389,7 +402,9 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   }
   analyseCracks(a, params);
   analyseEnergy(a, energy);
+  a.seconds.emplace_back("cracks", clock.lap());
   analyseFragmentsOf(a, first);
+  a.seconds.emplace_back("fragments", clock.lap());
   return a;
 }
 

@@ -53,8 +53,11 @@ int runCli(int argc, char** argv) {
   post_cmd->add_option("results", post.results, "Results directory of `fdem solve`")->required();
   post_cmd
       ->add_option("--out", post.out,
-                   "Report directory (report.json, report.md, fragments.csv, cracks.csv)")
+                   "Report directory (report.json, report.md with its pictures, fragments.csv, "
+                   "cracks.csv)")
       ->required();
+  post_cmd->add_flag("--no-pictures", post.no_pictures,
+                     "Write the report without pictures (no X display or Xvfb needed)");
 
   RunCommandOptions run;
   auto* run_cmd = app.add_subcommand(

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -26,7 +27,7 @@ std::string num(double v) {
 }  // namespace
 
 int postCommand(const PostOptions& options) {
-  const pp::RunAnalysis analysis = pp::analyseRun(options.results);
+  pp::RunAnalysis analysis = pp::analyseRun(options.results);
 
   // Everything is written to a temporary directory beside REPORT_DIR, then moved into place, so
   // a failure leaves nothing half-written.
@@ -50,7 +51,11 @@ int postCommand(const PostOptions& options) {
       pictures_note = fmt::format("Pictures were not rendered: {}.", display.reason());
     } else {
       try {
+        const auto start = std::chrono::steady_clock::now();
         pictures = pp::renderReportPictures(analysis, staging);
+        analysis.seconds.emplace_back(
+            "pictures",
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       } catch (const std::exception& e) {
         pictures.clear();
         pictures_note = fmt::format("Pictures were not rendered: {}.", e.what());
@@ -73,6 +78,10 @@ int postCommand(const PostOptions& options) {
     fs::rename(staging, out);
   }
 
+  std::string timing;
+  for (const auto& [phase, seconds] : analysis.seconds)
+    timing += fmt::format("{}{} {:.2f} s", timing.empty() ? "" : ", ", phase, seconds);
+  spdlog::debug("post: {}", timing);
   std::string per_ply;
   for (const auto& ply : analysis.plies)
     per_ply += fmt::format("{}{} {} m", per_ply.empty() ? "" : ", ", ply.name,

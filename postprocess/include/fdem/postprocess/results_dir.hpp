@@ -42,6 +42,7 @@ struct ResultsFrame {
   std::vector<Point2> reference_points;
   std::vector<Point2> displacement;
   std::vector<int> body;
+  std::vector<Point2> contact_force;  // per point, N/m; empty when the frame has none
 };
 // Throws InputError for a frame that is not 2D triangles, lacks an array (and has no fallback
 // for `density`), or whose cells name points that do not exist.

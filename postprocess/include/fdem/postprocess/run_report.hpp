@@ -120,6 +120,10 @@ struct RunAnalysis {
   ImpactSummary impact_summary;
   EnergySplit energy;
   Deflection deflection;
+
+  // Wall time of each phase (s), in order: frames, cracks, fragments (and, added by the caller,
+  // pictures); report.json `timing`.
+  std::vector<std::pair<std::string, double>> seconds;
 };
 
 // Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
