@@ -48,8 +48,9 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
     std::vector<std::string> paths;
     for (const auto& s : c.swept) paths.push_back(s.path);
     if (paths != table.parameters)
-      throw InputError(c.name, "sweeps other parameters than the first case; cases of one study "
-                               "share their swept parameters");
+      throw InputError(c.name,
+                       "sweeps other parameters than the first case; cases of one study "
+                       "share their swept parameters");
     if (c.status != "done") continue;
     try {
       reports[i] = json::parse(readFileBytes(c.report_json));
@@ -58,10 +59,13 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
     } catch (const std::exception& e) {
       throw InputError(c.report_json.string(), fmt::format("cannot be read: {}", e.what()));
     }
-    const json::json_pointer lengths("/cracks/crack_length_per_ply");
-    if (reports[i].contains(lengths) && reports[i].at(lengths).is_object())
-      for (const auto& [ply, value] : reports[i].at(lengths).items())
-        if (std::find(plies.begin(), plies.end(), ply) == plies.end()) plies.push_back(ply);
+    // Plies in the laminate's order (report.json `plies[]`), top to bottom.
+    if (reports[i].contains("plies") && reports[i]["plies"].is_array())
+      for (const json& ply : reports[i]["plies"]) {
+        const std::string name = ply.value("name", "");
+        if (!name.empty() && std::find(plies.begin(), plies.end(), name) == plies.end())
+          plies.push_back(name);
+      }
   }
 
   table.metrics = {{"peak_contact_force", "peak contact force", "N/m"},
@@ -186,7 +190,8 @@ std::string comparisonMarkdown(const ComparisonTable& table,
   md += ".\n\n| case | status |";
   for (const auto& p : table.parameters) md += fmt::format(" {} |", p);
   for (const auto& m : table.metrics)
-    md += m.unit.empty() ? fmt::format(" {} |", m.label) : fmt::format(" {} ({}) |", m.label, m.unit);
+    md +=
+        m.unit.empty() ? fmt::format(" {} |", m.label) : fmt::format(" {} ({}) |", m.label, m.unit);
   md += "\n|---|---|";
   for (std::size_t i = 0; i < table.parameters.size() + table.metrics.size(); ++i) md += "---|";
   md += "\n";
@@ -214,8 +219,7 @@ std::string comparisonMarkdown(const ComparisonTable& table,
   return md;
 }
 
-std::vector<std::string> renderComparisonPlots(const ComparisonTable& table,
-                                               const fs::path& dir) {
+std::vector<std::string> renderComparisonPlots(const ComparisonTable& table, const fs::path& dir) {
   std::vector<std::string> files;
   // The x axis: the first parameter whose done cases all have numbers.
   std::size_t x_param = table.parameters.size();
@@ -263,7 +267,8 @@ std::vector<std::string> renderComparisonPlots(const ComparisonTable& table,
     for (std::size_t s = 0; s < series_rows.size(); ++s) {
       std::vector<std::pair<double, double>> points;
       for (const auto* row : series_rows[s])
-        if (std::isfinite(row->values[k])) points.emplace_back(row->swept[x_param].value, row->values[k]);
+        if (std::isfinite(row->values[k]))
+          points.emplace_back(row->swept[x_param].value, row->values[k]);
       if (points.empty()) continue;
       std::sort(points.begin(), points.end());
       ChartSeries series{series_names[s].empty() ? m.label : series_names[s], {}, {}};

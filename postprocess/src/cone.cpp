@@ -195,7 +195,8 @@ ConeTrace traceConeFlanks(const CrackNetwork& network, const ImpactGeometry& imp
         for (std::size_t k : at_node[node]) {
           if (on_path_mark[k] == walk_id) continue;
           const CrackPolyline& other = network.polylines[k];
-          const std::size_t other_far = other.first_node == node ? other.last_node : other.first_node;
+          const std::size_t other_far =
+              other.first_node == node ? other.last_node : other.first_node;
           const double ex = node_position[other_far][0] - here[0];
           const double ey = node_position[other_far][1] - here[1];
           const double norm = chord * std::hypot(ex, ey);

@@ -30,9 +30,12 @@ double classLength(const RunAnalysis& a, CrackClass c) {
 
 json flankJson(const std::optional<ConeFlank>& flank) {
   if (!flank) return nullptr;
-  return {{"angle_deg", flank->angle_deg},       {"start_radius", flank->start_radius},
-          {"depth", flank->depth},               {"base_radius", flank->base_radius},
-          {"rms_residual", flank->rms_residual}, {"points", flank->point_count},
+  return {{"angle_deg", flank->angle_deg},
+          {"start_radius", flank->start_radius},
+          {"depth", flank->depth},
+          {"base_radius", flank->base_radius},
+          {"rms_residual", flank->rms_residual},
+          {"points", flank->point_count},
           {"follows_mesh_lines", flank->follows_mesh_lines}};
 }
 
@@ -90,12 +93,13 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
                       {"length_per_class", length_per_class},
                       {"front", front}};
 
-  report["cone"] = {{"found", a.cone.found()},
-                    {"verdict", a.cone.found() ? "cone" : "no cone"},
-                    {"reference_angle_deg", a.cone_reference_deg},
-                    {"mean_angle_deg", a.cone.found() ? json(a.cone.meanAngleDeg()) : json(nullptr)},
-                    {"left", flankJson(a.cone.left)},
-                    {"right", flankJson(a.cone.right)}};
+  report["cone"] = {
+      {"found", a.cone.found()},
+      {"verdict", a.cone.found() ? "cone" : "no cone"},
+      {"reference_angle_deg", a.cone_reference_deg},
+      {"mean_angle_deg", a.cone.found() ? json(a.cone.meanAngleDeg()) : json(nullptr)},
+      {"left", flankJson(a.cone.left)},
+      {"right", flankJson(a.cone.right)}};
 
   const FragmentSummary& f = a.fragments;
   report["fragments"] = {
@@ -179,10 +183,10 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   if (!pictures_note.empty()) md += pictures_note + "\n\n";
 
   md += "## Impact\n\n";
-  md += fmt::format("- peak contact force: {} N/m at t = {} s; contact duration {} s{}\n",
-                    num(s.peak_force), num(s.peak_time),
-                    num(s.contact_start >= 0 ? s.contact_end - s.contact_start : 0.0),
-                    s.contact_ongoing_at_end ? " (still in contact at the end: a lower bound)" : "");
+  md += fmt::format(
+      "- peak contact force: {} N/m at t = {} s; contact duration {} s{}\n", num(s.peak_force),
+      num(s.peak_time), num(s.contact_start >= 0 ? s.contact_end - s.contact_start : 0.0),
+      s.contact_ongoing_at_end ? " (still in contact at the end: a lower bound)" : "");
   md += fmt::format(
       "- impactor: {} kg/m, velocity ({}, {}) m/s at start, ({}, {}) m/s at the end ({})\n",
       num(s.impactor_mass), num(s.initial_velocity[0]), num(s.initial_velocity[1]),
@@ -199,19 +203,23 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   md += "## Energy (J/m)\n\n| term | energy |\n|---|---|\n";
   md += fmt::format("| impactor kinetic energy, start | {} |\n", num(s.impactor_energy_initial));
   md += fmt::format("| impactor kinetic energy, end | {} |\n", num(s.impactor_energy_final));
-  md += fmt::format("| absorbed by the target (impactor's loss) | {} |\n", num(e.absorbed_by_target));
+  md +=
+      fmt::format("| absorbed by the target (impactor's loss) | {} |\n", num(e.absorbed_by_target));
   for (const PlyInfo& ply : a.plies)
-    if (ply.glass) md += fmt::format("| glass fracture, {} | {} |\n", ply.name, num(ply.fracture_energy));
+    if (ply.glass)
+      md += fmt::format("| glass fracture, {} | {} |\n", ply.name, num(ply.fracture_energy));
   md += fmt::format("| interface debonding | {} |\n", num(e.interface_debonding));
   md += fmt::format("| interlayer tearing | {} |\n", num(e.interlayer_tearing));
   md += fmt::format("| fracture, ledger total | {} |\n", num(e.ledger_fracture));
   md += fmt::format("| joint friction | {} |\n", num(e.joint_friction));
   md += fmt::format("| contact friction | {} |\n", num(e.contact_friction));
-  md += fmt::format("| damping and viscoelastic relaxation | {} |\n\n", num(e.material_dissipation));
+  md +=
+      fmt::format("| damping and viscoelastic relaxation | {} |\n\n", num(e.material_dissipation));
   picture("energy.png");
 
-  md += "## Cracks\n\n| ply | glass | crack length (m) | first crack (s) | front speed (m/s) |\n"
-        "|---|---|---|---|---|\n";
+  md +=
+      "## Cracks\n\n| ply | glass | crack length (m) | first crack (s) | front speed (m/s) |\n"
+      "|---|---|---|---|---|\n";
   for (const PlyInfo& ply : a.plies)
     md += fmt::format("| {} | {} | {} | {} | {} |\n", ply.name, ply.glass ? "yes" : "no",
                       num(ply.crack_length),
@@ -241,9 +249,10 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
             num((*flank)->base_radius), num((*flank)->rms_residual));
     if ((a.cone.left && a.cone.left->follows_mesh_lines) ||
         (a.cone.right && a.cone.right->follows_mesh_lines))
-      md += "\n**Caution:** a flank runs along one straight row of element edges: its angle is "
-            "that of the mesh lines, not a measurement. Mesh the impact zone unstructured "
-            "(or finer) to measure the cone angle.\n";
+      md +=
+          "\n**Caution:** a flank runs along one straight row of element edges: its angle is "
+          "that of the mesh lines, not a measurement. Mesh the impact zone unstructured "
+          "(or finer) to measure the cone angle.\n";
     md += "\n";
   }
 
@@ -254,10 +263,10 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
       "- {} glass pieces are single elements ({} kg/m): below the mesh's resolution (crushed "
       "glass); the laws below are fitted to the {} pieces of two or more elements\n",
       a.single_element_pieces, num(a.single_element_mass), a.resolved_glass_sizes.size());
-  md += a.weibull.valid ? fmt::format("- Weibull: k = {}, λ = {} m, KS D = {}\n",
-                                      num(a.weibull.shape_k), num(a.weibull.scale_lambda),
-                                      num(a.weibull.ks_distance))
-                        : "- Weibull: not fitted (fewer than two distinct glass piece sizes)\n";
+  md += a.weibull.valid
+            ? fmt::format("- Weibull: k = {}, λ = {} m, KS D = {}\n", num(a.weibull.shape_k),
+                          num(a.weibull.scale_lambda), num(a.weibull.ks_distance))
+            : "- Weibull: not fitted (fewer than two distinct glass piece sizes)\n";
   md += a.power_law.valid ? fmt::format("- power law: b = {}, d_min = {} m, KS D = {}\n",
                                         num(a.power_law.exponent_b), num(a.power_law.size_min),
                                         num(a.power_law.ks_distance))
@@ -279,8 +288,8 @@ std::string fragmentsCsv(const RunAnalysis& a) {
     const auto& p = a.fragments.pieces[i];
     csv += fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", i,
                        p.ply, int(p.brittle), int(p.bonded), p.cell_count, p.mass, p.area,
-                       p.equivalent_diameter, p.centroid[0], p.centroid[1],
-                       p.centroid_velocity[0], p.centroid_velocity[1]);
+                       p.equivalent_diameter, p.centroid[0], p.centroid[1], p.centroid_velocity[0],
+                       p.centroid_velocity[1]);
   }
   return csv;
 }

@@ -76,16 +76,16 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
     // Two laminate thicknesses either side of the axis: the cone, the crushed zone and the
     // inner ply's bending cracks below the impact.
     zoom.window = {a.impact.x_impact - 2.0 * thickness, a.impact.x_impact + 2.0 * thickness,
-                   a.plies.back().bounds.y_bottom - 0.05 * thickness,
-                   a.y_top + 0.05 * thickness};
+                   a.plies.back().bounds.y_bottom - 0.05 * thickness, a.y_top + 0.05 * thickness};
     zoom.impact_point = impact_point;
     zoom.title = fmt::format("Cracks under the impact at t = {:.4g} µs ({} configuration)",
                              kMicro * a.last_time, reference ? "reference" : "deformed");
     renderCrackPattern(zoom, dir / "cracks_impact_zone.png", 1600, 900);
-    pictures.push_back({"cracks_impact_zone.png",
-                        fmt::format("Broken joints coloured by crack class, ±{:.3g} mm about the "
-                                    "impact axis, in the {} configuration.",
-                                    2.0 * kMilli * thickness, reference ? "reference" : "deformed")});
+    pictures.push_back(
+        {"cracks_impact_zone.png",
+         fmt::format("Broken joints coloured by crack class, ±{:.3g} mm about the "
+                     "impact axis, in the {} configuration.",
+                     2.0 * kMilli * thickness, reference ? "reference" : "deformed")});
   }
   {
     CrackPicture whole;
@@ -112,8 +112,8 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
     }
     chart.series.push_back(std::move(bars));
     plotChart(chart, dir / "fragment_sizes.png");
-    pictures.push_back({"fragment_sizes.png",
-                        "Histogram of the glass pieces' equivalent diameters (log bins)."});
+    pictures.push_back(
+        {"fragment_sizes.png", "Histogram of the glass pieces' equivalent diameters (log bins)."});
 
     const CumulativeDistribution cdf = cumulativeDistribution(a.resolved_glass_sizes);
     Chart cumulative;
@@ -130,7 +130,8 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
       for (int i = 0; i <= kSamples; ++i) {
         const double d = lo * std::pow(hi / lo, static_cast<double>(i) / kSamples);
         weibull.x.push_back(kMilli * d);
-        weibull.y.push_back(1.0 - std::exp(-std::pow(d / a.weibull.scale_lambda, a.weibull.shape_k)));
+        weibull.y.push_back(1.0 -
+                            std::exp(-std::pow(d / a.weibull.scale_lambda, a.weibull.shape_k)));
         power.x.push_back(kMilli * d);
         power.y.push_back(1.0 - std::pow(d / a.power_law.size_min, -a.power_law.exponent_b));
       }
@@ -154,8 +155,9 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
         chart.series.push_back({s.label, scaled(s.time, kMicro), s.value});
     if (!chart.series.empty() && chart.series.front().x.size() >= 2) {
       plotChart(chart, dir / "energy.png");
-      pictures.push_back({"energy.png", "Energy history (energy.csv): where the impact's "
-                                        "energy goes."});
+      pictures.push_back({"energy.png",
+                          "Energy history (energy.csv): where the impact's "
+                          "energy goes."});
     }
   }
   if (a.impact_summary.force.time.size() >= 2) {
@@ -176,7 +178,8 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
     chart.series.push_back({"back face", scaled(a.deflection.history.time, kMicro),
                             scaled(a.deflection.history.value, kMilli)});
     plotChart(chart, dir / "deflection.png");
-    pictures.push_back({"deflection.png", "The back face's largest downward displacement, per frame."});
+    pictures.push_back(
+        {"deflection.png", "The back face's largest downward displacement, per frame."});
   }
   return pictures;
 }

@@ -36,8 +36,7 @@ bool CsvTable::hasColumn(const std::string& name) const {
 
 std::vector<double> CsvTable::column(const std::string& name) const {
   const auto it = std::find(header.begin(), header.end(), name);
-  if (it == header.end())
-    throw InputError(path.string(), fmt::format("has no column '{}'", name));
+  if (it == header.end()) throw InputError(path.string(), fmt::format("has no column '{}'", name));
   const auto index = static_cast<std::size_t>(it - header.begin());
   std::vector<double> values;
   values.reserve(rows.size());

@@ -58,8 +58,10 @@ DensityFallback densitiesOfScene(const Scene& scene) {
     fallback.by_ply.push_back(scene.material(ply.material).density);
   fallback.by_body.push_back(0.0);
   for (const Support& s : scene.geometry.supports)
-    if (s.type == SupportType::RubberStrip) fallback.by_body.push_back(scene.material(s.material).density);
-  if (scene.impactor.present) fallback.by_body.push_back(scene.material(scene.impactor.material).density);
+    if (s.type == SupportType::RubberStrip)
+      fallback.by_body.push_back(scene.material(s.material).density);
+  if (scene.impactor.present)
+    fallback.by_body.push_back(scene.material(scene.impactor.material).density);
   return fallback;
 }
 
@@ -133,7 +135,9 @@ void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame&
   if (impactor_body > 0)
     for (std::size_t c = 0; c < first.body.size(); ++c)
       if (first.body[c] == impactor_body) s.impactor_mass += first.mesh.cell_mass[c];
-  auto kinetic = [&](const Point2& v) { return 0.5 * s.impactor_mass * (v[0] * v[0] + v[1] * v[1]); };
+  auto kinetic = [&](const Point2& v) {
+    return 0.5 * s.impactor_mass * (v[0] * v[0] + v[1] * v[1]);
+  };
   s.impactor_energy_initial = kinetic(s.initial_velocity);
   s.impactor_energy_final = kinetic(s.final_velocity);
 }
@@ -189,8 +193,8 @@ double contactRadius(const ResultsFrame& frame, double x_impact) {
 // One pass over the frames (each read once): the back face's deflection (the bottom of the last
 // ply, found on the first frame's reference positions), the contact radius in the frame nearest
 // the peak force, and the last frame kept.
-void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries,
-                       const ResultsFrame& first, const DensityFallback* fallback) {
+void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const ResultsFrame& first,
+                   const DensityFallback* fallback) {
   const PlyBounds& back = a.plies.back().bounds;
   const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
   std::vector<bool> on_back(first.reference_points.size(), false);
@@ -285,8 +289,7 @@ void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
   const FragmentSummary reference = analyseFragments(first.mesh, glass);
   a.mass = checkMassConservation(a.fragments.total_mass, reference.total_mass);
   for (const auto& piece : a.fragments.pieces)
-    if (piece.brittle && piece.equivalent_diameter > 0)
-    {
+    if (piece.brittle && piece.equivalent_diameter > 0) {
       a.glass_sizes.push_back(piece.equivalent_diameter);
       if (piece.cell_count >= 2) {
         a.resolved_glass_sizes.push_back(piece.equivalent_diameter);

@@ -16,6 +16,48 @@ wf="$out/workflow.yaml"
 dir="$out/run"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
+# Checks DIR/comparison.{json,csv,md}: one row per case, in order, with its status; done cases
+# have their figures; with PLOTS=1 the plots exist and comparison.md shows them.
+check_comparison() {  # arguments: CASE=STATUS ...
+  python3 - "$dir" "$@" <<'PY'
+import csv, json, os, sys
+d = sys.argv[1]
+want = [a.rsplit("=", 1) for a in sys.argv[2:]]
+c = json.load(open(f"{d}/comparison.json"))
+fail = []
+if [(r["name"], r["status"]) for r in c["cases"]] != [(n, s) for n, s in want]:
+    fail.append(f"cases {[(r['name'], r['status']) for r in c['cases']]}, expected {want}")
+keys = [m["key"] for m in c["metrics"]]
+for k in ["peak_contact_force", "contact_duration", "energy_absorbed", "max_back_face_deflection",
+          "glass_fragments", "free_glass_mass", "cone_angle", "wall_seconds"]:
+    if k not in keys: fail.append(f"no metric {k}")
+if not any(k.startswith("crack_length_") for k in keys): fail.append("no crack length per ply")
+for r in c["cases"]:
+    if r["status"] == "done":
+        if not (r["values"]["peak_contact_force"] or 0) > 0: fail.append(f"{r['name']}: no peak force")
+        if not (r["values"]["wall_seconds"] or 0) > 0: fail.append(f"{r['name']}: no wall time")
+        for p, v in r["swept"].items():
+            if not v["text"]: fail.append(f"{r['name']}: {p} has no value")
+    elif not r["reason"]:
+        fail.append(f"{r['name']}: {r['status']} without a reason")
+rows = list(csv.reader(open(f"{d}/comparison.csv")))
+if len(rows) != len(want) + 1 or [r[0] for r in rows[1:]] != [n for n, _ in want]:
+    fail.append(f"comparison.csv rows {[r[0] for r in rows[1:]]}")
+if any(len(r) != len(rows[0]) for r in rows): fail.append("comparison.csv row widths")
+md = open(f"{d}/comparison.md").read()
+for n, _ in want:
+    if n not in md: fail.append(f"comparison.md lacks {n}")
+if os.environ.get("PLOTS") == "1":
+    plots = [f for f in os.listdir(d) if f.startswith("comparison_") and f.endswith(".png")]
+    if "comparison_peak_contact_force.png" not in plots: fail.append(f"plots {plots}")
+    for f in plots:
+        if f"]({f})" not in md: fail.append(f"comparison.md does not show {f}")
+if fail:
+    print("FAIL:", "; ".join(fail), file=sys.stderr); sys.exit(1)
+print("comparison ok:", ", ".join(f"{r['name']} {r['status']}" for r in c["cases"]))
+PY
+}
+
 # Checks the manifest against the disk; extra arguments are CASE:STAGE=STATUS expectations.
 check_manifest() {
   python3 - "$dir" "$@" <<'PY'
@@ -56,8 +98,9 @@ write_workflow() {  # $1: the sweep's parameter line, $2: extra override lines
 name: workflow test
 scene: small_2d.yaml
 overrides:
-  solver.end_time: ${END_TIME:-3 us}
+  solver.end_time: ${END_TIME:-5 us}
   solver.output_interval: 1 us
+  impactor.gap: 0.03 mm
 $2
 sweep:
   parameters:
@@ -93,6 +136,7 @@ case $mode in
         fail "outputs of $c missing"
     done
     grep -q "overall: 6/6 stages finished (6 run" "$log" || fail "no overall progress line"
+    PLOTS=1 check_comparison $a=done $b=done
     run second
     [[ $code -eq 0 ]] || fail "second run exit code $code"
     check_manifest $a:mesh=skipped $a:solve=skipped $a:post=skipped $b:mesh=skipped $b:solve=skipped $b:post=skipped
@@ -128,6 +172,7 @@ PY
     [[ -s "$dir/$bad/results.failed/frames.pvd" ]] || fail "the stopped run's frames are not kept"
     [[ ! -e "$dir/$bad/results" ]] || fail "a failed solve left a results directory"
     grep -q "case $bad failed at solve: exit code 1" "$log" || fail "the failure is not reported"
+    check_comparison $good=done $bad=failed
     run second
     [[ $code -eq 3 ]] || fail "second run exit code $code, expected 3"
     check_manifest $good:mesh=skipped $good:solve=skipped $good:post=skipped $bad:mesh=skipped $bad:solve=failed $bad:post=not_run

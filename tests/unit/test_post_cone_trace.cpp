@@ -81,8 +81,8 @@ Scene realisticNetwork(double left_angle, double right_angle, double zigzag_deg)
   scene.branch_count = scene.segments.size() - scene.branch_first;
   // A median crack straight down the axis from the crushed layer.
   for (int k = 0; k < 20; ++k)
-    scene.segments.push_back({{0.0, -(2 + k) * kJoint}, {0.0, -(3 + k) * kJoint}, 3e-6, 0,
-                              kJointKindCrack, 1});
+    scene.segments.push_back(
+        {{0.0, -(2 + k) * kJoint}, {0.0, -(3 + k) * kJoint}, 3e-6, 0, kJointKindCrack, 1});
   return scene;
 }
 
@@ -110,8 +110,8 @@ TEST(PostConeTrace, FlanksCutByBranchesUnderACrushedLayerAreRecovered) {
   }
   // 30 joints of 0.2 mm at 40°: depth 0.2 mm + 30·0.2·sin 40° (the zig-zag's mean), within one
   // joint.
-  EXPECT_NEAR(trace.fit.left->depth, kJoint + 30 * kJoint * std::sin(40 * kDeg) * std::cos(12 * kDeg),
-              kJoint);
+  EXPECT_NEAR(trace.fit.left->depth,
+              kJoint + 30 * kJoint * std::sin(40 * kDeg) * std::cos(12 * kDeg), kJoint);
   EXPECT_FALSE(trace.fit.left->follows_mesh_lines);
   EXPECT_FALSE(trace.fit.right->follows_mesh_lines);
 
@@ -149,11 +149,11 @@ TEST(PostConeTrace, AFlankAlongOneMeshLineIsFlagged) {
 TEST(PostConeTrace, OnlyAMedianAndLateralCracksIsNoCone) {
   std::vector<CrackSegment> segments;
   for (int k = 0; k < 20; ++k)  // median: vertical, steeper than any cone
-    segments.push_back({{0.1e-3, -k * kJoint}, {0.1e-3, -(k + 1) * kJoint}, 1e-6, 0,
-                        kJointKindCrack, 1});
+    segments.push_back(
+        {{0.1e-3, -k * kJoint}, {0.1e-3, -(k + 1) * kJoint}, 1e-6, 0, kJointKindCrack, 1});
   for (int k = 0; k < 20; ++k)  // lateral: parallel to the surface at mid-depth
-    segments.push_back({{k * kJoint, -5e-3}, {(k + 1) * kJoint, -5e-3}, 1e-6, 0,
-                        kJointKindCrack, 1});
+    segments.push_back(
+        {{k * kJoint, -5e-3}, {(k + 1) * kJoint, -5e-3}, 1e-6, 0, kJointKindCrack, 1});
   const ConeTrace trace = traceConeFlanks(buildCrackNetwork(segments), impactGeometry());
   EXPECT_FALSE(trace.fit.found());
   EXPECT_TRUE(trace.polylines().empty());

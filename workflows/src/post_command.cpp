@@ -67,8 +67,7 @@ int postCommand(const PostOptions& options) {
   writeFileAtomically(staging / "report.json", pp::reportJson(analysis, pictures, pictures_note));
   writeFileAtomically(staging / "fragments.csv", pp::fragmentsCsv(analysis));
   writeFileAtomically(staging / "cracks.csv", pp::cracksCsv(analysis));
-  writeFileAtomically(staging / "report.md",
-                      pp::reportMarkdown(analysis, pictures, pictures_note));
+  writeFileAtomically(staging / "report.md", pp::reportMarkdown(analysis, pictures, pictures_note));
   for (const auto& p : pictures) files.push_back(p.file);
   if (fs::exists(out)) {
     for (const auto& name : files) fs::rename(staging / name, out / name);
@@ -84,20 +83,20 @@ int postCommand(const PostOptions& options) {
   spdlog::debug("post: {}", timing);
   std::string per_ply;
   for (const auto& ply : analysis.plies)
-    per_ply += fmt::format("{}{} {} m", per_ply.empty() ? "" : ", ", ply.name,
-                           num(ply.crack_length));
+    per_ply +=
+        fmt::format("{}{} {} m", per_ply.empty() ? "" : ", ", ply.name, num(ply.crack_length));
   spdlog::info("post: {} cracks ({} m total; {}), {} glass pieces ({} free), {}, peak force {} N/m",
                analysis.network.polylines.size(), num(analysis.network.total_length), per_ply,
                analysis.fragments.glass_pieces, analysis.fragments.free_glass_pieces,
                analysis.cone.found() ? fmt::format("cone {}°", num(analysis.cone.meanAngleDeg()))
                                      : "no cone",
                num(analysis.impact_summary.peak_force));
-  spdlog::info("post: back-face deflection {} mm, target absorbed {} J/m; mass {} (relative "
-               "error {:.2e}); report in {}",
-               num(1e3 * analysis.deflection.max_deflection),
-               num(analysis.energy.absorbed_by_target),
-               analysis.mass.conserved ? "conserved" : "NOT conserved",
-               analysis.mass.relative_error, out.string());
+  spdlog::info(
+      "post: back-face deflection {} mm, target absorbed {} J/m; mass {} (relative "
+      "error {:.2e}); report in {}",
+      num(1e3 * analysis.deflection.max_deflection), num(analysis.energy.absorbed_by_target),
+      analysis.mass.conserved ? "conserved" : "NOT conserved", analysis.mass.relative_error,
+      out.string());
   return kExitSuccess;
 }
 

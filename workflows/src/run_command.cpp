@@ -4,14 +4,81 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
+#include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/postprocess/comparison.hpp"
+#include "fdem/postprocess/pictures.hpp"
 #include "fdem/workflows/cli.hpp"
 #include "fdem/workflows/workflow.hpp"
 #include "fdem/workflows/workflow_run.hpp"
 
 namespace fdem::workflows {
+namespace {
+
+namespace fs = std::filesystem;
+namespace pp = fdem::postprocess;
+
+// The study's comparison from the manifest and each case's report: DIR/comparison.{json,csv,md}
+// and its plots, written only when every case got as far as post or failed trying. A failure
+// here is reported and leaves the cases' outputs as they are.
+void writeComparison(const Workflow& workflow, const fs::path& out) {
+  const nlohmann::json manifest = nlohmann::json::parse(readFileBytes(out / "manifest.json"));
+  std::vector<pp::ComparisonCase> cases;
+  for (const Case& c : workflow.cases) {
+    pp::ComparisonCase row;
+    row.name = c.name;
+    for (const Assignment& a : c.assignments)
+      row.swept.push_back(
+          {a.path.text, a.text,
+           a.numeric_value ? *a.numeric_value : std::numeric_limits<double>::quiet_NaN()});
+    row.report_json = out / c.name / "report" / "report.json";
+    row.status = "not run";
+    for (const auto& entry : manifest.value("cases", nlohmann::json::array())) {
+      if (entry.value("name", "") != c.name) continue;
+      const auto stages = entry.value("stages", nlohmann::json::object());
+      for (const auto& [stage, info] : stages.items()) {
+        row.wall_seconds += info.value("wall_seconds", 0.0);
+        const std::string status = info.value("status", "");
+        if (status == "failed" && row.reason.empty())
+          row.reason = fmt::format("{}: {}", stage, info.value("error", "failed"));
+      }
+      const auto post = stages.value("post", nlohmann::json::object());
+      const std::string post_status = post.value("status", "");
+      row.status =
+          (post_status == "done" || post_status == "skipped") && fs::exists(row.report_json)
+              ? "done"
+              : entry.value("status", "not run");
+      if (row.status == "done") row.reason.clear();
+    }
+    cases.push_back(std::move(row));
+  }
+  const pp::ComparisonTable table = pp::buildComparison(cases);
+  std::vector<std::string> plots;
+  std::string note;
+  {
+    const pp::HeadlessDisplay display;
+    if (!display.available()) {
+      note = fmt::format("Plots were not rendered: {}.", display.reason());
+    } else {
+      try {
+        plots = pp::renderComparisonPlots(table, out);
+      } catch (const std::exception& e) {
+        note = fmt::format("Plots were not rendered: {}.", e.what());
+      }
+    }
+  }
+  writeFileAtomically(out / "comparison.json", pp::comparisonJson(table));
+  writeFileAtomically(out / "comparison.csv", pp::comparisonCsv(table));
+  writeFileAtomically(out / "comparison.md", pp::comparisonMarkdown(table, plots, note));
+  if (!note.empty()) spdlog::warn("run: {}", note);
+  spdlog::info("run: comparison of {} cases in {} ({} plots)", table.rows.size(),
+               (out / "comparison.md").string(), plots.size());
+}
+
+}  // namespace
 
 int runCommand(const RunCommandOptions& options) {
   std::optional<Stage> from;
@@ -33,7 +100,17 @@ int runCommand(const RunCommandOptions& options) {
   run.force = options.force;
   run.from = from;
   run.jobs = options.jobs;
-  return runWorkflow(workflow, run);
+  const int code = runWorkflow(workflow, run);
+  if (workflow.stop_after == Stage::Post &&
+      (code == kExitSuccess || code == kExitSomeCasesFailed)) {
+    try {
+      writeComparison(workflow, options.out);
+    } catch (const std::exception& e) {
+      spdlog::error("run: the comparison could not be written: {}", e.what());
+      return code == kExitSuccess ? kExitInternalFailure : code;
+    }
+  }
+  return code;
 }
 
 int checkWorkflowCommand(const CheckCommandOptions& options) {

@@ -1,8 +1,9 @@
 // `fdem solve`: scene + mesh -> frames, energy ledger, impactor history, run.json.
 #include <fmt/format.h>
 #include <omp.h>
-#include <filesystem>
 #include <spdlog/spdlog.h>
+
+#include <filesystem>
 
 #include "fdem/common/files.hpp"
 #include "fdem/common/scene.hpp"

@@ -24,11 +24,11 @@ struct RunAnalysisParams {
 };
 
 struct PlyInfo {
-  std::string name;     // from the scene, or ply0, ply1, …
-  std::string material; // from the scene; empty without it
-  bool glass = false;   // density ≥ 2000 kg/m³ (glass ≈ 2500, interlayers 950–1250)
-  PlyBounds bounds;     // reference faces
-  double density = 0;   // kg/m³
+  std::string name;              // from the scene, or ply0, ply1, …
+  std::string material;          // from the scene; empty without it
+  bool glass = false;            // density ≥ 2000 kg/m³ (glass ≈ 2500, interlayers 950–1250)
+  PlyBounds bounds;              // reference faces
+  double density = 0;            // kg/m³
   double crack_length = 0;       // m, broken joints of kind crack in the ply
   double first_crack_time = -1;  // s, −1 when the ply did not crack
   // The crack front of the ply: the largest distance from the impact point of the crack joints
@@ -60,10 +60,10 @@ struct ImpactSummary {
 // Energies at the end of the run (J/m): the ledger's terms and the fracture energy split by
 // mechanism from the cracks file's per-joint dissipated energy.
 struct EnergySplit {
-  double glass_fracture = 0;      // kind crack, in glass plies
-  double interface_debonding = 0; // kind interface
-  double interlayer_tearing = 0;  // kind tear
-  double ledger_fracture = 0;     // energy.csv `fracture`
+  double glass_fracture = 0;       // kind crack, in glass plies
+  double interface_debonding = 0;  // kind interface
+  double interlayer_tearing = 0;   // kind tear
+  double ledger_fracture = 0;      // energy.csv `fracture`
   double joint_friction = 0;
   double contact_friction = 0;
   double material_dissipation = 0;  // damping and viscoelastic relaxation
@@ -111,7 +111,7 @@ struct RunAnalysis {
   // Pieces of one element are below the mesh's resolution (a crushed zone breaks every joint):
   // counted apart, and the laws are fitted to the pieces of two or more elements.
   std::size_t single_element_pieces = 0;
-  double single_element_mass = 0;             // kg/m
+  double single_element_mass = 0;            // kg/m
   std::vector<double> resolved_glass_sizes;  // m, the glass pieces of ≥ 2 elements
   SizeHistogram histogram;
   WeibullFit weibull;
