@@ -219,7 +219,8 @@ std::string comparisonMarkdown(const ComparisonTable& table,
   return md;
 }
 
-std::vector<std::string> renderComparisonPlots(const ComparisonTable& table, const fs::path& dir) {
+std::vector<std::string> renderComparisonPlots(const ComparisonTable& table, const fs::path& dir,
+                                               bool series_per_other_values) {
   std::vector<std::string> files;
   // The x axis: the first parameter whose done cases all have numbers.
   std::size_t x_param = table.parameters.size();
@@ -245,7 +246,7 @@ std::vector<std::string> renderComparisonPlots(const ComparisonTable& table, con
   std::vector<std::vector<const ComparisonRow*>> series_rows;
   for (const auto* row : done) {
     std::string name;
-    for (std::size_t p = 0; p < row->swept.size(); ++p)
+    for (std::size_t p = 0; p < row->swept.size() && series_per_other_values; ++p)
       if (p != x_param)
         name += fmt::format("{}{}={}", name.empty() ? "" : ", ", row->swept[p].path,
                             row->swept[p].text);

@@ -187,3 +187,25 @@ add_test(NAME workflow_run_needs_out
          COMMAND ${CASE} 2 "--out" ${OUT}/wf_bad5 -- ${FDEM} run ${WORKFLOW_DATA}/tiny_study.yaml)
 add_test(NAME workflow_run_bad_from
          COMMAND ${CASE} 2 "--from" ${OUT}/wf_bad6 -- ${FDEM} run ${WORKFLOW_DATA}/tiny_study.yaml --out ${OUT}/wf_bad6 --from report)
+
+# The workflow examples at a small size (each case a few seconds of solve): every stage of every
+# case runs and the comparison lists them; the quickstart is also run twice (all skipped).
+set(WORKFLOW_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/workflow_example.sh)
+set(COARSE_OVERRIDES
+    "s|^overrides:|overrides:\\n  mesh.impact_zone: {radius: 6 mm, element_size: 0.3 mm, transition: 15 mm}\\n  materials.glass.fracture.penalty_factor: 100|")
+add_test(NAME example_quickstart_run
+         COMMAND ${WORKFLOW_EXAMPLE} ${FDEM} ${CMAKE_SOURCE_DIR}/examples/quickstart.yaml ${OUT}/quickstart
+                 "s/solver.end_time: 12 us/solver.end_time: 5 us/")
+set_tests_properties(example_quickstart_run PROPERTIES ENVIRONMENT RERUN=1 TIMEOUT 600)
+add_test(NAME example_small_missile_run
+         COMMAND ${WORKFLOW_EXAMPLE} ${FDEM} ${CMAKE_SOURCE_DIR}/examples/small_missile.yaml ${OUT}/small_missile
+                 "$ a overrides:\\n  solver.end_time: 4 us\\n  solver.output_interval: 1 us"
+                 ${COARSE_OVERRIDES})
+add_test(NAME example_interlayer_modulus_study_run
+         COMMAND ${WORKFLOW_EXAMPLE} ${FDEM} ${CMAKE_SOURCE_DIR}/examples/interlayer_modulus_study.yaml
+                 ${OUT}/interlayer_study
+                 "s/solver.end_time: 40 us/solver.end_time: 4 us/"
+                 "s/\\[\"1 MPa\", \"10 MPa\", \"100 MPa\", \"300 MPa\", \"1 GPa\"\\]/[\"1 MPa\", \"1 GPa\"]/"
+                 "s/\\[200, 50, 50, 50, 50\\]/[200, 50]/"
+                 ${COARSE_OVERRIDES})
+set_tests_properties(example_small_missile_run example_interlayer_modulus_study_run PROPERTIES TIMEOUT 600)

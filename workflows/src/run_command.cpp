@@ -64,7 +64,7 @@ void writeComparison(const Workflow& workflow, const fs::path& out) {
       note = fmt::format("Plots were not rendered: {}.", display.reason());
     } else {
       try {
-        plots = pp::renderComparisonPlots(table, out);
+        plots = pp::renderComparisonPlots(table, out, workflow.combine == Combine::Product);
       } catch (const std::exception& e) {
         note = fmt::format("Plots were not rendered: {}.", e.what());
       }

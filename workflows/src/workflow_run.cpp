@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <csignal>
 #include <cstring>
 #include <ctime>
@@ -74,11 +75,19 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// The cores this process may use, and no more than OMP_NUM_THREADS when that is set: a caller
+// that limits the threads (a test harness running several tests at once, a batch job) limits
+// the study too, or its solves would oversubscribe the machine.
 int availableCores() {
+  int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
-  return std::max(1u, std::thread::hardware_concurrency());
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = std::max(1, CPU_COUNT(&set));
+  if (const char* limit = std::getenv("OMP_NUM_THREADS")) {
+    const int threads = std::atoi(limit);
+    if (threads > 0) cores = std::min(cores, threads);
+  }
+  return cores;
 }
 
 std::string selfExecutable() {

@@ -1,0 +1,30 @@
+# How the interlayer's stiffness changes the impact: its Young's modulus from 1 MPa to 1 GPa.
+#
+# What it shows: laminate_interlayer_stiff.yaml (4.76 / 1.52 / 4.76 mm glass / interlayer / glass,
+# the 2 g ball at 39.6 m/s) with a neo-Hookean interlayer of E = 1, 10, 100, 300 MPa and 1 GPa
+# (PVB at impact rates is ~1 GPa at first and relaxes; an ionoplast ~300 MPa), the same mesh for
+# every case (only a material changes: the mesh is made once and reused). The study asks whether a
+# stiffer interlayer reduces the laminate's deformation at little expense of the energy it absorbs
+# (the published finding). 40 us of impact: the back face's deflection is the early, local
+# response, not the plate's bending over milliseconds.
+#
+# Run:   build/bin/fdem run examples/interlayer_modulus_study.yaml --out out/interlayer_study
+#        (5 cases of about 3 minutes each on 2 cores; --jobs 2 runs two at once on 1 core each)
+# Look:  out/interlayer_study/comparison.md: one row per modulus (peak force, contact duration,
+#        energy absorbed, back-face deflection, crack length per ply, fragments, cone angle,
+#        wall time) and a plot of each against E; each case's report under <case>/report/.
+name: interlayer modulus study
+description: The interlayer's Young's modulus from 1 MPa to 1 GPa under the small-missile impact.
+scene: laminate_interlayer_stiff.yaml
+overrides:
+  solver.end_time: 40 us
+  solver.output_interval: 4 us
+sweep:
+  # The joint penalties are factors of the interlayer's E. At E = 1 MPa a factor of 50 leaves the
+  # interface's and the interlayer's joints so soft that their elastic range would store more
+  # than half of their fracture energy, which the model refuses; 200 keeps them stiff.
+  combine: zip
+  parameters:
+    materials.ionoplast.E: ["1 MPa", "10 MPa", "100 MPa", "300 MPa", "1 GPa"]
+    interfaces[0].bond.penalty_factor: [200, 50, 50, 50, 50]
+    materials.ionoplast.fracture.penalty_factor: [200, 50, 50, 50, 50]
