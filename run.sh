@@ -1,27 +1,41 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds fdem (Release) and runs a scene: meshes it and, for 2D scenes,
-# solves it and writes the `fdem post` report (numbers, pictures, fragment and crack tables). By default the built-in example examples/laminate_2d_ball.yaml.
-# Usage: ./run.sh [SCENE.yaml]
+# Installs what is missing, builds fdem (Release) and runs the main job: a workflow, by default
+# the built-in examples/quickstart.yaml (a small laminated-glass impact meshed, solved and reported
+# in about a minute on 2 cores), with `fdem run`. Given a scene instead of a workflow, it meshes
+# it and, for 2D scenes, solves it and writes the `fdem post` report.
+# Usage: ./run.sh [WORKFLOW.yaml | SCENE.yaml]
 set -euo pipefail
 root=$(cd "$(dirname "$0")" && pwd)
-scene=${1:-$root/examples/laminate_2d_ball.yaml}
+input=${1:-$root/examples/quickstart.yaml}
 "$root/.ci/build.sh"
 fdem="$root/build/bin/fdem"
-name=$(basename "$scene" .yaml)
+name=$(basename "$input" .yaml)
 out="$root/out/$name"
-"$fdem" check "$scene"
-"$fdem" mesh "$scene" --out "$out/mesh"
-if grep -Eq '^\s*dimension:\s*2d' "$scene"; then
-  "$fdem" solve "$scene" --mesh "$out/mesh/mesh.msh" --out "$out/results"
+"$fdem" check "$input"
+if grep -Eq '^scene:' "$input"; then
+  # A workflow: every case end to end; a second run skips what did not change.
+  "$fdem" run "$input" --out "$out"
+  echo
+  echo "outputs of $name in $out:"
+  echo "  $out/manifest.json (what ran, with which inputs, how long)"
+  [[ -e "$out/comparison.md" ]] && echo "  $out/comparison.md (one row per case, with plots)"
+  for report in "$out"/*/report/report.md; do
+    [[ -e "$report" ]] && echo "report: $report (pictures beside it; numbers in report.json)"
+  done
+  exit 0
+fi
+"$fdem" mesh "$input" --out "$out/mesh"
+if grep -Eq '^\s*dimension:\s*2d' "$input"; then
+  "$fdem" solve "$input" --mesh "$out/mesh/mesh.msh" --out "$out/results"
   "$fdem" post "$out/results" --out "$out/report"
 fi
 echo
 echo "outputs of $name:"
 for f in "$out"/mesh/* "$out"/results/frames.pvd "$out"/results/cracks.pvd "$out"/results/cracks.vtu \
          "$out"/results/*.csv "$out"/results/run.json "$out"/report/report.md "$out"/report/report.json; do
-  [[ -e "$f" ]] && echo "  $f"
+  if [[ -e "$f" ]]; then echo "  $f"; fi
 done
-[[ -e "$out/report/report.md" ]] && echo "report: $out/report/report.md (pictures beside it)"
+if [[ -e "$out/report/report.md" ]]; then echo "report: $out/report/report.md (pictures beside it)"; fi
 if [[ -e "$out/results/cracks.pvd" ]]; then
   echo "open $out/results/frames.pvd (colour by fragment) and $out/results/cracks.pvd in ParaView"
 else
