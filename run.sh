@@ -18,7 +18,7 @@ if grep -Eq '^scene:' "$input"; then
   echo
   echo "outputs of $name in $out:"
   echo "  $out/manifest.json (what ran, with which inputs, how long)"
-  [[ -e "$out/comparison.md" ]] && echo "  $out/comparison.md (one row per case, with plots)"
+  [[ -e "$out/comparison.md" ]] && echo "  $out/comparison.md (one row per case; plots when there are several)"
   for report in "$out"/*/report/report.md; do
     [[ -e "$report" ]] && echo "report: $report (pictures beside it; numbers in report.json)"
   done

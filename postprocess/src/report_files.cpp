@@ -130,6 +130,11 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
 
   const ImpactSummary& s = a.impact_summary;
   const EnergySplit& e = a.energy;
+  json strain_by_ply = json::object();
+  for (const PlyInfo& ply : a.plies)
+    if (!ply.strain_energy.value.empty())
+      strain_by_ply[ply.name] = {{"final", ply.strain_energy.value.back()},
+                                 {"max", ply.strain_energy_max}};
   json fracture_by_ply = json::object();
   for (const PlyInfo& ply : a.plies)
     if (ply.glass) fracture_by_ply[ply.name] = ply.fracture_energy;
@@ -154,7 +159,8 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
         {"glass_fracture", e.glass_fracture},
         {"glass_fracture_per_ply", fracture_by_ply},
         {"interface_debonding", e.interface_debonding},
-        {"interlayer_tearing", e.interlayer_tearing}}},
+        {"interlayer_tearing", e.interlayer_tearing},
+        {"strain_per_ply", strain_by_ply}}},
       {"max_back_face_deflection", a.deflection.max_deflection},
       {"max_deflection_time", a.deflection.time},
       {"max_deflection_x", a.deflection.x},
@@ -216,6 +222,7 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   md +=
       fmt::format("| damping and viscoelastic relaxation | {} |\n\n", num(e.material_dissipation));
   picture("energy.png");
+  picture("ply_energy.png");
 
   md +=
       "## Cracks\n\n| ply | glass | crack length (m) | first crack (s) | front speed (m/s) |\n"

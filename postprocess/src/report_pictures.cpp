@@ -160,6 +160,19 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
                           "energy goes."});
     }
   }
+  if (a.plies.front().strain_energy.time.size() >= 2) {
+    Chart chart;
+    chart.title = "Strain energy stored in each ply";
+    chart.x_label = "time (µs)";
+    chart.y_label = "energy (J/m)";
+    for (const PlyInfo& ply : a.plies)
+      chart.series.push_back(
+          {ply.name, scaled(ply.strain_energy.time, kMicro), ply.strain_energy.value});
+    plotChart(chart, dir / "ply_energy.png");
+    pictures.push_back({"ply_energy.png",
+                        "Strain energy in each ply against time (the frames' "
+                        "strain_energy)."});
+  }
   if (a.impact_summary.force.time.size() >= 2) {
     Chart chart;
     chart.title = "Contact force on the impactor";

@@ -122,6 +122,7 @@ ResultsFrame readResultsFrame(const fs::path& path, const DensityFallback* densi
                          fmt::format("cell {} names point {} of {}", c, node, points.size()));
   }
   frame.mesh.ply = vtu.cellArrayInt("ply");
+  if (vtu.hasCellArray("strain_energy")) frame.strain_energy = vtu.cellArrayDouble("strain_energy");
   frame.body = vtu.cellArrayInt("body");
   frame.mesh.fragment =
       vtu.hasCellArray("fragment") ? vtu.cellArrayInt("fragment") : std::vector<int>(cell_count, 0);

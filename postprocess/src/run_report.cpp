@@ -226,6 +226,21 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
       }
     d.history.time.push_back(entries[f].time);
     d.history.value.push_back(largest);
+    if (frame.strain_energy.size() == frame.mesh.triangles.size()) {
+      std::vector<double> per_ply(a.plies.size(), 0.0);
+      for (std::size_t c = 0; c < frame.strain_energy.size(); ++c) {
+        const int p = frame.mesh.ply[c];
+        if (p >= 0 && static_cast<std::size_t>(p) < per_ply.size())
+          per_ply[static_cast<std::size_t>(p)] += frame.strain_energy[c];
+      }
+      for (std::size_t p = 0; p < a.plies.size(); ++p) {
+        PlyInfo& ply = a.plies[p];
+        ply.strain_energy.label = ply.name;
+        ply.strain_energy.time.push_back(entries[f].time);
+        ply.strain_energy.value.push_back(per_ply[p]);
+        ply.strain_energy_max = std::max(ply.strain_energy_max, per_ply[p]);
+      }
+    }
     if (largest > d.max_deflection) {
       d.max_deflection = largest;
       d.time = entries[f].time;

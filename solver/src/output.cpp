@@ -173,6 +173,8 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
   auto principal = namedArray("max_principal_stress", 1, ne);
   // Mass density per cell, so that `fdem post` finds fragment masses in the frames alone.
   auto density = namedArray("density", 1, ne);
+  // Stored energy per cell, so that `fdem post` can say how much of the impact each ply holds.
+  auto strain_energy = namedArray("strain_energy", 1, ne);
   vtkNew<vtkIntArray> material, body, ply;
   material->SetName("material");
   body->SetName("body");
@@ -196,6 +198,7 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
     body->SetValue(e, el.body[e]);
     ply->SetValue(e, el.ply[e]);
     density->SetValue(e, model.laws[static_cast<std::size_t>(el.material[e])].density);
+    strain_energy->SetValue(e, el.strain_energy[static_cast<std::size_t>(e)]);
   }
   grid->GetCellData()->AddArray(stress);
   grid->GetCellData()->AddArray(von_mises);
@@ -204,6 +207,7 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
   grid->GetCellData()->AddArray(body);
   grid->GetCellData()->AddArray(ply);
   grid->GetCellData()->AddArray(density);
+  grid->GetCellData()->AddArray(strain_energy);
 
   if (model.joints.count() > 0) {
     std::vector<double> damage;

@@ -50,7 +50,7 @@ if len(cr) - 1 != c["polylines"]: fail.append("cracks.csv rows")
 md = open(f"{d}/report.md").read()
 # The pictures: each listed one exists, is a PNG of some size, and report.md shows it.
 expected = {"cracks_impact_zone.png", "cracks.png", "fragment_sizes.png", "fragment_cdf.png",
-            "energy.png", "force.png", "deflection.png"}
+            "energy.png", "ply_energy.png", "force.png", "deflection.png"}
 listed = {p["file"] for p in r["pictures"]}
 if listed != expected: fail.append(f"pictures {sorted(listed)} ({r['pictures_note']})")
 for name in listed:
@@ -59,6 +59,9 @@ for name in listed:
         fail.append(f"{name} is not a rendered PNG")
     if f"]({name})" not in md: fail.append(f"report.md does not show {name}")
 if not s["max_back_face_deflection"] > 0: fail.append("no back-face deflection")
+strain = s["energy"]["strain_per_ply"]
+if sorted(strain) != sorted(p["name"] for p in r["plies"]) or not all(v["max"] > 0 for v in strain.values()):
+    fail.append(f"strain energy per ply {strain}")
 if not s["impactor_mass"] > 0 or not s["energy"]["absorbed"] > 0: fail.append("impactor energy")
 if not abs(s["energy"]["glass_fracture"] - s["energy"]["fracture"]) <= 0.05 * s["energy"]["fracture"]:
     fail.append(f"glass fracture {s['energy']['glass_fracture']} vs ledger {s['energy']['fracture']}")

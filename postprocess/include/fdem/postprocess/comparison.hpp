@@ -63,8 +63,8 @@ std::string comparisonMarkdown(const ComparisonTable& table,
 // One plot per metric against the first swept parameter with numeric values (log axis when all
 // are positive and span more than a factor 30); with series_per_other_values (a product sweep),
 // one series per combination of the other swept values, else one series (a zipped sweep, whose
-// other values vary with the first); needs two done cases with numbers. An X display must answer (HeadlessDisplay). Returns
-// the files written into dir (comparison_<metric key>.png).
+// other values vary with the first); needs two done cases with numbers. An X display must answer
+// (HeadlessDisplay). Returns the files written into dir (comparison_<metric key>.png).
 std::vector<std::string> renderComparisonPlots(const ComparisonTable& table,
                                                const std::filesystem::path& dir,
                                                bool series_per_other_values = true);

@@ -43,6 +43,7 @@ struct ResultsFrame {
   std::vector<Point2> displacement;
   std::vector<int> body;
   std::vector<Point2> contact_force;  // per point, N/m; empty when the frame has none
+  std::vector<double> strain_energy;  // per cell, J/m; empty when the frame has none (older runs)
 };
 // Throws InputError for a frame that is not 2D triangles, lacks an array (and has no fallback
 // for `density`), or whose cells name points that do not exist.

@@ -23,6 +23,11 @@ struct RunAnalysisParams {
   int histogram_bins = 20;  // used when the scene does not give post.histogram_bins
 };
 
+struct TimeSeries {
+  std::string label;
+  std::vector<double> time, value;
+};
+
 struct PlyInfo {
   std::string name;              // from the scene, or ply0, ply1, …
   std::string material;          // from the scene; empty without it
@@ -37,11 +42,10 @@ struct PlyInfo {
   std::vector<double> front_time, front_radius;
   double front_speed = 0;
   double fracture_energy = 0;  // J/m, released by the ply's crack joints
-};
-
-struct TimeSeries {
-  std::string label;
-  std::vector<double> time, value;
+  // Strain energy stored in the ply's elements, per frame (frames with `strain_energy`; empty
+  // for older results), and its largest value.
+  TimeSeries strain_energy;
+  double strain_energy_max = 0;
 };
 
 struct ImpactSummary {
@@ -140,7 +144,8 @@ struct ReportPicture {
 // Renders the report's pictures into dir (an X display must answer: see HeadlessDisplay):
 // cracks_impact_zone.png (reference configuration, coloured by class), cracks.png (the whole
 // laminate, deformed), fragment_sizes.png, fragment_cdf.png (with the fitted laws), energy.png,
-// force.png and deflection.png. Pictures without data (no glass pieces) are left out.
+// ply_energy.png (frames with strain_energy), force.png and deflection.png. Pictures without data
+// (no glass pieces) are left out.
 std::vector<ReportPicture> renderReportPictures(const RunAnalysis& analysis,
                                                 const std::filesystem::path& dir);
 
