@@ -57,6 +57,15 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   report["impact"] = {{"x_impact", a.impact.x_impact},
                       {"y_top", a.y_top},
                       {"contact_radius", a.impact.contact_radius}};
+  const ContactPeakFrame& peak_frame = a.contact_peak_frame;
+  report["impact"]["peak_force_frame"] = peak_frame.found
+                                             ? json{{"time", peak_frame.time},
+                                                    {"force", peak_frame.force},
+                                                    {"half_width", peak_frame.half_width},
+                                                    {"extent", peak_frame.extent}}
+                                             : json(nullptr);
+  report["energy_balance"] = {{"max_abs_error", a.max_balance_error},
+                              {"final_error", a.final_balance_error}};
   json plies = json::array();
   for (std::size_t p = 0; p < a.plies.size(); ++p) {
     const PlyInfo& ply = a.plies[p];

@@ -168,6 +168,12 @@ void analyseEnergy(RunAnalysis& a, const CsvTable& energy) {
         a.plies[static_cast<std::size_t>(p)].fracture_energy += w;
     }
   }
+  if (energy.hasColumn("balance_error")) {
+    const auto balance = energy.column("balance_error");
+    for (double b : balance)
+      if (std::isfinite(b)) a.max_balance_error = std::max(a.max_balance_error, std::abs(b));
+    if (!balance.empty()) a.final_balance_error = finiteOr(balance.back(), 0.0);
+  }
   const auto time = energy.column("time");
   for (const auto& name : energy.header) {
     if (name == "time" || name == "balance_error") continue;
@@ -188,6 +194,35 @@ double contactRadius(const ResultsFrame& frame, double x_impact) {
     if (on_laminate[i] && std::hypot(frame.contact_force[i][0], frame.contact_force[i][1]) > 0)
       radius = std::max(radius, std::abs(frame.mesh.points[i][0] - x_impact));
   return radius;
+}
+
+// The laminate's contact force in one frame and its half-width about the impact axis.
+ContactPeakFrame contactOfFrame(const ResultsFrame& frame, double x_impact, double time) {
+  ContactPeakFrame c;
+  c.time = time;
+  if (frame.contact_force.empty()) return c;
+  std::vector<bool> on_laminate(frame.mesh.points.size(), false);
+  for (std::size_t cell = 0; cell < frame.mesh.triangles.size(); ++cell)
+    if (frame.mesh.ply[cell] >= 0)
+      for (auto node : frame.mesh.triangles[cell])
+        on_laminate[static_cast<std::size_t>(node)] = true;
+  double fx = 0, fy = 0, weight = 0, moment2 = 0;
+  for (std::size_t i = 0; i < frame.mesh.points.size(); ++i) {
+    if (!on_laminate[i]) continue;
+    const Point2& f = frame.contact_force[i];
+    const double magnitude = std::hypot(f[0], f[1]);
+    if (!(magnitude > 0)) continue;
+    fx += f[0];
+    fy += f[1];
+    const double x = frame.mesh.points[i][0] - x_impact;
+    weight += magnitude;
+    moment2 += magnitude * x * x;
+    c.extent = std::max(c.extent, std::abs(x));
+  }
+  c.force = std::hypot(fx, fy);
+  c.found = weight > 0;
+  c.half_width = c.found ? 2.0 * std::sqrt(moment2 / weight) : 0.0;
+  return c;
 }
 
 // One pass over the frames (each read once): the back face's deflection (the bottom of the last
@@ -232,6 +267,8 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
       d.x = where;
     }
     if (f == nearest_peak) a.impact.contact_radius = contactRadius(frame, a.impact.x_impact);
+    const ContactPeakFrame contact = contactOfFrame(frame, a.impact.x_impact, entries[f].time);
+    if (contact.found && contact.force > a.contact_peak_frame.force) a.contact_peak_frame = contact;
     if (f + 1 == entries.size()) a.last_frame = std::move(frame);
   }
 }

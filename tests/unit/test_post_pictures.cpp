@@ -18,6 +18,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -398,6 +399,34 @@ TEST_F(Pictures, LineChartDrawsEverySeries) {
   EXPECT_GT(pixelsOf(image, chartSeriesColour(1), 30).size(), 200u);
 }
 
+// Errors spanning decades: on a log y axis a line from 1e-4 to 1 rises through the whole plot, so
+// its pixels reach both the lower and the upper part of the image.
+TEST_F(Pictures, LogYAxisSpreadsDecades) {
+  HeadlessDisplay display;
+  if (!display.available()) GTEST_SKIP() << display.reason();
+  Chart chart;
+  chart.x_label = "x";
+  chart.y_label = "error";
+  chart.log_y = true;
+  ChartSeries s{"error", {}, {}};
+  for (int i = 0; i <= 4; ++i) s.x.push_back(i), s.y.push_back(std::pow(10.0, i - 4.0));
+  chart.series = {s};
+  const fs::path log_png = dir_ / "log_y.png", linear_png = dir_ / "linear_y.png";
+  plotChart(chart, log_png, 800, 600);
+  chart.log_y = false;
+  plotChart(chart, linear_png, 800, 600);
+  // Rows holding line pixels left of the image's middle: on a linear axis the first points
+  // (1e-4 … 1e-2) all sit on the floor, on a log axis they climb half the plot.
+  auto rowsLeft = [&](const RgbImage& image) {
+    std::set<int> rows;
+    for (const Pixel& px : pixelsOf(image, chartSeriesColour(0), 30))
+      if (px.column < image.width / 2) rows.insert(px.row);
+    return rows.size();
+  };
+  const RgbImage log_image = readPng(log_png), linear_image = readPng(linear_png);
+  EXPECT_GT(rowsLeft(log_image), 3 * rowsLeft(linear_image));
+}
+
 TEST_F(Pictures, UnwritableFileIsARuntimeErrorNamingIt) {
   HeadlessDisplay display;
   if (!display.available()) GTEST_SKIP() << display.reason();
@@ -447,6 +476,10 @@ TEST(PictureInputs, BadInputsAreInvalidArguments) {
   EXPECT_THROW(plotChart(chart, png), std::invalid_argument);
   chart.series[0] = {"a", {0, 1}, {1, 2}};
   chart.log_x = true;
+  EXPECT_THROW(plotChart(chart, png), std::invalid_argument);
+  chart.log_x = false;
+  chart.log_y = true;
+  chart.series[0] = {"a", {1, 2}, {1e-3, 0}};  // an error of 0 has no place on a log axis
   EXPECT_THROW(plotChart(chart, png), std::invalid_argument);
   EXPECT_FALSE(fs::exists(png));
 }

@@ -11,6 +11,7 @@
 #include "fdem/common/files.hpp"
 #include "fdem/postprocess/comparison.hpp"
 #include "fdem/postprocess/pictures.hpp"
+#include "fdem/postprocess/verification.hpp"
 #include "fdem/workflows/cli.hpp"
 #include "fdem/workflows/workflow.hpp"
 #include "fdem/workflows/workflow_run.hpp"
@@ -21,10 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 namespace pp = fdem::postprocess;
 
-// The study's comparison from the manifest and each case's report: DIR/comparison.{json,csv,md}
-// and its plots, written only when every case got as far as post or failed trying. A failure
-// here is reported and leaves the cases' outputs as they are.
-void writeComparison(const Workflow& workflow, const fs::path& out) {
+// Each case as the manifest says it went: its swept values, status, failure and wall time.
+std::vector<pp::ComparisonCase> casesOfRun(const Workflow& workflow, const fs::path& out) {
   const nlohmann::json manifest = nlohmann::json::parse(readFileBytes(out / "manifest.json"));
   std::vector<pp::ComparisonCase> cases;
   for (const Case& c : workflow.cases) {
@@ -55,7 +54,14 @@ void writeComparison(const Workflow& workflow, const fs::path& out) {
     }
     cases.push_back(std::move(row));
   }
-  const pp::ComparisonTable table = pp::buildComparison(cases);
+  return cases;
+}
+
+// The study's comparison from the manifest and each case's report: DIR/comparison.{json,csv,md}
+// and its plots, written only when every case got as far as post or failed trying. A failure
+// here is reported and leaves the cases' outputs as they are.
+void writeComparison(const Workflow& workflow, const fs::path& out) {
+  const pp::ComparisonTable table = pp::buildComparison(casesOfRun(workflow, out));
   std::vector<std::string> plots;
   std::string note;
   {
@@ -78,6 +84,89 @@ void writeComparison(const Workflow& workflow, const fs::path& out) {
                (out / "comparison.md").string(), plots.size());
 }
 
+// The speed-against-error report of a file of studies: DIR/verification.{md,json} and the plots
+// beside them, from each study's manifest and its cases' report.json and run.json.
+void writeVerification(const StudiesFile& file, const fs::path& out) {
+  std::vector<pp::VerificationStudy> studies;
+  for (const Study& study : file.studies) {
+    const fs::path dir = out / study.name;
+    pp::VerificationStudyInput input;
+    input.name = study.name;
+    input.description = study.workflow.description;
+    for (const SweepParameter& p : study.workflow.sweep) input.parameters.push_back(p.path.text);
+    input.errors = study.errors;
+    for (const pp::ComparisonCase& c : casesOfRun(study.workflow, dir)) {
+      pp::VerificationCase v;
+      v.name = c.name;
+      v.status = c.status;
+      v.reason = c.reason;
+      v.swept = c.swept;
+      v.report_json = c.report_json;
+      v.run_json = dir / c.name / "results" / "run.json";
+      v.wall_seconds = c.wall_seconds;
+      v.contact_modulus = study.contact_modulus;
+      v.impactor_radius = study.impactor_radius;
+      v.force_factor = study.force_factor;
+      input.cases.push_back(std::move(v));
+    }
+    studies.push_back(pp::evaluateStudy(input));
+  }
+  std::vector<std::vector<std::string>> plots;
+  std::string note;
+  {
+    const pp::HeadlessDisplay display;
+    if (!display.available()) {
+      note = fmt::format("Plots were not rendered: {}.", display.reason());
+    } else {
+      try {
+        plots = pp::renderVerificationPlots(studies, out);
+      } catch (const std::exception& e) {
+        note = fmt::format("Plots were not rendered: {}.", e.what());
+      }
+    }
+  }
+  writeFileAtomically(out / "verification.json", pp::verificationJson(studies));
+  writeFileAtomically(out / "verification.md", pp::verificationMarkdown(studies, plots, note));
+  if (!note.empty()) spdlog::warn("run: {}", note);
+  spdlog::info("run: verification report of {} studies in {}", studies.size(),
+               (out / "verification.md").string());
+}
+
+// `fdem run` on a file of studies: each study into DIR/<study>/ (its own manifest and
+// comparison), then the report of them all. A failing case fails its study's report row, not
+// the others.
+int runStudies(const StudiesFile& file, const WorkflowRunOptions& options) {
+  int worst = kExitSuccess;
+  bool all_posted = true;
+  for (const Study& study : file.studies) {
+    WorkflowRunOptions run = options;
+    run.out = (fs::path(options.out) / study.name).string();
+    spdlog::info("study '{}': {} case(s) in {}", study.name, study.workflow.cases.size(), run.out);
+    const int code = runWorkflow(study.workflow, run);
+    if (code != kExitSuccess && code != kExitSomeCasesFailed) return code;  // interrupted
+    if (code != kExitSuccess) worst = code;
+    if (study.workflow.stop_after != Stage::Post) {
+      all_posted = false;
+      continue;
+    }
+    try {
+      writeComparison(study.workflow, run.out);
+    } catch (const std::exception& e) {
+      spdlog::error("run: the comparison of study '{}' could not be written: {}", study.name,
+                    e.what());
+      if (worst == kExitSuccess) worst = kExitInternalFailure;
+    }
+  }
+  if (!all_posted) return worst;
+  try {
+    writeVerification(file, options.out);
+  } catch (const std::exception& e) {
+    spdlog::error("run: the verification report could not be written: {}", e.what());
+    return worst == kExitSuccess ? kExitInternalFailure : worst;
+  }
+  return worst;
+}
+
 }  // namespace
 
 int runCommand(const RunCommandOptions& options) {
@@ -90,16 +179,29 @@ int runCommand(const RunCommandOptions& options) {
   }
   if (!isWorkflowFile(options.workflow))
     throw InputError(options.workflow,
-                     "is a scene, not a workflow (it has no top-level `scene` key): mesh and "
+                     "is a scene, not a workflow (it has no top-level `scene` or `studies` key): "
+                     "mesh and "
                      "solve it with `fdem mesh` and `fdem solve`, or name it in a workflow's "
                      "`scene:`");
-  // Every case is validated before anything is written: bad input leaves DIR untouched.
-  const Workflow workflow = loadWorkflow(options.workflow);
   WorkflowRunOptions run;
   run.out = options.out;
   run.force = options.force;
   run.from = from;
   run.jobs = options.jobs;
+  // Every case is validated before anything is written: bad input leaves DIR untouched.
+  if (isStudiesFile(options.workflow)) {
+    const StudiesFile file = loadStudies(options.workflow);
+    if (options.jobs < 1)
+      throw InputError("--jobs",
+                       fmt::format("got {}, expected a number of jobs >= 1", options.jobs));
+    for (const Study& study : file.studies)
+      if (from && *from > study.workflow.stop_after)
+        throw InputError(InputLocation{file.file, "studies", 0, 0}, study.name,
+                         fmt::format("studies that reach the {} stage (--from {})",
+                                     stageName(*from), stageName(*from)));
+    return runStudies(file, run);
+  }
+  const Workflow workflow = loadWorkflow(options.workflow);
   const int code = runWorkflow(workflow, run);
   if (workflow.stop_after == Stage::Post &&
       (code == kExitSuccess || code == kExitSomeCasesFailed)) {
@@ -113,7 +215,50 @@ int runCommand(const RunCommandOptions& options) {
   return code;
 }
 
+namespace {
+
+// The cases of one workflow, validated: their lines of `fdem check`'s output and check.json.
+nlohmann::json checkCases(const Workflow& workflow, std::string& text) {
+  nlohmann::json cases = nlohmann::json::array();
+  for (const Case& c : workflow.cases) {
+    const Scene scene = validateCase(workflow, c);
+    nlohmann::json values = nlohmann::json::object();
+    for (const Assignment& a : c.assignments) values[a.path.text] = a.text;
+    cases.push_back({{"name", c.name}, {"scene", scene.name}, {"parameters", values}});
+    text += fmt::format("  case {}: scene '{}' is valid\n", c.name, scene.name);
+  }
+  return cases;
+}
+
+int checkStudies(const CheckCommandOptions& options) {
+  const StudiesFile file = loadStudies(options.scene);
+  std::size_t total = 0;
+  for (const Study& s : file.studies) total += s.workflow.cases.size();
+  std::string text = fmt::format("{}: studies '{}' are valid: {} studies, {} case(s)\n", file.file,
+                                 file.name, file.studies.size(), total);
+  nlohmann::json studies = nlohmann::json::array();
+  for (const Study& s : file.studies) {
+    text += fmt::format(" study {}: {} case(s), stages mesh..{}, {} error figure(s)\n", s.name,
+                        s.workflow.cases.size(), stageName(s.workflow.stop_after), s.errors.size());
+    nlohmann::json errors = nlohmann::json::array();
+    for (const auto& e : s.errors) errors.push_back(e.figure);
+    studies.push_back(
+        {{"name", s.name}, {"cases", checkCases(s.workflow, text)}, {"errors", errors}});
+  }
+  std::fputs(text.c_str(), stderr);
+  if (!options.out.empty()) {
+    const nlohmann::json summary = {
+        {"workflow", file.name}, {"file", file.file}, {"valid", true}, {"studies", studies}};
+    std::filesystem::create_directories(options.out);
+    writeFileAtomically(std::filesystem::path(options.out) / "check.json", summary.dump(2) + "\n");
+  }
+  return kExitSuccess;
+}
+
+}  // namespace
+
 int checkWorkflowCommand(const CheckCommandOptions& options) {
+  if (isStudiesFile(options.scene)) return checkStudies(options);
   const Workflow workflow = loadWorkflow(options.scene);
   std::string text =
       fmt::format("{}: workflow '{}' is valid: {} case(s), stages mesh..{}\n", workflow.file,

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -65,13 +66,50 @@ std::vector<SectionSpec> workflowSections() {
        {
            text("name", "Name of the study (default: the workflow file's name)."),
            text("description", "One or two lines on what the study shows."),
-           text("scene", "The scene: a file path (relative to this file) or an inline mapping.")
-               .req(),
+           text("scene",
+                "The scene: a file path (relative to this file) or an inline mapping (required "
+                "unless the file has `studies`)."),
            section("overrides", "overrides",
                    "Scene keys by dotted path and the value each case gets, e.g. "
                    "`materials.interlayer.E: \"300 MPa\"`."),
            section("sweep", "sweep", "Parameters varied over the cases."),
            section("stages", "stages", "Which stages run and their options."),
+           list("studies", "study",
+                "Several studies, each a workflow of its own run into DIR/<name>, and a "
+                "speed-against-error report of them (instead of scene, overrides, sweep, stages)."),
+       }});
+  s.push_back(
+      {"study",
+       "One study of a file of studies: a workflow body, and how its errors are measured.",
+       {
+           text("name", "Name of the study: its directory under DIR (letters, digits, . _ -).")
+               .req(),
+           text("description", "One or two lines on what the study shows."),
+           text("scene", "The scene: a file path (relative to this file) or an inline mapping.")
+               .req(),
+           section("overrides", "overrides", "Scene keys by dotted path, for every case."),
+           section("sweep", "sweep", "Parameters varied over the cases."),
+           section("stages", "stages", "Which stages run and their options."),
+           map("errors", "error",
+               "Figures (report keys) whose error the report shows, and what each is measured "
+               "against."),
+       }});
+  s.push_back(
+      {"error",
+       "How the error of one figure is measured.",
+       {
+           choice("against", {"finest", "value", "hertz_line_contact"},
+                  "finest: the study's most resolved case (a convergence error); value: a fixed "
+                  "value; hertz_line_contact: the half-width of Hertz line contact.")
+               .req(),
+           text("resolution",
+                "against: finest: the swept parameter that orders the cases (default: the only "
+                "swept parameter)."),
+           choice("finest", {"smallest", "largest"},
+                  "against: finest: whether the most resolved case has the smallest (a mesh "
+                  "size, a time-step factor) or the largest (a penalty) value.")
+               .def("smallest"),
+           text("value", "against: value: the reference, with the figure's unit."),
        }});
   s.push_back({"overrides", "Scene keys by dotted path (read against the scene schema).", {}});
   s.push_back(
@@ -435,7 +473,8 @@ std::string rangeValueText(double v, const ParamSpec& leaf) {
   return leaf.dimension == dim::kAngle ? fmt::format("{:.6g} rad", v) : fmt::format("{:.6g}", v);
 }
 
-std::vector<Assignment> rangeValues(const SectionReader& range, const SweepParameter& param) {
+std::vector<Assignment> rangeValues(const SectionReader& range, const SweepParameter& param,
+                                    const std::string& prefix) {
   const ParamSpec* leaf = param.path.leaf;
   if (!isNumericKey(leaf)) {
     range.failHere("{from, to, steps}",
@@ -467,7 +506,7 @@ std::vector<Assignment> rangeValues(const SectionReader& range, const SweepParam
     a.value = YAML::Node(a.text);
     a.numeric_value = parseQuantityAs(a.text, dimensionOf(*leaf));
     a.where = range.locate("from");
-    a.where.key_path = "sweep.parameters." + param.path.text;
+    a.where.key_path = prefix + "sweep.parameters." + param.path.text;
     values.push_back(std::move(a));
   }
   return values;
@@ -538,17 +577,18 @@ std::string limitLength(const std::string& name) {
 // The file.
 
 std::vector<Assignment> readOverrides(const YAML::Node& overrides, const YAML::Node& scene,
-                                      const std::string& file) {
+                                      const std::string& file, const std::string& prefix) {
   std::vector<Assignment> out;
   if (!present(overrides)) return out;
   if (!overrides.IsMap())
-    throw InputError(locationOf(file, "overrides", overrides), flowText(overrides),
+    throw InputError(locationOf(file, prefix + "overrides", overrides), flowText(overrides),
                      "a mapping of scene key paths to values ('materials.interlayer.E: 300 MPa')");
   for (auto it = overrides.begin(); it != overrides.end(); ++it) {
     const YAML::Node key = it->first;
     if (!key.IsScalar())
-      throw InputError(locationOf(file, "overrides", key), flowText(key), "a scene key path");
-    const std::string key_path = "overrides." + key.Scalar();
+      throw InputError(locationOf(file, prefix + "overrides", key), flowText(key),
+                       "a scene key path");
+    const std::string key_path = prefix + "overrides." + key.Scalar();
     Assignment a;
     a.where = locationOf(file, key_path, present(it->second) ? it->second : key);
     a.path = resolvePath(key.Scalar(), scene, locationOf(file, key_path, key));
@@ -579,7 +619,7 @@ void requireDisjoint(const std::vector<const Assignment*>& all) {
 
 std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::Node& raw_sweep,
                                       const YAML::Node& scene, const std::string& file,
-                                      const Schema& schema) {
+                                      const Schema& schema, const std::string& prefix) {
   std::vector<SweepParameter> params;
   const YAML::Node parameters = childNode(raw_sweep, "parameters");
   if (!parameters.IsMap() || parameters.size() == 0)
@@ -590,9 +630,9 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
     const YAML::Node key = it->first;
     const YAML::Node values = it->second;
     if (!key.IsScalar())
-      throw InputError(locationOf(file, "sweep.parameters", key), flowText(key),
+      throw InputError(locationOf(file, prefix + "sweep.parameters", key), flowText(key),
                        "a scene key path");
-    const std::string key_path = "sweep.parameters." + key.Scalar();
+    const std::string key_path = prefix + "sweep.parameters." + key.Scalar();
     SweepParameter p;
     p.where = locationOf(file, key_path, key);
     p.path = resolvePath(key.Scalar(), scene, p.where);
@@ -613,7 +653,7 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
     } else if (values.IsMap()) {
       const SectionReader range(values, schema, schema.section("range"), key_path,
                                 std::make_shared<const std::string>(file));
-      p.values = rangeValues(range, p);
+      p.values = rangeValues(range, p, prefix);
     } else {
       throw InputError(locationOf(file, key_path, present(values) ? values : key), flowText(values),
                        "a list of values [a, b, ...] or a range {from, to, steps[, scale: log]}");
@@ -687,7 +727,9 @@ YAML::Node loadBaseScene(const Workflow& w) {
   } catch (const YAML::Exception& e) {
     throw InputError(w.scene_file.empty() ? w.file : w.scene_file, "malformed YAML: " + e.msg);
   }
-  if (w.scene_file.empty()) return root["scene"];
+  if (w.scene_file.empty())
+    return w.study_index ? YAML::Node(root["studies"][*w.study_index]["scene"])
+                         : YAML::Node(root["scene"]);
   return root;
 }
 
@@ -707,7 +749,7 @@ const Schema& workflowSchema() {
 
 bool isWorkflowFile(const std::string& path) {
   const InputDocument doc = InputDocument::load(path);
-  return doc.root()["scene"].IsDefined();
+  return doc.root()["scene"].IsDefined() || doc.root()["studies"].IsDefined();
 }
 
 Workflow loadWorkflow(const std::string& path) {
@@ -715,37 +757,43 @@ Workflow loadWorkflow(const std::string& path) {
   return parseWorkflow(readFileBytes(path), path);
 }
 
-Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
-  const InputDocument doc = InputDocument::fromString(yaml_text, path);
+namespace {
+
+// The body of a workflow (scene, overrides, sweep, stages): the whole file, or one study of a
+// file of studies (study_index), whose key paths then start with `studies[i].`.
+Workflow parseBody(const SectionReader& body, const YAML::Node& raw, const std::string& yaml_text,
+                   const std::string& path, std::optional<std::size_t> study_index) {
   const Schema& schema = workflowSchema();
-  const SectionReader root(doc, schema);
-  const YAML::Node& raw = doc.root();
+  const std::string prefix = study_index ? fmt::format("studies[{}].", *study_index) : "";
   Workflow w;
   w.file = path;
-  w.name = root.optionalText("name").value_or(fs::path(path).stem().string());
-  w.description = root.optionalText("description").value_or("");
+  w.study_index = study_index;
+  w.name = body.optionalText("name").value_or(fs::path(path).stem().string());
+  w.description = body.optionalText("description").value_or("");
 
   // The scene: a path relative to this file, or a mapping.
-  const YAML::Node scene_node = raw["scene"];
+  const YAML::Node scene_node = childNode(raw, "scene");
   if (scene_node.IsScalar()) {
     const fs::path given = scene_node.Scalar();
     const fs::path resolved = given.is_absolute() ? given : fs::path(path).parent_path() / given;
     w.scene_file = resolved.lexically_normal().string();
     std::error_code ec;
     if (!fs::is_regular_file(w.scene_file, ec))
-      root.fail("scene", "a scene file (looked for " + w.scene_file + ") or an inline mapping");
+      body.fail("scene", "a scene file (looked for " + w.scene_file + ") or an inline mapping");
     InputDocument::load(w.scene_file);  // malformed YAML or no mapping: named here
     w.base_scene_text = readFileBytes(w.scene_file);
   } else if (scene_node.IsMap()) {
     w.base_scene_text = yaml_text;
   } else {
-    root.fail("scene", "a scene file path or an inline scene mapping");
+    body.fail("scene", study_index ? "a scene file path or an inline scene mapping"
+                                   : "a scene file path or an inline scene mapping (or a "
+                                     "`studies` list instead)");
   }
   YAML::Node base = loadBaseScene(w);
 
-  w.overrides = readOverrides(childNode(raw, "overrides"), base, path);
+  w.overrides = readOverrides(childNode(raw, "overrides"), base, path, prefix);
 
-  const SectionReader stages = root.section("stages");
+  const SectionReader stages = body.section("stages");
   w.stop_after = *stageFromName(stages.choice("stop_after"));
   w.solve_threads = static_cast<int>(stages.section("solve").integer("threads"));
   // The post options are the scene's post keys, checked by the scene's table here and applied
@@ -771,10 +819,10 @@ Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
 
   const YAML::Node with_overrides = sceneWithOverrides(w);
   std::optional<SectionReader> sweep;
-  if (root.has("sweep")) {
-    sweep.emplace(root.section("sweep"));
+  if (body.has("sweep")) {
+    sweep.emplace(body.section("sweep"));
     w.combine = sweep->choice("combine") == "zip" ? Combine::Zip : Combine::Product;
-    w.sweep = readSweep(*sweep, childNode(raw, "sweep"), with_overrides, path, schema);
+    w.sweep = readSweep(*sweep, childNode(raw, "sweep"), with_overrides, path, schema, prefix);
   }
   std::vector<const Assignment*> all;
   for (const Assignment& a : w.overrides) all.push_back(&a);
@@ -785,6 +833,162 @@ Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
   return w;
 }
 
+bool safeStudyName(const std::string& name) {
+  if (name.empty() || name == "." || name == "..") return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+std::vector<std::string> figureNames(const std::vector<std::string>& plies) {
+  std::vector<std::string> names;
+  for (const auto& f : postprocess::verificationFigures()) names.push_back(f.key);
+  for (const auto& p : plies) names.push_back("crack_length_" + p);
+  return names;
+}
+
+// A study's `errors`: each figure known (for the study's plies), each reference complete and
+// consistent with the study's sweep and scene.
+void readErrors(const SectionReader& study_reader, Study& study) {
+  const Scene scene = validateCase(study.workflow, study.workflow.cases.front());
+  std::vector<std::string> plies;
+  for (const Ply& p : scene.geometry.plies) plies.push_back(p.name);
+  for (const auto& [figure_name, e] : study_reader.map("errors")) {
+    const auto figure = postprocess::findVerificationFigure(figure_name, plies);
+    if (!figure) {
+      const std::vector<std::string> names = figureNames(plies);
+      e.failHere(figure_name, "a figure of the report: " + joined(names),
+                 didYouMean(figure_name, names));
+    }
+    postprocess::ErrorSpec spec;
+    spec.figure = figure_name;
+    const std::string against = e.choice("against");
+    if (against == "finest") {
+      spec.against = postprocess::ErrorReference::Finest;
+      if (e.has("value"))
+        e.fail("value", "no value with against: finest (the reference is a case)");
+      std::vector<std::string> swept;
+      for (const SweepParameter& p : study.workflow.sweep) swept.push_back(p.path.text);
+      if (swept.empty())
+        e.fail("against", "a study with a sweep for against: finest (this one has one case)");
+      const std::optional<std::string> given = e.optionalText("resolution");
+      if (!given && swept.size() > 1)
+        e.fail("resolution", "the swept parameter that orders the cases, one of: " + joined(swept));
+      const SweepParameter* param = nullptr;
+      for (const SweepParameter& p : study.workflow.sweep)
+        if (!given || *given == p.path.text || *given == p.label) param = &p;
+      if (!param)
+        e.fail("resolution", "a swept parameter of this study: " + joined(swept),
+               didYouMean(*given, swept));
+      for (const Assignment& a : param->values)
+        if (!a.numeric_value)
+          e.fail("resolution", fmt::format("a parameter with numeric values ('{}' has '{}')",
+                                           param->path.text, a.text));
+      spec.resolution = param->path.text;
+      spec.finest_is_largest = e.choice("finest") == "largest";
+    } else if (against == "value") {
+      spec.against = postprocess::ErrorReference::Value;
+      if (e.has("resolution")) e.fail("resolution", "no resolution with against: value");
+      if (!e.has("value")) e.fail("value", "the reference value, with the figure's unit");
+      spec.value_text = e.text("value");
+      try {
+        spec.value = parseQuantityAs(spec.value_text, figure->dimension);
+      } catch (const UnitError& u) {
+        e.fail("value",
+               figure->dimension.isDimensionless() ? "a plain number"
+                                                   : "a " + describeDimension(figure->dimension),
+               u.what());
+      }
+    } else {
+      spec.against = postprocess::ErrorReference::HertzLineContact;
+      if (e.has("value") || e.has("resolution"))
+        e.fail(e.has("value") ? "value" : "resolution",
+               "nothing else with against: hertz_line_contact (E* and R come from the scene)");
+      if (figure_name != "contact_half_width")
+        e.fail("against",
+               "against: hertz_line_contact only for the figure contact_half_width "
+               "(2D line contact has a closed form for the half-width only)");
+      if (scene.geometry.dimension != SpatialDimension::Two ||
+          scene.geometry.formulation != Formulation::PlaneStrain ||
+          scene.impactor.shape != ImpactorShape::Cylinder || !scene.impactor.present)
+        e.fail("against",
+               "a 2D plane-strain scene with a cylinder impactor for against: hertz_line_contact");
+      const Material& glass = scene.material(scene.geometry.plies.front().material);
+      const Material& striker = scene.material(scene.impactor.material);
+      // E and nu from the Lame constants: the same for every model (viscoelastic: instantaneous).
+      const auto youngs = [](const Material& m) {
+        return m.mu() * (3 * m.lambda() + 2 * m.mu()) / (m.lambda() + m.mu());
+      };
+      const auto poisson = [](const Material& m) {
+        return m.lambda() / (2 * (m.lambda() + m.mu()));
+      };
+      const bool rigid = scene.impactor.rigid || striker.model == MaterialModel::Rigid;
+      study.contact_modulus = postprocess::planeStrainContactModulus(
+          youngs(glass), poisson(glass),
+          rigid ? std::numeric_limits<double>::infinity() : youngs(striker),
+          rigid ? 0.0 : poisson(striker));
+      study.impactor_radius = scene.impactor.radius;
+      study.force_factor = scene.geometry.symmetry == Symmetry::Half ? 2.0 : 1.0;
+    }
+    study.errors.push_back(std::move(spec));
+  }
+}
+
+}  // namespace
+
+Workflow parseWorkflow(const std::string& yaml_text, const std::string& path) {
+  const InputDocument doc = InputDocument::fromString(yaml_text, path);
+  const SectionReader root(doc, workflowSchema());
+  if (root.has("studies"))
+    root.fail("studies",
+              "a single workflow here (a file of studies is read as one: fdem run and "
+              "fdem check do)");
+  return parseBody(root, doc.root(), yaml_text, path, std::nullopt);
+}
+
+bool isStudiesFile(const std::string& path) {
+  const InputDocument doc = InputDocument::load(path);
+  return doc.root()["studies"].IsDefined();
+}
+
+StudiesFile loadStudies(const std::string& path) {
+  const InputDocument doc = InputDocument::load(path);
+  return parseStudies(readFileBytes(path), path);
+}
+
+StudiesFile parseStudies(const std::string& yaml_text, const std::string& path) {
+  const InputDocument doc = InputDocument::fromString(yaml_text, path);
+  const SectionReader root(doc, workflowSchema());
+  const YAML::Node& raw = doc.root();
+  for (const char* key : {"scene", "overrides", "sweep", "stages"})
+    if (root.has(key))
+      root.fail(key, fmt::format("no `{}` beside `studies`: each study has its own", key));
+  const YAML::Node list = raw["studies"];
+  if (!list.IsDefined() || !list.IsSequence() || list.size() == 0)
+    root.fail("studies", "a list of at least one study {name, scene, ...}");
+  StudiesFile f;
+  f.file = path;
+  f.name = root.optionalText("name").value_or(fs::path(path).stem().string());
+  f.description = root.optionalText("description").value_or("");
+  const std::vector<SectionReader> readers = root.list("studies");
+  std::map<std::string, int> seen;  // name -> line
+  for (std::size_t i = 0; i < readers.size(); ++i) {
+    const SectionReader& r = readers[i];
+    Study study;
+    study.name = r.text("name");
+    if (!safeStudyName(study.name))
+      r.fail("name", "a directory name: letters, digits, '.', '_', '-'");
+    if (const auto it = seen.find(study.name); it != seen.end())
+      r.fail("name", fmt::format("a name used once (study {} has it)", it->second));
+    seen.emplace(study.name, static_cast<int>(i));
+    study.workflow = parseBody(r, list[i], yaml_text, path, i);
+    study.workflow.name = study.name;
+    readErrors(r, study);
+    f.studies.push_back(std::move(study));
+  }
+  return f;
+}
+
 YAML::Node caseSceneTree(const Workflow& workflow, const Case& c) {
   YAML::Node tree = sceneWithOverrides(workflow);
   for (const Assignment& a : c.assignments) assign(tree, a);
@@ -793,9 +997,12 @@ YAML::Node caseSceneTree(const Workflow& workflow, const Case& c) {
 
 Scene validateCase(const Workflow& workflow, const Case& c) {
   const std::string scene_path = workflow.scene_file.empty() ? workflow.file : workflow.scene_file;
+  const std::string of = workflow.study_index
+                             ? fmt::format("study '{}' of {}", workflow.name, workflow.file)
+                             : workflow.file;
   const std::string which = workflow.cases.size() > 1 || !c.assignments.empty()
-                                ? fmt::format("case '{}' of {}", c.name, workflow.file)
-                                : workflow.file;
+                                ? fmt::format("case '{}' of {}", c.name, of)
+                                : of;
   try {
     const Scene scene = parseScene(InputDocument::fromNode(caseSceneTree(workflow, c), scene_path));
     preprocess::validateForMeshing(scene);

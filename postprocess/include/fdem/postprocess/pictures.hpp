@@ -114,6 +114,7 @@ struct Chart {
   std::vector<ChartSeries> series;
   Kind kind = Kind::kLines;
   bool log_x = false;
+  bool log_y = false;  // every y must then be > 0 (errors spanning decades)
 };
 // Series i is drawn in chartSeriesColour(i); a legend when there are two or more series.
 void plotChart(const Chart& chart, const std::filesystem::path& png, int width = 1200,

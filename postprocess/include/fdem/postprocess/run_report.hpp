@@ -79,6 +79,19 @@ struct Deflection {
   TimeSeries history;         // per frame, the largest downward displacement
 };
 
+// The frame whose laminate nodes carry the largest total contact force. A frame is a snapshot and
+// a penalty contact rings, so the force and the width are read in the same frame: that pair obeys
+// the quasi-static Hertz relation a^2 = 4 F' R / (pi E*) even when it is not the peak of the pulse.
+struct ContactPeakFrame {
+  bool found = false;  // some frame has a non-zero contact force on the laminate
+  double time = 0;     // s
+  double force = 0;    // N/m, |sum of the laminate nodes' contact force| (of the model as meshed)
+  // m, 2 sqrt(<x^2>) of the nodal contact forces about the impact axis: for a Hertz pressure
+  // p0 sqrt(1 - x^2/a^2) the second moment is a^2/4, so this is a, resolved below one element.
+  double half_width = 0;
+  double extent = 0;  // m, the loaded node farthest from the axis (a overestimated by < 1 element)
+};
+
 struct RunAnalysis {
   std::filesystem::path results;
   std::size_t frame_count = 0;
@@ -120,6 +133,11 @@ struct RunAnalysis {
   ImpactSummary impact_summary;
   EnergySplit energy;
   Deflection deflection;
+  ContactPeakFrame contact_peak_frame;
+  // energy.csv's balance_error (relative to the largest ledger term): its largest magnitude over
+  // the rows and its last value.
+  double max_balance_error = 0;
+  double final_balance_error = 0;
 
   // Wall time of each phase (s), in order: frames, cracks, fragments (and, added by the caller,
   // pictures); report.json `timing`.

@@ -13,6 +13,7 @@
 #include "fdem/common/error.hpp"
 #include "fdem/common/params.hpp"
 #include "fdem/common/scene.hpp"
+#include "fdem/postprocess/verification.hpp"
 
 namespace fdem::workflows {
 
@@ -74,15 +75,46 @@ struct Workflow {
   Stage stop_after = Stage::Post;
   int solve_threads = 0;    // 0: the cores divided among the jobs
   std::vector<Case> cases;  // at least one (named "base" without a sweep)
+  // In a file of studies: the study's index (its inline scene is `studies[i].scene`, and its
+  // messages name `studies[i].` keys).
+  std::optional<std::size_t> study_index;
 };
 
-// Whether a YAML file is a workflow (it has a top-level `scene` key) rather than a scene.
+// One study of a file of studies: a workflow of its own, run into DIR/<name>/, and how the
+// errors of its figures are measured.
+struct Study {
+  std::string name;  // filesystem-safe, unique in the file
+  Workflow workflow;
+  std::vector<postprocess::ErrorSpec> errors;  // in the file's order
+  // Hertz line contact (when an error asks for it): from the first case's scene.
+  double contact_modulus = 0;  // E*, plane strain, of ply 0's material and the impactor's
+  double impactor_radius = 0;
+  double force_factor = 1;  // the modelled force to the whole body's (2 for a half model)
+};
+
+// A workflow file with a top-level `studies` list (the verification report's format).
+struct StudiesFile {
+  std::string file;
+  std::string name;
+  std::string description;
+  std::vector<Study> studies;
+};
+
+// Whether a YAML file is a workflow (it has a top-level `scene` or `studies` key) rather than a
+// scene.
 bool isWorkflowFile(const std::string& path);
+// Whether a workflow file holds studies (a top-level `studies` key).
+bool isStudiesFile(const std::string& path);
 
 // Reads, validates and expands a workflow; every problem is an InputError naming file and key.
 // Every case's scene is validated too (the scene's own rules and the mesher's).
 Workflow loadWorkflow(const std::string& path);
 Workflow parseWorkflow(const std::string& yaml_text, const std::string& path);
+
+// Reads, validates and expands a file of studies (each study as loadWorkflow does, its `errors`
+// checked against its figures and swept parameters); InputError naming file and key.
+StudiesFile loadStudies(const std::string& path);
+StudiesFile parseStudies(const std::string& yaml_text, const std::string& path);
 
 // The schema of the workflow file (keys whose values are scene keys are read by hand).
 const Schema& workflowSchema();
