@@ -58,17 +58,17 @@ constexpr Rgb kTextColour{20, 20, 20};
 // Colour-blind-safe-ish categorical colours (Okabe–Ito, without the yellow, which vanishes on
 // white, plus two dark ones), none close to the glass, interlayer or rigid fills.
 constexpr std::array<Rgb, 10> kPalette{{{213, 94, 0},
-                                        {0, 114, 178},
-                                        {0, 158, 115},
-                                        {204, 121, 167},
-                                        {86, 180, 233},
-                                        {120, 40, 140},
-                                        {60, 60, 60},
-                                        {160, 30, 30},
-                                        // Charts with many series (the energy ledger's nine):
-                                        // golden-angle hue 8 would come back near orange.
-                                        {0, 0, 0},
-                                        {140, 140, 0}}};
+                                       {0, 114, 178},
+                                       {0, 158, 115},
+                                       {204, 121, 167},
+                                       {86, 180, 233},
+                                       {120, 40, 140},
+                                       {60, 60, 60},
+                                       {160, 30, 30},
+                                       // Charts with many series (the energy ledger's nine):
+                                       // golden-angle hue 8 would come back near orange.
+                                       {0, 0, 0},
+                                       {140, 140, 0}}};
 
 Rgb hueColour(int index) {
   // Golden-angle hues: any number of classes stays distinct, at a value dark enough for white.

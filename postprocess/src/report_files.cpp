@@ -60,6 +60,7 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   const ContactPeakFrame& peak_frame = a.contact_peak_frame;
   report["impact"]["peak_force_frame"] = peak_frame.found
                                              ? json{{"time", peak_frame.time},
+                                                    {"window", peak_frame.window},
                                                     {"force", peak_frame.force},
                                                     {"half_width", peak_frame.half_width},
                                                     {"extent", peak_frame.extent}}

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
+#include <tuple>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
@@ -196,33 +197,73 @@ double contactRadius(const ResultsFrame& frame, double x_impact) {
   return radius;
 }
 
-// The laminate's contact force in one frame and its half-width about the impact axis.
-ContactPeakFrame contactOfFrame(const ResultsFrame& frame, double x_impact, double time) {
-  ContactPeakFrame c;
-  c.time = time;
-  if (frame.contact_force.empty()) return c;
+// The laminate nodes that carry a contact force in one frame: node, distance from the impact
+// axis, force.
+struct FrameContacts {
+  double time = 0;
+  std::vector<std::tuple<std::size_t, double, Point2>> nodes;
+};
+
+FrameContacts contactsOfFrame(const ResultsFrame& frame, double x_impact, double time) {
+  FrameContacts out;
+  out.time = time;
+  if (frame.contact_force.empty()) return out;
   std::vector<bool> on_laminate(frame.mesh.points.size(), false);
   for (std::size_t cell = 0; cell < frame.mesh.triangles.size(); ++cell)
     if (frame.mesh.ply[cell] >= 0)
       for (auto node : frame.mesh.triangles[cell])
         on_laminate[static_cast<std::size_t>(node)] = true;
-  double fx = 0, fy = 0, weight = 0, moment2 = 0;
   for (std::size_t i = 0; i < frame.mesh.points.size(); ++i) {
-    if (!on_laminate[i]) continue;
     const Point2& f = frame.contact_force[i];
-    const double magnitude = std::hypot(f[0], f[1]);
-    if (!(magnitude > 0)) continue;
-    fx += f[0];
-    fy += f[1];
-    const double x = frame.mesh.points[i][0] - x_impact;
-    weight += magnitude;
-    moment2 += magnitude * x * x;
-    c.extent = std::max(c.extent, std::abs(x));
+    if (on_laminate[i] && std::hypot(f[0], f[1]) > 0)
+      out.nodes.emplace_back(i, frame.mesh.points[i][0] - x_impact, f);
   }
-  c.force = std::hypot(fx, fy);
-  c.found = weight > 0;
-  c.half_width = c.found ? 2.0 * std::sqrt(moment2 / weight) : 0.0;
-  return c;
+  return out;
+}
+
+// The contact at the peak of the force pulse. A penalty contact rings at its own high frequency
+// and a frame is a snapshot of that ringing (a few nodes may carry most of the force), so each
+// frame's nodal forces are averaged over kContactWindowFrames frames centred on it; the frame
+// whose average total is largest is the peak, and its force and half-width come from the same
+// average.
+constexpr std::size_t kContactWindowFrames = 5;
+
+ContactPeakFrame contactPeak(const std::vector<FrameContacts>& frames) {
+  ContactPeakFrame best;
+  const std::size_t half = kContactWindowFrames / 2;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const std::size_t lo = f >= half ? f - half : 0;
+    const std::size_t hi = std::min(frames.size() - 1, f + half);
+    std::map<std::size_t, std::pair<double, Point2>> mean;  // node -> distance, force sum
+    for (std::size_t g = lo; g <= hi; ++g)
+      for (const auto& [node, x, force] : frames[g].nodes) {
+        auto& m = mean[node];
+        m.first = x;
+        m.second[0] += force[0];
+        m.second[1] += force[1];
+      }
+    const double count = static_cast<double>(hi - lo + 1);
+    double fx = 0, fy = 0, weight = 0, moment2 = 0, extent = 0;
+    for (const auto& [node, m] : mean) {
+      const double gx = m.second[0] / count, gy = m.second[1] / count;
+      const double magnitude = std::hypot(gx, gy);
+      fx += gx;
+      fy += gy;
+      weight += magnitude;
+      moment2 += magnitude * m.first * m.first;
+      extent = std::max(extent, std::abs(m.first));
+    }
+    const double force = std::hypot(fx, fy);
+    if (weight > 0 && force > best.force) {
+      best.found = true;
+      best.time = frames[f].time;
+      best.force = force;
+      best.half_width = 2.0 * std::sqrt(moment2 / weight);
+      best.extent = extent;
+      best.window = frames[hi].time - frames[lo].time;
+    }
+  }
+  return best;
 }
 
 // One pass over the frames (each read once): the back face's deflection (the bottom of the last
@@ -247,6 +288,8 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
       nearest_peak = i;
   Deflection& d = a.deflection;
   d.history.label = "back-face deflection";
+  std::vector<FrameContacts> contacts;
+  contacts.reserve(entries.size());
   for (std::size_t f = 0; f < entries.size(); ++f) {
     ResultsFrame frame = f == 0 ? first : readResultsFrame(entries[f].file, fallback);
     if (frame.displacement.size() != on_back.size())
@@ -267,10 +310,10 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
       d.x = where;
     }
     if (f == nearest_peak) a.impact.contact_radius = contactRadius(frame, a.impact.x_impact);
-    const ContactPeakFrame contact = contactOfFrame(frame, a.impact.x_impact, entries[f].time);
-    if (contact.found && contact.force > a.contact_peak_frame.force) a.contact_peak_frame = contact;
+    contacts.push_back(contactsOfFrame(frame, a.impact.x_impact, entries[f].time));
     if (f + 1 == entries.size()) a.last_frame = std::move(frame);
   }
+  a.contact_peak_frame = contactPeak(contacts);
 }
 
 void analyseCracks(RunAnalysis& a, const RunAnalysisParams& params) {
@@ -418,6 +461,9 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   analyseImpact(a, impactor, first);
   // The impact point: the impactor's initial x (it moves along y) on the top face of ply 0.
   a.impact.x_impact = impactor.column("position_x").front();
+  // A half model's impactor is a half body whose centroid lies off the axis: the impact point is
+  // the symmetry axis (the scene requires the impact there).
+  if (scene && scene->geometry.symmetry == Symmetry::Half) a.impact.x_impact = 0.0;
   a.y_top = a.plies.front().bounds.y_top;
 
   analyseFrames(a, entries, first, density_fallback);

@@ -79,15 +79,20 @@ struct Deflection {
   TimeSeries history;         // per frame, the largest downward displacement
 };
 
-// The frame whose laminate nodes carry the largest total contact force. A frame is a snapshot and
-// a penalty contact rings, so the force and the width are read in the same frame: that pair obeys
-// the quasi-static Hertz relation a^2 = 4 F' R / (pi E*) even when it is not the peak of the pulse.
+// The contact at the peak of the force pulse, from the frames' nodal contact forces. A penalty
+// contact rings at its own high frequency and a frame is a snapshot of it, so each frame's forces
+// are averaged with its neighbours' (5 frames centred on it; set output_interval so that they
+// span many ringing periods and little of the pulse); the frame with the largest averaged total
+// is the peak, and the force and the half-width come from that same average, so the pair obeys
+// the quasi-static Hertz relation a^2 = 4 F' R / (pi E*).
 struct ContactPeakFrame {
   bool found = false;  // some frame has a non-zero contact force on the laminate
-  double time = 0;     // s
-  double force = 0;    // N/m, |sum of the laminate nodes' contact force| (of the model as meshed)
-  // m, 2 sqrt(<x^2>) of the nodal contact forces about the impact axis: for a Hertz pressure
-  // p0 sqrt(1 - x^2/a^2) the second moment is a^2/4, so this is a, resolved below one element.
+  double time = 0;     // s, the centre frame
+  double window = 0;   // s, from the first to the last frame averaged
+  double force = 0;    // N/m, |sum of the laminate nodes' mean contact force| (the model's)
+  // m, 2 sqrt(<x^2>) of the mean nodal contact forces about the impact axis: for a Hertz
+  // pressure p0 sqrt(1 - x^2/a^2) the second moment is a^2/4, so this is a, resolved below one
+  // element.
   double half_width = 0;
   double extent = 0;  // m, the loaded node farthest from the axis (a overestimated by < 1 element)
 };
