@@ -495,7 +495,8 @@ std::vector<std::vector<std::string>> renderVerificationPlots(
             if (s.y[i] > 0) kept.x.push_back(s.x[i]), kept.y.push_back(s.y[i]);
           s = std::move(kept);
         }
-      std::erase_if(series, [](const ChartSeries& s) { return s.x.empty(); });
+      // A line needs two points (a study of two cases has one error beside its reference).
+      std::erase_if(series, [](const ChartSeries& s) { return s.x.size() < 2; });
       if (series.empty()) return;
       c.series = std::move(series);
       const std::string file = fmt::format("verification_{}_{}.png", safeFileName(st.name), suffix);

@@ -209,3 +209,19 @@ add_test(NAME example_interlayer_modulus_study_run
                  "s/\\[200, 50, 50, 50, 50\\]/[200, 50]/"
                  ${COARSE_OVERRIDES})
 set_tests_properties(example_small_missile_run example_interlayer_modulus_study_run PROPERTIES TIMEOUT 600)
+
+# examples/verification.yaml at a tiny size (two cases per study, coarse, a few simulated
+# microseconds): every study and case is in verification.md and .json with its figures and errors.
+add_test(NAME example_verification_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verification_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples
+                 ${OUT}/verification
+                 "s/\\[\"0.08 mm\", \"0.04 mm\", \"0.02 mm\"\\]/[\"0.16 mm\", \"0.08 mm\"]/"
+                 "s/solver.end_time: 24 us/solver.end_time: 5 us/"
+                 "s/element_size: 0.04 mm/element_size: 0.16 mm/"
+                 "s/{from: 1, to: 1000, steps: 4, scale: log}/{from: 10, to: 100, steps: 2, scale: log}/"
+                 "s/solver.end_time: 36 us/solver.end_time: 5 us/"
+                 "s/\\[0.9, 0.45, 0.225, 0.1125\\]/[0.45, 0.225]/"
+                 "s/element_size: 0.08 mm/element_size: 0.16 mm\\n      solver.end_time: 5 us/"
+                 "s/\\[\"0.8 mm\", \"0.4 mm\", \"0.2 mm\"\\]/[\"0.8 mm\", \"0.4 mm\"]/"
+                 "s/solver.end_time: 8 us/solver.end_time: 2 us/")
+set_tests_properties(example_verification_run PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
