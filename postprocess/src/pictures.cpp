@@ -620,6 +620,10 @@ void plotChart(const Chart& chart, const std::filesystem::path& png, int width, 
         throw std::invalid_argument(name + " has x <= 0 at " + std::to_string(i) +
                                     " on a logarithmic x axis");
       }
+      if (chart.log_y && series.y[i] <= 0) {
+        throw std::invalid_argument(name + " has y <= 0 at " + std::to_string(i) +
+                                    " on a logarithmic y axis");
+      }
     }
   }
   requireDisplay("plotChart", png);
@@ -658,6 +662,7 @@ void plotChart(const Chart& chart, const std::filesystem::path& png, int width, 
     axis->GetLabelProperties()->SetFontSize(static_cast<int>(font * 0.9));
   }
   if (chart.log_x) xy->GetAxis(vtkAxis::BOTTOM)->SetLogScale(true);
+  if (chart.log_y) xy->GetAxis(vtkAxis::LEFT)->SetLogScale(true);
   xy->SetBarWidthFraction(0.85F);
 
   std::vector<vtkSmartPointer<vtkTable>> tables;  // the plots' inputs, alive until rendered
