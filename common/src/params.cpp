@@ -30,34 +30,6 @@ std::string joined(const std::vector<std::string>& items, std::string_view separ
   return out;
 }
 
-std::string_view kindName(ParamKind k) {
-  switch (k) {
-    case ParamKind::Quantity:
-      return "quantity";
-    case ParamKind::QuantityList:
-      return "list of quantities";
-    case ParamKind::Number:
-      return "number";
-    case ParamKind::Integer:
-      return "integer";
-    case ParamKind::Boolean:
-      return "boolean";
-    case ParamKind::String:
-      return "string";
-    case ParamKind::StringList:
-      return "list of strings";
-    case ParamKind::Choice:
-      return "choice";
-    case ParamKind::Section:
-      return "section";
-    case ParamKind::List:
-      return "list";
-    case ParamKind::Map:
-      return "map";
-  }
-  return "parameter";
-}
-
 bool isNested(ParamKind k) {
   return k == ParamKind::Section || k == ParamKind::List || k == ParamKind::Map;
 }
@@ -239,16 +211,9 @@ Entry findEntry(const YAML::Node& map, std::string_view name) {
   return {};
 }
 
-// A node as one line of text for messages: scalars as written, collections in flow style.
+// A node as one line of text for messages, cut to a readable length.
 std::string nodeText(const YAML::Node& n) {
-  if (!present(n)) return {};
-  if (n.IsScalar()) return n.Scalar();
-  YAML::Emitter e;
-  e.SetMapFormat(YAML::Flow);
-  e.SetSeqFormat(YAML::Flow);
-  e << n;
-  std::string s = e.c_str();
-  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::string s = yamlFlowText(n);
   constexpr std::size_t kMax = 80;
   if (s.size() > kMax) s = s.substr(0, kMax - 3) + "...";
   return s;
@@ -385,6 +350,46 @@ struct DocSection {
 };
 
 }  // namespace
+
+std::string yamlFlowText(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return {};
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter e;
+  e.SetMapFormat(YAML::Flow);
+  e.SetSeqFormat(YAML::Flow);
+  e << n;
+  std::string s = e.c_str();
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+std::string_view kindName(ParamKind k) {
+  switch (k) {
+    case ParamKind::Quantity:
+      return "quantity";
+    case ParamKind::QuantityList:
+      return "list of quantities";
+    case ParamKind::Number:
+      return "number";
+    case ParamKind::Integer:
+      return "integer";
+    case ParamKind::Boolean:
+      return "boolean";
+    case ParamKind::String:
+      return "string";
+    case ParamKind::StringList:
+      return "list of strings";
+    case ParamKind::Choice:
+      return "choice";
+    case ParamKind::Section:
+      return "section";
+    case ParamKind::List:
+      return "list";
+    case ParamKind::Map:
+      return "map";
+  }
+  return "parameter";
+}
 
 // -----------------------------------------------------------------------------------------------
 // Table builders.

@@ -24,8 +24,7 @@ int meshCommand(const MeshOptions& options) {
   StagedOutputs outputs(options.out);
   const MeshOutput mesh = meshScene(scene, outputs.stage("mesh.msh"));
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<CheckResult> checks =
-      runMeshChecks(mesh.mesh, checkOptionsFor(scene));
+  const std::vector<CheckResult> checks = runMeshChecks(mesh.mesh, checkOptionsFor(scene));
   const double check_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json report = buildMeshReport(scene, scene_hash, mesh, checks, check_seconds);

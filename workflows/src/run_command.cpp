@@ -230,6 +230,17 @@ nlohmann::json checkCases(const Workflow& workflow, std::string& text) {
   return cases;
 }
 
+// Prints the check's text and, with --out, writes check.json.
+int finishCheck(const CheckCommandOptions& options, const std::string& text,
+                const nlohmann::json& summary) {
+  std::fputs(text.c_str(), stderr);
+  if (!options.out.empty()) {
+    std::filesystem::create_directories(options.out);
+    writeFileAtomically(std::filesystem::path(options.out) / "check.json", summary.dump(2) + "\n");
+  }
+  return kExitSuccess;
+}
+
 int checkStudies(const CheckCommandOptions& options) {
   const StudiesFile file = loadStudies(options.scene);
   std::size_t total = 0;
@@ -245,14 +256,9 @@ int checkStudies(const CheckCommandOptions& options) {
     studies.push_back(
         {{"name", s.name}, {"cases", checkCases(s.workflow, text)}, {"errors", errors}});
   }
-  std::fputs(text.c_str(), stderr);
-  if (!options.out.empty()) {
-    const nlohmann::json summary = {
-        {"workflow", file.name}, {"file", file.file}, {"valid", true}, {"studies", studies}};
-    std::filesystem::create_directories(options.out);
-    writeFileAtomically(std::filesystem::path(options.out) / "check.json", summary.dump(2) + "\n");
-  }
-  return kExitSuccess;
+  return finishCheck(
+      options, text,
+      {{"workflow", file.name}, {"file", file.file}, {"valid", true}, {"studies", studies}});
 }
 
 }  // namespace
@@ -271,14 +277,9 @@ int checkWorkflowCommand(const CheckCommandOptions& options) {
     cases.push_back({{"name", c.name}, {"scene", scene.name}, {"parameters", values}});
     text += fmt::format("  case {}: scene '{}' is valid\n", c.name, scene.name);
   }
-  std::fputs(text.c_str(), stderr);
-  if (!options.out.empty()) {
-    const nlohmann::json summary = {
-        {"workflow", workflow.name}, {"file", workflow.file}, {"valid", true}, {"cases", cases}};
-    std::filesystem::create_directories(options.out);
-    writeFileAtomically(std::filesystem::path(options.out) / "check.json", summary.dump(2) + "\n");
-  }
-  return kExitSuccess;
+  return finishCheck(
+      options, text,
+      {{"workflow", workflow.name}, {"file", workflow.file}, {"valid", true}, {"cases", cases}});
 }
 
 }  // namespace fdem::workflows

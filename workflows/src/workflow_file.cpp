@@ -175,18 +175,6 @@ InputLocation locationOf(const std::string& file, const std::string& key_path,
   return loc;
 }
 
-std::string flowText(const YAML::Node& n) {
-  if (!present(n)) return {};
-  if (n.IsScalar()) return n.Scalar();
-  YAML::Emitter e;
-  e.SetMapFormat(YAML::Flow);
-  e.SetSeqFormat(YAML::Flow);
-  e << n;
-  std::string s = e.c_str();
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  return s;
-}
-
 std::string joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& i : items) out += (out.empty() ? "" : ", ") + i;
@@ -196,29 +184,6 @@ std::string joined(const std::vector<std::string>& items) {
 std::string didYouMean(const std::string& word, const std::vector<std::string>& names) {
   if (const auto near = nearestName(word, names)) return "did you mean '" + *near + "'?";
   return {};
-}
-
-std::string_view kindWord(ParamKind k) {
-  switch (k) {
-    case ParamKind::Quantity:
-      return "quantity";
-    case ParamKind::QuantityList:
-      return "list of quantities";
-    case ParamKind::Number:
-      return "number";
-    case ParamKind::Integer:
-      return "integer";
-    case ParamKind::Boolean:
-      return "boolean";
-    case ParamKind::String:
-      return "text";
-    case ParamKind::StringList:
-      return "list of texts";
-    case ParamKind::Choice:
-      return "choice";
-    default:
-      return "value";
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -299,7 +264,7 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
     const Token& t = tokens[i];
     if (section == nullptr) {
       fail(fmt::format("a path that ends at '{}' (a {} has no keys below it)", path.text,
-                       kindWord(path.leaf->kind)));
+                       kindName(path.leaf->kind)));
     }
     const ParamSpec* p = section->find(t.key);
     if (p == nullptr) {
@@ -314,7 +279,7 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
     const bool last = i + 1 == tokens.size();
     if (t.selector && p->kind != ParamKind::List)
       fail(fmt::format("no [{}] after '{}': it is a {}, not a list", *t.selector, path.text,
-                       p->kind == ParamKind::Section ? "section" : kindWord(p->kind)));
+                       p->kind == ParamKind::Section ? "section" : kindName(p->kind)));
     switch (p->kind) {
       case ParamKind::Section:
         section = &schema.section(p->element_section);
@@ -411,9 +376,10 @@ void assign(YAML::Node root, const Assignment& a) {
     if (!list_follows && !present(node[s.name])) node[s.name] = YAML::Node(YAML::NodeType::Map);
     YAML::Node next = node[s.name];
     if (list_follows ? !next.IsSequence() : !next.IsMap()) {
-      throw InputError(a.where, a.text,
-                       fmt::format("a path through {}: the scene's '{}' is '{}'",
-                                   list_follows ? "a list" : "mappings", s.name, flowText(next)));
+      throw InputError(
+          a.where, a.text,
+          fmt::format("a path through {}: the scene's '{}' is '{}'",
+                      list_follows ? "a list" : "mappings", s.name, yamlFlowText(next)));
     }
     node.reset(next);
   }
@@ -479,7 +445,7 @@ std::vector<Assignment> rangeValues(const SectionReader& range, const SweepParam
   if (!isNumericKey(leaf)) {
     range.failHere("{from, to, steps}",
                    fmt::format("a list of values: a range needs a numeric key, and '{}' is a {}",
-                               param.path.text, leaf ? kindWord(leaf->kind) : "list element"));
+                               param.path.text, leaf ? kindName(leaf->kind) : "list element"));
   }
   const double from = parseRangeEnd(range, "from", *leaf);
   const double to = parseRangeEnd(range, "to", *leaf);
@@ -581,12 +547,12 @@ std::vector<Assignment> readOverrides(const YAML::Node& overrides, const YAML::N
   std::vector<Assignment> out;
   if (!present(overrides)) return out;
   if (!overrides.IsMap())
-    throw InputError(locationOf(file, prefix + "overrides", overrides), flowText(overrides),
+    throw InputError(locationOf(file, prefix + "overrides", overrides), yamlFlowText(overrides),
                      "a mapping of scene key paths to values ('materials.interlayer.E: 300 MPa')");
   for (auto it = overrides.begin(); it != overrides.end(); ++it) {
     const YAML::Node key = it->first;
     if (!key.IsScalar())
-      throw InputError(locationOf(file, prefix + "overrides", key), flowText(key),
+      throw InputError(locationOf(file, prefix + "overrides", key), yamlFlowText(key),
                        "a scene key path");
     const std::string key_path = prefix + "overrides." + key.Scalar();
     Assignment a;
@@ -595,7 +561,7 @@ std::vector<Assignment> readOverrides(const YAML::Node& overrides, const YAML::N
     if (!present(it->second))
       throw InputError(a.where, {}, "a value for the scene key '" + a.path.text + "'");
     a.value = it->second;
-    a.text = flowText(it->second);
+    a.text = yamlFlowText(it->second);
     a.numeric_value = siValueOf(it->second, a.path.leaf);
     out.push_back(std::move(a));
   }
@@ -630,7 +596,7 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
     const YAML::Node key = it->first;
     const YAML::Node values = it->second;
     if (!key.IsScalar())
-      throw InputError(locationOf(file, prefix + "sweep.parameters", key), flowText(key),
+      throw InputError(locationOf(file, prefix + "sweep.parameters", key), yamlFlowText(key),
                        "a scene key path");
     const std::string key_path = prefix + "sweep.parameters." + key.Scalar();
     SweepParameter p;
@@ -646,7 +612,7 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
         a.where = locationOf(file, fmt::format("{}[{}]", key_path, i), v);
         if (!present(v)) throw InputError(a.where, {}, "a value (not empty)");
         a.value = v;
-        a.text = flowText(v);
+        a.text = yamlFlowText(v);
         a.numeric_value = siValueOf(v, p.path.leaf);
         p.values.push_back(std::move(a));
       }
@@ -655,7 +621,8 @@ std::vector<SweepParameter> readSweep(const SectionReader& sweep, const YAML::No
                                 std::make_shared<const std::string>(file));
       p.values = rangeValues(range, p, prefix);
     } else {
-      throw InputError(locationOf(file, key_path, present(values) ? values : key), flowText(values),
+      throw InputError(locationOf(file, key_path, present(values) ? values : key),
+                       yamlFlowText(values),
                        "a list of values [a, b, ...] or a range {from, to, steps[, scale: log]}");
     }
     params.push_back(std::move(p));
@@ -811,7 +778,7 @@ Workflow parseBody(const SectionReader& body, const YAML::Node& raw, const std::
       a.path = resolvePath("post." + key, base, post.locate(key));
       a.where = post.locate(key);
       a.value = it->second;
-      a.text = flowText(it->second);
+      a.text = yamlFlowText(it->second);
       a.numeric_value = siValueOf(it->second, a.path.leaf);
       w.overrides.push_back(std::move(a));
     }

@@ -33,6 +33,11 @@ enum class ParamKind {
   Map,      // mapping of user-chosen names to mappings described by another SectionSpec
 };
 
+// The kind's name in messages and the key reference: "quantity", "list of strings", "section".
+std::string_view kindName(ParamKind k);
+// A YAML node as one line: a scalar as written, a collection in flow style; empty when absent.
+std::string yamlFlowText(const YAML::Node& n);
+
 struct ParamSpec {
   std::string name;
   ParamKind kind = ParamKind::Quantity;
