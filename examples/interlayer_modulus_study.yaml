@@ -5,11 +5,11 @@
 # (PVB at impact rates is ~1 GPa at first and relaxes; an ionoplast ~300 MPa), the same mesh for
 # every case (only a material changes: the mesh is made once and reused). The study asks whether a
 # stiffer interlayer reduces the laminate's deformation at little expense of the energy it absorbs
-# (the published finding). 40 us of impact: the back face's deflection is the early, local
-# response, not the plate's bending over milliseconds.
+# (the published finding). 30 us of impact: the back face's deflection is the early, local
+# response, not the plate's bending over milliseconds. What fdem finds: docs/verification.md, P3.
 #
 # Run:   build/bin/fdem run examples/interlayer_modulus_study.yaml --out out/interlayer_study
-#        (5 cases of about 3 minutes each on 2 cores; --jobs 2 runs two at once on 1 core each)
+#        (5 cases of 2-5 minutes each on 2 cores; --jobs 2 runs two at once on 1 core each)
 # Look:  out/interlayer_study/comparison.md: one row per modulus (peak force, contact duration,
 #        energy absorbed, back-face deflection, crack length per ply, fragments, cone angle,
 #        wall time) and a plot of each against E; each case's report under <case>/report/.
@@ -17,8 +17,10 @@ name: interlayer modulus study
 description: The interlayer's Young's modulus from 1 MPa to 1 GPa under the small-missile impact.
 scene: laminate_interlayer_stiff.yaml
 overrides:
-  solver.end_time: 40 us
-  solver.output_interval: 4 us
+  # 30 us: at 40 us the 300 MPa case stopped at 34.7 us on an energy error in the crushed zone
+  # under the ball (docs/verification.md, P3).
+  solver.end_time: 30 us
+  solver.output_interval: 3 us
 sweep:
   # The joint penalties are factors of the interlayer's E. At E = 1 MPa a factor of 50 leaves the
   # interface's and the interlayer's joints so soft that their elastic range would store more

@@ -204,7 +204,7 @@ add_test(NAME example_small_missile_run
 add_test(NAME example_interlayer_modulus_study_run
          COMMAND ${WORKFLOW_EXAMPLE} ${FDEM} ${CMAKE_SOURCE_DIR}/examples/interlayer_modulus_study.yaml
                  ${OUT}/interlayer_study
-                 "s/solver.end_time: 40 us/solver.end_time: 4 us/"
+                 "s/solver.end_time: 30 us/solver.end_time: 4 us/"
                  "s/\\[\"1 MPa\", \"10 MPa\", \"100 MPa\", \"300 MPa\", \"1 GPa\"\\]/[\"1 MPa\", \"1 GPa\"]/"
                  "s/\\[200, 50, 50, 50, 50\\]/[200, 50]/"
                  ${COARSE_OVERRIDES})
