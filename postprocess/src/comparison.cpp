@@ -13,6 +13,7 @@
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
 #include "fdem/postprocess/pictures.hpp"
+#include "report_figures.hpp"
 
 namespace fdem::postprocess {
 namespace {
@@ -21,15 +22,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr const char* kCrackLengthPrefix = "crack_length_";
-
-// A number at a JSON pointer, NaN when absent or null.
-double numberAt(const json& report, const char* pointer) {
-  const json::json_pointer p(pointer);
-  if (!report.contains(p)) return kNaN;
-  const json& v = report.at(p);
-  return v.is_number() ? v.get<double>() : kNaN;
-}
 
 std::string cell(double v) {
   return std::isfinite(v) ? fmt::format("{:.6g}", v) : "";
@@ -88,29 +80,8 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
       double v = kNaN;
       if (m.key == "wall_seconds") {
         v = c.wall_seconds;
-      } else if (c.status != "done") {
-        v = kNaN;
-      } else if (m.key == "peak_contact_force") {
-        v = numberAt(r, "/impact_summary/peak_contact_force");
-      } else if (m.key == "contact_duration") {
-        v = numberAt(r, "/impact_summary/contact_duration");
-      } else if (m.key == "energy_absorbed") {
-        v = numberAt(r, "/impact_summary/energy/absorbed");
-      } else if (m.key == "fracture_energy") {
-        v = numberAt(r, "/impact_summary/energy/fracture");
-      } else if (m.key == "max_back_face_deflection") {
-        v = numberAt(r, "/impact_summary/max_back_face_deflection");
-      } else if (m.key == "glass_fragments") {
-        v = numberAt(r, "/fragments/glass_pieces");
-      } else if (m.key == "free_glass_mass") {
-        v = numberAt(r, "/fragments/free_glass_mass");
-      } else if (m.key == "cone_angle") {
-        v = numberAt(r, "/cone/mean_angle_deg");
-      } else if (m.key.starts_with(kCrackLengthPrefix)) {
-        const std::string ply = m.key.substr(std::string(kCrackLengthPrefix).size());
-        const json::json_pointer p("/cracks/crack_length_per_ply");
-        if (r.contains(p) && r.at(p).contains(ply) && r.at(p).at(ply).is_number())
-          v = r.at(p).at(ply).get<double>();
+      } else if (c.status == "done") {
+        v = reportFigure(r, m.key);
       }
       row.values.push_back(v);
     }

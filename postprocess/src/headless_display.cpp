@@ -105,6 +105,17 @@ bool xDisplayAnswers() {
   return true;
 }
 
+std::string drawHeadless(const std::function<void()>& draw, const std::string& what) {
+  const HeadlessDisplay display;
+  if (!display.available()) return what + " were not rendered: " + display.reason() + ".";
+  try {
+    draw();
+  } catch (const std::exception& e) {
+    return what + " were not rendered: " + e.what() + ".";
+  }
+  return {};
+}
+
 HeadlessDisplay::HeadlessDisplay() {
   connection_ = openConnection();
   if (connection_) {

@@ -14,6 +14,7 @@
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
 #include "fdem/postprocess/pictures.hpp"
+#include "report_figures.hpp"
 
 namespace fdem::postprocess {
 namespace {
@@ -22,14 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr const char* kCrackLengthPrefix = "crack_length_";
-
-double numberAt(const json& j, const std::string& pointer) {
-  const json::json_pointer p(pointer);
-  if (!j.contains(p)) return kNaN;
-  const json& v = j.at(p);
-  return v.is_number() ? v.get<double>() : kNaN;
-}
 
 json readJson(const fs::path& file) {
   try {
@@ -39,36 +32,6 @@ json readJson(const fs::path& file) {
   } catch (const std::exception& e) {
     throw InputError(file.string(), fmt::format("cannot be read: {}", e.what()));
   }
-}
-
-// The figure's value in a case's report (the model's forces, as report.json gives them).
-double figureValue(const json& report, const std::string& key) {
-  if (key == "peak_contact_force") return numberAt(report, "/impact_summary/peak_contact_force");
-  if (key == "contact_duration") return numberAt(report, "/impact_summary/contact_duration");
-  if (key == "energy_absorbed") return numberAt(report, "/impact_summary/energy/absorbed");
-  if (key == "fracture_energy") return numberAt(report, "/impact_summary/energy/fracture");
-  if (key == "max_back_face_deflection")
-    return numberAt(report, "/impact_summary/max_back_face_deflection");
-  if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
-  if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
-  if (key == "contact_half_width") return numberAt(report, "/impact/peak_force_frame/half_width");
-  if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
-  if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
-  const json::json_pointer plies("/cracks/crack_length_per_ply");
-  if (!report.contains(plies) || !report.at(plies).is_object()) return kNaN;
-  if (key == "crack_length") {
-    double total = 0;
-    for (const auto& [ply, length] : report.at(plies).items())
-      if (length.is_number()) total += length.get<double>();
-    return total;
-  }
-  if (key.starts_with(kCrackLengthPrefix)) {
-    const std::string ply = key.substr(std::string(kCrackLengthPrefix).size());
-    const json& per_ply = report.at(plies);
-    return per_ply.contains(ply) && per_ply.at(ply).is_number() ? per_ply.at(ply).get<double>()
-                                                                : kNaN;
-  }
-  return kNaN;
 }
 
 std::string cell(double v) {
@@ -238,11 +201,11 @@ VerificationStudy evaluateStudy(const VerificationStudyInput& input) {
     }
     for (const ErrorSpec& e : input.errors) {
       ErrorCell cell{kNaN, kNaN, kNaN, kNaN, false};
-      if (c.status == "done") cell.value = figureValue(reports[i], e.figure);
+      if (c.status == "done") cell.value = reportFigure(reports[i], e.figure);
       if (e.against == ErrorReference::Value) {
         cell.reference = e.value;
       } else if (e.against == ErrorReference::HertzLineContact && c.status == "done") {
-        const double force = c.force_factor * figureValue(reports[i], "peak_frame_force");
+        const double force = c.force_factor * reportFigure(reports[i], "peak_frame_force");
         if (force > 0 && c.contact_modulus > 0 && c.impactor_radius > 0)
           cell.reference = hertzLineHalfWidth(force, c.impactor_radius, c.contact_modulus);
       }

@@ -46,21 +46,15 @@ int postCommand(const PostOptions& options) {
                                         : "Pictures were not rendered (the scene sets "
                                           "post.render: false).";
   } else {
-    const pp::HeadlessDisplay display;
-    if (!display.available()) {
-      pictures_note = fmt::format("Pictures were not rendered: {}.", display.reason());
-    } else {
-      try {
-        const auto start = std::chrono::steady_clock::now();
-        pictures = pp::renderReportPictures(analysis, staging);
-        analysis.seconds.emplace_back(
-            "pictures",
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      } catch (const std::exception& e) {
-        pictures.clear();
-        pictures_note = fmt::format("Pictures were not rendered: {}.", e.what());
-      }
-    }
+    const auto start = std::chrono::steady_clock::now();
+    pictures_note =
+        pp::drawHeadless([&] { pictures = pp::renderReportPictures(analysis, staging); });
+    if (pictures_note.empty())
+      analysis.seconds.emplace_back(
+          "pictures",
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    else
+      pictures.clear();
     if (!pictures_note.empty()) spdlog::warn("post: {}", pictures_note);
   }
   std::vector<std::string> files{"report.json", "fragments.csv", "cracks.csv", "report.md"};

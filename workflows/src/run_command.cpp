@@ -63,19 +63,9 @@ std::vector<pp::ComparisonCase> casesOfRun(const Workflow& workflow, const fs::p
 void writeComparison(const Workflow& workflow, const fs::path& out) {
   const pp::ComparisonTable table = pp::buildComparison(casesOfRun(workflow, out));
   std::vector<std::string> plots;
-  std::string note;
-  {
-    const pp::HeadlessDisplay display;
-    if (!display.available()) {
-      note = fmt::format("Plots were not rendered: {}.", display.reason());
-    } else {
-      try {
-        plots = pp::renderComparisonPlots(table, out, workflow.combine == Combine::Product);
-      } catch (const std::exception& e) {
-        note = fmt::format("Plots were not rendered: {}.", e.what());
-      }
-    }
-  }
+  const std::string note = pp::drawHeadless(
+      [&] { plots = pp::renderComparisonPlots(table, out, workflow.combine == Combine::Product); },
+      "Plots");
   writeFileAtomically(out / "comparison.json", pp::comparisonJson(table));
   writeFileAtomically(out / "comparison.csv", pp::comparisonCsv(table));
   writeFileAtomically(out / "comparison.md", pp::comparisonMarkdown(table, plots, note));
@@ -112,19 +102,8 @@ void writeVerification(const StudiesFile& file, const fs::path& out) {
     studies.push_back(pp::evaluateStudy(input));
   }
   std::vector<std::vector<std::string>> plots;
-  std::string note;
-  {
-    const pp::HeadlessDisplay display;
-    if (!display.available()) {
-      note = fmt::format("Plots were not rendered: {}.", display.reason());
-    } else {
-      try {
-        plots = pp::renderVerificationPlots(studies, out);
-      } catch (const std::exception& e) {
-        note = fmt::format("Plots were not rendered: {}.", e.what());
-      }
-    }
-  }
+  const std::string note =
+      pp::drawHeadless([&] { plots = pp::renderVerificationPlots(studies, out); }, "Plots");
   writeFileAtomically(out / "verification.json", pp::verificationJson(studies));
   writeFileAtomically(out / "verification.md", pp::verificationMarkdown(studies, plots, note));
   if (!note.empty()) spdlog::warn("run: {}", note);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -52,6 +53,11 @@ class HeadlessDisplay {
 
 // True when $DISPLAY is set and an X server answers on it (XOpenDisplay succeeds).
 bool xDisplayAnswers();
+
+// Runs draw under a HeadlessDisplay. Pictures are part of a report whose numbers stand without
+// them: returns "" when draw ran, else why it could not ("<what> were not rendered: <reason>."),
+// the display missing or draw throwing.
+std::string drawHeadless(const std::function<void()>& draw, const std::string& what = "Pictures");
 
 struct PictureMesh {
   std::vector<std::array<double, 2>> points;  // current positions, m

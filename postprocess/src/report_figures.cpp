@@ -1,0 +1,52 @@
+// Figures of a case's report.json by key (see report_figures.hpp).
+#include "report_figures.hpp"
+
+#include <limits>
+
+namespace fdem::postprocess {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+double numberAt(const json& j, const std::string& pointer) {
+  const json::json_pointer p(pointer);
+  if (!j.contains(p)) return kNaN;
+  const json& v = j.at(p);
+  return v.is_number() ? v.get<double>() : kNaN;
+}
+
+double reportFigure(const json& report, const std::string& key) {
+  if (key == "peak_contact_force") return numberAt(report, "/impact_summary/peak_contact_force");
+  if (key == "contact_duration") return numberAt(report, "/impact_summary/contact_duration");
+  if (key == "energy_absorbed") return numberAt(report, "/impact_summary/energy/absorbed");
+  if (key == "fracture_energy") return numberAt(report, "/impact_summary/energy/fracture");
+  if (key == "max_back_face_deflection")
+    return numberAt(report, "/impact_summary/max_back_face_deflection");
+  if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
+  if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
+  if (key == "contact_half_width") return numberAt(report, "/impact/peak_force_frame/half_width");
+  if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
+  if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
+  if (key == "cone_angle") return numberAt(report, "/cone/mean_angle_deg");
+  const json::json_pointer plies("/cracks/crack_length_per_ply");
+  if (!report.contains(plies) || !report.at(plies).is_object()) return kNaN;
+  if (key == "crack_length") {
+    double total = 0;
+    for (const auto& [ply, length] : report.at(plies).items())
+      if (length.is_number()) total += length.get<double>();
+    return total;
+  }
+  if (key.starts_with(kCrackLengthPrefix)) {
+    const std::string ply = key.substr(std::string(kCrackLengthPrefix).size());
+    const json& per_ply = report.at(plies);
+    return per_ply.contains(ply) && per_ply.at(ply).is_number() ? per_ply.at(ply).get<double>()
+                                                                : kNaN;
+  }
+  return kNaN;
+}
+
+}  // namespace fdem::postprocess

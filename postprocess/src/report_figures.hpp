@@ -1,0 +1,21 @@
+// One figure of a case's report.json by its key, as the comparison and the verification report
+// name them (private to the postprocess library).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fdem::postprocess {
+
+inline constexpr const char* kCrackLengthPrefix = "crack_length_";
+
+// The number at a JSON pointer; NaN when absent, null or not a number.
+double numberAt(const nlohmann::json& j, const std::string& pointer);
+
+// peak_contact_force, contact_duration, energy_absorbed, fracture_energy,
+// max_back_face_deflection, glass_fragments, free_glass_mass, cone_angle, contact_half_width,
+// peak_frame_force, energy_balance_error, crack_length (all plies), crack_length_<ply>; NaN for
+// a figure the report does not have (or an unknown key).
+double reportFigure(const nlohmann::json& report, const std::string& key);
+
+}  // namespace fdem::postprocess
