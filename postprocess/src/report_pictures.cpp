@@ -60,6 +60,21 @@ std::vector<double> scaled(const std::vector<double>& v, double factor) {
   return out;
 }
 
+// A history against time in µs; left out when there is no series of two samples or more
+// (results without that data, or a single frame).
+void addHistory(std::vector<ReportPicture>& pictures, const fs::path& dir, const std::string& file,
+                const std::string& caption, const std::string& title, const std::string& y_label,
+                std::vector<ChartSeries> series) {
+  if (series.empty() || series.front().x.size() < 2) return;
+  Chart chart;
+  chart.title = title;
+  chart.x_label = "time (µs)";
+  chart.y_label = y_label;
+  chart.series = std::move(series);
+  plotChart(chart, dir / file);
+  pictures.push_back({file, caption});
+}
+
 }  // namespace
 
 std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::path& dir) {
@@ -145,55 +160,28 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
                           "elements, with the fitted laws."});
     }
   }
-  {
-    Chart chart;
-    chart.title = "Energy ledger";
-    chart.x_label = "time (µs)";
-    chart.y_label = "energy (J/m)";
-    for (const TimeSeries& s : a.energy.history)
-      if (s.label != "external_work" && s.label != "internal_work" && s.label != "joint_work")
-        chart.series.push_back({s.label, scaled(s.time, kMicro), s.value});
-    if (!chart.series.empty() && chart.series.front().x.size() >= 2) {
-      plotChart(chart, dir / "energy.png");
-      pictures.push_back({"energy.png",
-                          "Energy history (energy.csv): where the impact's "
-                          "energy goes."});
-    }
-  }
-  if (a.plies.front().strain_energy.time.size() >= 2) {
-    Chart chart;
-    chart.title = "Strain energy stored in each ply";
-    chart.x_label = "time (µs)";
-    chart.y_label = "energy (J/m)";
-    for (const PlyInfo& ply : a.plies)
-      chart.series.push_back(
-          {ply.name, scaled(ply.strain_energy.time, kMicro), ply.strain_energy.value});
-    plotChart(chart, dir / "ply_energy.png");
-    pictures.push_back({"ply_energy.png",
-                        "Strain energy in each ply against time (the frames' "
-                        "strain_energy)."});
-  }
-  if (a.impact_summary.force.time.size() >= 2) {
-    Chart chart;
-    chart.title = "Contact force on the impactor";
-    chart.x_label = "time (µs)";
-    chart.y_label = "force (kN/m)";
-    chart.series.push_back({"contact force", scaled(a.impact_summary.force.time, kMicro),
-                            scaled(a.impact_summary.force.value, 1e-3)});
-    plotChart(chart, dir / "force.png");
-    pictures.push_back({"force.png", "Contact force magnitude against time (impactor.csv)."});
-  }
-  if (a.deflection.history.time.size() >= 2) {
-    Chart chart;
-    chart.title = "Back-face deflection";
-    chart.x_label = "time (µs)";
-    chart.y_label = "largest downward displacement (mm)";
-    chart.series.push_back({"back face", scaled(a.deflection.history.time, kMicro),
-                            scaled(a.deflection.history.value, kMilli)});
-    plotChart(chart, dir / "deflection.png");
-    pictures.push_back(
-        {"deflection.png", "The back face's largest downward displacement, per frame."});
-  }
+  std::vector<ChartSeries> ledger;
+  for (const TimeSeries& s : a.energy.history)
+    if (s.label != "external_work" && s.label != "internal_work" && s.label != "joint_work")
+      ledger.push_back({s.label, scaled(s.time, kMicro), s.value});
+  addHistory(pictures, dir, "energy.png",
+             "Energy history (energy.csv): where the impact's energy goes.", "Energy ledger",
+             "energy (J/m)", std::move(ledger));
+  std::vector<ChartSeries> stored;
+  for (const PlyInfo& ply : a.plies)
+    stored.push_back({ply.name, scaled(ply.strain_energy.time, kMicro), ply.strain_energy.value});
+  addHistory(pictures, dir, "ply_energy.png",
+             "Strain energy in each ply against time (the frames' strain_energy).",
+             "Strain energy stored in each ply", "energy (J/m)", std::move(stored));
+  addHistory(pictures, dir, "force.png", "Contact force magnitude against time (impactor.csv).",
+             "Contact force on the impactor", "force (kN/m)",
+             {{"contact force", scaled(a.impact_summary.force.time, kMicro),
+               scaled(a.impact_summary.force.value, 1e-3)}});
+  addHistory(pictures, dir, "deflection.png",
+             "The back face's largest downward displacement, per frame.", "Back-face deflection",
+             "largest downward displacement (mm)",
+             {{"back face", scaled(a.deflection.history.time, kMicro),
+               scaled(a.deflection.history.value, kMilli)}});
   return pictures;
 }
 

@@ -291,7 +291,10 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
   std::vector<FrameContacts> contacts;
   contacts.reserve(entries.size());
   for (std::size_t f = 0; f < entries.size(); ++f) {
-    ResultsFrame frame = f == 0 ? first : readResultsFrame(entries[f].file, fallback);
+    // The first frame is already read: use it in place rather than copy it.
+    ResultsFrame read;
+    if (f > 0) read = readResultsFrame(entries[f].file, fallback);
+    const ResultsFrame& frame = f == 0 ? first : read;
     if (frame.displacement.size() != on_back.size())
       throw InputError(entries[f].file.string(),
                        fmt::format("has {} points, the first frame {}", frame.displacement.size(),
@@ -326,7 +329,7 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
     }
     if (f == nearest_peak) a.impact.contact_radius = contactRadius(frame, a.impact.x_impact);
     contacts.push_back(contactsOfFrame(frame, a.impact.x_impact, entries[f].time));
-    if (f + 1 == entries.size()) a.last_frame = std::move(frame);
+    if (f + 1 == entries.size()) a.last_frame = f == 0 ? first : std::move(read);
   }
   a.contact_peak_frame = contactPeak(contacts);
 }

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -55,6 +56,18 @@ std::vector<pp::ComparisonCase> casesOfRun(const Workflow& workflow, const fs::p
     cases.push_back(std::move(row));
   }
   return cases;
+}
+
+// Writes a summary of the run's cases. Their outputs stand without it: a failure is reported
+// and turns a clean exit code into an internal failure, and leaves a worse one as it is.
+int writeReport(int code, const std::string& what, const std::function<void()>& write) {
+  try {
+    write();
+  } catch (const std::exception& e) {
+    spdlog::error("run: {} could not be written: {}", what, e.what());
+    return code == kExitSuccess ? kExitInternalFailure : code;
+  }
+  return code;
 }
 
 // The study's comparison from the manifest and each case's report: DIR/comparison.{json,csv,md}
@@ -128,22 +141,12 @@ int runStudies(const StudiesFile& file, const WorkflowRunOptions& options) {
       all_posted = false;
       continue;
     }
-    try {
-      writeComparison(study.workflow, run.out);
-    } catch (const std::exception& e) {
-      spdlog::error("run: the comparison of study '{}' could not be written: {}", study.name,
-                    e.what());
-      if (worst == kExitSuccess) worst = kExitInternalFailure;
-    }
+    worst = writeReport(worst, fmt::format("the comparison of study '{}'", study.name),
+                        [&] { writeComparison(study.workflow, run.out); });
   }
   if (!all_posted) return worst;
-  try {
-    writeVerification(file, options.out);
-  } catch (const std::exception& e) {
-    spdlog::error("run: the verification report could not be written: {}", e.what());
-    return worst == kExitSuccess ? kExitInternalFailure : worst;
-  }
-  return worst;
+  return writeReport(worst, "the verification report",
+                     [&] { writeVerification(file, options.out); });
 }
 
 }  // namespace
@@ -182,15 +185,8 @@ int runCommand(const RunCommandOptions& options) {
   }
   const Workflow workflow = loadWorkflow(options.workflow);
   const int code = runWorkflow(workflow, run);
-  if (workflow.stop_after == Stage::Post &&
-      (code == kExitSuccess || code == kExitSomeCasesFailed)) {
-    try {
-      writeComparison(workflow, options.out);
-    } catch (const std::exception& e) {
-      spdlog::error("run: the comparison could not be written: {}", e.what());
-      return code == kExitSuccess ? kExitInternalFailure : code;
-    }
-  }
+  if (workflow.stop_after == Stage::Post && (code == kExitSuccess || code == kExitSomeCasesFailed))
+    return writeReport(code, "the comparison", [&] { writeComparison(workflow, options.out); });
   return code;
 }
 
