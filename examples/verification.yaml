@@ -24,8 +24,8 @@ studies:
     description: Hertz line contact, the contact zone's element size halved twice (alpha = 20).
     scene: hertz_cylinder_2d.yaml
     overrides:
-      # Five frames (1 us) are averaged at the peak: many ringing periods of the penalty
-      # contact, little of the ~20 us pulse.
+      # The contact at the peak is averaged over every step of one frame interval (0.2 us):
+      # many ringing periods of the penalty contact, 1 % of the ~20 us pulse.
       solver.output_interval: 0.2 us
       solver.end_time: 24 us
     stages: {post: {render: false}}
@@ -34,7 +34,7 @@ studies:
         mesh.impact_zone.element_size: ["0.08 mm", "0.04 mm", "0.02 mm"]
     errors:
       contact_half_width: {against: hertz_line_contact}
-      peak_frame_force: {against: finest}
+      contact_peak_force: {against: finest}
       contact_duration: {against: finest}
   - name: hertz_penalty
     description: Hertz line contact at 0.04 mm with the contact penalty factor alpha from 1 to 1000.
@@ -49,7 +49,7 @@ studies:
       parameters:
         solver.contact.penalty_factor: {from: 1, to: 1000, steps: 4, scale: log}
     errors:
-      peak_frame_force: {against: finest, finest: largest}
+      contact_peak_force: {against: finest, finest: largest}
       contact_duration: {against: finest, finest: largest}
       contact_half_width: {against: hertz_line_contact}
   - name: energy_dt
@@ -64,7 +64,7 @@ studies:
         solver.time_step_safety: [0.9, 0.45, 0.225, 0.1125]
     errors:
       energy_balance_error: {against: value, value: 0}
-      peak_frame_force: {against: finest}
+      contact_peak_force: {against: finest}
   - name: fracture_mesh
     description: The quickstart's laminate impact (8 us) with the impact zone meshed at 0.8, 0.4 and 0.2 mm.
     scene: laminate_2d_ball.yaml

@@ -28,7 +28,15 @@ double reportFigure(const json& report, const std::string& key) {
     return numberAt(report, "/impact_summary/max_back_face_deflection");
   if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
   if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
-  if (key == "contact_half_width") return numberAt(report, "/impact/peak_force_frame/half_width");
+  // At the contact's peak from the step averages, else (older results) from the frames.
+  const bool averaged = report.contains(json::json_pointer("/impact/peak_contact")) &&
+                        report.at(json::json_pointer("/impact/peak_contact")).is_object();
+  if (key == "contact_half_width")
+    return averaged ? numberAt(report, "/impact/peak_contact/half_width")
+                    : numberAt(report, "/impact/peak_force_frame/half_width");
+  if (key == "contact_peak_force")
+    return averaged ? numberAt(report, "/impact/peak_contact/force")
+                    : numberAt(report, "/impact/peak_force_frame/force");
   if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
   if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
   if (key == "cone_angle") return numberAt(report, "/cone/mean_angle_deg");

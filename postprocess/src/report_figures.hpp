@@ -13,7 +13,8 @@ inline constexpr const char* kCrackLengthPrefix = "crack_length_";
 double numberAt(const nlohmann::json& j, const std::string& pointer);
 
 // peak_contact_force, contact_duration, energy_absorbed, fracture_energy,
-// max_back_face_deflection, glass_fragments, free_glass_mass, cone_angle, contact_half_width,
+// max_back_face_deflection, glass_fragments, free_glass_mass, cone_angle, contact_half_width and
+// contact_peak_force (at the contact's peak, from the step averages, else from the frames),
 // peak_frame_force, energy_balance_error, crack_length (all plies), crack_length_<ply>; NaN for
 // a figure the report does not have (or an unknown key).
 double reportFigure(const nlohmann::json& report, const std::string& key);

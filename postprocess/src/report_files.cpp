@@ -65,6 +65,13 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
                                                     {"half_width", peak_frame.half_width},
                                                     {"extent", peak_frame.extent}}
                                              : json(nullptr);
+  const ContactPeak& peak = a.contact_peak;
+  report["impact"]["peak_contact"] = peak.found ? json{{"time", peak.time},
+                                                       {"window", peak.window},
+                                                       {"force", peak.force},
+                                                       {"half_width", peak.half_width}}
+                                                : json(nullptr);
+  report["impact"]["force_averaged"] = a.impact_summary.force_averaged;
   report["energy_balance"] = {{"max_abs_error", a.max_balance_error},
                               {"final_error", a.final_balance_error}};
   json plies = json::array();
@@ -208,6 +215,15 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
       num(s.impactor_mass), num(s.initial_velocity[0]), num(s.initial_velocity[1]),
       num(s.final_velocity[0]), num(s.final_velocity[1]),
       s.final_velocity[1] > 0 ? "rebound" : "residual");
+  if (!s.force_averaged)
+    md += "- the contact force is sampled as snapshots (results written before fdem averaged it "
+          "over the steps): a penalty contact's ringing shows in it\n";
+  if (a.contact_peak.found)
+    md += fmt::format(
+        "- at the peak, averaged over {} s around t = {} s: force {} N/m, contact half-width {} "
+        "mm\n",
+        num(a.contact_peak.window), num(a.contact_peak.time), num(a.contact_peak.force),
+        num(1e3 * a.contact_peak.half_width));
   md += fmt::format("- maximum back-face deflection: {} mm at t = {} s, x = {} mm\n",
                     num(1e3 * a.deflection.max_deflection), num(a.deflection.time),
                     num(1e3 * a.deflection.x));

@@ -109,11 +109,14 @@ void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame&
   const auto velocity_y = impactor.column("velocity_y");
   if (time.empty()) throw InputError(impactor.path.string(), "has no samples");
   ImpactSummary& s = a.impact_summary;
+  s.force_averaged = impactor.hasColumn("mean_force_x") && impactor.hasColumn("mean_force_y");
+  const auto mean_x = s.force_averaged ? impactor.column("mean_force_x") : force_x;
+  const auto mean_y = s.force_averaged ? impactor.column("mean_force_y") : force_y;
   s.force.label = "contact force";
   s.force.time = time;
   s.peak_time = time.front();
   for (std::size_t i = 0; i < time.size(); ++i) {
-    const double f = std::hypot(force_x[i], force_y[i]);
+    const double f = std::hypot(mean_x[i], mean_y[i]);
     s.force.value.push_back(f);
     if (f > s.peak_force) {
       s.peak_force = f;
@@ -141,6 +144,40 @@ void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame&
   };
   s.impactor_energy_initial = kinetic(s.initial_velocity);
   s.impactor_energy_final = kinetic(s.final_velocity);
+}
+
+ContactPeak contactPeakOfSamples(const CsvTable& impactor, double window) {
+  ContactPeak best;
+  if (!impactor.hasColumn("mean_force_x") || !impactor.hasColumn("contact_half_width"))
+    return best;
+  const auto time = impactor.column("time");
+  const auto fx = impactor.column("mean_force_x");
+  const auto fy = impactor.column("mean_force_y");
+  const auto half_width = impactor.column("contact_half_width");
+  // The first sample holds no steps (t = 0).
+  std::size_t lo = 1, hi = 1;
+  for (std::size_t i = 1; i < time.size(); ++i) {
+    while (time[lo] < time[i] - 0.5 * window) ++lo;
+    while (hi + 1 < time.size() && time[hi + 1] <= time[i] + 0.5 * window) ++hi;
+    double sx = 0, sy = 0, weight = 0, moment = 0;
+    for (std::size_t j = lo; j <= hi; ++j) {
+      sx += fx[j];
+      sy += fy[j];
+      const double w = std::hypot(fx[j], fy[j]);
+      weight += w;
+      moment += w * half_width[j] * half_width[j];
+    }
+    const double count = static_cast<double>(hi - lo + 1);
+    const double force = std::hypot(sx, sy) / count;
+    if (weight > 0 && force > best.force) {
+      best.found = true;
+      best.time = time[i];
+      best.window = time[hi] - time[lo];
+      best.force = force;
+      best.half_width = std::sqrt(moment / weight);
+    }
+  }
+  return best;
 }
 
 void analyseEnergy(RunAnalysis& a, const CsvTable& energy) {
@@ -477,6 +514,12 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   const CsvTable impactor = readCsv(results / "impactor.csv");
   const CsvTable energy = readCsv(results / "energy.csv");
   analyseImpact(a, impactor, first);
+  // One frame interval: the shortest spacing of the frames (the last may be a partial one).
+  double frame_interval = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < entries.size(); ++i)
+    frame_interval = std::min(frame_interval, entries[i].time - entries[i - 1].time);
+  if (std::isfinite(frame_interval) && frame_interval > 0)
+    a.contact_peak = contactPeakOfSamples(impactor, frame_interval);
   // The impact point: the impactor's initial x (it moves along y) on the top face of ply 0.
   a.impact.x_impact = impactor.column("position_x").front();
   // A half model's impactor is a half body whose centroid lies off the axis: the impact point is

@@ -91,7 +91,9 @@ const std::vector<VerificationFigure>& verificationFigures() {
       {"crack_length", "crack length, all plies", "m", dim::kLength},
       {"glass_fragments", "glass fragments", "", dim::kNone},
       {"free_glass_mass", "free glass mass", "kg/m", dim::kMass / dim::kLength},
-      {"contact_half_width", "contact half-width at the peak-force frame", "m", dim::kLength},
+      {"contact_half_width", "contact half-width at the contact's peak", "m", dim::kLength},
+      {"contact_peak_force", "contact force at the contact's peak (model, averaged)", "N/m",
+       dim::kForce / dim::kLength},
       {"peak_frame_force", "contact force at the peak-force frame (model)", "N/m",
        dim::kForce / dim::kLength},
       {"energy_balance_error", "max |energy balance error|", "", dim::kNone},
@@ -205,7 +207,7 @@ VerificationStudy evaluateStudy(const VerificationStudyInput& input) {
       if (e.against == ErrorReference::Value) {
         cell.reference = e.value;
       } else if (e.against == ErrorReference::HertzLineContact && c.status == "done") {
-        const double force = c.force_factor * reportFigure(reports[i], "peak_frame_force");
+        const double force = c.force_factor * reportFigure(reports[i], "contact_peak_force");
         if (force > 0 && c.contact_modulus > 0 && c.impactor_radius > 0)
           cell.reference = hertzLineHalfWidth(force, c.impactor_radius, c.contact_modulus);
       }

@@ -256,10 +256,14 @@ void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
 }
 
 void ResultsWriter::writeImpactor(const std::vector<ImpactorSample>& samples) {
-  std::string csv = "time,force_x,force_y,position_x,position_y,velocity_x,velocity_y\n";
+  std::string csv =
+      "time,force_x,force_y,position_x,position_y,velocity_x,velocity_y,mean_force_x,mean_force_y,"
+      "contact_half_width\n";
   for (const ImpactorSample& s : samples) {
-    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g}\n", s.time, s.force[0],
-                       s.force[1], s.position[0], s.position[1], s.velocity[0], s.velocity[1]);
+    csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                       s.time, s.force[0], s.force[1], s.position[0], s.position[1],
+                       s.velocity[0], s.velocity[1], s.mean_force[0], s.mean_force[1],
+                       s.contact_half_width);
   }
   writeFileAtomically(dir_ / "impactor.csv", csv);
 }

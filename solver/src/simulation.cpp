@@ -45,6 +45,7 @@ SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
   s.end_time = scene.solver.end_time;
   s.output_interval = scene.solver.output_interval;
   s.energy_tolerance = scene.solver.energy_tolerance;
+  s.contact_about_axis = scene.geometry.symmetry == Symmetry::Half;
   if (scene.solver.contact.buffer > 0.0) {
     s.contact_buffer = scene.solver.contact.buffer;
   } else {
@@ -71,6 +72,12 @@ Simulation::Simulation(SolverModel model, SimulationSettings settings)
   rigid_node_.assign(nodes.count(), 0);
   if (rigid_impactor_) {
     for (std::int32_t k : model_.impactor_nodes) rigid_node_[k] = 1;
+  }
+  for (std::int32_t k : model_.impactor_nodes) impactor_mass_ += nodes.mass[k];
+  if (!model_.impactor_nodes.empty()) {
+    impactor_element_.assign(model_.elements.count(), 0);
+    for (std::size_t e = 0; e < model_.elements.count(); ++e)
+      impactor_element_[e] = model_.bodies[model_.elements.body[e]].is_impactor ? 1 : 0;
   }
   x_prev_ = model_.nodes.x;
   if (rigid_impactor_) impactor_v_prev_.assign(2 * model_.impactor_nodes.size(), 0.0);
@@ -174,6 +181,11 @@ void Simulation::assignContactSlots() {
     });
   }
   f_contact_.assign(2 * contact_nodes_.size(), 0.0);
+  if (!model_.impactor_nodes.empty()) {
+    f_on_target_.assign(2 * contact_nodes_.size(), 0.0);
+    target_listed_.assign(contact_nodes_.size(), 0);
+    target_slots_.clear();
+  }
 }
 
 void Simulation::bookContactWork() {
@@ -213,6 +225,64 @@ void Simulation::computeContact() {
       slot[0] += f.normal[at] + f.tangential[at];
       slot[1] += f.normal[at + 1] + f.tangential[at + 1];
     });
+  }
+  if (!model_.impactor_nodes.empty()) scatterImpactContact();
+}
+
+void Simulation::scatterImpactContact() {
+  // The target's side of the couples between the impactor and the rest: few couples, so the
+  // slots they touch are listed rather than all slots cleared and scanned.
+  for (std::int32_t slot : target_slots_) {
+    f_on_target_[2 * static_cast<std::size_t>(slot)] = 0.0;
+    f_on_target_[2 * static_cast<std::size_t>(slot) + 1] = 0.0;
+    target_listed_[static_cast<std::size_t>(slot)] = 0;
+  }
+  target_slots_.clear();
+  const std::int32_t* en = model_.elements.nodes.data();
+  for (std::size_t c = 0; c < couples_.size(); ++c) {
+    const Couple& couple = couples_[c];
+    const bool first = impactor_element_[static_cast<std::size_t>(couple.first)] != 0;
+    if (first == (impactor_element_[static_cast<std::size_t>(couple.second)] != 0)) continue;
+    const CoupleForces& f = couple_forces_[c];
+    const int side = first ? 1 : 0;  // the target's element
+    const std::int32_t element = side == 0 ? couple.first : couple.second;
+    for (int k = 0; k < 3; ++k) {
+      const auto node = static_cast<std::size_t>(en[3 * element + k]);
+      const std::int32_t slot = contact_slot_[node];
+      const auto s = 2 * static_cast<std::size_t>(slot);
+      if (!target_listed_[static_cast<std::size_t>(slot)]) {
+        target_listed_[static_cast<std::size_t>(slot)] = 1;
+        target_slots_.push_back(slot);
+      }
+      const int at = 2 * (3 * side + k);
+      f_on_target_[s] += f.normal[at] + f.tangential[at];
+      f_on_target_[s + 1] += f.normal[at + 1] + f.tangential[at + 1];
+    }
+  }
+}
+
+void Simulation::accumulateImpactContact() {
+  if (model_.impactor_nodes.empty()) return;
+  const NodeState& n = model_.nodes;
+  ImpactWindow& w = impact_window_;
+  ++w.steps;
+  double centre = 0.0;
+  for (std::int32_t k : model_.impactor_nodes) {
+    centre += n.mass[k] * n.x[2 * k];
+    const std::int32_t slot = contact_slot_[static_cast<std::size_t>(k)];
+    if (slot < 0) continue;
+    w.force[0] += f_contact_[2 * static_cast<std::size_t>(slot)];
+    w.force[1] += f_contact_[2 * static_cast<std::size_t>(slot) + 1];
+  }
+  if (impactor_mass_ > 0.0) centre /= impactor_mass_;
+  if (settings_.contact_about_axis) centre = 0.0;
+  for (std::int32_t slot : target_slots_) {
+    const auto s = static_cast<std::size_t>(slot);
+    const double magnitude = std::hypot(f_on_target_[2 * s], f_on_target_[2 * s + 1]);
+    if (magnitude == 0.0) continue;
+    const double dx = n.x[2 * static_cast<std::size_t>(contact_nodes_[s])] - centre;
+    w.moment0 += magnitude;
+    w.moment2 += magnitude * dx * dx;
   }
 }
 
@@ -401,6 +471,7 @@ std::optional<StopReason> Simulation::step() {
   detectContactIfNeeded();
   if (auto stop = computeInternalForces()) return stop;
   computeContact();
+  accumulateImpactContact();
   advanceNodes();
   if (non_finite_dofs_ > 0 || !std::isfinite(ledger_.kinetic)) return undoNonFiniteStep();
   const double error = ledger_.balanceError();
@@ -482,7 +553,8 @@ std::size_t Simulation::memoryBytes() const {
        bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
        bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) + bytesOf(model_.node_tags) +
        bytesOf(model_.impactor_nodes);
-  for (const auto* v : {&x_prev_, &impactor_v_prev_, &f_contact_}) b += bytesOf(*v);
+  for (const auto* v : {&x_prev_, &impactor_v_prev_, &f_contact_, &f_on_target_}) b += bytesOf(*v);
+  b += bytesOf(impactor_element_) + bytesOf(target_slots_) + bytesOf(target_listed_);
   b += bytesOf(contact_slot_) + bytesOf(contact_nodes_);
   b += bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + bytesOf(new_history_) +
        bytesOf(couple_forces_) + bytesOf(rigid_node_) + detector_.memoryBytes();
@@ -527,7 +599,22 @@ ImpactorSample Simulation::impactorSample() const {
       s.velocity[d] /= m;
     }
   }
+  s.mean_force[0] = last_means_.mean_force[0];
+  s.mean_force[1] = last_means_.mean_force[1];
+  s.contact_half_width = last_means_.contact_half_width;
   return s;
+}
+
+ImpactorSample Simulation::takeImpactorSample() {
+  ImpactWindow& w = impact_window_;
+  if (w.steps > 0) {
+    const auto steps = static_cast<double>(w.steps);
+    last_means_.mean_force[0] = w.force[0] / steps;
+    last_means_.mean_force[1] = w.force[1] / steps;
+    last_means_.contact_half_width = w.moment0 > 0.0 ? 2.0 * std::sqrt(w.moment2 / w.moment0) : 0.0;
+  }
+  w = ImpactWindow{};
+  return impactorSample();
 }
 
 namespace {
@@ -582,7 +669,8 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
       summary.stopped = stop;
       break;
     }
-    if (has_impactor && sim.steps() % sample_every == 0) impactor.push_back(sim.impactorSample());
+    if (has_impactor && sim.steps() % sample_every == 0)
+      impactor.push_back(sim.takeImpactorSample());
     if (sim.time() >= next_output - 0.5 * settings.dt) {
       sim.contactForce(contact_force);
       writer.writeFrame(sim.time(), sim.model(), contact_force);
@@ -651,6 +739,7 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                         {"stop_reason", summary.stopped ? summary.stopped->message : ""},
                         {"dt", settings.dt},
                         {"stable_dt", limit.dt},
+                        {"elastic_stable_dt", limit.elastic_dt},
                         {"steps", summary.steps},
                         {"simulated_time", sim.time()},
                         {"elements", elements},

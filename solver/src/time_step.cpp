@@ -161,6 +161,9 @@ double elasticOmegaSquared(const SolverModel& model) {
   return estimate;
 }
 
+// K of the contact bound above: sqrt(6).
+constexpr double kContactOmegaFactor = 2.449489742783178;
+
 }  // namespace
 
 StableStep stableTimeStep(const SolverModel& model, double contact_penalty_factor) {
@@ -179,7 +182,12 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
     // Self-contacting elements may become crack faces: their penalty bound counts from the start.
     const bool may_touch = active[e] || (!model.self_contact.empty() && model.self_contact[e]);
     if (contact_penalty_factor > 0.0 && may_touch) {
-      // omega = (2 / h) sqrt(p / rho) with h the smallest altitude (PHYSICS.md section 1).
+      // omega = K (2 / h) sqrt(p / rho) with h the smallest altitude. PHYSICS.md section 1 has
+      // K = 1; that is the bound of one node pushed into one target, but two flat faces in full
+      // contact push each other both ways (each edge inside the other's triangle, stiffness
+      // 3 p L / h per direction), and two bodies of equal mass double the relative omega^2:
+      // omega^2 = 2 (6 p L / h) / (rho L h / 2) = 24 p / (rho h^2), so K = sqrt(6). With K = 1
+      // the Hertz example ran away at 0.6 x the limit (docs/theory.md, "Stable time step").
       const std::int32_t* c = &el.nodes[3 * e];
       double longest = 0.0;
       for (int k = 0; k < 3; ++k) {
@@ -189,7 +197,7 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
       }
       const double h = 2.0 * el.area0[e] / longest;
       const double p = model.contact_penalty[e];
-      dt = std::min(dt, h / std::sqrt(p / law.density));
+      dt = std::min(dt, h / (kContactOmegaFactor * std::sqrt(p / law.density)));
     }
     if (dt < s.dt) {
       s.dt = dt;

@@ -49,6 +49,11 @@ if [e["against"] for e in hertz["errors"]][0] != "hertz_line_contact": fail.appe
 for c in hertz["cases"]:
     e = c["errors"]["contact_half_width"]
     if e["is_reference"] or not e["reference"] or e["reference"] <= 0: fail.append(f"hertz {c['name']}: {e}")
+    # ... measured from the solver's step averages, not from frame snapshots.
+    r = json.load(open(f"{d}/hertz_mesh/{c['name']}/report/report.json"))
+    peak = r["impact"].get("peak_contact")
+    if not peak or not r["impact"].get("force_averaged"): fail.append(f"hertz {c['name']}: no averaged contact peak")
+    elif abs(peak["half_width"] - e["value"]) > 1e-12 * peak["half_width"]: fail.append(f"hertz {c['name']}: half-width not from peak_contact")
 # The penalty changes the time step.
 dts = [c["dt"] for c in v["studies"][1]["cases"]]
 if not dts[0] > dts[-1]: fail.append(f"hertz_penalty dt {dts}")

@@ -275,6 +275,30 @@ TEST_F(VerificationStudyFiles, ErrorsAgainstTheFinestCaseAndHertz) {
   EXPECT_NE(md.find("- failed: failed"), std::string::npos);
 }
 
+// The contact's peak from the solver's step averages (impact.peak_contact) is preferred to the
+// frames' snapshots (impact.peak_force_frame), which only results written before it fall back to.
+TEST_F(VerificationStudyFiles, TheStepAveragedContactPeakIsPreferredToTheFrames) {
+  pp::VerificationStudyInput in;
+  in.name = "penalty";
+  in.parameters = {"solver.contact.penalty_factor"};
+  in.errors = {{"contact_half_width", pp::ErrorReference::HertzLineContact, "", false, 0, ""},
+               {"contact_peak_force", pp::ErrorReference::Value, "", false, 6e4, "60 kN/m"}};
+  const double a_hertz = pp::hertzLineHalfWidth(2 * 6e4, 5e-3, 55.8e9);
+  in.cases.push_back(makeCase("averaged", 1, 5e4, 0.7 * a_hertz, 20e-6, 1e-9));
+  in.cases.push_back(makeCase("frames_only", 10, 5e4, 0.7 * a_hertz, 20e-6, 1e-9));
+  nlohmann::json report;
+  std::ifstream(in.cases[0].report_json) >> report;
+  report["impact"]["peak_contact"] = {{"force", 6e4}, {"half_width", a_hertz}};
+  std::ofstream(in.cases[0].report_json) << report.dump();
+  const pp::VerificationStudy s = pp::evaluateStudy(in);
+  EXPECT_NEAR(s.rows[0].cells[0].error, 0.0, 1e-12);
+  EXPECT_NEAR(s.rows[0].cells[1].error, 0.0, 1e-12);
+  // Hertz for the frames' own force: 0.7 a(6e4) against a(5e4).
+  const double a_frames = pp::hertzLineHalfWidth(2 * 5e4, 5e-3, 55.8e9);
+  EXPECT_NEAR(s.rows[1].cells[0].error, std::abs(0.7 * a_hertz / a_frames - 1), 1e-9);
+  EXPECT_NEAR(s.rows[1].cells[1].error, 1.0 / 6.0, 1e-9);
+}
+
 TEST_F(VerificationStudyFiles, AMissingReportOfADoneCaseIsNamed) {
   pp::VerificationStudyInput in;
   in.name = "s";

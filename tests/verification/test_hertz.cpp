@@ -1,7 +1,8 @@
 // V3 and V4 (VERIFICATION.md): an elastic steel cylinder striking a glass block (plane strain,
 // fracture off, undamped). At the peak force F' per unit length the contact half-width and the
 // peak pressure follow Hertz line contact, a = sqrt(4 F' R / (pi E*)), p0 = 2 F' / (pi a); the
-// cylinder rebounds with a coefficient of restitution >= 0.98; the ledger balances.
+// cylinder rebounds with a coefficient of restitution >= 0.98; the ledger balances. And V7 for
+// the contact's time-step bound: the contact-controlled case is stable at 0.9 x the limit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -54,6 +55,8 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
   std::vector<double> contact, mean(top.size(), 0.0), best(top.size(), 0.0);
   double peak = 0.0, e_worst = 0.0, window_start = 0.0;
   int samples = 0;
+  sim.takeImpactorSample();  // the solver's own averages start with the test's windows
+  ImpactorSample solver_at_peak;
   while (sim.time() < settings.end_time) {
     const auto stop = sim.step();
     ASSERT_FALSE(stop.has_value()) << stop->message;
@@ -62,15 +65,18 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
     for (std::size_t k = 0; k < top.size(); ++k) mean[k] += contact[2 * top[k] + 1];
     ++samples;
     if (sim.time() - window_start >= window) {
+      const ImpactorSample averaged = sim.takeImpactorSample();
       double total = 0.0;
       for (std::size_t k = 0; k < top.size(); ++k) {
         mean[k] /= samples;
-        // Full-model force: every node twice but the one on the symmetry axis.
-        total -= (sim.model().nodes.x0[2 * top[k]] < 1e-12 ? 1.0 : 2.0) * mean[k];
+        // Full-model force: twice the half model's. The node on the symmetry axis too: it has
+        // half its full-model tributary length and so half its force.
+        total -= 2.0 * mean[k];
       }
       if (total > peak) {
         peak = total;
         best = mean;
+        solver_at_peak = averaged;
       }
       std::fill(mean.begin(), mean.end(), 0.0);
       samples = 0;
@@ -106,6 +112,40 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
   // VERIFICATION.md V3: 5 %.
   EXPECT_NEAR(half_width_at_peak, a, 0.05 * a);
   EXPECT_NEAR(p0_at_peak, p0, 0.05 * p0);
+  // impactor.csv's averages over the same window: the force on the impactor balances the block's
+  // (half model: half of it), and the half-width about the symmetry axis, from the nodal force
+  // magnitudes at their current positions, is the one measured here.
+  std::printf("solver's window mean: F' %.4g N/m, half-width %.4g mm\n",
+              2 * solver_at_peak.mean_force[1], solver_at_peak.contact_half_width * 1e3);
+  EXPECT_NEAR(2 * solver_at_peak.mean_force[1], peak, 1e-3 * peak);
+  EXPECT_NEAR(solver_at_peak.contact_half_width, half_width_at_peak, 0.01 * half_width_at_peak);
+  EXPECT_NEAR(solver_at_peak.contact_half_width, a, 0.05 * a);
+}
+
+// The contact penalty sets this case's step. With PHYSICS.md's bound (2/h) sqrt(p/rho) it ran
+// away at 0.6 x the limit (balance 0.06 at 2.8 us at 0.8 x, at 2.1 us at 0.9 x); the bound with
+// the two-way, two-body factor sqrt(6) holds at 0.9 x through the loading, where it failed.
+TEST(V7StableTimeStep, ContactControlledStepIsStableAtNineTenthsOfTheLimit) {
+  Scene scene = hertzScene("0.08 mm", "5 us");
+  scene.solver.time_step_safety = 0.9;
+  const auto msh = std::filesystem::temp_directory_path() / "fdem_test_hertz_dt.msh";
+  preprocess::meshScene(scene, msh);
+  SolverModel model = buildModel(scene, readMesh(msh));
+  StableStep limit;
+  const SimulationSettings settings = settingsFor(scene, model, &limit);
+  ASSERT_LT(limit.dt, limit.elastic_dt) << "the contact bound must control this case";
+  Simulation sim(std::move(model), settings);
+  double e_worst = 0.0, force_max = 0.0;
+  while (sim.time() < settings.end_time) {
+    const auto stop = sim.step();
+    ASSERT_FALSE(stop.has_value()) << stop->message;
+    e_worst = std::max(e_worst, sim.ledger().balanceError());
+    force_max = std::max(force_max, std::abs(sim.impactorSample().force[1]));
+  }
+  std::printf("dt %.4g s = 0.9 x %.4g s (elastic %.4g s); worst balance %.2e; force up to %.3g N/m\n",
+              settings.dt, limit.dt, limit.elastic_dt, e_worst, force_max);
+  EXPECT_GT(force_max, 1e4);  // in contact, loading
+  EXPECT_LT(e_worst, 1e-3);
 }
 
 }  // namespace

@@ -58,7 +58,10 @@ struct ImpactSummary {
   double impactor_mass = 0;                     // kg/m, 0 when the frames hold no impactor
   double impactor_energy_initial = 0;           // J/m, ½ m v²
   double impactor_energy_final = 0;
-  TimeSeries force;  // N/m against s
+  // N/m against s: the force averaged over each sample's steps (impactor.csv mean_force_*), or
+  // the snapshot at each sample for results written before fdem averaged it.
+  TimeSeries force;
+  bool force_averaged = false;
 };
 
 // Energies at the end of the run (J/m): the ledger's terms and the fracture energy split by
@@ -99,6 +102,19 @@ struct ContactPeakFrame {
   // element.
   double half_width = 0;
   double extent = 0;  // m, the loaded node farthest from the axis (a overestimated by < 1 element)
+};
+
+// The contact at the peak of the force pulse, from impactor.csv's step averages: the samples'
+// mean forces averaged again over a window of one frame interval centred on each sample; the
+// window with the largest mean force is the peak, and its half-width combines the samples'
+// half-widths weighted by their force (a^2 adds as the second moment does). Absent for results
+// written before the solver averaged the contact.
+struct ContactPeak {
+  bool found = false;
+  double time = 0;        // s, the window's centre
+  double window = 0;      // s, its length
+  double force = 0;       // N/m, |mean contact force on the impactor| (the model's)
+  double half_width = 0;  // m, of the contact on the target
 };
 
 struct RunAnalysis {
@@ -143,6 +159,7 @@ struct RunAnalysis {
   EnergySplit energy;
   Deflection deflection;
   ContactPeakFrame contact_peak_frame;
+  ContactPeak contact_peak;
   // energy.csv's balance_error (relative to the largest ledger term): its largest magnitude over
   // the rows and its last value.
   double max_balance_error = 0;

@@ -19,6 +19,13 @@ struct ImpactorSample {
   double force[2] = {0, 0};     // N/m (per unit depth) in 2D: the contact force on the impactor
   double position[2] = {0, 0};  // m, centre of mass
   double velocity[2] = {0, 0};  // m/s, of the centre of mass
+  // Averages over the steps since the previous sample (a penalty contact rings faster than any
+  // sampling of snapshots resolves): the contact force on the impactor, N/m, and the half-width
+  // of the contact on its target, m, 2 sqrt(<dx^2>) of the target nodes' force magnitudes about
+  // the impactor's centre, or about x = 0 in a half model (for a Hertz pressure this is the
+  // half-width a); 0 without contact.
+  double mean_force[2] = {0, 0};
+  double contact_half_width = 0;
 };
 
 struct EnergySample {

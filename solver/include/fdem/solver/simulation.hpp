@@ -27,6 +27,9 @@ struct SimulationSettings {
   double energy_tolerance = 0.05;
   double contact_buffer = 0.0;  // m
   double tangential_penalty_ratio = 1.0;
+  // The contact half-width is measured about the symmetry axis x = 0 of a half model (whose half
+  // impactor's centre lies off it), else about the impactor's centre of mass.
+  bool contact_about_axis = false;
 };
 
 // Chooses dt from the scene (safety x computed limit, or the user's dt, refused above the limit
@@ -55,7 +58,10 @@ class Simulation {
   SolverModel& model() { return model_; }
   const EnergyLedger& ledger() const { return ledger_; }
   const SimulationSettings& settings() const { return settings_; }
+  // The impactor's state now (the means are those of the samples so far, zero at the start).
   ImpactorSample impactorSample() const;
+  // The same, with the means over the steps since the last call; starts the next average.
+  ImpactorSample takeImpactorSample();
   // Contact force (normal + friction) on each node at the last step, N/m, x and y.
   void contactForce(std::vector<double>& out) const;
   const PhaseTimers& timers() const { return timers_; }
@@ -77,6 +83,11 @@ class Simulation {
   void advanceNodes();
   void moveRigidImpactor();
   void releaseJoints();
+  // Adds this step's contact force on the impactor and the moments of its target's nodal forces
+  // to the running sample.
+  void accumulateImpactContact();
+  // The impactor couples' forces on their target's nodes (f_on_target_), after the scatter.
+  void scatterImpactContact();
   StopReason undoNonFiniteStep();
 
   SolverModel model_;
@@ -103,6 +114,19 @@ class Simulation {
   double max_speed_ = 0.0;                // m/s, over all nodes after the last step
   double rigid_velocity_[2] = {0.0, 0.0};
   double rigid_spin_ = 0.0;
+  // The impactor's contact, summed over the steps since the last sample: force, and the target
+  // nodes' force magnitudes (moment 0) and their second moment about the impactor's centre.
+  std::vector<std::uint8_t> impactor_element_;  // 1 for the impactor's elements
+  std::vector<double> f_on_target_;             // per contact slot, from impactor couples
+  std::vector<std::int32_t> target_slots_;      // the slots f_on_target_ holds a force in
+  std::vector<std::uint8_t> target_listed_;     // per slot, 1 when in target_slots_
+  double impactor_mass_ = 0.0;
+  struct ImpactWindow {
+    std::int64_t steps = 0;
+    double force[2] = {0, 0};
+    double moment0 = 0, moment2 = 0;
+  } impact_window_;
+  ImpactorSample last_means_;
 
   // Contact.
   NbsDetector detector_;
