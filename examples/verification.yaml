@@ -13,7 +13,7 @@
 #   fracture_mesh  a coarse laminate impact (the quickstart's) as the impact zone is halved:
 #                  fracture energy, crack length, fragment count (P5: 5-10 % change on halving).
 # Run:   build/bin/fdem run examples/verification.yaml --out out/verification --jobs 2
-#        (about 20 minutes on 2 cores), then copy out/verification/verification.{md,json} and
+#        (about 17 minutes on 2 cores), then copy out/verification/verification.{md,json} and
 #        its PNGs to docs/verification/ (README.md, "Verification report").
 # Look:  out/verification/verification.md: per study a table (value, reference, error, change,
 #        dt, wall time per case) and plots of error against wall time and the swept parameter.

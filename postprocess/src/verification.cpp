@@ -51,7 +51,8 @@ std::string againstText(const ErrorSpec& e) {
       return fmt::format("the fixed value {}", e.value_text);
     case ErrorReference::HertzLineContact:
       return "Hertz line contact, a = sqrt(4 F' R / (pi E*)) with the case's own F' (the force "
-             "of its peak-force frame, whole body), a closed-form error";
+             "at the contact's peak, averaged over one frame interval, whole body), a closed-form "
+             "error";
   }
   return {};
 }
