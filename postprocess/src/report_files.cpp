@@ -216,8 +216,9 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
       num(s.final_velocity[0]), num(s.final_velocity[1]),
       s.final_velocity[1] > 0 ? "rebound" : "residual");
   if (!s.force_averaged)
-    md += "- the contact force is sampled as snapshots (results written before fdem averaged it "
-          "over the steps): a penalty contact's ringing shows in it\n";
+    md +=
+        "- the contact force is sampled as snapshots (results written before fdem averaged it "
+        "over the steps): a penalty contact's ringing shows in it\n";
   if (a.contact_peak.found)
     md += fmt::format(
         "- at the peak, averaged over {} s around t = {} s: force {} N/m, contact half-width {} "

@@ -148,8 +148,7 @@ void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame&
 
 ContactPeak contactPeakOfSamples(const CsvTable& impactor, double window) {
   ContactPeak best;
-  if (!impactor.hasColumn("mean_force_x") || !impactor.hasColumn("contact_half_width"))
-    return best;
+  if (!impactor.hasColumn("mean_force_x") || !impactor.hasColumn("contact_half_width")) return best;
   const auto time = impactor.column("time");
   const auto fx = impactor.column("mean_force_x");
   const auto fy = impactor.column("mean_force_y");

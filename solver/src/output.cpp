@@ -261,9 +261,8 @@ void ResultsWriter::writeImpactor(const std::vector<ImpactorSample>& samples) {
       "contact_half_width\n";
   for (const ImpactorSample& s : samples) {
     csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-                       s.time, s.force[0], s.force[1], s.position[0], s.position[1],
-                       s.velocity[0], s.velocity[1], s.mean_force[0], s.mean_force[1],
-                       s.contact_half_width);
+                       s.time, s.force[0], s.force[1], s.position[0], s.position[1], s.velocity[0],
+                       s.velocity[1], s.mean_force[0], s.mean_force[1], s.contact_half_width);
   }
   writeFileAtomically(dir_ / "impactor.csv", csv);
 }

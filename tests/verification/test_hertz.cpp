@@ -142,8 +142,9 @@ TEST(V7StableTimeStep, ContactControlledStepIsStableAtNineTenthsOfTheLimit) {
     e_worst = std::max(e_worst, sim.ledger().balanceError());
     force_max = std::max(force_max, std::abs(sim.impactorSample().force[1]));
   }
-  std::printf("dt %.4g s = 0.9 x %.4g s (elastic %.4g s); worst balance %.2e; force up to %.3g N/m\n",
-              settings.dt, limit.dt, limit.elastic_dt, e_worst, force_max);
+  std::printf(
+      "dt %.4g s = 0.9 x %.4g s (elastic %.4g s); worst balance %.2e; force up to %.3g N/m\n",
+      settings.dt, limit.dt, limit.elastic_dt, e_worst, force_max);
   EXPECT_GT(force_max, 1e4);  // in contact, loading
   EXPECT_LT(e_worst, 1e-3);
 }
