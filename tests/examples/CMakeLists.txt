@@ -59,6 +59,9 @@ add_test(NAME example_hertz_cylinder_2d_solve
 add_test(NAME example_laminate_2d_ball_fractures
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/laminate_2d_ball.yaml
                  ${OUT}/ball_default 1e-2)
+# The longest test by far: a COST makes a fresh build's ctest start it first, so the others run
+# beside it instead of after it (a clean clone has no timing data to order by).
+set_tests_properties(example_laminate_2d_ball_fractures PROPERTIES COST 1000)
 add_test(NAME example_laminate_2d_ball_cracks
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_cracks.sh ${OUT}/ball_default/results outer inner)
 set_tests_properties(example_laminate_2d_ball_cracks PROPERTIES DEPENDS example_laminate_2d_ball_fractures)
