@@ -266,16 +266,18 @@ void Simulation::accumulateImpactContact() {
   const NodeState& n = model_.nodes;
   ImpactWindow& w = impact_window_;
   ++w.steps;
-  double centre = 0.0;
-  for (std::int32_t k : model_.impactor_nodes) {
-    centre += n.mass[k] * n.x[2 * k];
-    const std::int32_t slot = contact_slot_[static_cast<std::size_t>(k)];
-    if (slot < 0) continue;
-    w.force[0] += f_contact_[2 * static_cast<std::size_t>(slot)];
-    w.force[1] += f_contact_[2 * static_cast<std::size_t>(slot) + 1];
+  // The force on the impactor is minus the force on its targets (the contact conserves force).
+  for (std::int32_t slot : target_slots_) {
+    w.force[0] -= f_on_target_[2 * static_cast<std::size_t>(slot)];
+    w.force[1] -= f_on_target_[2 * static_cast<std::size_t>(slot) + 1];
   }
-  if (impactor_mass_ > 0.0) centre /= impactor_mass_;
-  if (settings_.contact_about_axis) centre = 0.0;
+  if (target_slots_.empty()) return;
+  // The impactor's centre only while it touches something, and not at all in a half model.
+  double centre = 0.0;
+  if (!settings_.contact_about_axis && impactor_mass_ > 0.0) {
+    for (std::int32_t k : model_.impactor_nodes) centre += n.mass[k] * n.x[2 * k];
+    centre /= impactor_mass_;
+  }
   for (std::int32_t slot : target_slots_) {
     const auto s = static_cast<std::size_t>(slot);
     const double magnitude = std::hypot(f_on_target_[2 * s], f_on_target_[2 * s + 1]);
