@@ -87,9 +87,9 @@ FinalState finalState(const std::string& scene_text, const std::string& name, in
   h.add(std::span<const double>(m.joints.damage));
   h.add(std::span<const std::uint8_t>(m.joints.broken));
   const EnergyLedger& e = sim.ledger();
-  for (double v : {e.kinetic, e.strain, e.internal_work, e.joint_work, e.joint_stored, e.fracture,
-                   e.joint_friction, e.contact_normal_work, e.contact_friction_work,
-                   e.external_work})
+  for (double v :
+       {e.kinetic, e.strain, e.internal_work, e.joint_work, e.joint_stored, e.fracture,
+        e.joint_friction, e.contact_normal_work, e.contact_friction_work, e.external_work})
     h.add(v);
   h.add(static_cast<double>(sim.couples()));
   h.add(static_cast<double>(sim.brokenJoints()));

@@ -1,6 +1,6 @@
 // The explicit FEM-DEM time loop: one step is a short list of verbs (detect contact, element
-// forces, contact forces, advance the nodes: gather, book energy, integrate), each a call into
-// its kernel.
+// forces, joints, contact forces, advance the nodes, check the energy), each a call into the file
+// of its phase (solver/src/step/).
 #pragma once
 
 #include <cstdint>
@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "fdem/common/scene.hpp"
-#include "fdem/solver/contact/detection.hpp"
-#include "fdem/solver/contact/forces.hpp"
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/output.hpp"
 #include "fdem/solver/parallel.hpp"
+#include "fdem/solver/step/contact_phase.hpp"
+#include "fdem/solver/step/fracture_phase.hpp"
+#include "fdem/solver/step/integration.hpp"
 #include "fdem/solver/time_step.hpp"
 
 namespace fdem::solver {
@@ -65,30 +66,15 @@ class Simulation {
   // Contact force (normal + friction) on each node at the last step, N/m, x and y.
   void contactForce(std::vector<double>& out) const;
   const PhaseTimers& timers() const { return timers_; }
-  std::size_t couples() const { return couples_.size(); }
-  std::int64_t detections() const { return detections_; }
-  std::size_t brokenJoints() const { return broken_joints_; }
+  std::size_t couples() const { return contact_.couples(); }
+  std::int64_t detections() const { return contact_.detections(); }
+  std::size_t brokenJoints() const { return fracture_.brokenJoints(); }
   // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element
   // figure.
   std::size_t memoryBytes() const;
 
  private:
-  void detectContactIfNeeded();
-  std::optional<StopReason> computeInternalForces();
-  void computeContact();
-  void assignContactSlots();
-  // Adds the work of the couples' forces of the last pass over the step from x_prev_ to x (half
-  // of the trapezoid: called with the old forces, then with the new).
-  void bookContactWork();
-  void advanceNodes();
-  void moveRigidImpactor();
-  void releaseJoints();
-  // Adds this step's contact force on the impactor and the moments of its target's nodal forces
-  // to the running sample.
-  void accumulateImpactContact();
-  // The impactor couples' forces on their target's nodes (f_on_target_), after the scatter.
-  void scatterImpactContact();
-  StopReason undoNonFiniteStep();
+  std::optional<StopReason> energyRunaway() const;
 
   SolverModel model_;
   SimulationSettings settings_;
@@ -97,46 +83,12 @@ class Simulation {
   EnergyLedger ledger_;
   PhaseTimers timers_;
 
-  // Positions at the last step (the kernels book the work of their forces over the step from
-  // there), and the rigid impactor's velocities (the velocity update needs no copy otherwise).
-  std::vector<double> x_prev_;
-  std::vector<double> impactor_v_prev_;  // rigid impactor: 2 per node
-  std::size_t non_finite_dofs_ = 0;      // in the last node pass
-  // Contact forces (normal + friction) of the last pass on the nodes of the current couples only:
-  // a slot per node (-1 without contact, rebuilt at each detection) and 2 values per slot. The
-  // contact work is booked per couple, so no per-node history of these forces is kept.
-  std::vector<std::int32_t> contact_slot_;
-  std::vector<std::int32_t> contact_nodes_;  // the node of each slot
-  std::vector<double> f_contact_;
-  // A rigid impactor: velocity of its centre of mass and spin (rad/s).
-  bool rigid_impactor_ = false;
-  std::vector<std::uint8_t> rigid_node_;  // 1 for the rigid impactor's nodes
-  double max_speed_ = 0.0;                // m/s, over all nodes after the last step
-  double rigid_velocity_[2] = {0.0, 0.0};
-  double rigid_spin_ = 0.0;
-  // The impactor's contact, summed over the steps since the last sample: force, and the target
-  // nodes' force magnitudes (moment 0) and their second moment about the impactor's centre.
-  std::vector<std::uint8_t> impactor_element_;  // 1 for the impactor's elements
-  std::vector<double> f_on_target_;             // per contact slot, from impactor couples
-  std::vector<std::int32_t> target_slots_;      // the slots f_on_target_ holds a force in
-  std::vector<std::uint8_t> target_listed_;     // per slot, 1 when in target_slots_
-  double impactor_mass_ = 0.0;
-  struct ImpactWindow {
-    std::int64_t steps = 0;
-    double force[2] = {0, 0};
-    double moment0 = 0, moment2 = 0;
-  } impact_window_;
+  // The phases of a step, each with the state it keeps from step to step.
+  ContactPhase contact_;
+  FracturePhase fracture_;
+  NodeIntegrator integrator_;
   ImpactorSample last_means_;
-
-  // Contact.
-  NbsDetector detector_;
-  std::vector<Couple> couples_, new_couples_;
-  std::vector<CoupleHistory> history_, new_history_;
-  std::vector<CoupleForces> couple_forces_;
   bool redetect_ = false;  // a joint was released: its two sides may pair now
-  std::size_t broken_joints_ = 0;
-  double motion_since_detection_ = 0.0;
-  std::int64_t detections_ = 0;
   bool first_step_ = true;
 };
 

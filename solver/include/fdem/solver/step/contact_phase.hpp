@@ -1,0 +1,94 @@
+// The contact phases of a step: detection when the buffer is used up, the couples' forces and
+// their work, and their assembly onto the nodes, with the record of the impactor's contact.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "fdem/solver/contact/detection.hpp"
+#include "fdem/solver/contact/forces.hpp"
+#include "fdem/solver/energy.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/output.hpp"
+#include "fdem/solver/parallel.hpp"
+
+namespace fdem::solver {
+
+struct ContactPhaseParams {
+  double buffer = 0.0;  // m, the detection buffer
+  double dt = 0.0;      // s
+  double tangential_penalty_ratio = 1.0;
+  // The contact half-width is measured about x = 0 in a half model, else about the impactor's
+  // centre of mass.
+  bool about_axis = false;
+};
+
+class ContactPhase {
+ public:
+  explicit ContactPhase(const SolverModel& model);
+
+  // Detects the couples again when the motion since the last detection used up the buffer, or
+  // when `force` (first step, released joints, new crack faces).
+  void detectIfNeeded(const SolverModel& model, const ContactPhaseParams& p, bool force,
+                      PhaseTimers* timers);
+  // Adds the work of the couples' forces of the last pass over the step from x_prev to x (half of
+  // the trapezoid: called with the old forces, then with the new).
+  void bookWork(const SolverModel& model, std::span<const double> x_prev, EnergyLedger& ledger);
+  // The couples' forces at x, their work (second half of the trapezoid), and their sum per node.
+  void computeForces(const SolverModel& model, const ContactPhaseParams& p,
+                     std::span<const double> x_prev, EnergyLedger& ledger, PhaseTimers* timers);
+  // Adds this step's contact force on the impactor and the moments of its target's nodal forces
+  // to the running sample.
+  void accumulateImpact(const SolverModel& model, const ContactPhaseParams& p);
+  // Buffer use since the last detection: twice the largest distance a node moved.
+  void addMotion(double distance) { motion_since_detection_ += distance; }
+  // Nodes were added (crack faces split): they have no contact until the next detection.
+  void resizeNodes(std::size_t node_count) { contact_slot_.resize(node_count, -1); }
+
+  // Per node: its slot in slotForces(), -1 without contact.
+  std::span<const std::int32_t> slots() const { return contact_slot_; }
+  // Contact force (normal + friction) of the last pass on each slot's node, x and y.
+  std::span<const double> slotForces() const { return f_contact_; }
+  // Contact force on each node at the last step, N/m, x and y.
+  void nodalForces(std::size_t node_count, std::vector<double>& out) const;
+  // The means of the impactor's contact since the last call; starts the next average.
+  void takeImpactMeans(ImpactorSample& means);
+
+  std::size_t couples() const { return couples_.size(); }
+  std::int64_t detections() const { return detections_; }
+  std::size_t memoryBytes() const;
+
+ private:
+  void assignSlots(const SolverModel& model);
+  void scatterImpactContact(const SolverModel& model);
+
+  // Contact forces (normal + friction) of the last pass on the nodes of the current couples only:
+  // a slot per node (-1 without contact, rebuilt at each detection) and 2 values per slot. The
+  // contact work is booked per couple, so no per-node history of these forces is kept.
+  std::vector<std::int32_t> contact_slot_;
+  std::vector<std::int32_t> contact_nodes_;  // the node of each slot
+  std::vector<double> f_contact_;
+
+  // The impactor's contact, summed over the steps since the last sample: force, and the target
+  // nodes' force magnitudes (moment 0) and their second moment about the impactor's centre.
+  std::vector<std::uint8_t> impactor_element_;  // 1 for the impactor's elements
+  std::vector<double> f_on_target_;             // per contact slot, from impactor couples
+  std::vector<std::int32_t> target_slots_;      // the slots f_on_target_ holds a force in
+  std::vector<std::uint8_t> target_listed_;     // per slot, 1 when in target_slots_
+  double impactor_mass_ = 0.0;
+  struct ImpactWindow {
+    std::int64_t steps = 0;
+    double force[2] = {0, 0};
+    double moment0 = 0, moment2 = 0;
+  } impact_window_;
+
+  NbsDetector detector_;
+  std::vector<Couple> couples_, new_couples_;
+  std::vector<CoupleHistory> history_, new_history_;
+  std::vector<CoupleForces> couple_forces_;
+  double motion_since_detection_ = 0.0;
+  std::int64_t detections_ = 0;
+};
+
+}  // namespace fdem::solver

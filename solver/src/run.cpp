@@ -1,0 +1,162 @@
+// The run driver around the time loop: output times, progress, stop conditions, run.json.
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "fdem/common/log.hpp"
+#include "fdem/solver/simulation.hpp"
+
+namespace fdem::solver {
+
+namespace {
+
+void drawProgress(double t, double end, std::int64_t steps, double wall, double rate,
+                  double error) {
+  const double fraction = std::clamp(t / end, 0.0, 1.0);
+  const double eta = fraction > 0 ? wall * (1.0 - fraction) / fraction : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(fraction * kWidth);
+  std::fprintf(stderr, "\r[%s%s] %5.1f%% t=%s step %lld ETA %.0fs %.3g el-steps/s balance %.1e ",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), 100 * fraction,
+               formatQuantity(t, dim::kTime).c_str(), static_cast<long long>(steps), eta, rate,
+               error);
+}
+
+}  // namespace
+
+RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions& options) {
+  const std::size_t elements = model.elements.count();
+  StableStep limit;
+  const SimulationSettings settings = settingsFor(scene, model, &limit);
+  Simulation sim(std::move(model), settings);
+  ResultsWriter writer(options.out_dir);
+  std::vector<EnergySample> energy;
+  std::vector<ImpactorSample> impactor;
+  spdlog::info("{} elements, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}",
+               elements, sim.model().nodes.count(), formatQuantity(settings.dt, dim::kTime),
+               formatQuantity(limit.dt, dim::kTime), scene.solver.time_step_safety,
+               static_cast<long long>(std::ceil(settings.end_time / settings.dt)),
+               formatQuantity(settings.end_time, dim::kTime));
+
+  std::vector<double> contact_force;
+  sim.contactForce(contact_force);
+  writer.writeFrame(0.0, sim.model(), contact_force);
+  energy.push_back({0.0, sim.ledger()});
+  const bool has_impactor = !sim.model().impactor_nodes.empty();
+  if (has_impactor) impactor.push_back(sim.impactorSample());
+  const auto sample_every = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(settings.output_interval / 50.0 / settings.dt));
+
+  RunSummary summary;
+  summary.dt = settings.dt;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_progress = start;
+  double next_output = settings.output_interval;
+  const bool terminal = options.progress && log::isTerminal();
+  int logged_decile = 0;
+  while (sim.time() < settings.end_time - 0.5 * settings.dt) {
+    if (auto stop = sim.step()) {
+      summary.stopped = stop;
+      break;
+    }
+    if (has_impactor && sim.steps() % sample_every == 0)
+      impactor.push_back(sim.takeImpactorSample());
+    if (sim.time() >= next_output - 0.5 * settings.dt) {
+      sim.contactForce(contact_force);
+      writer.writeFrame(sim.time(), sim.model(), contact_force);
+      energy.push_back({sim.time(), sim.ledger()});
+      writer.writeEnergy(energy);
+      if (has_impactor) writer.writeImpactor(impactor);
+      next_output += settings.output_interval;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double wall = std::chrono::duration<double>(now - start).count();
+    if (terminal && std::chrono::duration<double>(now - last_progress).count() > 0.5) {
+      drawProgress(sim.time(), settings.end_time, sim.steps(), wall,
+                   static_cast<double>(elements) * static_cast<double>(sim.steps()) / wall,
+                   sim.ledger().balanceError());
+      last_progress = now;
+    } else if (!terminal && options.progress) {
+      const int decile = static_cast<int>(10.0 * sim.time() / settings.end_time);
+      if (decile > logged_decile) {
+        logged_decile = decile;
+        spdlog::info("{}% t = {} step {} balance {:.2e}", 10 * decile,
+                     formatQuantity(sim.time(), dim::kTime), sim.steps(),
+                     sim.ledger().balanceError());
+      }
+    }
+  }
+  if (terminal) std::fputs("\n", stderr);
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.steps = sim.steps();
+  summary.element_steps_per_second =
+      summary.wall_seconds > 0 ? static_cast<double>(elements) *
+                                     static_cast<double>(summary.steps) / summary.wall_seconds
+                               : 0.0;
+  summary.energy_balance_error = sim.ledger().balanceError();
+  if (energy.back().time < sim.time()) energy.push_back({sim.time(), sim.ledger()});
+  writer.writeEnergy(energy);
+  if (has_impactor) writer.writeImpactor(impactor);
+  summary.frames = writer.frameCount();
+
+  // Broken joints by ply (of side A) and kind, for the report and the user's first look.
+  nlohmann::json broken_by = nlohmann::json::object();
+  {
+    const SolverModel& m = sim.model();
+    const char* kinds[] = {"crack", "interface", "tear"};
+    for (std::size_t j = 0; j < m.joints.count(); ++j) {
+      if (!m.joints.broken[j]) continue;
+      const int ply = m.elements.ply[static_cast<std::size_t>(m.joints.elements[2 * j])];
+      const std::string layer =
+          ply >= 0 && static_cast<std::size_t>(ply) < scene.geometry.plies.size()
+              ? scene.geometry.plies[static_cast<std::size_t>(ply)].name
+              : "other";
+      const auto kind = static_cast<std::size_t>(
+          m.joint_materials[static_cast<std::size_t>(m.joints.material[j])].kind);
+      auto& entry = broken_by[layer];
+      if (entry.is_null()) entry = nlohmann::json::object();
+      entry[kinds[kind]] = entry.value(kinds[kind], 0) + 1;
+    }
+  }
+  nlohmann::json phases = nlohmann::json::object();
+  for (const auto& [label, e] : sim.timers().entries())
+    phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
+  nlohmann::json run = {{"fdem_version", FDEM_VERSION},
+                        {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+                        {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+                        {"status", summary.stopped ? "stopped" : "completed"},
+                        {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+                        {"dt", settings.dt},
+                        {"stable_dt", limit.dt},
+                        {"elastic_stable_dt", limit.elastic_dt},
+                        {"steps", summary.steps},
+                        {"simulated_time", sim.time()},
+                        {"elements", elements},
+                        {"nodes", sim.model().nodes.count()},
+                        {"threads", omp_get_max_threads()},
+                        {"wall_seconds", summary.wall_seconds},
+                        {"element_steps_per_second", summary.element_steps_per_second},
+                        {"energy_balance_error", summary.energy_balance_error},
+                        {"frames", summary.frames},
+                        {"contact",
+                         {{"detections", sim.detections()},
+                          {"couples", sim.couples()},
+                          {"buffer", settings.contact_buffer}}},
+                        {"fracture",
+                         {{"joints", sim.model().joints.count()},
+                          {"broken_joints", sim.brokenJoints()},
+                          {"broken_by_ply", broken_by}}},
+                        {"phases", phases},
+                        {"warnings", nlohmann::json::array()}};
+  writer.writeRunJson(run);
+  return summary;
+}
+
+}  // namespace fdem::solver
