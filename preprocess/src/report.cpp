@@ -15,6 +15,14 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
+// K of the contact bound omega = K (2 / h) sqrt(p_c / rho): sqrt(6), the solver's
+// (solver/src/time_step.cpp; docs/theory.md, "Stable time step"): two flat faces in full contact
+// push each other both ways, and two bodies of equal mass double the relative omega^2. K = 1, the
+// one-node bound of PHYSICS.md section 1, put the report's limit sqrt(6) above the solver's, and
+// the contact-controlled Hertz example ran away from 0.6 x that one. The solver's digits, so that
+// the two agree to round-off.
+constexpr double kContactOmegaFactor = 2.449489742783178;
+
 struct Stats {
   double min = INFINITY, max = -INFINITY, sum = 0.0;
   std::size_t n = 0;
@@ -84,7 +92,8 @@ TimeStepEstimate estimateTimeStep(const Scene& scene, const MeshData& mesh) {
     if (m.model == MaterialModel::Rigid ||
         (mesh.bodies[mesh.cell_body[c]].kind == BodyKind::Impactor && scene.impactor.rigid))
       continue;
-    // dt < 2 / omega with omega = 2 c_p / h (elastic) and (2 / h) sqrt(p / rho) (penalties).
+    // dt < 2 / omega with omega = 2 c_p / h (elastic), (2 / h) sqrt(p / rho) (joints) and
+    // sqrt(6) (2 / h) sqrt(p_c / rho) (contact), h the smallest altitude.
     const double dt_elastic = h[c] / m.pWaveSpeed(f);
     if (dt_elastic < e.elastic) {
       e.elastic = dt_elastic;
@@ -97,7 +106,12 @@ TimeStepEstimate estimateTimeStep(const Scene& scene, const MeshData& mesh) {
                           h[c] / std::sqrt(m.fracture->penalty_factor * m.stiffness() / m.density));
     }
     e.with_joints = std::min(e.with_joints, dt_joint);
-    const double dt_contact = h[c] / std::sqrt(contact_factor * m.stiffness() / m.density);
+    // As the solver: p_c = penalty_factor x the cell's own stiffness, rho its density. The solver
+    // applies it only to the elements that may touch (surface elements; every laminate element
+    // when there are fracture zones); the mesher, which does not know those, to every deformable
+    // cell, so the estimate is at most the solver's.
+    const double dt_contact =
+        h[c] / (kContactOmegaFactor * std::sqrt(contact_factor * m.stiffness() / m.density));
     e.with_contact = std::min(e.with_contact, std::min(dt_joint, dt_contact));
   }
   return e;
@@ -217,8 +231,9 @@ nlohmann::json buildMeshReport(const Scene& scene, const std::string& scene_hash
        mesh.cell_tags.empty() ? dt.controlling_cell : mesh.cell_tags[dt.controlling_cell]},
       {"controlling_body", dt.controlling_body},
       {"note",
-       "dt < h_min / c_p per element, and h_min / sqrt(p / rho) for joint and "
-       "contact penalties (PHYSICS.md section 1)"}};
+       "dt < h_min / c_p per element, h_min / sqrt(p / rho) for the joint penalty and "
+       "h_min / (sqrt(6) sqrt(p_c / rho)) for the contact penalty, as the solver "
+       "(docs/theory.md, Stable time step)"}};
   const JointEstimate joints = estimateJoints(mesh);
   nlohmann::json pairs = nlohmann::json::object();
   for (const auto& [pair, n] : joints.by_pair) pairs[pair] = n;

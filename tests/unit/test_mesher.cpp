@@ -12,6 +12,9 @@
 #include "fdem/preprocess/checks.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/preprocess/report.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/time_step.hpp"
 
 namespace fdem::preprocess {
 namespace {
@@ -165,6 +168,74 @@ TEST(Mesher, FivePlyAndMonolithic) {
   EXPECT_EQ(m1.out.mesh.plies.size(), 1u);
   EXPECT_TRUE(m1.out.mesh.interfaces.empty());
   expectAllChecksPass(m1.checks);
+}
+
+// A ply of nx x ny squares of side a, each cut into two right isosceles triangles (smallest
+// altitude a / sqrt(2), on the hypotenuse), counter-clockwise; `fracture` flags every cell.
+MeshData squaresOfGlass(double a, int nx, int ny, bool fracture) {
+  MeshData m;
+  m.dimension = 2;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) m.nodes.push_back({i * a, j * a, 0.0});
+  auto id = [&](int i, int j) { return static_cast<std::size_t>(j * (nx + 1) + i); };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      m.cells.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), 0});
+      m.cells.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1), 0});
+    }
+  }
+  m.cell_body.assign(m.cells.size(), 0);
+  m.cell_ply.assign(m.cells.size(), 0);
+  m.cell_fracture.assign(m.cells.size(), fracture ? 1 : 0);
+  m.bodies = {{"laminate", BodyKind::Laminate, ""}};
+  m.plies = {{"outer", "glass", 0.0, ny * a}};
+  return m;
+}
+
+// The report's contact bound is the solver's, omega = sqrt(6) (2 / h) sqrt(p_c / rho) with h the
+// smallest altitude and p_c = penalty_factor x E (docs/theory.md, "Stable time step"), not the
+// one-node bound without sqrt(6) that suggested unsafe steps: checked against the closed form on
+// squares of glass, where it controls with the default penalties, inside fracture zones (joint
+// factor 50 < 6 x contact factor 10) as well as outside them.
+TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
+  const Scene scene = parseScene(InputDocument::fromString(
+      std::string(k2d) + "solver:\n  contact: {penalty_factor: 10}\n" + kMaterials, "dt.yaml"));
+  const Material& glass = scene.material("glass");
+  const double a = 0.1e-3, h = a / std::sqrt(2.0);
+  const double contact =
+      h / (std::sqrt(6.0) * std::sqrt(10.0 * glass.youngs_modulus / glass.density));
+  const double joint = h / std::sqrt(50.0 * glass.youngs_modulus / glass.density);
+  const double elastic = h / glass.pWaveSpeed(scene.geometry.formulation);
+  ASSERT_LT(contact, joint);
+  for (bool fracture : {false, true}) {
+    const TimeStepEstimate dt = estimateTimeStep(scene, squaresOfGlass(a, 6, 4, fracture));
+    EXPECT_NEAR(dt.elastic, elastic, 1e-12 * elastic) << fracture;
+    const double with_joints = fracture ? joint : elastic;
+    EXPECT_NEAR(dt.with_joints, with_joints, 1e-12 * with_joints) << fracture;
+    EXPECT_NEAR(dt.with_contact, contact, 1e-12 * contact) << fracture;
+  }
+}
+
+// On a mesher-made laminate where the contact penalty controls, the report's with_contact is the
+// limit the solver computes on the same mesh (read back from the .msh, every laminate element a
+// possible contact since there are fracture zones, the impactor rigid so neither counts it): the
+// same h, p_c, rho and factor, so they agree to round-off (the .msh keeps full precision).
+TEST(Mesher, ReportContactStepAgreesWithTheSolver) {
+  std::string text = k2d;
+  text.replace(text.find("velocity: 10 m/s}"), 17, "velocity: 10 m/s, rigid: true}");
+  const Meshed m = meshText(text + "solver:\n  contact: {penalty_factor: 10}\n", "dt_solver");
+  const TimeStepEstimate dt = estimateTimeStep(m.scene, m.out.mesh);
+  const solver::SolverModel model = solver::buildModel(m.scene, solver::readMesh(m.msh));
+  const solver::StableStep limit =
+      solver::stableTimeStep(model, m.scene.solver.contact.penalty_factor);
+  std::printf(
+      "contact-controlled step: report %.6g ns, solver %.6g ns (relative difference %.1e; "
+      "elements and joints alone %.6g ns)\n",
+      dt.with_contact * 1e9, limit.dt * 1e9, std::abs(dt.with_contact / limit.dt - 1.0),
+      limit.elastic_dt * 1e9);
+  ASSERT_TRUE(limit.contact_controls);
+  EXPECT_LT(dt.with_contact, dt.with_joints);
+  EXPECT_NEAR(dt.with_contact, limit.dt, 1e-12 * limit.dt);  // measured 1.6e-14
 }
 
 const char* k3d = R"(name: small3d
