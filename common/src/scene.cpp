@@ -352,6 +352,9 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   s.time_step = r.optionalQuantity("time_step");
   s.force_time_step = r.boolean("force_time_step");
   s.fracture = r.boolean("fracture");
+  s.fracture_insertion = r.choice("fracture_insertion") == "on_demand"
+                             ? SolverSpec::Insertion::OnDemand
+                             : SolverSpec::Insertion::Intrinsic;
   if (s.force_time_step && !s.time_step)
     r.fail("force_time_step", "true only together with time_step");
   const SectionReader c = r.section("contact");

@@ -259,6 +259,12 @@ std::vector<SectionSpec> sceneSections() {
                    "Joint elements in the mesh's fracture zones; false solves the zones as "
                    "continuum (an elastic run on the same mesh).")
                .def("true"),
+           choice("fracture_insertion", {"intrinsic", "on_demand"},
+                  "How cracks enter the mesh: on_demand keeps it conforming and opens a facet "
+                  "into a cohesive joint when its traction reaches the strength; intrinsic puts a "
+                  "penalty joint on every edge of the fracture zones from the start (kept for "
+                  "comparison; its penalty sets the step).")
+               .def("intrinsic"),
            section("contact", "contact", "Contact penalty, friction and detection buffer."),
            quantityList("gravity", kAcceleration, "Gravity vector ([gx, gy] or [gx, gy, gz]).")
                .def("0"),

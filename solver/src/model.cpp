@@ -195,6 +195,7 @@ struct PendingJointMaterial {
   JointParams params;
   std::string key;  // the scene key of its fracture properties, for messages
   double penalty_factor = 0.0;
+  double stiffness = 0.0;  // Pa, the representative E of the pair (the smaller of the two)
   const FractureProperties* properties = nullptr;  // in the scene
 };
 
@@ -241,6 +242,7 @@ PendingJointMaterial jointMaterialFor(const Scene& scene, const std::string& a,
   p.fracture_energy_II = f->fracture_energy_II;
   p.penalty = f->penalty_factor * stiffness;
   pending.penalty_factor = f->penalty_factor;
+  pending.stiffness = stiffness;
   pending.properties = f;
   p.softening = f->softening == Softening::Linear        ? SofteningKind::Linear
                 : f->softening == Softening::Exponential ? SofteningKind::Exponential
@@ -278,11 +280,118 @@ JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pendi
 
 }  // namespace
 
+// On-demand fracture: the facets between two zone elements may open, each into the joint
+// material of its pair, with a Weibull factor drawn per facet; zone elements search for contact
+// from the start (as with pre-inserted joints: see buildModel).
+void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverModel& model) {
+  ElementState& el = model.elements;
+  const std::size_t ne = el.count();
+  model.on_demand = true;
+  model.mesh_node.resize(model.nodes.count());
+  std::iota(model.mesh_node.begin(), model.mesh_node.end(), 0);
+  model.element_mass.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    model.element_mass[e] = model.laws[el.material[e]].density * el.area0[e] * model.depth;
+  model.facets = buildFacets<TriangleTraits>(model.nodes.count(), el.nodes);
+  const FacetTopology& facets = model.facets;
+  const std::size_t nf = facets.count();
+  model.facet_material.assign(nf, -1);
+  model.facet_strength.assign(nf, 1.0);
+  model.facet_joint.assign(nf, -1);
+  std::map<std::pair<std::string, std::string>, std::int32_t> index;
+  std::vector<PendingJointMaterial> pending;
+  for (std::size_t k = 0; k < nf; ++k) {
+    const auto a = static_cast<std::size_t>(facets.element_a[k]);
+    const auto b = static_cast<std::size_t>(facets.element_b[k]);
+    if (!mesh.cell_fracture[a] || !mesh.cell_fracture[b]) continue;
+    const std::string& ma = model.material_names[static_cast<std::size_t>(el.material[a])];
+    const std::string& mb = model.material_names[static_cast<std::size_t>(el.material[b])];
+    const auto pair = std::minmax(ma, mb);
+    auto [it, inserted] = index.try_emplace(std::make_pair(pair.first, pair.second),
+                                            static_cast<std::int32_t>(pending.size()));
+    if (inserted) pending.push_back(jointMaterialFor(scene, ma, mb));
+    model.facet_material[k] = it->second;
+  }
+  for (std::size_t m = 0; m < pending.size(); ++m) {
+    PendingJointMaterial& p = pending[m];
+    if (p.params.viscous_opening_rate > 0.0)
+      throw InputError(InputLocation{scene.file, p.key + ".viscous_opening_rate", 0, 0}, "",
+                       "no viscous_opening_rate with solver.fracture_insertion: on_demand (the "
+                       "rate-dependent law is calibrated on pre-inserted joints only)");
+    JointMaterial jm = p.material;
+    jm.on_demand = true;
+    jm.strength = {p.params.tensile_strength, p.params.cohesion, p.params.friction};
+    jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
+    // The activated joint's slope about its activation state is the contact penalty's (so the
+    // contact bound of the zone's elements covers it), over beta^2 in shear.
+    const double beta = p.params.cohesion / p.params.tensile_strength;
+    if (!(scene.solver.contact.penalty_factor > 0.0))
+      throw InputError(InputLocation{scene.file, "solver.contact.penalty_factor", 0, 0},
+                       fmt::format("{}", scene.solver.contact.penalty_factor),
+                       "a positive factor with solver.fracture_insertion: on_demand (an opened "
+                       "joint's slope is the contact penalty's)");
+    jm.stiffness_penalty =
+        scene.solver.contact.penalty_factor * p.stiffness / std::max(1.0, beta * beta);
+    jm.constants.f_t = p.params.tensile_strength;
+    jm.constants.f_s = p.params.cohesion;
+    jm.constants.G_I = p.params.fracture_energy_I;
+    jm.constants.G_II = p.params.fracture_energy_II;
+    jm.constants.softening = p.params.softening;
+    jm.constants.softening_integral = softeningIntegral(p.params.softening);
+    model.joint_materials.push_back(jm);
+  }
+  // Weibull strengths: one seeded stream per joint material, drawn in facet order.
+  for (std::size_t m = 0; m < model.joint_materials.size(); ++m) {
+    const JointMaterial& jm = model.joint_materials[m];
+    if (jm.weibull_modulus <= 0.0) continue;
+    const FractureProperties* f = pending[m].properties;
+    std::seed_seq seq{static_cast<std::uint64_t>(f->weibull_seed), static_cast<std::uint64_t>(m)};
+    std::mt19937_64 rng(seq);
+    for (std::size_t k = 0; k < nf; ++k) {
+      if (model.facet_material[k] != static_cast<std::int32_t>(m)) continue;
+      const auto a = static_cast<std::size_t>(facets.element_a[k]);
+      const auto& local =
+          TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
+      const double* p0 = &model.nodes.x0[2 * static_cast<std::size_t>(el.nodes[3 * a + local[0]])];
+      const double* p1 = &model.nodes.x0[2 * static_cast<std::size_t>(el.nodes[3 * a + local[1]])];
+      const double length = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
+      const double ratio =
+          f->weibull_reference_length ? length / *f->weibull_reference_length : 1.0;
+      model.facet_strength[k] = strengthFactor(openUnitVariate(rng), jm.weibull_modulus, ratio);
+    }
+  }
+  // One release slot per facet that may open.
+  model.released_offsets.assign(ne + 1, 0);
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (model.facet_material[k] < 0) continue;
+    ++model.released_offsets[static_cast<std::size_t>(facets.element_a[k]) + 1];
+    ++model.released_offsets[static_cast<std::size_t>(facets.element_b[k]) + 1];
+  }
+  for (std::size_t e = 0; e < ne; ++e) model.released_offsets[e + 1] += model.released_offsets[e];
+  model.released_partners.assign(static_cast<std::size_t>(model.released_offsets[ne]), -1);
+  model.joint_incidence = buildNodeIncidence(model.nodes.count(), model.joints.nodes, 4);
+  model.self_contact.assign(ne, 0);
+  std::vector<std::uint8_t> active(ne, 0);
+  for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (!mesh.cell_fracture[e] || model.contact_group[e] != 0) continue;
+    model.self_contact[e] = 1;
+    active[e] = 1;
+  }
+  model.contact_active.clear();
+  for (std::size_t e = 0; e < ne; ++e)
+    if (active[e]) model.contact_active.push_back(static_cast<std::int32_t>(e));
+}
+
 SolverModel buildModel(const Scene& scene, const MeshModel& input) {
-  // With fracture zones the cells are reordered for locality (see cellsAlongMortonCurve).
-  const bool fractures =
+  // With pre-inserted joints the cells are reordered for locality (see cellsAlongMortonCurve);
+  // on demand the mesh stays as it is, so that below the strength the run is the elastic one.
+  const bool any_zone =
       scene.solver.fracture &&
       std::any_of(input.cell_fracture.begin(), input.cell_fracture.end(), [](auto f) { return f; });
+  const bool on_demand =
+      any_zone && scene.solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
+  const bool fractures = any_zone && !on_demand;
   MeshModel sorted;
   if (fractures) sorted = cellsAlongMortonCurve(input);
   const MeshModel& mesh = fractures ? sorted : input;
@@ -473,7 +582,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
     model.contact_penalty[e] =
         scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
   }
-  if (impactor_body >= 0 || fractures) {
+  if (impactor_body >= 0 || any_zone) {
     // On the mesh's own connectivity: split nodes would make every zone element look like surface.
     std::unordered_map<std::uint64_t, int> edge_uses;
     edge_uses.reserve(3 * ne);
@@ -566,6 +675,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
     for (std::size_t e = 0; e < ne; ++e)
       if (active[e]) model.contact_active.push_back(static_cast<std::int32_t>(e));
   }
+  if (on_demand) setUpOnDemandFracture(scene, mesh, model);
   return model;
 }
 

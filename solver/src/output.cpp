@@ -241,16 +241,16 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
   std::string csv =
       "time,kinetic,strain,joint,fracture,joint_friction,dissipated,contact,friction,external_work,"
-      "internal_work,joint_work,total,balance_error\n";
+      "internal_work,joint_work,activation,total,balance_error\n";
   for (const EnergySample& s : samples) {
     const EnergyLedger& l = s.ledger;
     csv += fmt::format(
         "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}"
-        ","
+        ",{:.9g},"
         "{:.6g}\n",
         s.time, l.kinetic, l.strain, l.joint_stored, l.fracture, l.joint_friction, l.dissipated(),
         l.contact_normal_work, l.contact_friction_work, l.external_work, l.internal_work,
-        l.joint_work, l.total(), l.balanceError());
+        l.joint_work, l.activation, l.total(), l.balanceError());
   }
   writeFileAtomically(dir_ / "energy.csv", csv);
 }

@@ -39,9 +39,13 @@ std::optional<StopReason> Simulation::step() {
   if (detect && !model_.contact_active.empty()) redetect_ = false;
   if (auto inverted = computeElementPhase(model_, settings_.dt, x_prev, time_, ledger_, &timers_))
     return StopReason{*inverted};
-  if (fracture_.computeJoints(model_, time_, settings_.dt, x_prev, ledger_, &timers_))
+  if (fracture_.activate(model_, ledger_, &timers_)) {
+    integrator_.addNodes(model_, fracture_.newNodeSources());
+    contact_.nodesChanged(model_);
+  }
+  if (fracture_.computeJoints(model_, time_, settings_.dt, integrator_.xPrev(), ledger_, &timers_))
     redetect_ = true;
-  contact_.computeForces(model_, contact, x_prev, ledger_, &timers_);
+  contact_.computeForces(model_, contact, integrator_.xPrev(), ledger_, &timers_);
   contact_.accumulateImpact(model_, contact);
   integrator_.advance(model_, settings_.dt, contact_.slots(), contact_.slotForces(), !first_step_,
                       steps_ == 0, ledger_, &timers_);

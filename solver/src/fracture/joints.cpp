@@ -25,6 +25,32 @@ void JointState::resize(std::size_t n) {
   broken.assign(n, 0);
   mode.assign(n, static_cast<std::uint8_t>(JointMode::None));
   break_time.assign(n, -1.0);
+  facet.clear();
+  activation.clear();
+}
+
+void JointState::append() {
+  nodes.resize(nodes.size() + 4, 0);
+  elements.resize(elements.size() + 2, 0);
+  material.push_back(0);
+  length0.push_back(0.0);
+  strength.push_back(1.0);
+  for (int g = 0; g < kPoints; ++g) {
+    damage.push_back(0.0);
+    last_separation.push_back(0.0);
+    last_separation.push_back(0.0);
+    stick.push_back(0.0);
+    if (!viscous_force.empty()) viscous_force.push_back(0.0);
+  }
+  stored.push_back(0.0);
+  dissipated.push_back(0.0);
+  friction.push_back(0.0);
+  nodal_force.resize(nodal_force.size() + 8, 0.0);
+  broken.push_back(0);
+  mode.push_back(static_cast<std::uint8_t>(JointMode::None));
+  break_time.push_back(-1.0);
+  facet.push_back(-1);
+  activation.emplace_back();
 }
 
 namespace {
@@ -136,9 +162,15 @@ double storedAfter(double o, double sl, double damage, const JointConstants& c) 
 // booked as friction.
 double brokenFaceForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j,
                         double* f, bool& released) {
+  const JointMaterial& jm = p.materials[static_cast<std::size_t>(s.material[j])];
+  // An on-demand joint's faces meet at its shifted opening, with its own slope: the compression
+  // it carries is continuous through the break.
   const double penalty =
-      p.materials[static_cast<std::size_t>(s.material[j])].constants.penalty / s.length0[j];
-  const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+      (jm.on_demand ? jm.stiffness_penalty : jm.constants.penalty) / s.length0[j];
+  const double offset = jm.on_demand ? s.activation[j].opening_offset : 0.0;
+  JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  fr.o0 += offset;
+  fr.o1 += offset;
   const double h0 = s.length0[j];
   if (std::min(fr.o0, fr.o1) > h0 || std::abs(0.5 * (fr.s0 + fr.s1)) > 0.5 * h0) {
     s.friction[j] += s.stored[j];
@@ -170,6 +202,55 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   return stored;
 }
 
+// An activated on-demand joint: the extrinsic law from its activation state, the energy released
+// as D grows booked like the pre-inserted law's (the trapezoid over the step of the stored
+// energy lost at fixed separation).
+JointResult onDemandJointForces(const JointForceParams& p, const double* x, JointState& s,
+                                std::size_t j, SofteningKind softening) {
+  double* f = &s.nodal_force[8 * j];
+  const ActivatedJoint& a = s.activation[j];
+  const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  const double weight = kJointGaussWeight * fr.h * p.depth;
+  double stored = 0.0;
+  bool all_broken = true;
+  FrameForce frame;
+  for (int g = 0; g < JointState::kPoints; ++g) {
+    const auto [xi, o, sl] = fr.at(g);
+    const std::size_t point = JointState::kPoints * j + static_cast<std::size_t>(g);
+    double& damage = s.damage[point];
+    double* last = &s.last_separation[2 * point];
+    const JointPointResult r = extrinsicStress(o, sl, damage, a, softening);
+    if (r.damage > damage) {
+      const double at_end = extrinsicStoredEnergy(o, sl, damage, a, softening) -
+                            extrinsicStoredEnergy(o, sl, r.damage, a, softening);
+      const double at_start = extrinsicStoredEnergy(last[0], last[1], damage, a, softening) -
+                              extrinsicStoredEnergy(last[0], last[1], r.damage, a, softening);
+      s.dissipated[j] += 0.5 * (at_start + at_end) * weight;
+      s.mode[j] = static_cast<std::uint8_t>(r.mode);
+      damage = r.damage;
+    }
+    all_broken = all_broken && r.broken;
+    last[0] = o;
+    last[1] = sl;
+    stored += r.energy * weight;
+    addPointForce(f, frame, fr, xi, o, sl, r.sigma, r.tau, r.energy, weight);
+  }
+  addFrameForce(f, frame);
+  if (all_broken) {
+    s.broken[j] = 1;
+    std::fill(f, f + 8, 0.0);
+    // The faces' stick points start where they are: friction from the break on.
+    for (int g = 0; g < JointState::kPoints; ++g)
+      s.stick[JointState::kPoints * j + static_cast<std::size_t>(g)] =
+          s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g)) + 1];
+    bool released = false;
+    s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
+    return {s.stored[j], true, released};
+  }
+  s.stored[j] = stored;
+  return {stored, false};
+}
+
 JointResult jointForces(const JointForceParams& p, const double* x, JointState& s, std::size_t j) {
   double* f = &s.nodal_force[8 * j];
   std::fill(f, f + 8, 0.0);
@@ -182,8 +263,9 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
     s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
     return {s.stored[j], false, released};
   }
-  const JointConstants c = scaledJointConstants(
-      p.materials[static_cast<std::size_t>(s.material[j])].constants, s.length0[j], s.strength[j]);
+  const JointMaterial& jm = p.materials[static_cast<std::size_t>(s.material[j])];
+  if (jm.on_demand) return onDemandJointForces(p, x, s, j, jm.extrinsic.softening);
+  const JointConstants c = scaledJointConstants(jm.constants, s.length0[j], s.strength[j]);
   const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
   const double weight = kJointGaussWeight * fr.h * p.depth;
   // Rate-dependent joints: the openings at the start of the step, for the opening rates.

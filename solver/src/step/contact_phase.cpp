@@ -58,6 +58,11 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
   ++detections_;
 }
 
+void ContactPhase::nodesChanged(const SolverModel& model) {
+  contact_slot_.resize(model.nodes.count(), -1);
+  assignSlots(model);
+}
+
 void ContactPhase::assignSlots(const SolverModel& model) {
   for (std::int32_t node : contact_nodes_) contact_slot_[static_cast<std::size_t>(node)] = -1;
   contact_nodes_.clear();

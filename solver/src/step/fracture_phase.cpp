@@ -2,9 +2,12 @@
 // released joints' partners for contact detection.
 #include "fdem/solver/step/fracture_phase.hpp"
 
+#include <cmath>
 #include <utility>
 
 #include "fdem/solver/fracture/joints.hpp"
+#include "fdem/solver/kernels/element_traits.hpp"
+#include "fdem/solver/kernels/extrinsic_law.hpp"
 
 namespace fdem::solver {
 
@@ -33,6 +36,164 @@ void releaseJoints(SolverModel& model) {
 
 FracturePhase::FracturePhase(const SolverModel& model) {
   for (std::size_t j = 0; j < model.joints.count(); ++j) broken_joints_ += model.joints.broken[j];
+  if (model.on_demand)
+    splitter_ = std::make_unique<CrackSplitter<TriangleTraits>>(model.facets, model.elements.nodes,
+                                                                model.nodes.count());
+}
+
+FracturePhase::~FracturePhase() = default;
+FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
+
+bool FracturePhase::activate(SolverModel& model, EnergyLedger& ledger, PhaseTimers* timers) {
+  new_node_source_.clear();
+  if (!splitter_) return false;
+  ScopedPhase phase(timers, "fracture_activation");
+  const FacetTopology& facets = model.facets;
+  const auto n = static_cast<std::ptrdiff_t>(facets.count());
+  constexpr std::ptrdiff_t kBlocks = 64;
+  block_facets_.resize(kBlocks);
+  block_tractions_.resize(kBlocks);
+  const double* x = model.nodes.x.data();
+  const std::int32_t* element_nodes = model.elements.nodes.data();
+  const double* stress = model.elements.stress.data();
+  const std::int32_t* material = model.facet_material.data();
+  const std::int32_t* joint = model.facet_joint.data();
+#pragma omp parallel for schedule(static) if (facets.count() >= kParallelThreshold)
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    std::vector<std::int32_t>& list = block_facets_[static_cast<std::size_t>(b)];
+    std::vector<double>& tractions = block_tractions_[static_cast<std::size_t>(b)];
+    list.clear();
+    tractions.clear();
+    for (std::ptrdiff_t q = n * b / kBlocks; q < n * (b + 1) / kBlocks; ++q) {
+      const auto k = static_cast<std::size_t>(q);
+      if (material[k] < 0 || joint[k] >= 0) continue;
+      const auto a = static_cast<std::size_t>(facets.element_a[k]);
+      const auto c = static_cast<std::size_t>(facets.element_b[k]);
+      const auto& local =
+          TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
+      const double* p0 = &x[2 * static_cast<std::size_t>(element_nodes[3 * a + local[0]])];
+      const double* p1 = &x[2 * static_cast<std::size_t>(element_nodes[3 * a + local[1]])];
+      const double tx = p1[0] - p0[0], ty = p1[1] - p0[1];
+      const double length = std::sqrt(tx * tx + ty * ty);
+      if (!(length > 0.0)) continue;
+      // e along the facet in A's order, n away from A (the joint frame's: fracture/joints.cpp).
+      const double ex = tx / length, ey = ty / length, nx = ey, ny = -ex;
+      const double* sa = &stress[4 * a];
+      const double* sb = &stress[4 * c];
+      const double sxx = 0.5 * (sa[0] + sb[0]), syy = 0.5 * (sa[1] + sb[1]);
+      const double sxy = 0.5 * (sa[2] + sb[2]);
+      const double tnx = sxx * nx + sxy * ny, tny = sxy * nx + syy * ny;
+      const double normal = tnx * nx + tny * ny, shear = tnx * ex + tny * ey;
+      const JointMaterial& jm = model.joint_materials[static_cast<std::size_t>(material[k])];
+      const double factor = model.facet_strength[k];
+      const FacetStrength strength{jm.strength.tensile * factor, jm.strength.cohesion * factor,
+                                   jm.strength.friction};
+      if (activationLoad(normal, shear, strength) < 1.0) continue;
+      list.push_back(static_cast<std::int32_t>(k));
+      tractions.push_back(normal);
+      tractions.push_back(shear);
+    }
+  }
+  activated_.clear();
+  tractions_.clear();
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    const auto& list = block_facets_[static_cast<std::size_t>(b)];
+    const auto& tractions = block_tractions_[static_cast<std::size_t>(b)];
+    activated_.insert(activated_.end(), list.begin(), list.end());
+    tractions_.insert(tractions_.end(), tractions.begin(), tractions.end());
+  }
+  if (activated_.empty()) return false;
+  openFacets(model, ledger);
+  return !new_node_source_.empty();
+}
+
+void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
+  NodeState& nodes = model.nodes;
+  ElementState& el = model.elements;
+  const std::size_t old_count = nodes.count();
+  std::size_t node_count = old_count;
+  touched_.clear();
+  splitter_->cut(activated_, el.nodes, node_count, new_node_source_, touched_);
+  if (node_count > old_count) {
+    // The copies start where their sources are, moving as they move: mass, momentum and kinetic
+    // energy are those of the source, shared by the re-lumped masses.
+    nodes.x0.resize(2 * node_count);
+    nodes.x.resize(2 * node_count);
+    nodes.v.resize(2 * node_count);
+    nodes.f.resize(2 * node_count);
+    nodes.fixed.resize(2 * node_count);
+    nodes.fixed_velocity.resize(2 * node_count);
+    nodes.mass.resize(node_count);
+    nodes.body.resize(node_count);
+    model.mesh_node.resize(node_count);
+    for (std::size_t q = 0; q < new_node_source_.size(); ++q) {
+      const std::size_t to = old_count + q;
+      const auto from = static_cast<std::size_t>(new_node_source_[q]);
+      for (std::size_t d = 0; d < 2; ++d) {
+        nodes.x0[2 * to + d] = nodes.x0[2 * from + d];
+        nodes.x[2 * to + d] = nodes.x[2 * from + d];
+        nodes.v[2 * to + d] = nodes.v[2 * from + d];
+        nodes.f[2 * to + d] = nodes.f[2 * from + d];
+        nodes.fixed[2 * to + d] = nodes.fixed[2 * from + d];
+        nodes.fixed_velocity[2 * to + d] = nodes.fixed_velocity[2 * from + d];
+      }
+      nodes.body[to] = nodes.body[from];
+      model.mesh_node[to] = model.mesh_node[from];
+    }
+    model.incidence = buildNodeIncidence(node_count, el.nodes, TriangleTraits::kNodes);
+    lumpedNodeMass<TriangleTraits>(model.incidence.offsets, model.incidence.entries,
+                                   model.element_mass, touched_, nodes.mass);
+  }
+  JointState& joints = model.joints;
+  const FacetTopology& facets = model.facets;
+  for (std::size_t q = 0; q < activated_.size(); ++q) {
+    const auto k = static_cast<std::size_t>(activated_[q]);
+    const std::size_t j = joints.count();
+    joints.append();
+    joints.facet[j] = static_cast<std::int32_t>(k);
+    joints.elements[2 * j] = facets.element_a[k];
+    joints.elements[2 * j + 1] = facets.element_b[k];
+    joints.material[j] = model.facet_material[k];
+    joints.strength[j] = model.facet_strength[k];
+    const auto a = static_cast<std::size_t>(facets.element_a[k]);
+    const auto& local =
+        TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
+    const auto n0 = static_cast<std::size_t>(el.nodes[3 * a + local[0]]);
+    const auto n1 = static_cast<std::size_t>(el.nodes[3 * a + local[1]]);
+    joints.length0[j] = std::hypot(nodes.x0[2 * n1] - nodes.x0[2 * n0],
+                                   nodes.x0[2 * n1 + 1] - nodes.x0[2 * n0 + 1]);
+    const JointMaterial& jm = model.joint_materials[static_cast<std::size_t>(joints.material[j])];
+    const double beta = jm.strength.cohesion / jm.strength.tensile;
+    joints.activation[j] = activateJoint(tractions_[2 * q], tractions_[2 * q + 1], beta,
+                                         jm.stiffness_penalty / joints.length0[j], jm.extrinsic);
+    model.facet_joint[k] = static_cast<std::int32_t>(j);
+    // The activation state's energy, over the facet's current length as the kernel weighs it.
+    const double length =
+        std::hypot(nodes.x[2 * n1] - nodes.x[2 * n0], nodes.x[2 * n1 + 1] - nodes.x[2 * n0 + 1]);
+    ledger.activation +=
+        extrinsicStoredEnergy(0.0, 0.0, 0.0, joints.activation[j], jm.extrinsic.softening) *
+        length * model.depth;
+    ++activated_joints_;
+  }
+  // Every joint's nodes from its elements' current ones: a later cut may have given a side of an
+  // older joint a copy. Nodes 0, 1 are A's along the facet, 3 and 2 B's at the same vertices.
+  for (std::size_t j = 0; j < joints.count(); ++j) {
+    const auto k = static_cast<std::size_t>(joints.facet[j]);
+    const auto a = static_cast<std::size_t>(facets.element_a[k]);
+    const auto b = static_cast<std::size_t>(facets.element_b[k]);
+    const auto& local =
+        TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
+    std::int32_t* jn = &joints.nodes[4 * j];
+    jn[0] = el.nodes[3 * a + local[0]];
+    jn[1] = el.nodes[3 * a + local[1]];
+    for (int i = 0; i < TriangleTraits::kNodes; ++i) {
+      const std::int32_t node = el.nodes[3 * b + static_cast<std::size_t>(i)];
+      const std::int32_t vertex = model.mesh_node[static_cast<std::size_t>(node)];
+      if (vertex == model.mesh_node[static_cast<std::size_t>(jn[0])]) jn[3] = node;
+      if (vertex == model.mesh_node[static_cast<std::size_t>(jn[1])]) jn[2] = node;
+    }
+  }
+  model.joint_incidence = buildNodeIncidence(node_count, joints.nodes, 4);
 }
 
 bool FracturePhase::computeJoints(SolverModel& model, double time, double dt,

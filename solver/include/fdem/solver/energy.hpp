@@ -23,13 +23,16 @@ struct EnergyLedger {
   double fracture = 0.0;
   double joint_work = 0.0;
   double joint_friction = 0.0;  // friction between the faces of broken joints (dissipated)
+  // On-demand joints start in their activation state, which stores a little energy (the traction
+  // they carry over their slope: docs/theory.md); booked as put in, like external work.
+  double activation = 0.0;
 
   // Dissipated in the material: damping and viscoelastic relaxation.
   double dissipated() const { return internal_work - strain; }
   // E_kin + E_strain + E_damping + E_joint + E_fracture + W_contact - W_ext (PHYSICS.md section 7).
   double total() const {
     return kinetic + internal_work + joint_stored + fracture + joint_friction +
-           contact_normal_work + contact_friction_work - external_work;
+           contact_normal_work + contact_friction_work - external_work - activation;
   }
   // |total - initial| over the largest term.
   double balanceError() const;

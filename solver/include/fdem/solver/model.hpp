@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fdem/common/scene.hpp"
+#include "fdem/solver/fracture/facets.hpp"
 #include "fdem/solver/fracture/joints.hpp"
 #include "fdem/solver/kernels/element_forces.hpp"
 #include "fdem/solver/mesh_reader.hpp"
@@ -51,6 +52,17 @@ struct SolverModel {
   // (its broken faces apart), when contact detection may pair the two again.
   std::vector<std::int32_t> released_offsets, released_partners;
   std::vector<std::int32_t> mesh_node;  // per node: the mesh node it copies
+
+  // On-demand fracture (on_demand true): the mesh starts conforming and JointState grows as
+  // facets activate. The mesh's interior facets, per facet the joint material it would open into
+  // (-1: it never cracks) and its Weibull strength factor (1 without), and the mass of each
+  // element (for re-lumping when nodes are duplicated).
+  bool on_demand = false;
+  FacetTopology facets;
+  std::vector<std::int32_t> facet_material;  // [n_facets]
+  std::vector<double> facet_strength;        // [n_facets]
+  std::vector<std::int32_t> facet_joint;     // [n_facets], the joint it opened into, -1
+  std::vector<double> element_mass;          // kg (kg/m in 2D) [n_elements]
 
   std::vector<std::size_t> element_tags;     // gmsh tags, for messages
   std::vector<std::size_t> node_tags;        // gmsh tags per mesh node: see nodeTag

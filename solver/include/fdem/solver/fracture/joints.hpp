@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fdem/solver/kernels/extrinsic_law.hpp"
 #include "fdem/solver/kernels/joint_law.hpp"
 #include "fdem/solver/parallel.hpp"
 
@@ -29,6 +30,13 @@ struct JointMaterial {
   JointKind kind = JointKind::Crack;
   JointConstants constants;    // at constants.length; scaled per joint by scaledJointConstants
   double weibull_modulus = 0;  // 0: every joint has the nominal strength
+  // On-demand (extrinsic) joints start where a facet's traction reached `strength` and follow
+  // extrinsicStress from there; pre-inserted (intrinsic) ones follow jointStress from closed.
+  bool on_demand = false;
+  FacetStrength strength;        // on demand: the nominal strengths (times the facet's factor)
+  ExtrinsicMaterial extrinsic;   // on demand: G_I, G_II, softening
+  double stiffness_penalty = 0;  // Pa, on demand: k h, the activated joint's slope times its
+                                 // length (the contact penalty over max(1, beta^2))
 };
 
 // Joints as structure-of-arrays. Nodes 0, 1 lie on side A along the edge (A's counter-clockwise
@@ -55,11 +63,18 @@ struct JointState {
                                         // released (faces apart: general contact only) [n]
   std::vector<std::uint8_t> mode;       // JointMode of the last damage growth (or the break) [n]
   std::vector<double> break_time;       // s, -1 while intact [n]
+  // On-demand joints: the facet each one opened on (index into the model's facets) and what it
+  // keeps of its activation [n]; empty for pre-inserted joints.
+  std::vector<std::int32_t> facet;
+  std::vector<ActivatedJoint> activation;
 
   std::size_t count() const { return length0.size(); }
   // Sizes every per-joint array for n joints (nodes, elements, material, length0 set by the
   // caller afterwards) and sets the rest to the intact state.
   void resize(std::size_t n);
+  // Appends one intact joint (nodes, elements, material, length0 and the on-demand arrays set by
+  // the caller afterwards); keeps viscous_force's size in step when it is in use.
+  void append();
 };
 
 struct JointForceParams {

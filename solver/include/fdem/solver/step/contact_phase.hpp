@@ -43,8 +43,9 @@ class ContactPhase {
   void accumulateImpact(const SolverModel& model, const ContactPhaseParams& p);
   // Buffer use since the last detection: twice the largest distance a node moved.
   void addMotion(double distance) { motion_since_detection_ += distance; }
-  // Nodes were added (crack faces split): they have no contact until the next detection.
-  void resizeNodes(std::size_t node_count) { contact_slot_.resize(node_count, -1); }
+  // Nodes were added and elements renumbered (crack faces split): the couples stay, their nodes'
+  // slots are assigned again.
+  void nodesChanged(const SolverModel& model);
 
   // Per node: its slot in slotForces(), -1 without contact.
   std::span<const std::int32_t> slots() const { return contact_slot_; }

@@ -1,11 +1,16 @@
-// The fracture phase of a step: the joints' forces (fracture/joints.cpp) and their energies in
-// the ledger, and the release of broken joints whose faces parted to general contact.
+// The fracture phase of a step: on demand, the facets whose traction reached the strength open
+// into joints (nodes duplicated where the cracks cut the mesh); then the joints' forces
+// (fracture/joints.cpp) and their energies in the ledger, and the release of broken joints whose
+// faces parted to general contact.
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <span>
+#include <vector>
 
 #include "fdem/solver/energy.hpp"
+#include "fdem/solver/fracture/facets.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/parallel.hpp"
 
@@ -14,6 +19,17 @@ namespace fdem::solver {
 class FracturePhase {
  public:
   explicit FracturePhase(const SolverModel& model);
+  ~FracturePhase();
+  FracturePhase(FracturePhase&&) noexcept;
+
+  // On demand: opens every facet whose traction (from the element stresses at t, PHYSICS.md
+  // section 4b) reached its strength, duplicates the nodes its cut separates (appended to the
+  // model's node arrays, masses re-lumped), and appends its joint in the activation state, whose
+  // energy the ledger books. Returns true when nodes were added (newNodeSources() says what they
+  // copy).
+  bool activate(SolverModel& model, EnergyLedger& ledger, PhaseTimers* timers);
+  // The nodes the last activate() added copy these, in order.
+  std::span<const std::int32_t> newNodeSources() const { return new_node_source_; }
 
   // Joint forces at the model's positions, their work over the step from x_prev, the joints'
   // stored, dissipated and friction energies. Returns true when a joint was released this pass
@@ -22,9 +38,21 @@ class FracturePhase {
                      EnergyLedger& ledger, PhaseTimers* timers);
 
   std::size_t brokenJoints() const { return broken_joints_; }
+  std::size_t activatedJoints() const { return activated_joints_; }
 
  private:
+  void openFacets(SolverModel& model, EnergyLedger& ledger);
+
   std::size_t broken_joints_ = 0;
+  std::size_t activated_joints_ = 0;
+  std::unique_ptr<CrackSplitter<TriangleTraits>> splitter_;  // on demand only
+  // Scratch of activate(): per facet block the facets that activate and their tractions, then
+  // all of them in facet order; what the split added.
+  std::vector<std::vector<std::int32_t>> block_facets_;
+  std::vector<std::vector<double>> block_tractions_;
+  std::vector<std::int32_t> activated_;
+  std::vector<double> tractions_;
+  std::vector<std::int32_t> new_node_source_, touched_;
 };
 
 }  // namespace fdem::solver

@@ -1,0 +1,69 @@
+// Pointwise law of on-demand (extrinsic) fracture (PHYSICS.md section 4b, docs/theory.md
+// "On-demand fracture"): when a facet's traction reaches the strength, and the cohesive law the
+// new joint follows from the traction it carried down to zero. Values in, values out.
+#pragma once
+
+#include "fdem/solver/kernels/joint_law.hpp"
+
+namespace fdem::solver {
+
+// Strength of a facet between two elements (one material pair), scaled per facet by its Weibull
+// factor.
+struct FacetStrength {
+  double tensile = 0;   // Pa, f_t
+  double cohesion = 0;  // Pa, c: shear strength at zero normal stress
+  double friction = 0;  // -, mu_i of Mohr-Coulomb under compression
+};
+
+// How far a facet's traction is towards activation: >= 1 activates. Tension (t_n > 0):
+// sqrt(t_n^2 + (t_s / beta)^2) / f_t with beta = c / f_t (Camacho-Ortiz's effective traction);
+// compression: |t_s| / (c + mu_i |t_n|) (Mohr-Coulomb).
+double activationLoad(double normal_traction, double shear_traction, const FacetStrength& s);
+
+// What an activated joint keeps of its activation (per joint; uniform along a facet, whose
+// elements have constant stress). The law runs on the shifted separations o + opening_offset,
+// s + sliding_offset, which put the activation state exactly where the law carries the
+// activation traction, so the joint starts with the force the continuum had.
+struct ActivatedJoint {
+  double opening_offset = 0;    // m, t_n0 / k (negative when activated in compression)
+  double sliding_offset = 0;    // m, t_s0 / (k beta^2)
+  double strength = 0;          // Pa, t_c: the effective traction at activation
+  double critical_opening = 0;  // m, delta_c = G / (I_z t_c): the softening's length
+  double stiffness = 0;         // Pa/m, k: the slope about the activation state
+  double beta = 1;              // -, c / f_t, the weight of sliding in the effective opening
+  double fracture_energy = 0;   // J/m^2, G fixed at activation by the mode mixity
+};
+
+// The fracture energies and softening of a joint material, and its stiffness k about the
+// activation state (bounded by the contact penalty so that activated joints never shorten the
+// stable step).
+struct ExtrinsicMaterial {
+  double G_I = 0, G_II = 0;  // J/m^2
+  SofteningKind softening = SofteningKind::Munjiza;
+};
+
+// The activation record of a facet that carried (t_n0, t_s0) when it activated: t_c =
+// sqrt(<t_n0>^2 + (t_s0 / beta)^2), the mixity m = (t_s0 / beta)^2 / t_c^2 (1 under compression)
+// sets G = (1 - m) G_I + m G_II, delta_c = G / (I_z t_c).
+ActivatedJoint activateJoint(double normal_traction, double shear_traction, double beta,
+                             double stiffness, const ExtrinsicMaterial& m);
+
+// The law at one integration point: o, s the raw opening and sliding (m), damage_max the point's
+// history. With o^ = o + o_0, s^ = s + s_0 and the effective opening d = sqrt(<o^>^2 +
+// beta^2 s^2), d_0 = t_c / k the activation state's:
+//   damage   D = max(damage_max, (d - d_0) / delta_c), at most 1;
+//   envelope t = t_c z(D) once d reaches d_D = d_0 + D delta_c, and t d / d_D below it (unloading
+//            and reloading run straight to d = 0: elastic at fixed D, slope at most k);
+//   stresses sigma = t <o^> / d + k min(o^, 0), tau = t beta^2 s^ / d;
+//   broken   (D >= 1): sigma = k min(o^, 0) only.
+// A full separation from activation dissipates G (plus the activation state's own energy, which
+// the ledger books when the joint starts: extrinsicStoredEnergy(0, 0, 0, a)).
+JointPointResult extrinsicStress(double opening, double sliding, double damage_max,
+                                 const ActivatedJoint& a, SofteningKind softening);
+
+// Energy per unit area stored at fixed D (the potential of extrinsicStress's stresses):
+// k <-o^>^2 / 2 + t_c z(D) d^2 / (2 d_D); when broken only the first term.
+double extrinsicStoredEnergy(double opening, double sliding, double damage, const ActivatedJoint& a,
+                             SofteningKind softening);
+
+}  // namespace fdem::solver

@@ -1,0 +1,95 @@
+// On-demand fracture's activation criterion and cohesive law (docs/theory.md, "On-demand
+// fracture").
+#include "fdem/solver/kernels/extrinsic_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fdem::solver {
+
+double activationLoad(double normal_traction, double shear_traction, const FacetStrength& s) {
+  if (normal_traction > 0.0) {
+    const double beta = s.cohesion / s.tensile;
+    const double shear = shear_traction / beta;
+    return std::sqrt(normal_traction * normal_traction + shear * shear) / s.tensile;
+  }
+  return std::abs(shear_traction) / (s.cohesion + s.friction * -normal_traction);
+}
+
+ActivatedJoint activateJoint(double normal_traction, double shear_traction, double beta,
+                             double stiffness, const ExtrinsicMaterial& m) {
+  ActivatedJoint a;
+  a.beta = beta;
+  a.stiffness = stiffness;
+  const double normal = std::max(normal_traction, 0.0);
+  const double shear = shear_traction / beta;
+  a.strength = std::sqrt(normal * normal + shear * shear);
+  const double mixity = a.strength > 0.0 ? shear * shear / (a.strength * a.strength) : 1.0;
+  a.fracture_energy = (1.0 - mixity) * m.G_I + mixity * m.G_II;
+  a.critical_opening =
+      a.strength > 0.0 ? a.fracture_energy / (softeningIntegral(m.softening) * a.strength) : 0.0;
+  a.opening_offset = normal_traction / stiffness;
+  a.sliding_offset = shear_traction / (stiffness * beta * beta);
+  return a;
+}
+
+namespace {
+struct Shifted {
+  double o, s, open, effective;  // o^, s^, <o^>, d
+};
+Shifted shifted(double opening, double sliding, const ActivatedJoint& a) {
+  Shifted q;
+  q.o = opening + a.opening_offset;
+  q.s = sliding + a.sliding_offset;
+  q.open = std::max(q.o, 0.0);
+  const double bs = a.beta * q.s;
+  q.effective = std::sqrt(q.open * q.open + bs * bs);
+  return q;
+}
+}  // namespace
+
+JointPointResult extrinsicStress(double opening, double sliding, double damage_max,
+                                 const ActivatedJoint& a, SofteningKind curve) {
+  const Shifted q = shifted(opening, sliding, a);
+  JointPointResult r;
+  const double compression = a.stiffness * std::min(q.o, 0.0);
+  const double initial = a.strength / a.stiffness;  // d_0
+  double damage = std::max(damage_max, 0.0);
+  if (damage < 1.0 && a.critical_opening > 0.0)
+    damage = std::max(damage, (q.effective - initial) / a.critical_opening);
+  if (!(a.critical_opening > 0.0)) damage = 1.0;  // no strength: nothing holds
+  r.damage = std::min(damage, 1.0);
+  r.broken = r.damage >= 1.0;
+  r.sigma = compression;
+  if (!r.broken && q.effective > 0.0) {
+    const double envelope = a.strength * softening(curve, r.damage);
+    const double reach = initial + r.damage * a.critical_opening;  // d_D
+    const double t = q.effective >= reach ? envelope : envelope * q.effective / reach;
+    r.sigma += t * q.open / q.effective;
+    r.tau = t * a.beta * a.beta * q.s / q.effective;
+  }
+  r.energy = extrinsicStoredEnergy(opening, sliding, r.damage, a, curve);
+  const double normal_share = q.open * q.open;
+  const double shear_share = a.beta * a.beta * q.s * q.s;
+  const double total = normal_share + shear_share;
+  if (total > 0.0) {
+    r.mode = normal_share >= 0.9 * total  ? JointMode::I
+             : shear_share >= 0.9 * total ? JointMode::II
+                                          : JointMode::Mixed;
+  }
+  return r;
+}
+
+double extrinsicStoredEnergy(double opening, double sliding, double damage, const ActivatedJoint& a,
+                             SofteningKind curve) {
+  const Shifted q = shifted(opening, sliding, a);
+  const double closed = std::min(q.o, 0.0);
+  double energy = 0.5 * a.stiffness * closed * closed;
+  if (damage < 1.0 && a.strength > 0.0) {
+    const double reach = a.strength / a.stiffness + damage * a.critical_opening;
+    energy += 0.5 * a.strength * softening(curve, damage) * q.effective * q.effective / reach;
+  }
+  return energy;
+}
+
+}  // namespace fdem::solver
