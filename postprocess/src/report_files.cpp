@@ -43,6 +43,62 @@ json timeOrNull(double t) {
   return t >= 0 ? json(t) : json(nullptr);
 }
 
+json positiveOrNull(double v) {
+  return v > 0 ? json(v) : json(nullptr);
+}
+
+json pathJson(const CrackPath& path, double rayleigh_speed) {
+  if (!path.valid) return nullptr;
+  return {
+      {"speed", path.speed},
+      // null when there is no Rayleigh speed to compare with
+      {"above_rayleigh", rayleigh_speed > 0 ? json(path.speed > rayleigh_speed) : json(nullptr)},
+      {"joints", path.joints},
+      {"timed_joints", path.timed_joints},
+      {"length", path.length},
+      {"first_time", path.first_time},
+      {"last_time", path.last_time},
+      {"start", {path.start[0], path.start[1]}},
+      {"tip", {path.tip[0], path.tip[1]}},
+      {"polylines", path.polylines}};
+}
+
+// A path may run through many polylines: report.md names the first and last few, report.json
+// has them all.
+std::string listOf(const std::vector<std::size_t>& values) {
+  constexpr std::size_t kEnds = 3;
+  std::string out;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (values.size() > 2 * kEnds + 1 && i >= kEnds && i + kEnds < values.size()) {
+      if (i == kEnds) out += ", …";
+      continue;
+    }
+    out += (out.empty() ? "" : ", ") + std::to_string(values[i]);
+  }
+  return out;
+}
+
+// The report.md line (and report.json warning) of a ply whose fastest path is above c_R: the
+// figure is said to be no crack speed, never given as one.
+std::string rayleighWarning(const PlyInfo& ply) {
+  const CrackPath& p = ply.fastest_path;
+  return fmt::format(
+      "a path of {} joints ({} mm, polylines {} of cracks.csv) fits {} m/s, faster than the "
+      "Rayleigh speed (c_R = {} m/s): not physical, a sign of simultaneous nucleation or a "
+      "numerical artefact, not a crack speed ({} of {} measured paths are above c_R)",
+      p.timed_joints, num(1e3 * p.length), listOf(p.polylines), num(p.speed),
+      num(ply.rayleigh_speed), ply.paths_above_rayleigh, ply.measured_paths);
+}
+
+// The layer's Rayleigh speed for a polyline of cracks.csv (0 for interfaces, which lie between
+// two materials, and for layers without one).
+double rayleighOfPolyline(const RunAnalysis& a, const CrackPolyline& line) {
+  if (line.kind == kJointKindInterface || line.layer < 0 ||
+      static_cast<std::size_t>(line.layer) >= a.plies.size())
+    return 0.0;
+  return a.plies[static_cast<std::size_t>(line.layer)].rayleigh_speed;
+}
+
 }  // namespace
 
 std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& pictures,
@@ -51,6 +107,7 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   report["fdem_version"] = FDEM_VERSION;
   report["results"] = a.results.string();
   report["dimension"] = 2;
+  report["formulation"] = a.formulation.empty() ? json(nullptr) : json(a.formulation);
   report["frames"] = {
       {"count", a.frame_count}, {"first_time", a.first_time}, {"last_time", a.last_time}};
   report["scene_used"] = a.scene_used;
@@ -88,13 +145,27 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   report["plies"] = plies;
 
   json length_per_ply = json::object(), first_crack = json::object(), front = json::object();
+  json path_speed = json::object(), speed_warnings = json::array();
   for (const PlyInfo& ply : a.plies) {
     length_per_ply[ply.name] = ply.crack_length;
     first_crack[ply.name] = timeOrNull(ply.first_crack_time);
-    front[ply.name] = {{"speed", ply.front_speed},
-                       {"final_radius", ply.front_radius.empty() ? 0.0 : ply.front_radius.back()},
+    front[ply.name] = {{"final_radius", ply.front_radius.empty() ? 0.0 : ply.front_radius.back()},
                        {"time", ply.front_time},
                        {"radius", ply.front_radius}};
+    const bool compared = ply.rayleigh_speed > 0;
+    path_speed[ply.name] = {
+        {"connected_cracks", ply.connected_cracks},
+        {"measured_paths", ply.measured_paths},
+        {"min_joints", a.path_min_joints},
+        {"shear_speed", positiveOrNull(ply.shear_speed)},
+        {"rayleigh_speed", positiveOrNull(ply.rayleigh_speed)},
+        {"rayleigh_note", ply.rayleigh_note},
+        {"paths_above_rayleigh", compared ? json(ply.paths_above_rayleigh) : json(nullptr)},
+        {"above_rayleigh", compared ? json(ply.fastestAboveRayleigh()) : json(nullptr)},
+        {"fastest", pathJson(ply.fastest_path, ply.rayleigh_speed)},
+        {"fastest_below_rayleigh", pathJson(ply.fastest_path_below_rayleigh, ply.rayleigh_speed)}};
+    if (ply.fastestAboveRayleigh())
+      speed_warnings.push_back(fmt::format("{}: {}", ply.name, rayleighWarning(ply)));
   }
   json length_per_class = json::object();
   for (auto c : allClasses()) length_per_class[std::string(crackClassName(c))] = classLength(a, c);
@@ -108,12 +179,18 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
                       {"total_length", a.network.total_length},
                       {"crack_length_per_ply", length_per_ply},
                       {"length_per_class", length_per_class},
-                      {"front", front}};
+                      {"front", front},
+                      {"path_speed", path_speed},
+                      {"speed_warnings", speed_warnings}};
 
   report["cone"] = {
       {"found", a.cone.found()},
       {"verdict", a.cone.found() ? "cone" : "no cone"},
-      {"reference_angle_deg", a.cone_reference_deg},
+      // null in 2D unless the scene gives a 2D reference: the 22° cone is a 3D result
+      {"reference_angle_deg",
+       a.cone_reference_applies ? json(a.cone_reference_deg) : json(nullptr)},
+      {"reference_note",
+       a.cone_reference_applies ? "the scene's post.cone_reference_angle" : kNo2dConeReference},
       {"mean_angle_deg", a.cone.found() ? json(a.cone.meanAngleDeg()) : json(nullptr)},
       {"left", flankJson(a.cone.left)},
       {"right", flankJson(a.cone.right)}};
@@ -252,13 +329,50 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   picture("ply_energy.png");
 
   md +=
-      "## Cracks\n\n| ply | glass | crack length (m) | first crack (s) | front speed (m/s) |\n"
-      "|---|---|---|---|---|\n";
-  for (const PlyInfo& ply : a.plies)
-    md += fmt::format("| {} | {} | {} | {} | {} |\n", ply.name, ply.glass ? "yes" : "no",
+      "## Cracks\n\n| ply | glass | crack length (m) | first crack (s) | fastest path speed (m/s) "
+      "| c_R (m/s) |\n|---|---|---|---|---|---|\n";
+  for (const PlyInfo& ply : a.plies) {
+    // The speed column holds only speeds a crack can have: at or below c_R, or not compared.
+    const CrackPath& shown =
+        ply.rayleigh_speed > 0 ? ply.fastest_path_below_rayleigh : ply.fastest_path;
+    std::string speed = shown.valid ? num(shown.speed) : "—";
+    if (ply.fastestAboveRayleigh()) speed += " (a faster path is flagged below)";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", ply.name, ply.glass ? "yes" : "no",
                       num(ply.crack_length),
-                      ply.first_crack_time >= 0 ? num(ply.first_crack_time) : "—",
-                      ply.front_time.size() > 1 ? num(ply.front_speed) : "—");
+                      ply.first_crack_time >= 0 ? num(ply.first_crack_time) : "—", speed,
+                      ply.rayleigh_speed > 0 ? num(ply.rayleigh_speed) : "—");
+  }
+  md += fmt::format(
+      "\nCrack speeds are measured along connected crack paths: from a crack's first broken "
+      "joint, the shortest way through its joints to each tip, the least-squares slope of arc "
+      "length on break time over paths with at least {} joints that have a break time. A crack "
+      "that nucleates elsewhere is another crack, not a fast front.\n\n",
+      a.path_min_joints);
+  for (const PlyInfo& ply : a.plies) {
+    if (ply.connected_cracks == 0) continue;
+    const CrackPath& shown =
+        ply.rayleigh_speed > 0 ? ply.fastest_path_below_rayleigh : ply.fastest_path;
+    std::string line = fmt::format("- {} (connected cracks: {}, measured paths: {})", ply.name,
+                                   ply.connected_cracks, ply.measured_paths);
+    if (shown.valid)
+      line += fmt::format(
+          ": fastest path{} {} m/s{} over {} joints, {} mm from ({}, {}) mm to ({}, {}) mm, "
+          "t = {} … {} s, cracks.csv polylines {}",
+          ply.rayleigh_speed > 0 ? " at or below c_R" : "", num(shown.speed),
+          ply.rayleigh_speed > 0 ? fmt::format(" ({:.2f} c_R)", shown.speed / ply.rayleigh_speed)
+                                 : "",
+          shown.timed_joints, num(1e3 * shown.length), num(1e3 * shown.start[0]),
+          num(1e3 * shown.start[1]), num(1e3 * shown.tip[0]), num(1e3 * shown.tip[1]),
+          num(shown.first_time), num(shown.last_time), listOf(shown.polylines));
+    else
+      line += ": no path with a sustained speed";
+    if (!(ply.rayleigh_speed > 0) && !ply.rayleigh_note.empty())
+      line += fmt::format(" (not compared with the Rayleigh speed: {})", ply.rayleigh_note);
+    md += line + "\n";
+  }
+  for (const PlyInfo& ply : a.plies)
+    if (ply.fastestAboveRayleigh())
+      md += fmt::format("- **Warning** ({}): {}\n", ply.name, rayleighWarning(ply));
   md += fmt::format(
       "\n{} polylines, {} branch points, {} end points.\n\n| class | length (m) |\n"
       "|---|---|\n",
@@ -270,17 +384,26 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
   picture("cracks.png");
 
   md += "## Hertzian cone\n\n";
+  // A 2D section is compared with no cone angle but a 2D reference the scene gives.
+  const std::string reference =
+      a.cone_reference_applies
+          ? fmt::format("reference {}° (the scene's post.cone_reference_angle)",
+                        num(a.cone_reference_deg))
+          : std::string(kNo2dConeReference);
   if (!a.cone.found()) {
-    md += fmt::format("No cone (reference angle {}°).\n\n", num(a.cone_reference_deg));
+    md += fmt::format("No cone ({}).\n\n", reference);
   } else {
+    md += fmt::format("Angle reference: {}.\n\n", reference);
     for (const auto* flank : {&a.cone.left, &a.cone.right})
       if (*flank)
         md += fmt::format(
-            "- {} flank: {}° to the surface (reference {}°), starts at r = {} m, "
+            "- {} flank: {}° to the surface{}, starts at r = {} m, "
             "depth {} m, base radius {} m, rms residual {} m\n",
             (*flank)->side < 0 ? "left" : "right", num((*flank)->angle_deg),
-            num(a.cone_reference_deg), num((*flank)->start_radius), num((*flank)->depth),
-            num((*flank)->base_radius), num((*flank)->rms_residual));
+            a.cone_reference_applies ? fmt::format(" (reference {}°)", num(a.cone_reference_deg))
+                                     : "",
+            num((*flank)->start_radius), num((*flank)->depth), num((*flank)->base_radius),
+            num((*flank)->rms_residual));
     if ((a.cone.left && a.cone.left->follows_mesh_lines) ||
         (a.cone.right && a.cone.right->follows_mesh_lines))
       md +=
@@ -331,15 +454,19 @@ std::string fragmentsCsv(const RunAnalysis& a) {
 std::string cracksCsv(const RunAnalysis& a) {
   std::string csv =
       "polyline,ply,kind,class,length,angle_to_surface_deg,initiation_time,initiation_x,"
-      "initiation_y,start_x,start_y,end_x,end_y,segments,closed,speed\n";
+      "initiation_y,start_x,start_y,end_x,end_y,segments,closed,speed,above_rayleigh\n";
   for (std::size_t i = 0; i < a.network.polylines.size(); ++i) {
     const auto& l = a.network.polylines[i];
+    const double c_r = rayleighOfPolyline(a, l);
+    // Empty when there is no Rayleigh speed to compare with.
+    const std::string flag = c_r > 0 ? (a.polyline_speed[i] > c_r ? "1" : "0") : "";
     csv += fmt::format(
-        "{},{},{},{},{:.9g},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.6g}\n",
+        "{},{},{},{},{:.9g},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.6g},{}"
+        "\n",
         i, l.layer, l.kind, crackClassName(a.classes.of_polyline[i]), l.length,
         l.angle_to_surface_deg, l.initiation_time, l.initiation_point[0], l.initiation_point[1],
         l.points.front()[0], l.points.front()[1], l.points.back()[0], l.points.back()[1],
-        l.segments.size(), int(l.closed), a.polyline_speed[i]);
+        l.segments.size(), int(l.closed), a.polyline_speed[i], flag);
   }
   return csv;
 }

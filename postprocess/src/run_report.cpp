@@ -66,23 +66,6 @@ DensityFallback densitiesOfScene(const Scene& scene) {
   return fallback;
 }
 
-double leastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() < 2 || x.front() == x.back()) return 0.0;
-  double mean_x = 0, mean_y = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    mean_x += x[i];
-    mean_y += y[i];
-  }
-  mean_x /= static_cast<double>(x.size());
-  mean_y /= static_cast<double>(x.size());
-  double covariance = 0, variance = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    covariance += (x[i] - mean_x) * (y[i] - mean_y);
-    variance += (x[i] - mean_x) * (x[i] - mean_x);
-  }
-  return variance > 0 ? covariance / variance : 0.0;
-}
-
 // Seconds since the last call (the first: since construction).
 class PhaseClock {
  public:
@@ -386,7 +369,8 @@ void analyseCracks(RunAnalysis& a, const RunAnalysisParams& params) {
     if (layer_kind.second == kJointKindCrack && layer_kind.first >= 0 &&
         static_cast<std::size_t>(layer_kind.first) < a.plies.size())
       a.plies[static_cast<std::size_t>(layer_kind.first)].crack_length += length;
-  // Crack fronts: the farthest broken crack joint from the impact point, in break-time order.
+  // How far the cracks reached: the farthest broken crack joint from the impact point, in
+  // break-time order (an extent, not a speed: it mixes disconnected cracks).
   std::vector<std::vector<std::pair<double, double>>> by_ply(a.plies.size());
   for (const auto& s : a.broken) {
     if (s.kind != kJointKindCrack || s.layer < 0 ||
@@ -408,8 +392,32 @@ void analyseCracks(RunAnalysis& a, const RunAnalysisParams& params) {
         ply.front_radius.push_back(r);
       }
     if (!samples.empty()) ply.first_crack_time = samples.front().first;
-    ply.front_speed = leastSquaresSlope(ply.front_time, ply.front_radius);
   }
+  // Speeds along connected crack paths only (crack_speed.hpp): a crack that nucleates far away
+  // is another crack, not a fast front. The ply's Rayleigh speed separates the paths that could
+  // be a running crack from those that cannot.
+  a.path_min_joints = params.crack_paths.min_joints;
+  for (std::size_t p = 0; p < a.plies.size(); ++p)
+    measurePlyCrackSpeeds(a.plies[p], static_cast<int>(p), a.network, a.broken, params.crack_paths);
+}
+
+// The ply's wave speeds from its scene material, for the run's formulation.
+void plyWaveSpeeds(PlyInfo& ply, const Material& m, Formulation formulation) {
+  if (m.model == MaterialModel::Rigid) {
+    ply.rayleigh_note = fmt::format("material {} is rigid: no Rayleigh speed", m.name);
+    return;
+  }
+  const double mu = m.mu(), lambda = m.lambda();
+  // ν from the Lamé constants, so that a viscoelastic material's instantaneous moduli count.
+  double nu = lambda / (2.0 * (lambda + mu));
+  if (formulation == Formulation::PlaneStress) nu = planeStressPoissonRatio(nu);
+  ply.shear_speed = shearWaveSpeed(mu, m.density);
+  ply.rayleigh_speed = rayleighSpeed(mu, nu, m.density);
+  if (!(ply.rayleigh_speed > 0))
+    ply.rayleigh_note = fmt::format(
+        "material {} (shear modulus {} Pa, Poisson ratio {}, density {} kg/m³) has no Rayleigh "
+        "speed",
+        m.name, mu, nu, m.density);
 }
 
 void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
@@ -438,6 +446,34 @@ void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
 }
 
 }  // namespace
+
+void measurePlyCrackSpeeds(PlyInfo& ply, int layer, const CrackNetwork& network,
+                           std::span<const CrackSegment> segments, const CrackPathParams& params) {
+  CrackPathParams path_params = params;
+  if (ply.rayleigh_speed > 0) path_params.speed_limit = ply.rayleigh_speed;
+  ply.connected_cracks = ply.measured_paths = ply.paths_above_rayleigh = 0;
+  ply.fastest_path = ply.fastest_path_below_rayleigh = CrackPath{};
+  for (const ConnectedCrack& crack : connectedCrackSpeeds(network, segments, layer, path_params)) {
+    ++ply.connected_cracks;
+    ply.measured_paths += crack.paths;
+    ply.paths_above_rayleigh += crack.paths_above_limit;
+    if (crack.fastest.valid &&
+        (!ply.fastest_path.valid || crack.fastest.speed > ply.fastest_path.speed))
+      ply.fastest_path = crack.fastest;
+    if (crack.fastest_within_limit.valid &&
+        (!ply.fastest_path_below_rayleigh.valid ||
+         crack.fastest_within_limit.speed > ply.fastest_path_below_rayleigh.speed))
+      ply.fastest_path_below_rayleigh = crack.fastest_within_limit;
+  }
+  // Without a Rayleigh speed nothing is above it: the "below" path would be the fastest one
+  // under another name, so it stays empty.
+  if (!(ply.rayleigh_speed > 0)) ply.fastest_path_below_rayleigh = CrackPath{};
+}
+
+bool coneReferenceApplies2d(double reference_deg) {
+  // The scene's default is the 3D value; only a reference other than it is a 2D one.
+  return reference_deg > 0 && std::abs(reference_deg - kHertzCone3dDeg) > 1e-6;
+}
 
 RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params) {
   std::error_code ec;
@@ -503,9 +539,34 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
     ply.glass = ply.density >= kGlassDensityThreshold;
     a.impact.plies.push_back(ply.bounds);
   }
+  if (scene) {
+    switch (scene->geometry.formulation) {
+      case Formulation::PlaneStrain:
+        a.formulation = "plane_strain";
+        break;
+      case Formulation::PlaneStress:
+        a.formulation = "plane_stress";
+        break;
+      case Formulation::Solid:
+        a.formulation = "solid";
+        break;
+    }
+  }
+  for (PlyInfo& ply : a.plies) {
+    if (a.scene_used)
+      plyWaveSpeeds(ply, scene->material(ply.material), scene->geometry.formulation);
+    else
+      // The results hold densities only; E and ν are the scene's.
+      ply.rayleigh_note =
+          scene ? "the scene's plies do not match the results', so the ply's material (E, ν) is "
+                  "unknown: no Rayleigh speed, crack speeds not compared with it"
+                : "the ply's material (E, ν) is not in the results and no scene was found: no "
+                  "Rayleigh speed, crack speeds not compared with it";
+  }
   a.cone_reference_deg = scene && scene->post.cone_reference_angle > 0
                              ? scene->post.cone_reference_angle * 180.0 / std::numbers::pi
                              : params.cone_reference_deg;
+  a.cone_reference_applies = coneReferenceApplies2d(a.cone_reference_deg);
   a.histogram_bins =
       scene && scene->post.histogram_bins > 0 ? scene->post.histogram_bins : params.histogram_bins;
   a.render = !scene || scene->post.render;

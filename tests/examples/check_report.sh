@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Checks a `fdem post` report of a fracturing laminate run: report.json's keys and the values that
 # could go wrong (crack length in the outer ply, fragments, mass conservation, contact force,
-# deflection, energies, crack front), the CSV headers, and that every picture is a rendered PNG
+# deflection, energies, crack path speeds against c_R, the cone's reference), the CSV headers, and that every picture is a rendered PNG
 # shown in report.md.
 # With POST_EXPECT_CONE=1 the report must name a cone whose flanks are measured (not along mesh
 # lines); POST_CRACKED_PLIES="outer inner" names plies that must have cracks.
@@ -24,7 +24,11 @@ if not c["crack_length_per_ply"][outer] > 0: fail.append(f"no crack length in {o
 for k in ["polylines", "branch_points", "total_length", "length_per_class"]: c[k]
 cone = r["cone"]
 if cone["verdict"] not in ("cone", "no cone"): fail.append("cone verdict")
-if cone["reference_angle_deg"] <= 0: fail.append("cone reference angle")
+# A 2D section is not compared with the 3D 22-degree cone (only with a 2D reference of the scene's).
+ref = cone["reference_angle_deg"]
+if ref is None:
+    if "no established 2D reference" not in cone["reference_note"]: fail.append("cone reference note")
+elif ref <= 0 or abs(ref - 22) < 1e-6: fail.append(f"cone reference angle {ref}")
 f = r["fragments"]
 min_pieces = int(os.environ.get("POST_MIN_GLASS_PIECES", "2"))
 if not f["glass_pieces"] >= min_pieces: fail.append(f"{f['glass_pieces']} glass pieces, expected >= {min_pieces}")
@@ -65,7 +69,18 @@ if sorted(strain) != sorted(p["name"] for p in r["plies"]) or not all(v["max"] >
 if not s["impactor_mass"] > 0 or not s["energy"]["absorbed"] > 0: fail.append("impactor energy")
 if not abs(s["energy"]["glass_fracture"] - s["energy"]["fracture"]) <= 0.05 * s["energy"]["fracture"]:
     fail.append(f"glass fracture {s['energy']['glass_fracture']} vs ledger {s['energy']['fracture']}")
-if not c["front"][outer]["speed"] > 0: fail.append("no crack-front speed in the outer ply")
+# Crack speed along connected paths, compared with the ply's Rayleigh speed (the scene is there);
+# a path above c_R is a warning, never the table's speed.
+ps = c["path_speed"][outer]
+if not ps["measured_paths"] >= 1 or ps["fastest"] is None: fail.append(f"no crack path speed in the outer ply {ps}")
+if not (ps["rayleigh_speed"] or 0) > 0: fail.append("no Rayleigh speed for the outer ply")
+elif ps["above_rayleigh"]:
+    if not any(w.startswith(f"{outer}:") for w in c["speed_warnings"]): fail.append("no warning for a path above c_R")
+    if f"**Warning** ({outer})" not in md: fail.append("report.md does not flag the path above c_R")
+if ps["fastest_below_rayleigh"] and not ps["fastest_below_rayleigh"]["speed"] <= ps["rayleigh_speed"]:
+    fail.append("the speed below c_R is above it")
+if "speed" in c["front"][outer]: fail.append("front speed (mixes disconnected cracks) is back")
+if "(reference 22" in md: fail.append("report.md compares the 2D cone with the 3D 22-degree cone")
 if c["configuration"] != "reference": fail.append("cracks not measured in the reference configuration")
 if os.environ.get("POST_EXPECT_CONE") == "1":
     if not cone["found"]: fail.append("no cone")

@@ -5,21 +5,33 @@
 
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "fdem/postprocess/cone.hpp"
 #include "fdem/postprocess/crack_network.hpp"
+#include "fdem/postprocess/crack_speed.hpp"
 #include "fdem/postprocess/fragments.hpp"
 #include "fdem/postprocess/results_dir.hpp"
 
 namespace fdem::postprocess {
 
+// The Hertzian cone angle to the surface of soda-lime glass, ≈ 22°: a 3D (axisymmetric) result of
+// a sphere pressed into a half-space. A 2D section (plane strain: a cylinder pressed into a
+// half-space) has no established cone angle, so a 2D report compares its cone with a reference
+// only when the scene's post.cone_reference_angle gives another value (a 2D reference of its own).
+inline constexpr double kHertzCone3dDeg = 22.0;
+inline constexpr const char* kNo2dConeReference =
+    "no established 2D reference; the 22° cone is a 3D/axisymmetric result";
+bool coneReferenceApplies2d(double reference_deg);
+
 struct RunAnalysisParams {
   ClassificationParams classification;
   ConeTraceParams cone;
+  CrackPathParams crack_paths;  // speed_limit is set per ply (its Rayleigh speed)
   // Used when the run's scene does not give post.cone_reference_angle.
-  double cone_reference_deg = 22.0;
+  double cone_reference_deg = kHertzCone3dDeg;
   int histogram_bins = 20;  // used when the scene does not give post.histogram_bins
 };
 
@@ -36,11 +48,27 @@ struct PlyInfo {
   double density = 0;            // kg/m³
   double crack_length = 0;       // m, broken joints of kind crack in the ply
   double first_crack_time = -1;  // s, −1 when the ply did not crack
-  // The crack front of the ply: the largest distance from the impact point of the crack joints
-  // broken by each time (one sample per broken joint, ascending in time), and its growth speed
-  // (least-squares slope over the samples; 0 when fewer than two distinct times).
+  // How far the ply's cracks reached: the largest distance from the impact point of the crack
+  // joints broken by each time (a sample whenever it grows, ascending in time). No speed: the
+  // farthest joint jumps to a crack that nucleates farther away, which mixes disconnected cracks.
   std::vector<double> front_time, front_radius;
-  double front_speed = 0;
+  // Wave speeds of the ply's material (m/s; the Rayleigh speed for the run's formulation,
+  // crack_speed.hpp); 0 without the scene's material data (E, ν, ρ), and then rayleigh_note says
+  // why and no speed is compared.
+  double shear_speed = 0;
+  double rayleigh_speed = 0;
+  std::string rayleigh_note;
+  // Crack speed along the ply's connected cracks (connectedCrackSpeeds): the fastest sustained
+  // path, and the fastest at or below rayleigh_speed. A path faster than rayleigh_speed is not a
+  // crack speed (simultaneous nucleation along it, or a numerical artefact): it is flagged.
+  std::size_t connected_cracks = 0;
+  std::size_t measured_paths = 0;
+  std::size_t paths_above_rayleigh = 0;
+  CrackPath fastest_path;
+  CrackPath fastest_path_below_rayleigh;
+  bool fastestAboveRayleigh() const {
+    return fastest_path.valid && rayleigh_speed > 0 && fastest_path.speed > rayleigh_speed;
+  }
   double fracture_energy = 0;  // J/m, released by the ply's crack joints
   // Strain energy stored in the ply's elements, per frame (frames with `strain_energy`; empty
   // for older results), and its largest value.
@@ -122,7 +150,11 @@ struct RunAnalysis {
   std::size_t frame_count = 0;
   double first_time = 0, last_time = 0;
   bool scene_used = false;
-  double cone_reference_deg = 22.0;
+  // "plane_strain", "plane_stress" (the scene's geometry.formulation), empty without the scene.
+  std::string formulation;
+  double cone_reference_deg = kHertzCone3dDeg;  // scene post.cone_reference_angle, else 22°
+  bool cone_reference_applies = false;          // coneReferenceApplies2d(cone_reference_deg)
+  std::size_t path_min_joints = CrackPathParams{}.min_joints;
   int histogram_bins = 20;
   bool render = true;  // the scene's post.render (true without a scene)
 
@@ -169,6 +201,12 @@ struct RunAnalysis {
   // pictures); report.json `timing`.
   std::vector<std::pair<std::string, double>> seconds;
 };
+
+// The ply's crack speeds (connected_cracks … fastest_path_below_rayleigh) from the connected
+// cracks of network layer `layer`, with the ply's rayleigh_speed (when > 0) as the speed limit.
+void measurePlyCrackSpeeds(PlyInfo& ply, int layer, const CrackNetwork& network,
+                           std::span<const CrackSegment> segments,
+                           const CrackPathParams& params = {});
 
 // Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
 // run.json with its scene when present). Throws InputError naming the file (and array or
