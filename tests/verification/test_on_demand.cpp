@@ -1,0 +1,375 @@
+// On-demand (extrinsic) fracture in the solver (docs/theory.md, "On-demand fracture"): V8 with
+// the extrinsic law in mode I, mode II and mixed mode (G per facet and in the ledger), activation
+// exactly at the strength under slowly rising tension (and at each facet's own Weibull strength),
+// mass kept through the node splits, and an elastic run that stays bitwise the run without
+// fracture while no facet reaches its strength.
+#include <gtest/gtest.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fdem/preprocess/mesher.hpp"
+#include "fdem/solver/fracture/fragments.hpp"
+#include "fdem/solver/kernels/element_traits.hpp"
+#include "fdem/solver/kernels/extrinsic_law.hpp"
+#include "fdem/solver/model.hpp"
+#include "fdem/solver/simulation.hpp"
+#include "structured.hpp"
+
+namespace fdem::solver {
+namespace {
+
+constexpr double kRho = 2500.0, kStrength = 45e6, kGI = 8.0, kGII = 16.0;
+
+std::string glass(const std::string& more = "") {
+  return "{E: 70 GPa, nu: 0.22, density: 2500 kg/m3, fracture: {tensile_strength: 45 MPa, "
+         "fracture_energy_I: 8 J/m2, fracture_energy_II: 16 J/m2" +
+         more + "}}";
+}
+
+Scene onDemandStrip(double length, double height, const std::string& more = "") {
+  return testing::stripScene(length, height, "plane_strain",
+                             "solver: {fracture_insertion: on_demand}\n", glass(more));
+}
+
+// The facet's unit normal in the reference configuration (A's side, pointing into B).
+std::array<double, 2> facetNormal(const SolverModel& m, std::size_t k) {
+  const auto a = static_cast<std::size_t>(m.facets.element_a[k]);
+  const auto& local =
+      TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
+  const double* p0 = &m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + local[0]])];
+  const double* p1 = &m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + local[1]])];
+  const double tx = p1[0] - p0[0], ty = p1[1] - p0[1], l = std::hypot(tx, ty);
+  return {ty / l, -tx / l};
+}
+
+double facetCentreX(const SolverModel& m, std::size_t k) {
+  const auto a = static_cast<std::size_t>(m.facets.element_a[k]);
+  const auto& local =
+      TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
+  double x = 0.0;
+  for (int i : local)
+    x += 0.5 * m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + i])];
+  return x;
+}
+
+double facetCentreY(const SolverModel& m, std::size_t k) {
+  const auto a = static_cast<std::size_t>(m.facets.element_a[k]);
+  const auto& local =
+      TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
+  double y = 0.0;
+  for (int i : local)
+    y += 0.5 * m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + i]) + 1];
+  return y;
+}
+
+// Keeps only the facets `keep` accepts eligible to open.
+template <class Keep>
+std::size_t restrictFacets(SolverModel& m, Keep&& keep) {
+  std::size_t left = 0;
+  for (std::size_t k = 0; k < m.facets.count(); ++k) {
+    if (m.facet_material[k] < 0) continue;
+    if (!keep(k))
+      m.facet_material[k] = -1;
+    else
+      ++left;
+  }
+  return left;
+}
+
+struct Outcome {
+  std::string stop;
+  std::size_t activated = 0, broken = 0, fragments = 0;
+  double fracture = 0, joint_sum = 0, expected = 0, worst_facet = 0, balance = 0;
+  double mass_nodes = 0, mass_elements = 0, worst_record_g = 0, activation = 0;
+  double activation_share = 0;  // largest activation-state energy over G of a facet
+  double max_activation_ratio = 0, min_activation_ratio = 1e300;
+  std::vector<JointMode> modes;
+};
+
+Outcome run(SolverModel model, const Scene& scene, double end_time, double expected_g) {
+  SimulationSettings settings = settingsFor(scene, model);
+  settings.end_time = end_time;
+  Simulation sim(std::move(model), settings);
+  Outcome o;
+  while (sim.time() < settings.end_time) {
+    const auto stop = sim.step();
+    if (stop) {
+      o.stop = stop->message;
+      break;
+    }
+  }
+  const SolverModel& m = sim.model();
+  o.fracture = sim.ledger().fracture;
+  o.activation = sim.ledger().activation;
+  o.balance = sim.ledger().balanceError();
+  o.activated = m.joints.count();
+  o.broken = sim.brokenJoints();
+  for (std::size_t j = 0; j < m.joints.count(); ++j) {
+    const ActivatedJoint& a = m.joints.activation[j];
+    o.joint_sum += m.joints.dissipated[j];
+    o.worst_record_g = std::max(o.worst_record_g, std::abs(a.fracture_energy / expected_g - 1.0));
+    const double area = m.joints.length0[j] * m.depth;
+    // The activation state's energy, booked when the joint opened and released when it breaks:
+    // a broken facet dissipates G on top of it (docs/theory.md).
+    const double start = extrinsicStoredEnergy(0.0, 0.0, 0.0, a, SofteningKind::Munjiza);
+    o.activation_share = std::max(o.activation_share, start / a.fracture_energy);
+    EXPECT_NEAR(start, 0.5 * a.strength * a.strength / a.stiffness, 1e-12 * start);
+    if (m.joints.broken[j]) {
+      o.expected += (a.fracture_energy + start) * area;
+      o.worst_facet = std::max(
+          o.worst_facet, std::abs((m.joints.dissipated[j] / area - start) / a.fracture_energy - 1));
+      o.modes.push_back(static_cast<JointMode>(m.joints.mode[j]));
+    }
+  }
+  for (double mass : m.nodes.mass) o.mass_nodes += mass;
+  for (double mass : m.element_mass) o.mass_elements += mass;
+  std::vector<std::int32_t> fragment;
+  o.fragments = labelFragments(m.nodes.count(), m.elements.nodes, m.joints, fragment);
+  return o;
+}
+
+// A strip 4 mm x 0.2 mm in two rows whose mid-line facets (y = 0.1 mm) may open;
+// its top and bottom edges are driven apart at +-(v_x, v_y): the two waves meet on the mid-line
+// at 1.5 x the strength of the mode they load. Pure mode I pulls in y, pure mode II shears in x
+// with every y held, mixed does both.
+Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g) {
+  const double length = 4e-3, height = 2e-4;
+  MeshModel mesh = testing::structuredStrip(length, height, 40, 2);
+  std::fill(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), 1);
+  const Scene scene = onDemandStrip(length, height);
+  SolverModel model = buildModel(scene, mesh);
+  const std::size_t eligible = restrictFacets(model, [&](std::size_t k) {
+    const auto n = facetNormal(model, k);
+    const double x = facetCentreX(model, k);
+    return std::abs(n[0]) < 1e-9 && std::abs(facetCentreY(model, k) - 0.5 * height) < 1e-9 &&
+           x > 0.0 && x < length;
+  });
+  EXPECT_EQ(eligible, 40u);
+  for (std::size_t i = 0; i < model.nodes.count(); ++i) {
+    const double y = model.nodes.x0[2 * i + 1];
+    if (hold_y) model.nodes.fixed[2 * i + 1] = 1;
+    if (y < 1e-12 || y > height - 1e-12) {
+      const double sign = y < 1e-12 ? -1.0 : 1.0;
+      model.nodes.fixed[2 * i] = model.nodes.fixed[2 * i + 1] = 1;
+      model.nodes.fixed_velocity[2 * i] = sign * vx;
+      model.nodes.fixed_velocity[2 * i + 1] = hold_y ? 0.0 : sign * vy;
+    }
+  }
+  return run(std::move(model), scene, 0.3e-6, expected_g);
+}
+
+void expectExactG(const Outcome& o, const char* label) {
+  std::printf(
+      "%s: %zu facets opened, %zu broken; fracture %.6g J/m, (G + activation state) x broken area "
+      "%.6g J/m (%+.3f %%, worst facet's G %.4f %%; activation state up to %.2f %% of G), balance "
+      "%.2e, mass %.3e\n",
+      label, o.activated, o.broken, o.fracture, o.expected, 100 * (o.fracture / o.expected - 1),
+      100 * o.worst_facet, 100 * o.activation_share, o.balance, o.mass_nodes / o.mass_elements - 1);
+  EXPECT_EQ(o.stop, "");
+  ASSERT_GT(o.broken, 0u);
+  EXPECT_EQ(o.broken, o.activated);  // the whole line
+  EXPECT_LT(o.worst_facet, 0.005);
+  EXPECT_NEAR(o.fracture, o.expected, 0.005 * o.expected);
+  EXPECT_NEAR(o.fracture, o.joint_sum, 1e-12 * o.joint_sum);  // the ledger sums the joints
+  EXPECT_LT(o.balance, 0.01);
+  EXPECT_NEAR(o.mass_nodes, o.mass_elements, 1e-13 * o.mass_elements);
+}
+
+double shearWaveSpeed() {
+  return std::sqrt(70e9 / (2 * 1.22) / kRho);
+}
+double pWaveSpeed() {
+  const double nu = 0.22, e = 70e9;
+  return std::sqrt(e * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) / kRho);
+}
+
+TEST(V8OnDemand, ModeIDissipatesGIPerFacet) {
+  const double v = 0.75 * kStrength / (kRho * pWaveSpeed());
+  const Outcome o = separateMidLine(0.0, v, false, kGI);
+  expectExactG(o, "V8 on demand, mode I");
+  EXPECT_EQ(o.broken, 40u);  // the whole mid-line
+  for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::I);
+  EXPECT_LT(o.worst_record_g, 1e-12);  // mode I's facets keep G_I
+}
+
+TEST(V8OnDemand, ModeIIDissipatesGIIPerFacet) {
+  const double v = 0.75 * kStrength / (kRho * shearWaveSpeed());
+  const Outcome o = separateMidLine(v, 0.0, true, kGII);
+  expectExactG(o, "V8 on demand, mode II");
+  EXPECT_EQ(o.broken, 40u);
+  for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::II);
+  EXPECT_LT(o.worst_record_g, 1e-12);  // mode II's facets keep G_II
+}
+
+TEST(V8OnDemand, MixedModeDissipatesTheMixityWeightedG) {
+  const double vy = 0.5 * kStrength / (kRho * pWaveSpeed());
+  const double vx = 0.5 * kStrength / (kRho * shearWaveSpeed());
+  const Outcome o = separateMidLine(vx, vy, false, kGI);
+  expectExactG(o, "V8 on demand, mixed mode");
+  // Between G_I and G_II, each facet as its activation's mixity says (checked per facet above).
+  EXPECT_GT(o.worst_record_g, 0.05);
+  EXPECT_LT(o.worst_record_g, kGII / kGI - 1 - 0.05);
+  for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::Mixed);
+}
+
+// A laterally restrained bar with a uniform strain rate (ends driven, the initial velocity linear
+// in x): the stress rises uniformly, 1 % of f_t in about 30 steps, so the facets open exactly at
+// their strength. Returns the activation tractions over each facet's own strength.
+struct Activation {
+  std::vector<double> ratio;       // t_c / (x_k f_t) per opened facet
+  std::vector<double> factor;      // x_k of the opened facets
+  std::vector<double> all_factor;  // x_k of every eligible facet
+  std::size_t broken = 0;
+  double stress_at_first = 0;  // mean sigma_xx of the bar in the step the first facet opened
+  std::string stop;
+};
+
+Activation pullSlowly(const std::string& more, int cells) {
+  const double length = 4e-3, height = 0.2e-3;
+  MeshModel mesh = testing::structuredStrip(length, height, cells, 2);
+  std::fill(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), 1);
+  const Scene scene = onDemandStrip(length, height, more);
+  SolverModel model = buildModel(scene, mesh);
+  Activation a;
+  restrictFacets(model, [&](std::size_t k) {
+    const auto n = facetNormal(model, k);
+    const double x = facetCentreX(model, k);
+    return std::abs(n[1]) < 1e-9 && x > 0.1 * length && x < 0.9 * length;
+  });
+  for (std::size_t k = 0; k < model.facets.count(); ++k)
+    if (model.facet_material[k] >= 0) a.all_factor.push_back(model.facet_strength[k]);
+  const double rate = 200.0;  // 1/s: f_t after 2.3 us, 1 % of it in 23 ns
+  for (std::size_t i = 0; i < model.nodes.count(); ++i) {
+    const double x = model.nodes.x0[2 * i];
+    model.nodes.fixed[2 * i + 1] = 1;
+    model.nodes.v[2 * i] = rate * (x - 0.5 * length);
+    if (x < 1e-12 || x > length - 1e-12) {
+      model.nodes.fixed[2 * i] = 1;
+      model.nodes.fixed_velocity[2 * i] = rate * (x - 0.5 * length);
+    }
+  }
+  SimulationSettings settings = settingsFor(scene, model);
+  settings.end_time = 4e-6;
+  Simulation sim(std::move(model), settings);
+  while (sim.time() < settings.end_time) {
+    if (const auto stop = sim.step()) {
+      a.stop = stop->message;
+      break;
+    }
+    if (a.stress_at_first == 0.0 && sim.model().joints.count() > 0) {
+      const ElementState& el = sim.model().elements;
+      for (std::size_t e = 0; e < el.count(); ++e) a.stress_at_first += el.stress[4 * e];
+      a.stress_at_first /= static_cast<double>(el.count());
+    }
+  }
+  const SolverModel& m = sim.model();
+  for (std::size_t j = 0; j < m.joints.count(); ++j) {
+    const double x = m.joints.strength[j];
+    a.ratio.push_back(m.joints.activation[j].strength / (x * kStrength));
+    a.factor.push_back(x);
+  }
+  a.broken = sim.brokenJoints();
+  return a;
+}
+
+TEST(OnDemandActivation, UniformTensionOpensFacetsAtTheStrength) {
+  const Activation a = pullSlowly("", 40);
+  EXPECT_EQ(a.stop, "");
+  ASSERT_GT(a.ratio.size(), 0u);
+  const auto [lo, hi] = std::minmax_element(a.ratio.begin(), a.ratio.end());
+  std::printf(
+      "activation: %zu facets opened at %.5f..%.5f f_t, %zu broke; bar stress then %.5f f_t\n",
+      a.ratio.size(), *lo, *hi, a.broken, a.stress_at_first / kStrength);
+  EXPECT_GE(*lo, 1.0);
+  EXPECT_LT(*hi, 1.01);
+  EXPECT_GT(a.broken, 0u);                                      // the bar breaks
+  EXPECT_NEAR(a.stress_at_first, kStrength, 0.01 * kStrength);  // it breaks at f_t
+}
+
+TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
+  const Activation a = pullSlowly(", weibull_modulus: 8, weibull_seed: 3", 160);
+  EXPECT_EQ(a.stop, "");
+  ASSERT_GT(a.ratio.size(), 0u);
+  const double weakest = *std::min_element(a.all_factor.begin(), a.all_factor.end());
+  const double first = *std::min_element(a.factor.begin(), a.factor.end());
+  const auto [lo, hi] = std::minmax_element(a.ratio.begin(), a.ratio.end());
+  std::printf(
+      "Weibull: %zu facets, weakest %.4f f_t; %zu opened at %.5f..%.5f of their own strength, the "
+      "first at %.4f f_t; bar stress then %.4f f_t\n",
+      a.all_factor.size(), weakest, a.ratio.size(), *lo, *hi, first, a.stress_at_first / kStrength);
+  EXPECT_GE(*lo, 1.0);
+  EXPECT_LT(*hi, 1.01);
+  EXPECT_NEAR(first, weakest, 1e-12);  // the weakest facet opens first
+  EXPECT_NEAR(a.stress_at_first, weakest * kStrength, 0.01 * weakest * kStrength);
+  // The drawn strengths follow P(x) = 1 - exp(-x^m) (Kolmogorov-Smirnov at 1 %).
+  std::vector<double> x = a.all_factor;
+  std::sort(x.begin(), x.end());
+  double d = 0.0;
+  const double n = static_cast<double>(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double p = 1.0 - std::exp(-std::pow(x[i], 8.0));
+    d = std::max({d, std::abs(p - static_cast<double>(i) / n),
+                  std::abs(p - static_cast<double>(i + 1) / n)});
+  }
+  EXPECT_LT(d, 1.63 / std::sqrt(n));
+}
+
+// The small laminate impact, slow enough and strong enough that no facet opens: on demand it is
+// bitwise the run without fracture (same mesh, same step and buffer).
+TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
+  std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/data/small_2d.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("tensile_strength: 45 MPa", "tensile_strength: 2 GPa");
+  replace("bond: {tensile_strength: 8 MPa", "bond: {tensile_strength: 2 GPa");
+  replace("  fracture: false",
+          "  time_step: 1 ns\n  contact: {buffer: 0.01 mm}\n  fracture: false");
+  const std::string elastic_text = text;
+  replace("  fracture: false", "  fracture: true\n  fracture_insertion: on_demand");
+  const auto msh = std::filesystem::temp_directory_path() /
+                   ("fdem_test_on_demand_" + std::to_string(::getpid()) + ".msh");
+  struct Final {
+    std::vector<double> x, v;
+    std::size_t joints = 0, couples = 0;
+  };
+  auto runScene = [&](const std::string& scene_text) {
+    const Scene scene = parseScene(InputDocument::fromString(scene_text, "small.yaml"));
+    if (!std::filesystem::exists(msh)) preprocess::meshScene(scene, msh);
+    SolverModel model = buildModel(scene, readMesh(msh));
+    for (std::int32_t n : model.impactor_nodes) model.nodes.x[2 * n + 1] -= 0.099e-3;
+    const SimulationSettings settings = settingsFor(scene, model);
+    Simulation sim(std::move(model), settings);
+    for (int s = 0; s < 1500; ++s) EXPECT_FALSE(sim.step().has_value());
+    return Final{sim.model().nodes.x, sim.model().nodes.v, sim.model().joints.count(),
+                 sim.couples()};
+  };
+  omp_set_num_threads(1);
+  const Final elastic = runScene(elastic_text);
+  const Final on_demand = runScene(text);
+  std::filesystem::remove(msh);
+  ASSERT_GT(elastic.couples, 0u) << "the ball must touch the plate";
+  EXPECT_EQ(on_demand.joints, 0u);
+  ASSERT_EQ(elastic.x.size(), on_demand.x.size());
+  EXPECT_EQ(0, std::memcmp(elastic.x.data(), on_demand.x.data(), elastic.x.size() * 8));
+  EXPECT_EQ(0, std::memcmp(elastic.v.data(), on_demand.v.data(), elastic.v.size() * 8));
+}
+
+}  // namespace
+}  // namespace fdem::solver
