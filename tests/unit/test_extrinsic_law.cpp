@@ -2,8 +2,9 @@
 // extrinsic_law.hpp): the activation criterion on and inside its surface, the joint starting at
 // the traction it carried, the activation record (t_c, G by the mixity, delta_c), exact G along
 // straight separation paths (work and the kernel's dissipation ledger), elasticity at fixed
-// damage, the stiffness bound k (k beta^2 in shear) that keeps the stable step, irreversibility,
-// and the stresses as the derivatives of the stored energy.
+// damage, the stiffness bound k (in opening and sliding alike) that keeps the stable step,
+// irreversibility, and the stresses as the derivatives of the stored energy. beta = c / f_t
+// enters the activation criterion only; the cohesive law weighs sliding like opening.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,13 +80,13 @@ std::vector<Material> allMaterials() {
   return out;
 }
 
-// Activation tractions on the criterion surface: tension, mixed at 40 degrees in the effective
-// plane (t_n, t_s / beta) with both signs of t_s, pure shear, compression at 100 MPa with both
-// signs of t_s.
+// Activation tractions on the criterion surface: tension, mixed at 40 degrees in the plane
+// (t_n, t_s / beta) of the criterion with both signs of t_s, pure shear, compression at 100 MPa
+// with both signs of t_s.
 struct Traction {
   const char* name;
   double t_n, t_s;
-  double mixity;  // the expected (t_s / beta)^2 / t_c^2
+  double mixity;  // the expected t_s^2 / t_c^2, t_c = sqrt(<t_n>^2 + t_s^2)
 };
 constexpr double kMixedAngle = 40.0 * kPi / 180.0;
 constexpr double kCompression = -100e6;
@@ -93,7 +94,7 @@ constexpr double kCompression = -100e6;
 std::vector<Traction> surfaceTractions(double cohesion) {
   const double beta = cohesion / kTensile;
   const double tn = kTensile * std::cos(kMixedAngle), ts = beta * kTensile * std::sin(kMixedAngle);
-  const double m = std::sin(kMixedAngle) * std::sin(kMixedAngle);
+  const double m = ts * ts / (tn * tn + ts * ts);
   const double tc = cohesion + kFriction * -kCompression;
   return {{"tension", kTensile, 0.0, 0.0},        {"mixed", tn, ts, m},
           {"mixed, t_s < 0", tn, -ts, m},         {"pure shear", 0.0, cohesion, 1.0},
@@ -107,10 +108,10 @@ std::string sci(double x) {
   return buffer;
 }
 
-// The effective opening d = sqrt(<o^>^2 + beta^2 s^2) of the shifted separations.
+// The effective opening d = sqrt(<o^>^2 + s^2) of the shifted separations.
 double effective(double o, double s, const ActivatedJoint& a) {
   const double open = std::max(o + a.opening_offset, 0.0);
-  return std::hypot(open, a.beta * (s + a.sliding_offset));
+  return std::hypot(open, s + a.sliding_offset);
 }
 
 // The path parameter at which the straight path (lambda u, lambda v) from the activation state
@@ -252,7 +253,7 @@ TEST(ExtrinsicLaw, StartsAtTheTractionItCarried) {
     for (double overshoot : {1.0, 1.07}) {
       for (const Traction& t : surfaceTractions(mat.cohesion)) {
         const double tn = overshoot * t.t_n, ts = overshoot * t.t_s;
-        const ActivatedJoint a = activateJoint(tn, ts, mat.beta, kStiffness, mat.extrinsic());
+        const ActivatedJoint a = activateJoint(tn, ts, kStiffness, mat.extrinsic());
         const JointPointResult r = extrinsicStress(0.0, 0.0, 0.0, a, mat.kind);
         const double scale = std::hypot(tn, ts);
         worst_traction = std::max(
@@ -284,13 +285,26 @@ TEST(ExtrinsicLaw, ActivationRecordFollowsTheMixity) {
   for (const Material& mat : allMaterials()) {
     const double iz = softeningIntegral(mat.kind);
     for (const Traction& t : surfaceTractions(mat.cohesion)) {
-      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
+      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
       const std::string what = mat.name() + " " + t.name;
-      // t_c: the effective traction sqrt(<t_n>^2 + (t_s / beta)^2); f_t on the tensile surface.
-      const double tc = std::hypot(std::max(t.t_n, 0.0), t.t_s / mat.beta);
+      // The traction is on the activation surface (sqrt(t_n^2 + (t_s / beta)^2) = f_t in
+      // tension, Mohr-Coulomb under compression).
+      EXPECT_NEAR(activationLoad(t.t_n, t.t_s, glassStrength(mat.cohesion)), 1.0, 1e-14) << what;
+      // t_c: the traction's magnitude sqrt(<t_n>^2 + t_s^2); f_t in pure tension, c in pure
+      // shear, |t_s| under compression, f_t sqrt(cos^2 + beta^2 sin^2) when mixed at 40 deg.
+      const double tc = std::hypot(std::max(t.t_n, 0.0), t.t_s);
       EXPECT_NEAR(a.strength, tc, 1e-14 * tc) << what;
-      if (t.t_n > 0.0) {
+      if (t.t_s == 0.0) {
         EXPECT_NEAR(a.strength, kTensile, 1e-14 * kTensile) << what;
+      }
+      if (t.t_n <= 0.0) {
+        EXPECT_NEAR(a.strength, std::abs(t.t_s), 1e-14 * std::abs(t.t_s)) << what;
+      }
+      if (t.t_n > 0.0 && t.t_s != 0.0) {
+        const double cs = std::cos(kMixedAngle), sn = mat.beta * std::sin(kMixedAngle);
+        const double expected = kTensile * std::sqrt(cs * cs + sn * sn);
+        EXPECT_NEAR(a.strength, expected, 1e-14 * expected) << what;
+        EXPECT_NEAR(t.mixity, sn * sn / (cs * cs + sn * sn), 1e-15) << what;
       }
       // G = (1 - m) G_I + m G_II: G_I in pure tension, G_II in pure shear and compression.
       const double g = (1.0 - t.mixity) * kGI + t.mixity * mat.g_ii;
@@ -305,16 +319,19 @@ TEST(ExtrinsicLaw, ActivationRecordFollowsTheMixity) {
       EXPECT_NEAR(a.critical_opening, g / (iz * tc), 1e-13 * g / (iz * tc)) << what;
       EXPECT_NEAR(a.opening_offset, t.t_n / kStiffness, 1e-15 * std::abs(t.t_n / kStiffness))
           << what;
-      const double s0 = t.t_s / (kStiffness * mat.beta * mat.beta);
+      const double s0 = t.t_s / kStiffness;
       EXPECT_NEAR(a.sliding_offset, s0, 1e-15 * std::abs(s0)) << what;
+      // The offsets put the shifted state at d_0 = t_c / k.
+      EXPECT_NEAR(effective(0.0, 0.0, a), tc / kStiffness, 1e-14 * tc / kStiffness) << what;
       EXPECT_EQ(a.stiffness, kStiffness) << what;
-      EXPECT_EQ(a.beta, mat.beta) << what;
+      // start_energy is the caller's (the solver's: t_c^2 / (2k) times the facet area).
+      EXPECT_EQ(a.start_energy, 0.0) << what;
     }
   }
   // The numbers of the glass in pure tension with Munjiza's curve: delta_c = 8 / (0.386307 *
   // 45 MPa) = 0.4602 um, about 7 d_0 (d_0 = f_t / k = 64.3 nm).
   const ActivatedJoint a =
-      activateJoint(kTensile, 0.0, 1.0, kStiffness, glassMaterial(16.0, SofteningKind::Munjiza));
+      activateJoint(kTensile, 0.0, kStiffness, glassMaterial(16.0, SofteningKind::Munjiza));
   EXPECT_NEAR(a.critical_opening, 4.602e-7, 1e-10);
   EXPECT_NEAR(a.strength / a.stiffness, 6.4286e-8, 1e-11);
 }
@@ -327,7 +344,7 @@ TEST(ExtrinsicLaw, FullSeparationDoesExactlyG) {
   struct Path {
     const char* traction;  // name in surfaceTractions
     const char* name;
-    double u, v;  // direction in (o, s); v in units of 1 / beta
+    double u, v;  // direction in (o, s)
   };
   const double c30 = std::cos(30.0 * kPi / 180.0), s30 = std::sin(30.0 * kPi / 180.0);
   const Path paths[] = {
@@ -347,14 +364,15 @@ TEST(ExtrinsicLaw, FullSeparationDoesExactlyG) {
       for (const Path& path : paths) {
         if (std::string(path.traction) != t.name) continue;
         const std::string what = mat.name() + " " + t.name + " " + path.name;
-        const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
-        const double u = path.u, v = path.v / mat.beta;
+        const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
+        const double u = path.u, v = path.v;
         const double d0 = a.strength / kStiffness, d_break = d0 + a.critical_opening;
         const double lambda = 1.001 * reachAlong(a, u, v, d_break);
         const PathLedger ledger = drive(a, mat.kind, 0.0, 0.0, lambda * u, lambda * v, 0.0, kSteps);
         const double g = a.fracture_energy;
-        // The activation state's energy: the cohesive part t_c d_0 / 2 (which a full separation
-        // releases, and the ledger books when the joint starts), plus the contact's.
+        // The activation state's energy: the cohesive part t_c d_0 / 2 = t_c^2 / (2k) (which a
+        // full separation releases, and the solver books as start_energy when the joint starts
+        // and subtracts when it breaks), plus the contact's.
         const double cohesive0 = 0.5 * a.strength * d0;
         const double o0 = std::min(a.opening_offset, 0.0);
         const double o_end = std::min(lambda * u + a.opening_offset, 0.0);
@@ -369,12 +387,14 @@ TEST(ExtrinsicLaw, FullSeparationDoesExactlyG) {
         const double expected_work = g - (contact0 - contact_end);
         EXPECT_NEAR(ledger.work, expected_work, 1e-4 * g) << what;
         // Work minus the change of stored energy: what the separation dissipated, G plus the
-        // activation state's cohesive energy.
+        // activation state's cohesive energy (the solver's start_energy, per unit area).
         const double dissipation = ledger.work - (ledger.stored_end - ledger.stored_start);
         EXPECT_NEAR(dissipation, g + cohesive0, 1e-4 * g) << what;
         EXPECT_NEAR(ledger.stored_end, contact_end, 1e-12 * g) << what;
-        // The kernel's ledger books the same.
+        // The kernel's ledger books the same; less start_energy, G exactly.
         EXPECT_NEAR(ledger.dissipated, g + cohesive0, 1e-4 * g) << what;
+        EXPECT_NEAR(ledger.dissipated - 0.5 * a.strength * a.strength / kStiffness, g, 1e-4 * g)
+            << what;
         worst_work = std::max(worst_work, std::abs(ledger.work - expected_work) / g);
         worst_dissipation =
             std::max(worst_dissipation, std::abs(ledger.dissipated - g - cohesive0) / g);
@@ -417,9 +437,9 @@ TEST(ExtrinsicLaw, UnloadReloadIsElasticAtFixedDamage) {
       for (const Path& path : paths) {
         if (std::string(path.traction) != t.name) continue;
         const std::string what = mat.name() + " " + t.name;
-        const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
+        const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
         const double g = a.fracture_energy;
-        const double u = path.u, v = path.v / mat.beta;
+        const double u = path.u, v = path.v;
         const double d0 = a.strength / kStiffness;
         const double d_damage = d0 + kDamage * a.critical_opening;
         const double lambda = reachAlong(a, u, v, d_damage);
@@ -448,14 +468,14 @@ TEST(ExtrinsicLaw, UnloadReloadIsElasticAtFixedDamage) {
           // No dissipation: the unloading's work is the drop of stored energy.
           EXPECT_NEAR(unload.work, unload.stored_end - unload.stored_start, 1e-7 * g) << what;
           EXPECT_NEAR(reload.stress_end_sigma, at_p.sigma, 1e-12 * a.strength) << what;
-          EXPECT_NEAR(reload.stress_end_tau, at_p.tau, 1e-12 * a.strength * mat.beta) << what;
+          EXPECT_NEAR(reload.stress_end_tau, at_p.tau, 1e-12 * a.strength) << what;
         }
         // Linear towards zero: halfway from the point to the shifted origin (o^, s^) = 0 the
         // stress is half the point's, and zero at the origin, with D unchanged.
         const double om = 0.5 * (op - a.opening_offset), sm = 0.5 * (sp - a.sliding_offset);
         const JointPointResult mid = extrinsicStress(om, sm, damage, a, mat.kind);
         EXPECT_NEAR(mid.sigma, 0.5 * at_p.sigma, 1e-12 * a.strength) << what;
-        EXPECT_NEAR(mid.tau, 0.5 * at_p.tau, 1e-12 * a.strength * mat.beta) << what;
+        EXPECT_NEAR(mid.tau, 0.5 * at_p.tau, 1e-12 * a.strength) << what;
         EXPECT_EQ(mid.damage, damage) << what;
         const JointPointResult origin =
             extrinsicStress(-a.opening_offset, -a.sliding_offset, damage, a, mat.kind);
@@ -482,11 +502,11 @@ TEST(ExtrinsicLaw, SlopeNeverExceedsTheActivationStiffness) {
   double worst_normal = 0.0, worst_shear = 0.0;
   for (const Material& mat : allMaterials()) {
     for (const Traction& t : surfaceTractions(mat.cohesion)) {
-      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
+      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
       const double d0 = a.strength / kStiffness, reach = d0 + a.critical_opening;
       std::uniform_real_distribution<double> uo(-a.opening_offset - 2.0 * d0, 1.2 * reach);
-      std::uniform_real_distribution<double> us(-1.2 * reach / mat.beta, 1.2 * reach / mat.beta);
-      const double h = 1e-4 * d0, hs = h / mat.beta;
+      std::uniform_real_distribution<double> us(-1.2 * reach, 1.2 * reach);
+      const double h = 1e-4 * d0, hs = h;
       for (double history : {0.0, 0.1, 0.3, 0.6, 0.9}) {
         for (int i = 0; i < 400; ++i) {
           const double o = uo(rng), s = us(rng);
@@ -495,7 +515,7 @@ TEST(ExtrinsicLaw, SlopeNeverExceedsTheActivationStiffness) {
           const double dtau = extrinsicStress(o, s + hs, history, a, mat.kind).tau -
                               extrinsicStress(o, s - hs, history, a, mat.kind).tau;
           const double normal = dsig / (2.0 * h) / kStiffness;
-          const double shear = dtau / (2.0 * hs) / (kStiffness * mat.beta * mat.beta);
+          const double shear = dtau / (2.0 * hs) / kStiffness;
           worst_normal = std::max(worst_normal, normal);
           worst_shear = std::max(worst_shear, shear);
           ASSERT_LE(normal, 1.0 + 1e-6)
@@ -507,7 +527,7 @@ TEST(ExtrinsicLaw, SlopeNeverExceedsTheActivationStiffness) {
     }
   }
   RecordProperty("worst_normal_slope_over_k", sci(worst_normal));
-  RecordProperty("worst_shear_slope_over_k_beta2", sci(worst_shear));
+  RecordProperty("worst_shear_slope_over_k", sci(worst_shear));
   // The bound is reached (contact, and the intact joint below d_0), not just respected.
   EXPECT_GT(worst_normal, 1.0 - 1e-6);
   EXPECT_GT(worst_shear, 1.0 - 1e-6);
@@ -521,10 +541,10 @@ TEST(ExtrinsicLaw, DamageIsIrreversibleAndBrokenStaysBroken) {
   for (const Material& mat : allMaterials()) {
     for (const Traction& t : surfaceTractions(mat.cohesion)) {
       const std::string what = mat.name() + " " + t.name;
-      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
+      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
       const double d0 = a.strength / kStiffness, reach = d0 + a.critical_opening;
       // Open (or slide, under compression) to D = 0.5, then close back into contact: D stays.
-      const double u = t.t_n > 0.0 ? 1.0 : 0.0, v = t.t_n > 0.0 ? 0.0 : 1.0 / mat.beta;
+      const double u = t.t_n > 0.0 ? 1.0 : 0.0, v = t.t_n > 0.0 ? 0.0 : 1.0;
       const double lambda = reachAlong(a, u, v, d0 + 0.5 * a.critical_opening);
       const PathLedger opening = drive(a, mat.kind, 0.0, 0.0, lambda * u, lambda * v, 0.0, 2000);
       EXPECT_FALSE(opening.damage_decreased) << what;
@@ -537,7 +557,7 @@ TEST(ExtrinsicLaw, DamageIsIrreversibleAndBrokenStaysBroken) {
 
       // A random walk: D never below its history, never above 1.
       std::uniform_real_distribution<double> uo(-a.opening_offset - 2.0 * d0, 1.5 * reach);
-      std::uniform_real_distribution<double> us(-1.5 * reach / mat.beta, 1.5 * reach / mat.beta);
+      std::uniform_real_distribution<double> us(-1.5 * reach, 1.5 * reach);
       double damage = 0.0;
       bool broken = false;
       for (int i = 0; i < 500; ++i) {
@@ -586,11 +606,11 @@ TEST(ExtrinsicLaw, StressesAreTheDerivativesOfTheStoredEnergy) {
   for (const Material& mat : allMaterials()) {
     for (const Traction& t : surfaceTractions(mat.cohesion)) {
       const std::string what = mat.name() + " " + t.name;
-      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, mat.beta, kStiffness, mat.extrinsic());
+      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
       const double d0 = a.strength / kStiffness, reach = d0 + a.critical_opening;
       std::uniform_real_distribution<double> uo(-a.opening_offset - 2.0 * d0, 1.1 * reach);
-      std::uniform_real_distribution<double> us(-1.1 * reach / mat.beta, 1.1 * reach / mat.beta);
-      const double h = 1e-5 * d0, hs = h / mat.beta;
+      std::uniform_real_distribution<double> us(-1.1 * reach, 1.1 * reach);
+      const double h = 1e-5 * d0, hs = h;
       for (double history : {0.0, 0.2, 0.5, 0.8}) {
         for (int i = 0; i < 300; ++i) {
           const double o = uo(rng), s = us(rng);
@@ -610,9 +630,9 @@ TEST(ExtrinsicLaw, StressesAreTheDerivativesOfTheStoredEnergy) {
           const double fd_tau = (extrinsicStoredEnergy(o, s + hs, D, a, mat.kind) -
                                  extrinsicStoredEnergy(o, s - hs, D, a, mat.kind)) /
                                 (2.0 * hs);
-          const double scale = std::max(std::hypot(r.sigma, r.tau / mat.beta), 1e-6 * a.strength);
+          const double scale = std::max(std::hypot(r.sigma, r.tau), 1e-6 * a.strength);
           const double e_sigma = std::abs(r.sigma - fd_sigma) / scale;
-          const double e_tau = std::abs(r.tau - fd_tau) / (mat.beta * scale);
+          const double e_tau = std::abs(r.tau - fd_tau) / scale;
           worst = std::max({worst, e_sigma, e_tau});
           ASSERT_LE(e_sigma, 1e-6) << what << " D " << D << " o " << o << " s " << s;
           ASSERT_LE(e_tau, 1e-6) << what << " D " << D << " o " << o << " s " << s;
