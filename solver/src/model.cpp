@@ -322,16 +322,6 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
     jm.on_demand = true;
     jm.strength = {p.params.tensile_strength, p.params.cohesion, p.params.friction};
     jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
-    // The activated joint's slope about its activation state is the contact penalty's (so the
-    // contact bound of the zone's elements covers it), over beta^2 in shear.
-    const double beta = p.params.cohesion / p.params.tensile_strength;
-    if (!(scene.solver.contact.penalty_factor > 0.0))
-      throw InputError(InputLocation{scene.file, "solver.contact.penalty_factor", 0, 0},
-                       fmt::format("{}", scene.solver.contact.penalty_factor),
-                       "a positive factor with solver.fracture_insertion: on_demand (an opened "
-                       "joint's slope is the contact penalty's)");
-    jm.stiffness_penalty =
-        scene.solver.contact.penalty_factor * p.stiffness / std::max(1.0, beta * beta);
     jm.constants.f_t = p.params.tensile_strength;
     jm.constants.f_s = p.params.cohesion;
     jm.constants.G_I = p.params.fracture_energy_I;

@@ -40,6 +40,7 @@ SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
   } else {
     s.dt = scene.solver.time_step_safety * limit.dt;
   }
+  s.stable_dt = limit.dt;
   s.end_time = scene.solver.end_time;
   s.output_interval = scene.solver.output_interval;
   s.energy_tolerance = scene.solver.energy_tolerance;

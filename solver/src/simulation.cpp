@@ -39,7 +39,7 @@ std::optional<StopReason> Simulation::step() {
   if (detect && !model_.contact_active.empty()) redetect_ = false;
   if (auto inverted = computeElementPhase(model_, settings_.dt, x_prev, time_, ledger_, &timers_))
     return StopReason{*inverted};
-  if (fracture_.activate(model_, ledger_, &timers_)) {
+  if (fracture_.activate(model_, settings_.dt, settings_.stable_dt, ledger_, &timers_)) {
     integrator_.addNodes(model_, fracture_.newNodeSources());
     contact_.nodesChanged(model_);
   }

@@ -120,15 +120,15 @@ Outcome run(SolverModel model, const Scene& scene, double end_time, double expec
     o.joint_sum += m.joints.dissipated[j];
     o.worst_record_g = std::max(o.worst_record_g, std::abs(a.fracture_energy / expected_g - 1.0));
     const double area = m.joints.length0[j] * m.depth;
-    // The activation state's energy, booked when the joint opened and released when it breaks:
-    // a broken facet dissipates G on top of it (docs/theory.md).
-    const double start = extrinsicStoredEnergy(0.0, 0.0, 0.0, a, SofteningKind::Munjiza);
+    // The activation state's energy (docs/theory.md): booked when the joint opened, taken back
+    // when it broke, so that a broken facet's dissipation is G.
+    const double start = 0.5 * a.strength * a.strength / a.stiffness;
     o.activation_share = std::max(o.activation_share, start / a.fracture_energy);
-    EXPECT_NEAR(start, 0.5 * a.strength * a.strength / a.stiffness, 1e-12 * start);
+    EXPECT_NEAR(a.start_energy, start * area, 1e-3 * start * area);
     if (m.joints.broken[j]) {
-      o.expected += (a.fracture_energy + start) * area;
-      o.worst_facet = std::max(
-          o.worst_facet, std::abs((m.joints.dissipated[j] / area - start) / a.fracture_energy - 1));
+      o.expected += a.fracture_energy * area;
+      o.worst_facet = std::max(o.worst_facet,
+                               std::abs(m.joints.dissipated[j] / (a.fracture_energy * area) - 1));
       o.modes.push_back(static_cast<JointMode>(m.joints.mode[j]));
     }
   }
@@ -171,7 +171,7 @@ Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g) {
 
 void expectExactG(const Outcome& o, const char* label) {
   std::printf(
-      "%s: %zu facets opened, %zu broken; fracture %.6g J/m, (G + activation state) x broken area "
+      "%s: %zu facets opened, %zu broken; fracture %.6g J/m, G x broken area "
       "%.6g J/m (%+.3f %%, worst facet's G %.4f %%; activation state up to %.2f %% of G), balance "
       "%.2e, mass %.3e\n",
       label, o.activated, o.broken, o.fracture, o.expected, 100 * (o.fracture / o.expected - 1),

@@ -166,7 +166,7 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   // An on-demand joint's faces meet at its shifted opening, with its own slope: the compression
   // it carries is continuous through the break.
   const double penalty =
-      (jm.on_demand ? jm.stiffness_penalty : jm.constants.penalty) / s.length0[j];
+      jm.on_demand ? s.activation[j].stiffness : jm.constants.penalty / s.length0[j];
   const double offset = jm.on_demand ? s.activation[j].opening_offset : 0.0;
   JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
   fr.o0 += offset;
@@ -238,6 +238,9 @@ JointResult onDemandJointForces(const JointForceParams& p, const double* x, Join
   addFrameForce(f, frame);
   if (all_broken) {
     s.broken[j] = 1;
+    // Its dissipation counted the activation state's energy going; the ledger booked that as put
+    // in, and takes it back now (FracturePhase): what remains is G over the facet.
+    s.dissipated[j] -= a.start_energy;
     std::fill(f, f + 8, 0.0);
     // The faces' stick points start where they are: friction from the break on.
     for (int g = 0; g < JointState::kPoints; ++g)
@@ -352,7 +355,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
   if (n == 0) return report;
   constexpr std::ptrdiff_t kBlocks = 64;
   struct Part {
-    double stored = 0.0, dissipated = 0.0, friction = 0.0, work = 0.0;
+    double stored = 0.0, dissipated = 0.0, friction = 0.0, work = 0.0, start_energy = 0.0;
     std::size_t broke = 0, released = 0;
   };
   // Rate-dependent joints keep their last viscous force per point; rate-independent runs do not
@@ -397,6 +400,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
       if (r.broke) {
         joints.break_time[j] = p.time;
         ++sum.broke;
+        if (!joints.activation.empty()) sum.start_energy += joints.activation[j].start_energy;
       }
       sum.released += r.released;
     }
@@ -409,6 +413,7 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
     report.work += 0.5 * q.work;
     report.newly_broken += q.broke;
     report.newly_released += q.released;
+    report.released_start_energy += q.start_energy;
   }
   return report;
 }

@@ -16,20 +16,19 @@ double activationLoad(double normal_traction, double shear_traction, const Facet
   return std::abs(shear_traction) / (s.cohesion + s.friction * -normal_traction);
 }
 
-ActivatedJoint activateJoint(double normal_traction, double shear_traction, double beta,
-                             double stiffness, const ExtrinsicMaterial& m) {
+ActivatedJoint activateJoint(double normal_traction, double shear_traction, double stiffness,
+                             const ExtrinsicMaterial& m) {
   ActivatedJoint a;
-  a.beta = beta;
   a.stiffness = stiffness;
   const double normal = std::max(normal_traction, 0.0);
-  const double shear = shear_traction / beta;
-  a.strength = std::sqrt(normal * normal + shear * shear);
-  const double mixity = a.strength > 0.0 ? shear * shear / (a.strength * a.strength) : 1.0;
+  a.strength = std::sqrt(normal * normal + shear_traction * shear_traction);
+  const double mixity =
+      a.strength > 0.0 ? shear_traction * shear_traction / (a.strength * a.strength) : 1.0;
   a.fracture_energy = (1.0 - mixity) * m.G_I + mixity * m.G_II;
   a.critical_opening =
       a.strength > 0.0 ? a.fracture_energy / (softeningIntegral(m.softening) * a.strength) : 0.0;
   a.opening_offset = normal_traction / stiffness;
-  a.sliding_offset = shear_traction / (stiffness * beta * beta);
+  a.sliding_offset = shear_traction / stiffness;
   return a;
 }
 
@@ -42,8 +41,7 @@ Shifted shifted(double opening, double sliding, const ActivatedJoint& a) {
   q.o = opening + a.opening_offset;
   q.s = sliding + a.sliding_offset;
   q.open = std::max(q.o, 0.0);
-  const double bs = a.beta * q.s;
-  q.effective = std::sqrt(q.open * q.open + bs * bs);
+  q.effective = std::sqrt(q.open * q.open + q.s * q.s);
   return q;
 }
 }  // namespace
@@ -66,11 +64,11 @@ JointPointResult extrinsicStress(double opening, double sliding, double damage_m
     const double reach = initial + r.damage * a.critical_opening;  // d_D
     const double t = q.effective >= reach ? envelope : envelope * q.effective / reach;
     r.sigma += t * q.open / q.effective;
-    r.tau = t * a.beta * a.beta * q.s / q.effective;
+    r.tau = t * q.s / q.effective;
   }
   r.energy = extrinsicStoredEnergy(opening, sliding, r.damage, a, curve);
   const double normal_share = q.open * q.open;
-  const double shear_share = a.beta * a.beta * q.s * q.s;
+  const double shear_share = q.s * q.s;
   const double total = normal_share + shear_share;
   if (total > 0.0) {
     r.mode = normal_share >= 0.9 * total  ? JointMode::I

@@ -44,9 +44,15 @@ FracturePhase::FracturePhase(const SolverModel& model) {
 FracturePhase::~FracturePhase() = default;
 FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
 
-bool FracturePhase::activate(SolverModel& model, EnergyLedger& ledger, PhaseTimers* timers) {
+bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, EnergyLedger& ledger,
+                             PhaseTimers* timers) {
   new_node_source_.clear();
   if (!splitter_) return false;
+  dt_ = dt;
+  // Gershgorin on a node of one element's mass with two new joints beside the element's own
+  // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 with a margin of two.
+  const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 1.0) : 0.5;
+  stiffness_share_ = 0.25 * (1.0 - safety * safety);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
   const auto n = static_cast<std::ptrdiff_t>(facets.count());
@@ -163,16 +169,25 @@ void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
     joints.length0[j] = std::hypot(nodes.x0[2 * n1] - nodes.x0[2 * n0],
                                    nodes.x0[2 * n1 + 1] - nodes.x0[2 * n0 + 1]);
     const JointMaterial& jm = model.joint_materials[static_cast<std::size_t>(joints.material[j])];
-    const double beta = jm.strength.cohesion / jm.strength.tensile;
-    joints.activation[j] = activateJoint(tractions_[2 * q], tractions_[2 * q + 1], beta,
-                                         jm.stiffness_penalty / joints.length0[j], jm.extrinsic);
+    // The slope about the activation state: the stiffest whose mode (the joint's spring between
+    // the lightest nodes it can have, one element's share) stays under the step with the
+    // elements' own (docs/theory.md, "On-demand fracture").
+    const double lightest =
+        std::min(model.element_mass[a],
+                 model.element_mass[static_cast<std::size_t>(facets.element_b[k])]) /
+        TriangleTraits::kNodes;
+    const double stiffness =
+        stiffness_share_ * lightest * 4.0 / (dt_ * dt_) / (joints.length0[j] * model.depth);
+    ActivatedJoint& record = joints.activation[j];
+    record = activateJoint(tractions_[2 * q], tractions_[2 * q + 1], stiffness, jm.extrinsic);
     model.facet_joint[k] = static_cast<std::int32_t>(j);
     // The activation state's energy, over the facet's current length as the kernel weighs it.
     const double length =
         std::hypot(nodes.x[2 * n1] - nodes.x[2 * n0], nodes.x[2 * n1 + 1] - nodes.x[2 * n0 + 1]);
+    const double area = length * model.depth;
+    record.start_energy = 0.5 * record.strength * record.strength / record.stiffness * area;
     ledger.activation +=
-        extrinsicStoredEnergy(0.0, 0.0, 0.0, joints.activation[j], jm.extrinsic.softening) *
-        length * model.depth;
+        extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
     ++activated_joints_;
   }
   // Every joint's nodes from its elements' current ones: a later cut may have given a side of an
@@ -206,6 +221,7 @@ bool FracturePhase::computeJoints(SolverModel& model, double time, double dt,
   ledger.joint_stored = joints.stored;
   ledger.fracture = joints.dissipated;
   ledger.joint_friction = joints.friction;
+  ledger.activation -= joints.released_start_energy;
   broken_joints_ += joints.newly_broken;
   if (joints.newly_released == 0) return false;
   releaseJoints(model);

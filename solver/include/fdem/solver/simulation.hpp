@@ -22,7 +22,8 @@
 namespace fdem::solver {
 
 struct SimulationSettings {
-  double dt = 0.0;  // s, the step used
+  double dt = 0.0;         // s, the step used
+  double stable_dt = 0.0;  // s, the stable limit it was chosen under (0: not known)
   double end_time = 0.0;
   double output_interval = 0.0;
   double energy_tolerance = 0.05;

@@ -33,10 +33,8 @@ struct JointMaterial {
   // On-demand (extrinsic) joints start where a facet's traction reached `strength` and follow
   // extrinsicStress from there; pre-inserted (intrinsic) ones follow jointStress from closed.
   bool on_demand = false;
-  FacetStrength strength;        // on demand: the nominal strengths (times the facet's factor)
-  ExtrinsicMaterial extrinsic;   // on demand: G_I, G_II, softening
-  double stiffness_penalty = 0;  // Pa, on demand: k h, the activated joint's slope times its
-                                 // length (the contact penalty over max(1, beta^2))
+  FacetStrength strength;       // on demand: the nominal strengths (times the facet's factor)
+  ExtrinsicMaterial extrinsic;  // on demand: G_I, G_II, softening
 };
 
 // Joints as structure-of-arrays. Nodes 0, 1 lie on side A along the edge (A's counter-clockwise
@@ -96,6 +94,9 @@ struct JointForceReport {
   double dissipated = 0.0;  // sum of JointState::dissipated after the pass
   double friction = 0.0;    // sum of JointState::friction after the pass
   double work = 0.0;        // J (J/m in 2D): work of the joint forces over the step (x_prev -> x)
+  // J (J/m in 2D): the activation-state energy of the on-demand joints that broke in this pass,
+  // which their dissipation no longer counts (ActivatedJoint::start_energy)
+  double released_start_energy = 0.0;
 };
 
 // Stress, damage, energies and nodal forces of every joint at positions x. Joints that reach

@@ -26,38 +26,41 @@ double activationLoad(double normal_traction, double shear_traction, const Facet
 // activation traction, so the joint starts with the force the continuum had.
 struct ActivatedJoint {
   double opening_offset = 0;    // m, t_n0 / k (negative when activated in compression)
-  double sliding_offset = 0;    // m, t_s0 / (k beta^2)
-  double strength = 0;          // Pa, t_c: the effective traction at activation
+  double sliding_offset = 0;    // m, t_s0 / k
+  double strength = 0;          // Pa, t_c: the cohesive traction at activation
   double critical_opening = 0;  // m, delta_c = G / (I_z t_c): the softening's length
   double stiffness = 0;         // Pa/m, k: the slope about the activation state
-  double beta = 1;              // -, c / f_t, the weight of sliding in the effective opening
   double fracture_energy = 0;   // J/m^2, G fixed at activation by the mode mixity
+  // J (J/m in 2D): t_c^2 / (2k) over the facet, the cohesive part of the activation state's
+  // energy: booked as put in when the joint starts, released with G when it breaks.
+  double start_energy = 0;
 };
 
-// The fracture energies and softening of a joint material, and its stiffness k about the
-// activation state (bounded by the contact penalty so that activated joints never shorten the
-// stable step).
+// The fracture energies and softening of a joint material.
 struct ExtrinsicMaterial {
   double G_I = 0, G_II = 0;  // J/m^2
   SofteningKind softening = SofteningKind::Munjiza;
 };
 
 // The activation record of a facet that carried (t_n0, t_s0) when it activated: t_c =
-// sqrt(<t_n0>^2 + (t_s0 / beta)^2), the mixity m = (t_s0 / beta)^2 / t_c^2 (1 under compression)
-// sets G = (1 - m) G_I + m G_II, delta_c = G / (I_z t_c).
-ActivatedJoint activateJoint(double normal_traction, double shear_traction, double beta,
-                             double stiffness, const ExtrinsicMaterial& m);
+// sqrt(<t_n0>^2 + t_s0^2) (a compressive t_n0 stays with the contact penalty), the mixity
+// m = t_s0^2 / t_c^2 (1 under compression) sets G = (1 - m) G_I + m G_II, delta_c =
+// G / (I_z t_c). `stiffness` k (Pa/m) is the caller's: the largest the stable step allows.
+ActivatedJoint activateJoint(double normal_traction, double shear_traction, double stiffness,
+                             const ExtrinsicMaterial& m);
 
 // The law at one integration point: o, s the raw opening and sliding (m), damage_max the point's
-// history. With o^ = o + o_0, s^ = s + s_0 and the effective opening d = sqrt(<o^>^2 +
-// beta^2 s^2), d_0 = t_c / k the activation state's:
+// history. With o^ = o + o_0, s^ = s + s_0 and the effective opening d = sqrt(<o^>^2 + s^2),
+// d_0 = t_c / k the activation state's:
 //   damage   D = max(damage_max, (d - d_0) / delta_c), at most 1;
 //   envelope t = t_c z(D) once d reaches d_D = d_0 + D delta_c, and t d / d_D below it (unloading
 //            and reloading run straight to d = 0: elastic at fixed D, slope at most k);
-//   stresses sigma = t <o^> / d + k min(o^, 0), tau = t beta^2 s^ / d;
+//   stresses sigma = t <o^> / d + k min(o^, 0), tau = t s^ / d;
 //   broken   (D >= 1): sigma = k min(o^, 0) only.
-// A full separation from activation dissipates G (plus the activation state's own energy, which
-// the ledger books when the joint starts: extrinsicStoredEnergy(0, 0, 0, a)).
+// The effective opening weighs sliding like opening (Camacho and Ortiz's beta is 1 here: the
+// shear strength enters through the activation traction), so the slope stays k in both
+// directions. A full separation from activation takes exactly G of work (and releases the
+// activation state's t_c d_0 / 2 with it).
 JointPointResult extrinsicStress(double opening, double sliding, double damage_max,
                                  const ActivatedJoint& a, SofteningKind softening);
 

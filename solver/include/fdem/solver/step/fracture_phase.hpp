@@ -27,7 +27,10 @@ class FracturePhase {
   // model's node arrays, masses re-lumped), and appends its joint in the activation state, whose
   // energy the ledger books. Returns true when nodes were added (newNodeSources() says what they
   // copy).
-  bool activate(SolverModel& model, EnergyLedger& ledger, PhaseTimers* timers);
+  // dt is the step, stable_dt the limit it was chosen under (0: unknown), which set the opened
+  // joints' slope.
+  bool activate(SolverModel& model, double dt, double stable_dt, EnergyLedger& ledger,
+                PhaseTimers* timers);
   // The nodes the last activate() added copy these, in order.
   std::span<const std::int32_t> newNodeSources() const { return new_node_source_; }
 
@@ -45,6 +48,7 @@ class FracturePhase {
 
   std::size_t broken_joints_ = 0;
   std::size_t activated_joints_ = 0;
+  double dt_ = 0.0, stiffness_share_ = 0.0;
   std::unique_ptr<CrackSplitter<TriangleTraits>> splitter_;  // on demand only
   // Scratch of activate(): per facet block the facets that activate and their tractions, then
   // all of them in facet order; what the split added.
