@@ -345,12 +345,12 @@ TEST(V8FractureEnergy, RateDependentJointDissipatesGPlusItsViscousWork) {
   params.length = 0.1e-3;
   params.viscous_opening_rate = 5.0;
   const std::vector<JointMaterial> materials{
-      {"glass", JointKind::Crack, jointConstants(params), 0, false, {}, {}, 0}};
+      {"glass", JointKind::Crack, jointConstants(params), 0, false, {}, {}}};
   const JointConstants& c = materials[0].constants;
   JointParams plain_params = params;
   plain_params.viscous_opening_rate = 0.0;
   const std::vector<JointMaterial> plain{
-      {"glass", JointKind::Crack, jointConstants(plain_params), 0, false, {}, {}, 0}};
+      {"glass", JointKind::Crack, jointConstants(plain_params), 0, false, {}, {}}};
   struct Opened {
     JointForceReport report;
     double work = 0.0;  // of the nodal forces, the ledger's trapezoid
