@@ -3,15 +3,17 @@
 # What it shows: a 4.76 / 1.52 / 4.76 mm glass / PVB / glass laminate, simply supported 90 mm
 # apart, hit at mid-span by the ASTM E1996 small missile (2 g steel ball, R = 3.97 mm) at
 # 39.6 m/s. In plane strain the ball is a cylinder of the same radius (0.39 kg per metre of depth).
-# Within 5 mm of the impact every ply may fracture: joint elements crack the glass, debond the
-# glass/PVB interface and tear the PVB; broken faces touch through friction and contact.
+# Within 5 mm of the impact every ply may fracture, on demand: the mesh stays conforming, and a
+# facet opens into a cohesive joint when its traction reaches the strength (cracking the glass,
+# debonding the glass/PVB interface, tearing the PVB); broken faces touch through friction and
+# contact (docs/theory.md, "On-demand fracture"). `solver.fracture_insertion: intrinsic` puts a
+# penalty joint on every zone edge instead (the joints' penalty_factor below is for that mode).
 #
-# Resolution: 0.15 mm in the impact zone, so the default runs in about 1.5 minutes on 2 cores
-# (29k steps of 0.69 ns to 20 us; 25k triangles, 19k joints). That resolves glass's cohesive zone
-# l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is downgraded to a
-# warning: the crack pattern still depends on the mesh. For a mesh-independent pattern set
-# impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm: 76k
-# triangles, 95k joints, dt 0.48 ns, about 25 minutes to 20 us.
+# Resolution: 0.15 mm in the impact zone, so the default runs in under a minute on 2 cores
+# (8.3k steps of 2.4 ns to 20 us, 25k triangles, 8.8k facets opened). That resolves glass's
+# cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is
+# downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
+# pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml   (mesh, solve and the `fdem post` report)
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
@@ -71,11 +73,12 @@ materials:
       internal_friction: 0.5
       fracture_energy_I: 8 J/m2
       fracture_energy_II: 40 J/m2
-      penalty_factor: 50
+      penalty_factor: 50  # pre-inserted joints only (fracture_insertion: intrinsic)
       softening: munjiza
       # Rate-independent, as docs/verification.md's figures were made. For glass's crack speed
-      # (~0.48 c_R instead of ~0.76 c_R; V9) add `viscous_opening_rate: 10 m/s` (rate-dependent
-      # cohesion, docs/theory.md; the step gets 9 % shorter).
+      # (~0.48 c_R instead of ~0.76 c_R; V9) add `viscous_opening_rate: 10 m/s` together with
+      # fracture_insertion: intrinsic (rate-dependent cohesion, docs/theory.md; the step gets 9 %
+      # shorter); on-demand joints do not take it yet.
   pvb:
     # Flocker & Dharani's PVB: G(t) = G_inf + (G0 - G_inf) exp(-beta t), G0 = 1 GPa.
     model: viscoelastic
@@ -101,4 +104,6 @@ interfaces:
 solver:
   end_time: 20 us
   output_interval: 2 us
-  contact: {penalty_factor: 10, friction: 0.1}
+  # Contact penalty 1 x E: the Hertz peak force within 0.2 % and the half-width within 1.2 % of
+  # the stiffest penalty, at 3.2 x the step of 10 (docs/verification/verification.md, hertz_penalty).
+  contact: {penalty_factor: 1, friction: 0.1}

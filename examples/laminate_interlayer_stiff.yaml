@@ -86,4 +86,4 @@ interfaces:
 solver:
   end_time: 20 us
   output_interval: 2 us
-  contact: {penalty_factor: 10, friction: 0.1}
+  contact: {penalty_factor: 1, friction: 0.1}  # as laminate_2d_ball.yaml

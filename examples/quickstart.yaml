@@ -20,6 +20,7 @@ scene: laminate_2d_ball.yaml
 overrides:
   mesh.impact_zone: {radius: 6 mm, element_size: 0.3 mm, transition: 15 mm}
   solver.end_time: 12 us
-  # The 0.3 mm joints need twice the glass's joint penalty: with 50 the elastic range of their
-  # shear law (cohesion 400 MPa) would store more than half of G_II, which the model refuses.
+  # With solver.fracture_insertion: intrinsic the 0.3 mm joints need twice the glass's joint
+  # penalty: with 50 the elastic range of their shear law (cohesion 400 MPa) would store more than
+  # half of G_II, which the model refuses. On demand (the default) the penalty is not used.
   materials.glass.fracture.penalty_factor: 100

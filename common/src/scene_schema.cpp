@@ -264,7 +264,7 @@ std::vector<SectionSpec> sceneSections() {
                   "into a cohesive joint when its traction reaches the strength; intrinsic puts a "
                   "penalty joint on every edge of the fracture zones from the start (kept for "
                   "comparison; its penalty sets the step).")
-               .def("intrinsic"),
+               .def("on_demand"),
            section("contact", "contact", "Contact penalty, friction and detection buffer."),
            quantityList("gravity", kAcceleration, "Gravity vector ([gx, gy] or [gx, gy, gz]).")
                .def("0"),

@@ -292,14 +292,21 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
                    const DensityFallback* fallback) {
   const PlyBounds& back = a.plies.back().bounds;
   const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
-  std::vector<bool> on_back(first.reference_points.size(), false);
   const int last_ply = static_cast<int>(a.plies.size()) - 1;
-  for (std::size_t c = 0; c < first.mesh.triangles.size(); ++c)
-    if (first.mesh.ply[c] == last_ply)
-      for (auto node : first.mesh.triangles[c]) {
-        const auto n = static_cast<std::size_t>(node);
-        if (std::abs(first.reference_points[n][1] - back.y_bottom) <= tolerance) on_back[n] = true;
-      }
+  // The back face's nodes of a frame: on demand, cracks add node copies as they open, so each
+  // frame has its own (the first frame's keep their indices; copies come after them).
+  std::vector<bool> on_back;
+  auto findBackFace = [&](const ResultsFrame& frame) {
+    on_back.assign(frame.reference_points.size(), false);
+    for (std::size_t c = 0; c < frame.mesh.triangles.size(); ++c)
+      if (frame.mesh.ply[c] == last_ply)
+        for (auto node : frame.mesh.triangles[c]) {
+          const auto n = static_cast<std::size_t>(node);
+          if (std::abs(frame.reference_points[n][1] - back.y_bottom) <= tolerance)
+            on_back[n] = true;
+        }
+  };
+  const std::size_t first_points = first.reference_points.size();
   std::size_t nearest_peak = 0;
   for (std::size_t i = 0; i < entries.size(); ++i)
     if (std::abs(entries[i].time - a.impact_summary.peak_time) <
@@ -314,10 +321,13 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
     ResultsFrame read;
     if (f > 0) read = readResultsFrame(entries[f].file, fallback);
     const ResultsFrame& frame = f == 0 ? first : read;
-    if (frame.displacement.size() != on_back.size())
+    if (frame.displacement.size() < first_points ||
+        frame.reference_points.size() != frame.displacement.size())
       throw InputError(entries[f].file.string(),
-                       fmt::format("has {} points, the first frame {}", frame.displacement.size(),
-                                   on_back.size()));
+                       fmt::format("has {} points, fewer than the first frame's {} (cracks only "
+                                   "add points)",
+                                   frame.displacement.size(), first_points));
+    findBackFace(frame);
     double largest = 0, where = 0;
     for (std::size_t n = 0; n < on_back.size(); ++n)
       if (on_back[n] && -frame.displacement[n][1] > largest) {

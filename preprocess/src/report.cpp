@@ -101,7 +101,10 @@ TimeStepEstimate estimateTimeStep(const Scene& scene, const MeshData& mesh) {
       e.controlling_body = mesh.bodies[mesh.cell_body[c]].name;
     }
     double dt_joint = dt_elastic;
-    if (mesh.cell_fracture[c] && m.fracture) {
+    // On demand no joint is there from the start, and the ones that open take the slope the step
+    // allows (docs/theory.md, "On-demand fracture"): only pre-inserted joints bound the step.
+    const bool pre_inserted = scene.solver.fracture_insertion == SolverSpec::Insertion::Intrinsic;
+    if (pre_inserted && mesh.cell_fracture[c] && m.fracture) {
       dt_joint = std::min(dt_joint,
                           h[c] / std::sqrt(m.fracture->penalty_factor * m.stiffness() / m.density));
     }

@@ -67,8 +67,12 @@ strain = s["energy"]["strain_per_ply"]
 if sorted(strain) != sorted(p["name"] for p in r["plies"]) or not all(v["max"] > 0 for v in strain.values()):
     fail.append(f"strain energy per ply {strain}")
 if not s["impactor_mass"] > 0 or not s["energy"]["absorbed"] > 0: fail.append("impactor energy")
-if not abs(s["energy"]["glass_fracture"] - s["energy"]["fracture"]) <= 0.05 * s["energy"]["fracture"]:
-    fail.append(f"glass fracture {s['energy']['glass_fracture']} vs ledger {s['energy']['fracture']}")
+# The joints' split (glass cracking, interface debonding, interlayer tearing) adds up to the ledger.
+e = s["energy"]
+split = e["glass_fracture"] + e["interface_debonding"] + e["interlayer_tearing"]
+if not abs(split - e["fracture"]) <= 0.05 * e["fracture"]:
+    fail.append(f"glass + interface + interlayer fracture {split} vs ledger {e['fracture']}")
+if not e["glass_fracture"] > 0: fail.append("no glass fracture energy")
 # Crack speed along connected paths, compared with the ply's Rayleigh speed (the scene is there);
 # a path above c_R is a warning, never the table's speed.
 ps = c["path_speed"][outer]

@@ -199,7 +199,10 @@ MeshData squaresOfGlass(double a, int nx, int ny, bool fracture) {
 // factor 50 < 6 x contact factor 10) as well as outside them.
 TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
   const Scene scene = parseScene(InputDocument::fromString(
-      std::string(k2d) + "solver:\n  contact: {penalty_factor: 10}\n" + kMaterials, "dt.yaml"));
+      std::string(k2d) +
+          "solver:\n  contact: {penalty_factor: 10}\n  fracture_insertion: intrinsic\n" +
+          kMaterials,
+      "dt.yaml"));
   const Material& glass = scene.material("glass");
   const double a = 0.1e-3, h = a / std::sqrt(2.0);
   const double contact =
@@ -214,6 +217,11 @@ TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
     EXPECT_NEAR(dt.with_joints, with_joints, 1e-12 * with_joints) << fracture;
     EXPECT_NEAR(dt.with_contact, contact, 1e-12 * contact) << fracture;
   }
+  // On demand no joint is there from the start: the fracture zone does not bound the step.
+  const Scene on_demand = parseScene(InputDocument::fromString(
+      std::string(k2d) + "solver:\n  contact: {penalty_factor: 10}\n" + kMaterials, "od.yaml"));
+  const TimeStepEstimate od = estimateTimeStep(on_demand, squaresOfGlass(a, 6, 4, true));
+  EXPECT_EQ(od.with_joints, od.elastic);
 }
 
 // On a mesher-made laminate where the contact penalty controls, the report's with_contact is the
@@ -223,7 +231,9 @@ TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
 TEST(Mesher, ReportContactStepAgreesWithTheSolver) {
   std::string text = k2d;
   text.replace(text.find("velocity: 10 m/s}"), 17, "velocity: 10 m/s, rigid: true}");
-  const Meshed m = meshText(text + "solver:\n  contact: {penalty_factor: 10}\n", "dt_solver");
+  const Meshed m =
+      meshText(text + "solver:\n  contact: {penalty_factor: 10}\n  fracture_insertion: intrinsic\n",
+               "dt_solver");
   const TimeStepEstimate dt = estimateTimeStep(m.scene, m.out.mesh);
   const solver::SolverModel model = solver::buildModel(m.scene, solver::readMesh(m.msh));
   const solver::StableStep limit =

@@ -1,5 +1,6 @@
 // Test helper: the text of tests/data/small_2d.yaml with its fracture zones switched on (the
-// fixture itself solves them as continuum), for the fracturing-impact and hard-case tests.
+// fixture itself solves them as continuum), for the fracturing-impact and hard-case tests, with
+// the joints pre-inserted (what those tests were calibrated on) unless `insertion` says on_demand.
 #pragma once
 
 #include <fstream>
@@ -9,7 +10,7 @@
 
 namespace fdem::testing {
 
-inline std::string smallFracturingSceneText() {
+inline std::string smallFracturingSceneText(const std::string& insertion = "intrinsic") {
   std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/data/small_2d.yaml");
   std::stringstream ss;
   ss << in.rdbuf();
@@ -17,7 +18,7 @@ inline std::string smallFracturingSceneText() {
   const std::string off = "  fracture: false";
   const auto at = text.find(off);
   if (at == std::string::npos) throw std::runtime_error("small_2d.yaml no longer says " + off);
-  text.replace(at, off.size(), "  fracture: true");
+  text.replace(at, off.size(), "  fracture: true\n  fracture_insertion: " + insertion);
   return text;
 }
 

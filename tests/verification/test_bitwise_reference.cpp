@@ -138,10 +138,8 @@ TEST(BitwiseReference, PreInsertedJointsThatCrack) {
 }
 
 TEST(BitwiseReference, OnDemandFacetsThatOpen) {
-  std::string text = testing::smallFracturingSceneText();
-  const std::string on = "  fracture: true";
-  text.replace(text.find(on), on.size(), "  fracture: true\n  fracture_insertion: on_demand");
-  const FinalState s = finalState(text, "on_demand", 1200, 60.0);
+  const FinalState s =
+      finalState(testing::smallFracturingSceneText("on_demand"), "on_demand", 1200, 60.0);
   ASSERT_GT(s.broken, 0u) << "the run must break joints";
   checkOrRecord("on_demand_joints", s.hash);
 }

@@ -113,6 +113,7 @@ solver:
   end_time: 0.5 us
   output_interval: 0.5 us
   contact: {penalty_factor: 20, friction: 0.1}
+  fracture_insertion: intrinsic
 )";
 }
 

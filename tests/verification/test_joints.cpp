@@ -31,6 +31,9 @@
 namespace fdem::solver {
 namespace {
 
+// These tests are of the pre-inserted joints (on-demand ones: test_on_demand.cpp).
+const std::string kIntrinsic = "solver: {fracture_insertion: intrinsic}\n";
+
 std::string fracturingGlass(double penalty_factor, const std::string& more = "") {
   return "{E: 70 GPa, nu: 0.22, density: 2500 kg/m3, fracture: {tensile_strength: 45 MPa, "
          "fracture_energy_I: 8 J/m2, penalty_factor: " +
@@ -49,7 +52,8 @@ void flagZone(MeshModel& mesh, double x_lo, double x_hi) {
 TEST(NodeSplitting, ZoneElementsOwnTheirNodesAndEveryZoneEdgeHasAJoint) {
   MeshModel mesh = testing::structuredStrip(4e-3, 1e-3, 8, 2);
   flagZone(mesh, 1e-3, 2.5e-3);
-  const Scene scene = testing::stripScene(4e-3, 1e-3, "plane_strain", "", fracturingGlass(50));
+  const Scene scene =
+      testing::stripScene(4e-3, 1e-3, "plane_strain", kIntrinsic, fracturingGlass(50));
   const SolverModel model = buildModel(scene, mesh);
 
   std::size_t zone = 0;
@@ -107,7 +111,7 @@ TEST(NodeSplitting, WeibullStrengthsAreSeededAndFollowTheModulus) {
   std::fill(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), 1);
   auto strengths = [&](int seed) {
     const Scene scene = testing::stripScene(
-        8e-3, 2e-3, "plane_strain", "",
+        8e-3, 2e-3, "plane_strain", kIntrinsic,
         fracturingGlass(50, ", weibull_modulus: 6, weibull_seed: " + std::to_string(seed)));
     return buildModel(scene, mesh).joints.strength;
   };
@@ -144,8 +148,8 @@ double stretchError(double penalty_factor) {
   const double length = 3e-3, height = 1e-3, strain = 1e-6;
   MeshModel mesh = testing::structuredStrip(length, height, 6, 2, 0.15, 7);
   flagZone(mesh, 1e-3, 2e-3);
-  const Scene scene =
-      testing::stripScene(length, height, "plane_strain", "", fracturingGlass(penalty_factor));
+  const Scene scene = testing::stripScene(length, height, "plane_strain", kIntrinsic,
+                                          fracturingGlass(penalty_factor));
   SolverModel model = buildModel(scene, mesh);
   const std::size_t ndof = model.nodes.x0.size();
   const double nu = 0.22, lateral = -nu / (1.0 - nu) * strain;
@@ -215,7 +219,7 @@ BarResult pullBarApart(const std::string& more = "", double dt_factor = 0.0) {
   MeshModel mesh = testing::structuredStrip(length, height, 4, 2);
   flagZone(mesh, cell, 2 * cell);  // the column left of the middle: its right edge is x = L/2
   const Scene scene =
-      testing::stripScene(length, height, "plane_strain", "", fracturingGlass(50, more));
+      testing::stripScene(length, height, "plane_strain", kIntrinsic, fracturingGlass(50, more));
   SolverModel model = buildModel(scene, mesh);
   const double rho = 2500.0, lambda_ = scene.material("glass").lambda(),
                mu = scene.material("glass").mu();
@@ -317,7 +321,7 @@ TEST(V8FractureEnergy, ViscousJointsShortenTheStepWhateverSetsIt) {
   flagZone(mesh, 1e-3, 2e-3);
   auto limits = [&](const std::string& more, double contact_factor) {
     const Scene scene =
-        testing::stripScene(4e-3, 2e-4, "plane_strain", "", fracturingGlass(50, more));
+        testing::stripScene(4e-3, 2e-4, "plane_strain", kIntrinsic, fracturingGlass(50, more));
     return stableTimeStep(buildModel(scene, mesh), contact_factor);
   };
   for (double contact : {0.0, 1e4}) {
@@ -560,8 +564,8 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
       viscous_opening_rate > 0.0
           ? ", viscous_opening_rate: " + std::to_string(viscous_opening_rate) + " m/s"
           : std::string();
-  const Scene scene =
-      testing::stripScene(length, height, "plane_strain", "", fracturingGlass(50, rate_law));
+  const Scene scene = testing::stripScene(length, height, "plane_strain", kIntrinsic,
+                                          fracturingGlass(50, rate_law));
   const Material& glass = scene.material("glass");
   SolverModel model = buildModel(scene, mesh);
   auto inNotch = [&](const SolverModel& m, std::size_t j) {

@@ -24,6 +24,7 @@
 #include "fdem/solver/kernels/extrinsic_law.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
+#include "small_fracturing.hpp"
 #include "structured.hpp"
 
 namespace fdem::solver {
@@ -369,6 +370,61 @@ TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
   ASSERT_EQ(elastic.x.size(), on_demand.x.size());
   EXPECT_EQ(0, std::memcmp(elastic.x.data(), on_demand.x.data(), elastic.x.size() * 8));
   EXPECT_EQ(0, std::memcmp(elastic.v.data(), on_demand.v.data(), elastic.v.size() * 8));
+}
+
+// Opening facets, splitting nodes and the joints they add give the same bits on 1 and 2 threads:
+// the small laminate struck at 60 m/s, on demand.
+TEST(OnDemandActivation, OneAndTwoThreadsGiveTheSameBits) {
+  const Scene scene = parseScene(InputDocument::fromString(
+      testing::smallFracturingSceneText("on_demand"), "small_on_demand.yaml"));
+  const auto msh = std::filesystem::temp_directory_path() /
+                   ("fdem_test_on_demand_threads_" + std::to_string(::getpid()) + ".msh");
+  preprocess::meshScene(scene, msh);
+  const MeshModel mesh = readMesh(msh);
+  std::filesystem::remove(msh);
+  struct Final {
+    std::vector<double> x, v, damage;
+    std::vector<std::int32_t> element_nodes;
+    std::size_t joints = 0, broken = 0;
+    double balance = 0;
+  };
+  auto runWith = [&](int threads) {
+    omp_set_num_threads(threads);
+    SolverModel model = buildModel(scene, mesh);
+    for (std::int32_t n : model.impactor_nodes) {
+      model.nodes.x[2 * n + 1] -= 0.099e-3;
+      model.nodes.v[2 * n + 1] = -60.0;
+    }
+    const SimulationSettings settings = settingsFor(scene, model);
+    Simulation sim(std::move(model), settings);
+    for (int s = 0; s < 1500; ++s) {
+      const auto stop = sim.step();
+      EXPECT_FALSE(stop.has_value()) << stop->message;
+      if (stop) break;
+    }
+    const SolverModel& m = sim.model();
+    return Final{m.nodes.x,
+                 m.nodes.v,
+                 m.joints.damage,
+                 m.elements.nodes,
+                 m.joints.count(),
+                 sim.brokenJoints(),
+                 sim.ledger().balanceError()};
+  };
+  const Final one = runWith(1), two = runWith(2);
+  omp_set_num_threads(1);
+  std::printf(
+      "on demand, 1 and 2 threads: %zu facets opened, %zu broken, %zu nodes, balance %.2e\n",
+      one.joints, one.broken, one.x.size() / 2, one.balance);
+  ASSERT_GT(one.broken, 0u) << "the run must open and break facets";
+  ASSERT_EQ(one.x.size(), two.x.size());
+  EXPECT_EQ(one.joints, two.joints);
+  EXPECT_EQ(one.element_nodes, two.element_nodes);
+  EXPECT_EQ(0, std::memcmp(one.x.data(), two.x.data(), one.x.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(one.v.data(), two.v.data(), one.v.size() * sizeof(double)));
+  ASSERT_EQ(one.damage.size(), two.damage.size());
+  EXPECT_EQ(0, std::memcmp(one.damage.data(), two.damage.data(), one.damage.size() * 8));
+  EXPECT_LT(one.balance, 0.01);
 }
 
 }  // namespace

@@ -175,7 +175,7 @@ struct SolverSpec {
   bool fracture = true;  // joints in the fracture zones
   // Pre-inserted penalty joints on every zone edge, or joints opened where a facet's traction
   // reaches the strength.
-  enum class Insertion { Intrinsic, OnDemand } fracture_insertion = Insertion::Intrinsic;
+  enum class Insertion { Intrinsic, OnDemand } fracture_insertion = Insertion::OnDemand;
   ContactSpec contact;
   std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
   double energy_tolerance = 0.0;                 // relative ledger balance that stops the run

@@ -17,7 +17,8 @@ CheckOptions checkOptionsFor(const Scene& scene);
 
 struct TimeStepEstimate {
   double elastic = 0.0;       // s, min over elements of h_min / c_p
-  double with_joints = 0.0;   // s, also the joint penalty's bound in fracture zones
+  double with_joints = 0.0;   // s, also the joint penalty's bound in fracture zones (pre-inserted
+                              // joints only; on demand the elastic limit)
   double with_contact = 0.0;  // s, also the contact penalty's bound (the solver's, with sqrt(6))
   std::size_t controlling_cell = 0;
   std::string controlling_body;
