@@ -24,6 +24,12 @@ std::string smallFracturing() {
   return testing::smallFracturingSceneText();
 }
 
+// The same small laminate with on-demand fracture (the default; the cases above are of the
+// pre-inserted joints).
+std::string smallOnDemand() {
+  return testing::smallFracturingSceneText("on_demand");
+}
+
 void replaceOnce(std::string& text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos) << from;
@@ -173,6 +179,37 @@ TEST(HardCases, SoftInterlayerStretchedPastDouble) {
   EXPECT_FALSE(stop.has_value()) << stop->message;
   EXPECT_GT(right / length, 2.0);
   EXPECT_LT(sim.ledger().balanceError(), 0.01);
+}
+
+// On-demand fracture under the same hard cases: fast impacts that open and break many facets at
+// once under the contact, an oblique one, and the step at 0.95 x its limit (the opened joints'
+// slope follows the step, docs/theory.md).
+TEST(HardCasesOnDemand, ImpactAt100MetresPerSecond) {
+  std::string text = smallOnDemand();
+  replaceOnce(text, "velocity: 10 m/s", "velocity: 100 m/s");
+  const Outcome o = runScene("od_v100", text, 6e-6);
+  expectSound(o);
+  EXPECT_TRUE(o.completed) << o.stop;
+  EXPECT_GT(o.broken, 50u);
+}
+
+TEST(HardCasesOnDemand, ImpactAt300MetresPerSecondFlingsFragments) {
+  std::string text = smallOnDemand();
+  replaceOnce(text, "velocity: 10 m/s", "velocity: 300 m/s");
+  const Outcome o = runScene("od_v300", text, 6e-6);
+  expectSound(o);
+  EXPECT_TRUE(o.completed) << o.stop;
+  EXPECT_GT(o.fragments, 20u);
+}
+
+TEST(HardCasesOnDemand, ObliqueImpactAtTheStepLimit) {
+  std::string text = smallOnDemand();
+  replaceOnce(text, "velocity: 10 m/s", "velocity: 60 m/s, angle: 30 deg");
+  replaceOnce(text, "  fracture: true", "  fracture: true\n  time_step_safety: 0.95");
+  const Outcome o = runScene("od_oblique_095", text, 6e-6);
+  expectSound(o);
+  EXPECT_TRUE(o.completed) << o.stop;
+  EXPECT_GT(o.broken, 0u);
 }
 
 }  // namespace
