@@ -54,24 +54,16 @@ std::array<double, 2> facetNormal(const SolverModel& m, std::size_t k) {
   return {ty / l, -tx / l};
 }
 
-double facetCentreX(const SolverModel& m, std::size_t k) {
+// The facet's mid-point in the reference configuration.
+std::array<double, 2> facetCentre(const SolverModel& m, std::size_t k) {
   const auto a = static_cast<std::size_t>(m.facets.element_a[k]);
   const auto& local =
       TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
-  double x = 0.0;
+  std::array<double, 2> centre{0.0, 0.0};
   for (int i : local)
-    x += 0.5 * m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + i])];
-  return x;
-}
-
-double facetCentreY(const SolverModel& m, std::size_t k) {
-  const auto a = static_cast<std::size_t>(m.facets.element_a[k]);
-  const auto& local =
-      TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
-  double y = 0.0;
-  for (int i : local)
-    y += 0.5 * m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + i]) + 1];
-  return y;
+    for (std::size_t d = 0; d < 2; ++d)
+      centre[d] += 0.5 * m.nodes.x0[2 * static_cast<std::size_t>(m.elements.nodes[3 * a + i]) + d];
+  return centre;
 }
 
 // Keeps only the facets `keep` accepts eligible to open.
@@ -152,8 +144,8 @@ Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g) {
   SolverModel model = buildModel(scene, mesh);
   const std::size_t eligible = restrictFacets(model, [&](std::size_t k) {
     const auto n = facetNormal(model, k);
-    const double x = facetCentreX(model, k);
-    return std::abs(n[0]) < 1e-9 && std::abs(facetCentreY(model, k) - 0.5 * height) < 1e-9 &&
+    const double x = facetCentre(model, k)[0];
+    return std::abs(n[0]) < 1e-9 && std::abs(facetCentre(model, k)[1] - 0.5 * height) < 1e-9 &&
            x > 0.0 && x < length;
   });
   EXPECT_EQ(eligible, 40u);
@@ -245,7 +237,7 @@ Activation pullSlowly(const std::string& more, int cells) {
   Activation a;
   restrictFacets(model, [&](std::size_t k) {
     const auto n = facetNormal(model, k);
-    const double x = facetCentreX(model, k);
+    const double x = facetCentre(model, k)[0];
     return std::abs(n[1]) < 1e-9 && x > 0.1 * length && x < 0.9 * length;
   });
   for (std::size_t k = 0; k < model.facets.count(); ++k)
