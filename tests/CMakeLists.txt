@@ -10,6 +10,10 @@ foreach(source ${FDEM_TEST_SOURCES})
                                         fdem_warnings)
   target_compile_definitions(${name} PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              FDEM_BINARY="$<TARGET_FILE:fdem>")
+  # The test drivers themselves at -O1 (the libraries they test keep the build type's -O3): their
+  # GoogleTest macros compile in about half the time (21.7 s against 12.4 s for test_joints), and
+  # a fresh clone's ./test.sh spends much of its build on the 39 test executables.
+  target_compile_options(${name} PRIVATE -O1)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
