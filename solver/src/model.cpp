@@ -280,7 +280,7 @@ JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pendi
 
 }  // namespace
 
-// On-demand fracture: the facets between two zone elements may open, each into the joint
+// On-demand fracture: the facets with a zone element on either side may open, each into the joint
 // material of its pair, with a Weibull factor drawn per facet; zone elements search for contact
 // from the start (as with pre-inserted joints: see buildModel).
 void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverModel& model) {
@@ -303,7 +303,9 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
   for (std::size_t k = 0; k < nf; ++k) {
     const auto a = static_cast<std::size_t>(facets.element_a[k]);
     const auto b = static_cast<std::size_t>(facets.element_b[k]);
-    if (!mesh.cell_fracture[a] || !mesh.cell_fracture[b]) continue;
+    // As for pre-inserted joints, a facet with a zone cell on either side may open: the bond
+    // between a fracturing ply and an interlayer outside the zones still debonds.
+    if (!mesh.cell_fracture[a] && !mesh.cell_fracture[b]) continue;
     const std::string& ma = model.material_names[static_cast<std::size_t>(el.material[a])];
     const std::string& mb = model.material_names[static_cast<std::size_t>(el.material[b])];
     const auto pair = std::minmax(ma, mb);
@@ -363,10 +365,15 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
   model.self_contact.assign(ne, 0);
   std::vector<std::uint8_t> active(ne, 0);
   for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
-  for (std::size_t e = 0; e < ne; ++e) {
-    if (!mesh.cell_fracture[e] || model.contact_group[e] != 0) continue;
-    model.self_contact[e] = 1;
-    active[e] = 1;
+  // The elements on either side of a facet that may open: crack faces from the start.
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (model.facet_material[k] < 0) continue;
+    for (const std::int32_t side : {facets.element_a[k], facets.element_b[k]}) {
+      const auto e = static_cast<std::size_t>(side);
+      if (model.contact_group[e] != 0) continue;
+      model.self_contact[e] = 1;
+      active[e] = 1;
+    }
   }
   model.contact_active.clear();
   for (std::size_t e = 0; e < ne; ++e)

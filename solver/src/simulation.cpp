@@ -104,7 +104,7 @@ std::size_t Simulation::memoryBytes() const {
        bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
        bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) + bytesOf(model_.node_tags) +
        bytesOf(model_.impactor_nodes);
-  b += integrator_.memoryBytes() + contact_.memoryBytes();
+  b += integrator_.memoryBytes() + contact_.memoryBytes() + fracture_.memoryBytes();
   const JointState& j = model_.joints;
   b += bytesOf(j.nodes) + bytesOf(j.elements) + bytesOf(j.material) + bytesOf(j.length0) +
        bytesOf(j.strength) + bytesOf(j.damage) + bytesOf(j.last_separation) +
@@ -113,7 +113,11 @@ std::size_t Simulation::memoryBytes() const {
   b += bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries) +
        bytesOf(model_.self_contact) + bytesOf(model_.released_offsets) +
        bytesOf(model_.released_partners) + bytesOf(model_.mesh_node) + bytesOf(j.friction) +
-       bytesOf(j.stick);
+       bytesOf(j.stick) + bytesOf(j.facet) + bytesOf(j.activation);
+  const FacetTopology& f = model_.facets;
+  b += bytesOf(f.element_a) + bytesOf(f.element_b) + bytesOf(f.local_a) + bytesOf(f.local_b) +
+       bytesOf(f.of_element) + bytesOf(model_.facet_material) + bytesOf(model_.facet_strength) +
+       bytesOf(model_.facet_joint) + bytesOf(model_.element_mass);
   return b;
 }
 

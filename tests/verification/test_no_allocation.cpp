@@ -20,6 +20,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// The replacement operator new allocates with malloc, so free is the matching release; at -O1 gcc
+// inlines the pair into containers and cannot see that.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace fdem::solver {
 
@@ -18,6 +19,8 @@ double activationLoad(double normal_traction, double shear_traction, const Facet
 
 ActivatedJoint activateJoint(double normal_traction, double shear_traction, double stiffness,
                              const ExtrinsicMaterial& m) {
+  if (!(stiffness > 0.0) || !std::isfinite(stiffness))
+    throw std::invalid_argument("activateJoint: the slope k must be positive and finite");
   ActivatedJoint a;
   a.stiffness = stiffness;
   const double normal = std::max(normal_traction, 0.0);

@@ -42,6 +42,15 @@ FracturePhase::FracturePhase(const SolverModel& model) {
 }
 
 FracturePhase::~FracturePhase() = default;
+
+std::size_t FracturePhase::memoryBytes() const {
+  std::size_t b = splitter_ ? splitter_->memoryBytes() : 0;
+  for (const auto& v : block_facets_) b += v.capacity() * sizeof(std::int32_t);
+  for (const auto& v : block_tractions_) b += v.capacity() * sizeof(double);
+  return b + (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
+                 sizeof(std::int32_t) +
+         tractions_.capacity() * sizeof(double);
+}
 FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
 
 bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, EnergyLedger& ledger,
@@ -51,7 +60,9 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   dt_ = dt;
   // Gershgorin on a node of one element's mass with two new joints beside the element's own
   // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 with a margin of two.
-  const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 1.0) : 0.5;
+  // Above 0.9 the bound leaves no room; the slope is then the one at 0.9 (a step that close to the
+  // limit is the user's choice, and Gershgorin's bound is conservative: docs/theory.md).
+  const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 0.9) : 0.5;
   stiffness_share_ = 0.25 * (1.0 - safety * safety);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
@@ -139,7 +150,9 @@ void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
         nodes.x0[2 * to + d] = nodes.x0[2 * from + d];
         nodes.x[2 * to + d] = nodes.x[2 * from + d];
         nodes.v[2 * to + d] = nodes.v[2 * from + d];
-        nodes.f[2 * to + d] = nodes.f[2 * from + d];
+        // The last total force stays with the source: the node pass books a driven dof's
+        // reaction from it, once for the node it was.
+        nodes.f[2 * to + d] = 0.0;
         nodes.fixed[2 * to + d] = nodes.fixed[2 * from + d];
         nodes.fixed_velocity[2 * to + d] = nodes.fixed_velocity[2 * from + d];
       }

@@ -76,6 +76,16 @@ class CrackSplitter {
 
   bool isCut(std::size_t facet) const { return cut_[facet] != 0; }
   std::size_t cutCount() const { return cut_count_; }
+  // Bytes held (capacities), for the memory-per-element figure.
+  std::size_t memoryBytes() const {
+    std::size_t b = 0;
+    for (const auto* v : {&facets_.element_a, &facets_.element_b, &facets_.local_a,
+                          &facets_.local_b, &facets_.of_element, &element_vertices_, &fan_offsets_,
+                          &fan_entries_, &vertices_, &group_parent_, &group_old_node_,
+                          &group_new_node_, &kept_nodes_})
+      b += v->capacity() * sizeof(std::int32_t);
+    return b + cut_.capacity();
+  }
 
  private:
   void splitAt(std::int32_t vertex, std::span<std::int32_t> element_nodes, std::size_t& node_count,

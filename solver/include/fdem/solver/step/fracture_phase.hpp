@@ -42,6 +42,8 @@ class FracturePhase {
 
   std::size_t brokenJoints() const { return broken_joints_; }
   std::size_t activatedJoints() const { return activated_joints_; }
+  // Bytes held by the splitter and the activation scratch (capacities).
+  std::size_t memoryBytes() const;
 
  private:
   void openFacets(SolverModel& model, EnergyLedger& ledger);
