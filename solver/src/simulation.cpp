@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "fdem/common/units.hpp"
 #include "fdem/solver/step/element_phase.hpp"
@@ -75,14 +77,47 @@ std::optional<StopReason> Simulation::energyRunaway() const {
       fastest = k;
     }
   }
+  // What is around it: the most compressed of its elements (the step was chosen for the
+  // undeformed mesh), and whether joints or contact act on it.
+  const NodeState& n = model_.nodes;
+  const ElementState& el = model_.elements;
+  double smallest_j = std::numeric_limits<double>::infinity();
+  std::size_t squeezed = 0;
+  for (std::int32_t q = model_.incidence.offsets[fastest];
+       q < model_.incidence.offsets[fastest + 1]; ++q) {
+    const auto e = static_cast<std::size_t>(model_.incidence.entries[q] / 3);
+    const double* a = &n.x[2 * static_cast<std::size_t>(el.nodes[3 * e])];
+    const double* b = &n.x[2 * static_cast<std::size_t>(el.nodes[3 * e + 1])];
+    const double* c = &n.x[2 * static_cast<std::size_t>(el.nodes[3 * e + 2])];
+    const double area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+    const double j = area / el.area0[e];
+    if (j < smallest_j) {
+      smallest_j = j;
+      squeezed = e;
+    }
+  }
+  const std::size_t joints =
+      model_.joint_incidence.offsets.size() > fastest + 1
+          ? static_cast<std::size_t>(model_.joint_incidence.offsets[fastest + 1] -
+                                     model_.joint_incidence.offsets[fastest])
+          : 0;
+  const bool in_contact = contact_.slots()[fastest] >= 0;
+  const std::string around =
+      std::isfinite(smallest_j)
+          ? fmt::format(
+                "; the most compressed of its elements, {}, has J = {:.3g}; {} joint{} and "
+                "{} act on the node",
+                model_.element_tags.empty() ? squeezed : model_.element_tags[squeezed], smallest_j,
+                joints, joints == 1 ? "" : "s", in_contact ? "contact" : "no contact")
+          : std::string();
   return StopReason{fmt::format(
       "the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
       "being created (an unstable time step, or a contact or joint penalty too stiff); the "
-      "fastest node is {} (body '{}', {:.4g} m/s at x = {}, y = {})",
+      "fastest node is {} (body '{}', {:.4g} m/s at x = {}, y = {}){}",
       error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime), model_.nodeTag(fastest),
       model_.bodies[model_.nodes.body[fastest]].name, std::sqrt(fastest_v2),
       formatQuantity(model_.nodes.x[2 * fastest], dim::kLength),
-      formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength))};
+      formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength), around)};
 }
 
 namespace {
