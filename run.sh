@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds fdem (Release) and runs the main job: a workflow, by default
 # the built-in examples/quickstart.yaml (a small laminated-glass impact meshed, solved and reported
-# in about a minute on 2 cores), with `fdem run`. Given a scene instead of a workflow, it meshes
+# in about 30 s on 2 cores once built), with `fdem run`. Given a scene instead of a workflow, it meshes
 # it and, for 2D scenes, solves it and writes the `fdem post` report.
 # Usage: ./run.sh [WORKFLOW.yaml | SCENE.yaml]
 set -euo pipefail
