@@ -59,11 +59,14 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   if (!splitter_) return false;
   dt_ = dt;
   // Gershgorin on a node of one element's mass with two new joints beside the element's own
-  // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 with a margin of two.
+  // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 allows 0.5 (1 - safety^2); a
+  // quarter of that, because at half of it (the first choice) the ball example's crushed zone ran
+  // unstable at 51.7 us, and at an eighth it ran to 60 us with a balance 10x better
+  // (docs/theory.md, "On-demand fracture").
   // Above 0.9 the bound leaves no room; the slope is then the one at 0.9 (a step that close to the
   // limit is the user's choice, and Gershgorin's bound is conservative: docs/theory.md).
   const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 0.9) : 0.5;
-  stiffness_share_ = 0.25 * (1.0 - safety * safety);
+  stiffness_share_ = 0.0625 * (1.0 - safety * safety);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
   const auto n = static_cast<std::ptrdiff_t>(facets.count());
