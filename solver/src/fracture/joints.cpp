@@ -184,7 +184,15 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   fr.o0 += offset;
   fr.o1 += offset;
   const double h0 = s.length0[j];
-  if (std::min(fr.o0, fr.o1) > h0 || std::abs(0.5 * (fr.s0 + fr.s1)) > 0.5 * h0) {
+  const double slide = std::abs(0.5 * (fr.s0 + fr.s1));
+  // An on-demand joint's faces, softer in compression than a pre-inserted joint's penalty, can
+  // be pressed well into each other while they slide: handed to general contact then, the pair
+  // starts deep, and the distributed potential pushes it out with energy nothing stored (12 J/m
+  // from one pair in the ball example at 23 us, docs/verification.md). They are released by
+  // sliding only once neither end is pressed, or once they slid past each other entirely.
+  const bool pressed = std::min(fr.o0, fr.o1) < 0.0;
+  const bool slid_off = jm.on_demand ? slide > (pressed ? h0 : 0.5 * h0) : slide > 0.5 * h0;
+  if (std::min(fr.o0, fr.o1) > h0 || slid_off) {
     s.friction[j] += s.stored[j];
     s.broken[j] = 2;
     released = true;
