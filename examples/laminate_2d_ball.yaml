@@ -10,7 +10,7 @@
 # penalty joint on every zone edge instead (the joints' penalty_factor below is for that mode).
 #
 # Resolution: 0.15 mm in the impact zone, so the default runs in under a minute on 2 cores
-# (35 s: 8.3k steps of 2.4 ns to 20 us, 25k triangles, 7.6k facets opened). That resolves glass's
+# (35-57 s: 8.3k steps of 2.4 ns to 20 us, 25k triangles, 7.6k facets opened). That resolves glass's
 # cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is
 # downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
 # pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm.
