@@ -324,12 +324,6 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
     jm.on_demand = true;
     jm.strength = {p.params.tensile_strength, p.params.cohesion, p.params.friction};
     jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
-    jm.constants.f_t = p.params.tensile_strength;
-    jm.constants.f_s = p.params.cohesion;
-    jm.constants.G_I = p.params.fracture_energy_I;
-    jm.constants.G_II = p.params.fracture_energy_II;
-    jm.constants.softening = p.params.softening;
-    jm.constants.softening_integral = softeningIntegral(p.params.softening);
     model.joint_materials.push_back(jm);
   }
   // Weibull strengths: one seeded stream per joint material, drawn in facet order.

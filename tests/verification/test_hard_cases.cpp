@@ -94,22 +94,27 @@ void expectSound(const Outcome& o) {
   }
 }
 
-TEST(HardCases, ImpactAt100MetresPerSecond) {
-  std::string text = smallFracturing();
-  replaceOnce(text, "velocity: 10 m/s", "velocity: 100 m/s");
-  const Outcome o = runScene("v100", text, 6e-6);
+// A fast impact on a scene text (pre-inserted or on-demand joints): it finishes soundly and
+// breaks a lot (at 300 m/s pieces are thrown off, in contact with each other and the ball).
+void expectFastImpact(std::string text, const std::string& name, const std::string& speed) {
+  replaceOnce(text, "velocity: 10 m/s", "velocity: " + speed);
+  const Outcome o = runScene(name, text, 6e-6);
   expectSound(o);
   EXPECT_TRUE(o.completed) << o.stop;
-  EXPECT_GT(o.broken, 50u);
+  if (speed == "100 m/s") {
+    EXPECT_GT(o.broken, 50u);
+  }
+  if (speed == "300 m/s") {
+    EXPECT_GT(o.fragments, 20u);
+  }
+}
+
+TEST(HardCases, ImpactAt100MetresPerSecond) {
+  expectFastImpact(smallFracturing(), "v100", "100 m/s");
 }
 
 TEST(HardCases, ImpactAt300MetresPerSecondFlingsFragments) {
-  std::string text = smallFracturing();
-  replaceOnce(text, "velocity: 10 m/s", "velocity: 300 m/s");
-  const Outcome o = runScene("v300", text, 6e-6);
-  expectSound(o);
-  EXPECT_TRUE(o.completed) << o.stop;
-  EXPECT_GT(o.fragments, 20u);  // pieces thrown off, in contact with each other and the ball
+  expectFastImpact(smallFracturing(), "v300", "300 m/s");
 }
 
 TEST(HardCases, ObliqueImpactAt30Degrees) {
@@ -185,21 +190,11 @@ TEST(HardCases, SoftInterlayerStretchedPastDouble) {
 // once under the contact, an oblique one, and the step at 0.95 x its limit (the opened joints'
 // slope follows the step, docs/theory.md).
 TEST(HardCasesOnDemand, ImpactAt100MetresPerSecond) {
-  std::string text = smallOnDemand();
-  replaceOnce(text, "velocity: 10 m/s", "velocity: 100 m/s");
-  const Outcome o = runScene("od_v100", text, 6e-6);
-  expectSound(o);
-  EXPECT_TRUE(o.completed) << o.stop;
-  EXPECT_GT(o.broken, 50u);
+  expectFastImpact(smallOnDemand(), "od_v100", "100 m/s");
 }
 
 TEST(HardCasesOnDemand, ImpactAt300MetresPerSecondFlingsFragments) {
-  std::string text = smallOnDemand();
-  replaceOnce(text, "velocity: 10 m/s", "velocity: 300 m/s");
-  const Outcome o = runScene("od_v300", text, 6e-6);
-  expectSound(o);
-  EXPECT_TRUE(o.completed) << o.stop;
-  EXPECT_GT(o.fragments, 20u);
+  expectFastImpact(smallOnDemand(), "od_v300", "300 m/s");
 }
 
 TEST(HardCasesOnDemand, ObliqueImpactAtTheStepLimit) {

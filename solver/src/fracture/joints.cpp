@@ -222,6 +222,16 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   return stored;
 }
 
+// A joint whose points all broke in this pass: from now on its faces' contact carries it.
+JointResult breakJoint(const JointForceParams& p, const double* x, JointState& s, std::size_t j,
+                       double* f) {
+  s.broken[j] = 1;
+  std::fill(f, f + 8, 0.0);
+  bool released = false;
+  s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
+  return {s.stored[j], true, released};
+}
+
 // An activated on-demand joint: the extrinsic law from its activation state, the energy released
 // as D grows booked like the pre-inserted law's (the trapezoid over the step of the stored
 // energy lost at fixed separation).
@@ -256,18 +266,14 @@ JointResult onDemandJointForces(const JointForceParams& p, const double* x, Join
   }
   addFrameForce(f, frame);
   if (all_broken) {
-    s.broken[j] = 1;
     // Its dissipation counted the activation state's energy going; the ledger booked that as put
     // in, and takes it back now (FracturePhase): what remains is G over the facet.
     s.dissipated[j] -= a.start_energy;
-    std::fill(f, f + 8, 0.0);
     // The faces' stick points start where they are: friction from the break on.
     for (int g = 0; g < JointState::kPoints; ++g)
       s.stick[JointState::kPoints * j + static_cast<std::size_t>(g)] =
           s.last_separation[2 * (JointState::kPoints * j + static_cast<std::size_t>(g)) + 1];
-    bool released = false;
-    s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
-    return {s.stored[j], true, released};
+    return breakJoint(p, x, s, j, f);
   }
   s.stored[j] = stored;
   return {stored, false};
@@ -350,13 +356,7 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
     addPointForce(f, frame, fr, xi, o, sl, sigma, r.tau + fric.tau, energy, weight);
   }
   addFrameForce(f, frame);
-  if (all_broken) {
-    s.broken[j] = 1;
-    std::fill(f, f + 8, 0.0);
-    bool released = false;
-    s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
-    return {s.stored[j], true, released};
-  }
+  if (all_broken) return breakJoint(p, x, s, j, f);
   s.stored[j] = stored;
   return {stored, false};
 }

@@ -47,8 +47,9 @@ std::size_t FracturePhase::memoryBytes() const {
   std::size_t b = splitter_ ? splitter_->memoryBytes() : 0;
   for (const auto& v : block_facets_) b += v.capacity() * sizeof(std::int32_t);
   for (const auto& v : block_tractions_) b += v.capacity() * sizeof(double);
-  return b + (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
-                 sizeof(std::int32_t) +
+  return b +
+         (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
+             sizeof(std::int32_t) +
          tractions_.capacity() * sizeof(double);
 }
 FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
@@ -57,7 +58,6 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
                              PhaseTimers* timers) {
   new_node_source_.clear();
   if (!splitter_) return false;
-  dt_ = dt;
   // Gershgorin on a node of one element's mass with two new joints beside the element's own
   // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 allows 0.5 (1 - safety^2); a
   // quarter of that, because at half of it (the first choice) the ball example's crushed zone ran
@@ -66,7 +66,7 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   // Above 0.9 the bound leaves no room; the slope is then the one at 0.9 (a step that close to the
   // limit is the user's choice, and Gershgorin's bound is conservative: docs/theory.md).
   const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 0.9) : 0.5;
-  stiffness_share_ = 0.0625 * (1.0 - safety * safety);
+  const double share = 0.0625 * (1.0 - safety * safety);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
   const auto n = static_cast<std::ptrdiff_t>(facets.count());
@@ -123,11 +123,11 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
     tractions_.insert(tractions_.end(), tractions.begin(), tractions.end());
   }
   if (activated_.empty()) return false;
-  openFacets(model, ledger);
+  openFacets(model, share, dt, ledger);
   return !new_node_source_.empty();
 }
 
-void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
+void FracturePhase::openFacets(SolverModel& model, double share, double dt, EnergyLedger& ledger) {
   NodeState& nodes = model.nodes;
   ElementState& el = model.elements;
   const std::size_t old_count = nodes.count();
@@ -192,8 +192,7 @@ void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
         std::min(model.element_mass[a],
                  model.element_mass[static_cast<std::size_t>(facets.element_b[k])]) /
         TriangleTraits::kNodes;
-    const double stiffness =
-        stiffness_share_ * lightest * 4.0 / (dt_ * dt_) / (joints.length0[j] * model.depth);
+    const double stiffness = share * lightest * 4.0 / (dt * dt) / (joints.length0[j] * model.depth);
     ActivatedJoint& record = joints.activation[j];
     record = activateJoint(tractions_[2 * q], tractions_[2 * q + 1], stiffness, jm.extrinsic);
     model.facet_joint[k] = static_cast<std::int32_t>(j);
@@ -204,7 +203,6 @@ void FracturePhase::openFacets(SolverModel& model, EnergyLedger& ledger) {
     record.start_energy = 0.5 * record.strength * record.strength / record.stiffness * area;
     ledger.activation +=
         extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
-    ++activated_joints_;
   }
   // Every joint's nodes from its elements' current ones: a later cut may have given a side of an
   // older joint a copy. Nodes 0, 1 are A's along the facet, 3 and 2 B's at the same vertices.

@@ -41,16 +41,14 @@ class FracturePhase {
                      EnergyLedger& ledger, PhaseTimers* timers);
 
   std::size_t brokenJoints() const { return broken_joints_; }
-  std::size_t activatedJoints() const { return activated_joints_; }
   // Bytes held by the splitter and the activation scratch (capacities).
   std::size_t memoryBytes() const;
 
  private:
-  void openFacets(SolverModel& model, EnergyLedger& ledger);
+  // The joints it opens take the slope `share` (2/dt)^2 m / (L t) (docs/theory.md).
+  void openFacets(SolverModel& model, double share, double dt, EnergyLedger& ledger);
 
   std::size_t broken_joints_ = 0;
-  std::size_t activated_joints_ = 0;
-  double dt_ = 0.0, stiffness_share_ = 0.0;
   std::unique_ptr<CrackSplitter<TriangleTraits>> splitter_;  // on demand only
   // Scratch of activate(): per facet block the facets that activate and their tractions, then
   // all of them in facet order; what the split added.
