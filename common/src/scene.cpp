@@ -70,6 +70,22 @@ bool Scene::plyMayFracture(std::size_t ply_index) const {
   return false;
 }
 
+bool Scene::cellMayFracture(int ply_index, const std::array<double, 2>& centroid) const {
+  if (ply_index < 0) return false;
+  const std::string& ply_name = geometry.plies.at(static_cast<std::size_t>(ply_index)).name;
+  for (const FractureZone& z : mesh.fracture_zones) {
+    if (!z.plies.empty() && std::find(z.plies.begin(), z.plies.end(), ply_name) == z.plies.end())
+      continue;
+    if (!z.radius) return true;
+    const double dx = centroid[0] - impactor.impact_point[0];
+    const double r = geometry.dimension == SpatialDimension::Three
+                         ? std::hypot(dx, centroid[1] - impactor.impact_point[1])
+                         : std::abs(dx);
+    if (r < *z.radius) return true;
+  }
+  return false;
+}
+
 namespace {
 
 std::string joined(const std::vector<std::string>& names) {
@@ -358,7 +374,7 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   if (s.force_time_step && !s.time_step)
     r.fail("force_time_step", "true only together with time_step");
   const SectionReader c = r.section("contact");
-  s.contact.penalty_factor = c.number("penalty_factor");
+  s.contact.penalty_factor = c.optionalNumber("penalty_factor").value_or(0.0);
   s.contact.friction = c.number("friction");
   s.contact.buffer = c.optionalQuantity("buffer").value_or(0.0);
   const std::vector<double> grav = r.quantityList("gravity");
@@ -426,7 +442,11 @@ void crossCheck(const Scene& sc, const SectionReader& root) {
                        "an entry `- between: [" + a + ", " + b +
                            "]` with its `bond` (strength, fracture energies): plies '" +
                            sc.geometry.plies[i].name + "' and '" + sc.geometry.plies[i + 1].name +
-                           "' meet in a fracture zone");
+                           "' meet in a fracture zone" +
+                           (sc.mesh.fracture_by_default
+                                ? " (every ply with a fracture section may fracture when "
+                                  "mesh.fracture is left out; `mesh.fracture: []` turns it off)"
+                                : ""));
   }
   // Refinement inside the plate, sizes that can be meshed.
   const Geometry& g = sc.geometry;
@@ -500,6 +520,15 @@ Scene parseScene(const InputDocument& doc) {
   readSupports(geo, sc.geometry);
   if (root.has("impactor")) sc.impactor = readImpactor(root.section("impactor"), sc.geometry);
   sc.mesh = readMesh(root.section("mesh"), sc.geometry);
+  if (!root.section("mesh").has("fracture")) {
+    // By default every ply whose material has a fracture section may crack anywhere; `fracture:
+    // []` turns fracture off, a list of zones restricts it.
+    sc.mesh.fracture_by_default = true;
+    FractureZone everywhere;
+    for (const Ply& p : sc.geometry.plies)
+      if (sc.material(p.material).fracture) everywhere.plies.push_back(p.name);
+    if (!everywhere.plies.empty()) sc.mesh.fracture_zones.push_back(everywhere);
+  }
   for (const SectionReader& i : root.list("interfaces")) {
     InterfaceSpec spec;
     const std::vector<std::string> between = i.textList("between");

@@ -111,7 +111,8 @@ std::vector<SectionSpec> sceneSections() {
                .def("4")
                .atLeast(1),
            list("fracture", "fracture_zone",
-                "Zones whose elements may fracture (joint elements); empty or absent: none."),
+                "Zones whose elements may fracture. Absent: every ply whose material has a "
+                "fracture section, everywhere; `[]`: none."),
            choice("algorithm", {"frontal_delaunay", "delaunay", "meshadapt"},
                   "gmsh 2D algorithm (3D uses Delaunay; HXT is not used: its output depends on "
                   "threads).")
@@ -277,8 +278,10 @@ std::vector<SectionSpec> sceneSections() {
       {"contact",
        "Distributed-potential contact (PHYSICS.md section 5).",
        {
-           number("penalty_factor", "p_c = factor x the smaller E of the pair.")
-               .def("10")
+           number("penalty_factor",
+                  "p_c = factor x the smaller E of the pair. Left out: the largest factor up to 1 "
+                  "whose contact bound is no shorter than the elements' (the step is then "
+                  "1/sqrt(2) of the elements' own; docs/theory.md, \"Stable time step\").")
                .positive(),
            number("friction", "Coulomb friction coefficient.").def("0.1").nonNegative(),
            quantity("buffer", kLength, "NBS buffer b (default: a tenth of the smallest element).")

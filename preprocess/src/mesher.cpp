@@ -210,11 +210,20 @@ class LaminateBuilder {
            std::find(z.plies.begin(), z.plies.end(), g_.plies[i].name) != z.plies.end();
   }
 
+  // Pre-inserted joints need their zones cut into the geometry (their edge is where the joints
+  // stop). On demand a zone only says which cells may crack, decided per cell by its centroid:
+  // the mesh is then the same for any zone, and a zone's edge is not a line of the mesh a crack
+  // could follow (docs/theory.md, "On-demand fracture").
+  // 3D meshes still cut theirs (their cylinders), until the 3D solver.
+  bool zonesCutGeometry() const {
+    return is3d_ || scene_.solver.fracture_insertion == SolverSpec::Insertion::Intrinsic;
+  }
+
   void buildGeometry() {
     // Cut positions along x (and y in 3D).
     std::vector<double> xcuts, ycuts;
     for (const FractureZone& z : scene_.mesh.fracture_zones) {
-      if (z.radius && !is3d_) {
+      if (z.radius && !is3d_ && zonesCutGeometry()) {
         xcuts.push_back(x0() - *z.radius);
         xcuts.push_back(x0() + *z.radius);
       }
@@ -250,7 +259,7 @@ class LaminateBuilder {
           EntityRole role{0, static_cast<int>(i), false};
           const double xc = 0.5 * (xs_[ix] + xs_[ix + 1]);
           for (const FractureZone& z : scene_.mesh.fracture_zones) {
-            if (!zoneCoversPly(z, i)) continue;
+            if (!zoneCoversPly(z, i) || !zonesCutGeometry()) continue;
             if (!z.radius || (!is3d_ && std::abs(xc - x0()) < *z.radius)) role.fracture = true;
           }
           addCell(xs_[ix], xs_[ix + 1], is3d_ ? ys_[iy] : 0.0, is3d_ ? ys_[iy + 1] : 0.0, za, zb,
@@ -285,7 +294,7 @@ class LaminateBuilder {
                                    : gmsh::model::occ::addPoint(x0(), height_, 0.0);
     tools.emplace_back(0, impact_point);
     std::vector<std::size_t> zone_of_tool = {SIZE_MAX};
-    if (is3d_) {
+    if (is3d_ && zonesCutGeometry()) {
       for (std::size_t zi = 0; zi < scene_.mesh.fracture_zones.size(); ++zi) {
         const FractureZone& z = scene_.mesh.fracture_zones[zi];
         if (!z.radius) continue;
@@ -663,7 +672,16 @@ class LaminateBuilder {
         mesh.cell_tags.push_back(etags[e]);
         mesh.cell_body.push_back(role.body);
         mesh.cell_ply.push_back(role.ply);
-        mesh.cell_fracture.push_back(role.fracture ? 1 : 0);
+        bool fracture = role.fracture;
+        if (!zonesCutGeometry()) {
+          // For the preview and the report; the solver decides the same from the scene.
+          std::array<double, 2> centroid{0.0, 0.0};
+          for (int k = 0; k < npe; ++k)
+            for (int d = 0; d < 2; ++d) centroid[d] += mesh.nodes[c[k]][d] / npe;
+          if (!is3d_) centroid[1] = 0.0;  // a 2D section's y is through the thickness
+          fracture = scene_.cellMayFracture(role.ply, centroid);
+        }
+        mesh.cell_fracture.push_back(fracture ? 1 : 0);
       }
     }
     mesh.bodies.push_back({"laminate", BodyKind::Laminate, ""});

@@ -86,7 +86,8 @@ TimeStepEstimate estimateTimeStep(const Scene& scene, const MeshData& mesh) {
   e.elastic = e.with_joints = e.with_contact = INFINITY;
   const std::vector<double> h = elementMinAltitude(mesh);
   const Formulation f = scene.geometry.formulation;
-  const double contact_factor = scene.solver.contact.penalty_factor;
+  // The contact bound at a factor of 1, scaled below by the scene's factor (or the automatic one).
+  double unit_contact = INFINITY;
   for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
     const Material& m = cellMaterial(scene, mesh, c);
     if (m.model == MaterialModel::Rigid ||
@@ -113,10 +114,23 @@ TimeStepEstimate estimateTimeStep(const Scene& scene, const MeshData& mesh) {
     // applies it only to the elements that may touch (surface elements; every laminate element
     // when there are fracture zones); the mesher, which does not know those, to every deformable
     // cell, so the estimate is at most the solver's.
-    const double dt_contact =
-        h[c] / (kContactOmegaFactor * std::sqrt(contact_factor * m.stiffness() / m.density));
-    e.with_contact = std::min(e.with_contact, std::min(dt_joint, dt_contact));
+    unit_contact =
+        std::min(unit_contact, h[c] / (kContactOmegaFactor * std::sqrt(m.stiffness() / m.density)));
   }
+  double factor = scene.solver.contact.penalty_factor;
+  if (!(factor > 0.0)) {
+    // The solver's automatic factor: the contact bound no shorter than the elements' and joints'.
+    const double ratio = unit_contact / e.with_joints;
+    factor = std::isfinite(ratio) ? std::min(1.0, ratio * ratio) : 1.0;
+  }
+  e.contact_penalty_factor = factor;
+  // As the solver: the contact's omega^2 adds to the elements' and joints'.
+  const double contact = unit_contact / std::sqrt(factor);
+  e.contact = contact;
+  e.with_contact =
+      std::isfinite(contact)
+          ? 1.0 / std::sqrt(1.0 / (e.with_joints * e.with_joints) + 1.0 / (contact * contact))
+          : e.with_joints;
   return e;
 }
 
@@ -228,6 +242,8 @@ nlohmann::json buildMeshReport(const Scene& scene, const std::string& scene_hash
       {"elastic", dt.elastic},
       {"with_joints", dt.with_joints},
       {"with_contact", dt.with_contact},
+      {"contact_penalty_factor", dt.contact_penalty_factor},
+      {"contact_alone", dt.contact},
       {"safety", scene.solver.time_step_safety},
       {"suggested", scene.solver.time_step_safety * dt.with_contact},
       {"controlling_element",
@@ -235,8 +251,9 @@ nlohmann::json buildMeshReport(const Scene& scene, const std::string& scene_hash
       {"controlling_body", dt.controlling_body},
       {"note",
        "dt < h_min / c_p per element, h_min / sqrt(p / rho) for the joint penalty and "
-       "h_min / (sqrt(6) sqrt(p_c / rho)) for the contact penalty, as the solver "
-       "(docs/theory.md, Stable time step)"}};
+       "h_min / (sqrt(6) sqrt(p_c / rho)) for the contact penalty, as the solver; with_contact "
+       "adds the contact's omega^2 to the elements' and joints' (docs/theory.md, Stable time "
+       "step)"}};
   const JointEstimate joints = estimateJoints(mesh);
   nlohmann::json pairs = nlohmann::json::object();
   for (const auto& [pair, n] : joints.by_pair) pairs[pair] = n;

@@ -15,6 +15,7 @@
 #include "fdem/common/error.hpp"
 #include "fdem/common/units.hpp"
 #include "fdem/solver/fracture/node_splitting.hpp"
+#include "fdem/solver/time_step.hpp"
 
 namespace fdem::solver {
 namespace {
@@ -187,6 +188,23 @@ double openUnitVariate(std::mt19937_64& rng) {
   return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
 }
 
+// splitmix64's finaliser: a bijective mix of 64 bits.
+std::uint64_t mixBits(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// The uniform variate of one facet, a function of the seed and the facet's two mesh vertices
+// only: a facet keeps its strength whichever facets around it may crack, so a fracture zone's
+// radius does not reshuffle the strengths inside it.
+double facetUnitVariate(std::uint64_t seed, std::int32_t v0, std::int32_t v1) {
+  const auto lo = static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(v0, v1)));
+  const auto hi = static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::max(v0, v1)));
+  const std::uint64_t z = mixBits(mixBits(seed + 0x9e3779b97f4a7c15ULL) ^ (hi << 32 | lo));
+  return (static_cast<double>(z >> 11) + 0.5) * 0x1.0p-53;
+}
+
 // The joint material of an edge between materials a and b: the material's own fracture law, or
 // the interface the scene gives for the pair. Its constants are set by finishJointMaterial once
 // the longest joint is known.
@@ -283,7 +301,8 @@ JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pendi
 // On-demand fracture: the facets with a zone element on either side may open, each into the joint
 // material of its pair, with a Weibull factor drawn per facet; zone elements search for contact
 // from the start (as with pre-inserted joints: see buildModel).
-void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverModel& model) {
+void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& cell_fracture,
+                           SolverModel& model) {
   ElementState& el = model.elements;
   const std::size_t ne = el.count();
   model.on_demand = true;
@@ -305,7 +324,7 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
     const auto b = static_cast<std::size_t>(facets.element_b[k]);
     // As for pre-inserted joints, a facet with a zone cell on either side may open: the bond
     // between a fracturing ply and an interlayer outside the zones still debonds.
-    if (!mesh.cell_fracture[a] && !mesh.cell_fracture[b]) continue;
+    if (!cell_fracture[a] && !cell_fracture[b]) continue;
     const std::string& ma = model.material_names[static_cast<std::size_t>(el.material[a])];
     const std::string& mb = model.material_names[static_cast<std::size_t>(el.material[b])];
     const auto pair = std::minmax(ma, mb);
@@ -326,25 +345,23 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
     jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
     model.joint_materials.push_back(jm);
   }
-  // Weibull strengths: one seeded stream per joint material, drawn in facet order.
-  for (std::size_t m = 0; m < model.joint_materials.size(); ++m) {
+  // Weibull strengths: per facet from the material's seed and the facet's vertices.
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (model.facet_material[k] < 0) continue;
+    const auto m = static_cast<std::size_t>(model.facet_material[k]);
     const JointMaterial& jm = model.joint_materials[m];
     if (jm.weibull_modulus <= 0.0) continue;
     const FractureProperties* f = pending[m].properties;
-    std::seed_seq seq{static_cast<std::uint64_t>(f->weibull_seed), static_cast<std::uint64_t>(m)};
-    std::mt19937_64 rng(seq);
-    for (std::size_t k = 0; k < nf; ++k) {
-      if (model.facet_material[k] != static_cast<std::int32_t>(m)) continue;
-      const auto a = static_cast<std::size_t>(facets.element_a[k]);
-      const auto& local =
-          TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
-      const double* p0 = &model.nodes.x0[2 * static_cast<std::size_t>(el.nodes[3 * a + local[0]])];
-      const double* p1 = &model.nodes.x0[2 * static_cast<std::size_t>(el.nodes[3 * a + local[1]])];
-      const double length = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
-      const double ratio =
-          f->weibull_reference_length ? length / *f->weibull_reference_length : 1.0;
-      model.facet_strength[k] = strengthFactor(openUnitVariate(rng), jm.weibull_modulus, ratio);
-    }
+    const auto a = static_cast<std::size_t>(facets.element_a[k]);
+    const auto& local =
+        TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
+    const std::int32_t v0 = el.nodes[3 * a + local[0]], v1 = el.nodes[3 * a + local[1]];
+    const double* p0 = &model.nodes.x0[2 * static_cast<std::size_t>(v0)];
+    const double* p1 = &model.nodes.x0[2 * static_cast<std::size_t>(v1)];
+    const double length = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
+    const double ratio = f->weibull_reference_length ? length / *f->weibull_reference_length : 1.0;
+    const double u = facetUnitVariate(static_cast<std::uint64_t>(f->weibull_seed), v0, v1);
+    model.facet_strength[k] = strengthFactor(u, jm.weibull_modulus, ratio);
   }
   // One release slot per facet that may open.
   model.released_offsets.assign(ne + 1, 0);
@@ -356,30 +373,46 @@ void setUpOnDemandFracture(const Scene& scene, const MeshModel& mesh, SolverMode
   for (std::size_t e = 0; e < ne; ++e) model.released_offsets[e + 1] += model.released_offsets[e];
   model.released_partners.assign(static_cast<std::size_t>(model.released_offsets[ne]), -1);
   model.joint_incidence = buildNodeIncidence(model.nodes.count(), model.joints.nodes, 4);
+  // The elements on either side of a facet that may open touch their own body once it has
+  // cracked. They join the contact search when one of their facets opens (fracture_phase.cpp):
+  // until then nothing can reach them without first crossing a surface or crack face, which is in
+  // the search; searching the intact zone too cost 3/4 of the detection in the ball example.
   model.self_contact.assign(ne, 0);
-  std::vector<std::uint8_t> active(ne, 0);
-  for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
-  // The elements on either side of a facet that may open: crack faces from the start.
   for (std::size_t k = 0; k < nf; ++k) {
     if (model.facet_material[k] < 0) continue;
     for (const std::int32_t side : {facets.element_a[k], facets.element_b[k]}) {
       const auto e = static_cast<std::size_t>(side);
-      if (model.contact_group[e] != 0) continue;
-      model.self_contact[e] = 1;
-      active[e] = 1;
+      if (model.contact_group[e] == 0) model.self_contact[e] = 1;
     }
   }
-  model.contact_active.clear();
-  for (std::size_t e = 0; e < ne; ++e)
-    if (active[e]) model.contact_active.push_back(static_cast<std::int32_t>(e));
 }
 
 SolverModel buildModel(const Scene& scene, const MeshModel& input) {
+  // On demand the scene's zones say which cells may crack, by their centroids (the mesh carries
+  // no zone: the same mesh serves any zone, docs/theory.md); pre-inserted joints go where the
+  // mesher cut its zones.
+  std::vector<std::uint8_t> cell_fracture = input.cell_fracture;
+  if (scene.solver.fracture_insertion == SolverSpec::Insertion::OnDemand) {
+    const std::size_t npc = static_cast<std::size_t>(input.dimension) + 1;
+    for (std::size_t c = 0; c < input.cellCount(); ++c) {
+      std::array<double, 2> centroid{0.0, 0.0};
+      for (std::size_t k = 0; k < npc; ++k) {
+        const auto n = static_cast<std::size_t>(input.cell_nodes[npc * c + k]);
+        centroid[0] +=
+            input.x[static_cast<std::size_t>(input.dimension) * n] / static_cast<double>(npc);
+        if (input.dimension == 3) centroid[1] += input.x[3 * n + 1] / static_cast<double>(npc);
+      }
+      // A mesh of other plies is refused below, with a message.
+      const bool known_ply =
+          input.cell_ply[c] < static_cast<std::int32_t>(scene.geometry.plies.size());
+      cell_fracture[c] = known_ply && scene.cellMayFracture(input.cell_ply[c], centroid) ? 1 : 0;
+    }
+  }
   // With pre-inserted joints the cells are reordered for locality (see cellsAlongMortonCurve);
   // on demand the mesh stays as it is, so that below the strength the run is the elastic one.
   const bool any_zone =
       scene.solver.fracture &&
-      std::any_of(input.cell_fracture.begin(), input.cell_fracture.end(), [](auto f) { return f; });
+      std::any_of(cell_fracture.begin(), cell_fracture.end(), [](auto f) { return f; });
   const bool on_demand =
       any_zone && scene.solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
   const bool fractures = any_zone && !on_demand;
@@ -568,10 +601,13 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
   // Bonded bodies (the laminate and its rubber strips) form one group, the impactor another.
   model.contact_group.assign(ne, -1);
   model.contact_penalty.assign(ne, 0.0);
+  model.contact_penalty_automatic = !(scene.solver.contact.penalty_factor > 0.0);
+  // The automatic factor needs the finished model (its contact elements and masses): unit first.
+  model.contact_penalty_factor =
+      model.contact_penalty_automatic ? 1.0 : scene.solver.contact.penalty_factor;
   for (std::size_t e = 0; e < ne; ++e) {
     model.contact_group[e] = mesh.cell_body[e] == impactor_body ? 1 : 0;
-    model.contact_penalty[e] =
-        scene.solver.contact.penalty_factor * model.law_stiffness[el.material[e]];
+    model.contact_penalty[e] = model.contact_penalty_factor * model.law_stiffness[el.material[e]];
   }
   if (impactor_body >= 0 || any_zone) {
     // On the mesh's own connectivity: split nodes would make every zone element look like surface.
@@ -666,7 +702,11 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
     for (std::size_t e = 0; e < ne; ++e)
       if (active[e]) model.contact_active.push_back(static_cast<std::int32_t>(e));
   }
-  if (on_demand) setUpOnDemandFracture(scene, mesh, model);
+  if (on_demand) setUpOnDemandFracture(scene, cell_fracture, model);
+  if (model.contact_penalty_automatic) {
+    model.contact_penalty_factor = automaticContactPenaltyFactor(model);
+    for (double& p : model.contact_penalty) p *= model.contact_penalty_factor;
+  }
   return model;
 }
 

@@ -43,6 +43,10 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                formatQuantity(limit.dt, dim::kTime), scene.solver.time_step_safety,
                static_cast<long long>(std::ceil(settings.end_time / settings.dt)),
                formatQuantity(settings.end_time, dim::kTime));
+  spdlog::info("contact penalty factor {:.3g}{}", sim.model().contact_penalty_factor,
+               sim.model().contact_penalty_automatic
+                   ? " (automatic: its bound no shorter than the elements')"
+                   : "");
 
   std::vector<double> contact_force;
   sim.contactForce(contact_force);
@@ -148,6 +152,8 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                         {"contact",
                          {{"detections", sim.detections()},
                           {"couples", sim.couples()},
+                          {"penalty_factor", sim.model().contact_penalty_factor},
+                          {"penalty_automatic", sim.model().contact_penalty_automatic},
                           {"buffer", settings.contact_buffer}}},
                         {"fracture",
                          {{"joints", sim.model().joints.count()},

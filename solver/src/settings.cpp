@@ -14,7 +14,7 @@ namespace fdem::solver {
 SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
                                StableStep* limit_out) {
   SimulationSettings s;
-  const StableStep limit = stableTimeStep(model, scene.solver.contact.penalty_factor);
+  const StableStep limit = stableTimeStep(model, model.contact_penalty_factor);
   if (limit_out) *limit_out = limit;
   if (!std::isfinite(limit.dt))
     throw InputError(
@@ -52,6 +52,9 @@ SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
     // candidate list stays short.
     double h = std::numeric_limits<double>::infinity();
     for (std::int32_t e : model.contact_active) h = std::min(h, std::sqrt(model.elements.area0[e]));
+    // Elements that may become crack faces join the search later: count them from the start.
+    for (std::size_t e = 0; e < model.self_contact.size(); ++e)
+      if (model.self_contact[e]) h = std::min(h, std::sqrt(model.elements.area0[e]));
     s.contact_buffer = std::isfinite(h) ? 0.1 * h : 0.0;
   }
   return s;

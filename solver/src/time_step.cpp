@@ -186,14 +186,62 @@ double jointDashpotRate(const SolverModel& model) {
   return worst;
 }
 
+// The contact penalty p's bound on element e, infinite where e never touches anything.
+// omega = K (2 / h) sqrt(p / rho) with h the smallest altitude. PHYSICS.md section 1 has K = 1;
+// that is the bound of one node pushed into one target, but two flat faces in full contact push
+// each other both ways (each edge inside the other's triangle, stiffness 3 p L / h per
+// direction), and two bodies of equal mass double the relative omega^2:
+// omega^2 = 2 (6 p L / h) / (rho L h / 2) = 24 p / (rho h^2), so K = sqrt(6). With K = 1 the
+// Hertz example ran away at 0.6 x the limit (docs/theory.md, "Stable time step").
+double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& active, std::size_t e,
+                   double p) {
+  const ElementState& el = model.elements;
+  const MaterialLaw& law = model.laws[el.material[e]];
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid || !(p > 0.0)) return kNever;
+  // Self-contacting elements may become crack faces: their penalty bound counts from the start.
+  const bool may_touch = active[e] || (!model.self_contact.empty() && model.self_contact[e]);
+  if (!may_touch) return kNever;
+  const std::int32_t* c = &el.nodes[3 * e];
+  double longest = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double* a = &model.nodes.x0[2 * c[k]];
+    const double* b = &model.nodes.x0[2 * c[(k + 1) % 3]];
+    longest = std::max(longest, std::hypot(b[0] - a[0], b[1] - a[1]));
+  }
+  const double h = 2.0 * el.area0[e] / longest;
+  return h / (kContactOmegaFactor * std::sqrt(p / law.density));
+}
+
+std::vector<std::uint8_t> contactActiveFlags(const SolverModel& model) {
+  std::vector<std::uint8_t> active(model.elements.count(), 0);
+  for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
+  return active;
+}
+
 }  // namespace
+
+double automaticContactPenaltyFactor(const SolverModel& model) {
+  const double w2 = elasticOmegaSquared(model);
+  if (!(w2 > 0.0)) return kLargestAutomaticContactPenaltyFactor;
+  const double elastic_dt = 2.0 / std::sqrt(w2);
+  const std::vector<std::uint8_t> active = contactActiveFlags(model);
+  double unit_dt = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < model.elements.count(); ++e)
+    unit_dt = std::min(
+        unit_dt, contactStep(model, active, e, model.law_stiffness[model.elements.material[e]]));
+  if (!std::isfinite(unit_dt)) return kLargestAutomaticContactPenaltyFactor;
+  // The contact's limit scales as factor^(-1/2): this factor puts it at the elements' limit, so
+  // that the step is 1/sqrt(2) of the elements' own (stableTimeStep adds the two omega^2).
+  const double ratio = unit_dt / elastic_dt;
+  return std::min(kLargestAutomaticContactPenaltyFactor, ratio * ratio);
+}
 
 StableStep stableTimeStep(const SolverModel& model, double contact_penalty_factor) {
   StableStep s;
   s.dt = s.elastic_dt = std::numeric_limits<double>::infinity();
   const ElementState& el = model.elements;
-  std::vector<std::uint8_t> active(el.count(), 0);
-  for (std::int32_t e : model.contact_active) active[e] = 1;
+  const std::vector<std::uint8_t> active = contactActiveFlags(model);
   const double w2 = elasticOmegaSquared(model);
   const double undamped_dt =
       w2 > 0.0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
@@ -210,35 +258,22 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
   };
   s.elastic_dt = damped(undamped_dt);
   s.dt = undamped_dt;
-  for (std::size_t e = 0; e < el.count(); ++e) {
-    const MaterialLaw& law = model.laws[el.material[e]];
-    if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid) continue;
-    double dt = undamped_dt;
-    // Self-contacting elements may become crack faces: their penalty bound counts from the start.
-    const bool may_touch = active[e] || (!model.self_contact.empty() && model.self_contact[e]);
-    if (contact_penalty_factor > 0.0 && may_touch) {
-      // omega = K (2 / h) sqrt(p / rho) with h the smallest altitude. PHYSICS.md section 1 has
-      // K = 1; that is the bound of one node pushed into one target, but two flat faces in full
-      // contact push each other both ways (each edge inside the other's triangle, stiffness
-      // 3 p L / h per direction), and two bodies of equal mass double the relative omega^2:
-      // omega^2 = 2 (6 p L / h) / (rho L h / 2) = 24 p / (rho h^2), so K = sqrt(6). With K = 1
-      // the Hertz example ran away at 0.6 x the limit (docs/theory.md, "Stable time step").
-      const std::int32_t* c = &el.nodes[3 * e];
-      double longest = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double* a = &model.nodes.x0[2 * c[k]];
-        const double* b = &model.nodes.x0[2 * c[(k + 1) % 3]];
-        longest = std::max(longest, std::hypot(b[0] - a[0], b[1] - a[1]));
-      }
-      const double h = 2.0 * el.area0[e] / longest;
-      const double p = model.contact_penalty[e];
-      dt = std::min(dt, h / (kContactOmegaFactor * std::sqrt(p / law.density)));
-    }
-    if (dt < s.dt) {
-      s.dt = dt;
+  double contact_dt = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < el.count() && contact_penalty_factor > 0.0; ++e) {
+    const double dt = contactStep(model, active, e, model.contact_penalty[e]);
+    if (dt < contact_dt) {
+      contact_dt = dt;
       s.controlling_element = e;
-      s.contact_controls = true;
     }
+  }
+  s.contact_dt = contact_dt;
+  if (std::isfinite(contact_dt)) {
+    // The contact's stiffness adds to the elements' on the same nodes: by Weyl's inequality
+    // omega^2 <= omega_elements^2 + omega_contact^2, the bound used here. The smaller of the two
+    // limits alone would let a step at the limit of both run away (docs/theory.md).
+    const double w_contact = 4.0 / (contact_dt * contact_dt);
+    s.contact_controls = w_contact > w2;
+    s.dt = 2.0 / std::sqrt(w2 + w_contact);
   }
   s.dt = damped(s.dt);
   return s;

@@ -80,12 +80,15 @@ TEST(Mesher, TwoDimensionalLaminate) {
   EXPECT_EQ(mesh.dimension, 2);
   EXPECT_GT(mesh.cells.size(), 1000u);
   for (const char* g :
-       {"ply_outer", "ply_interlayer", "ply_inner", "laminate", "fracture_zone", "impactor",
+       {"ply_outer", "ply_interlayer", "ply_inner", "laminate", "impactor",
         "interface_outer_interlayer", "interface_interlayer_inner", "top_face", "bottom_face",
         "impact_surface", "impact_point", "support_line", "impactor_surface"}) {
     ASSERT_TRUE(mesh.groups.count(g)) << "missing group " << g;
     EXPECT_GT(mesh.groups.at(g).elements, 0u) << g;
   }
+  // On demand (the default) a fracture zone does not cut the mesh: the cells it covers are told
+  // by their centroids (below), and the solver decides the same from the scene.
+  EXPECT_EQ(mesh.groups.count("fracture_zone"), 0u);
   EXPECT_EQ(mesh.groups.at("support_line").elements, 2u);  // two support points
   EXPECT_EQ(mesh.groups.at("impact_point").elements, 1u);
   expectAllChecksPass(m.checks);
@@ -215,7 +218,11 @@ TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
     EXPECT_NEAR(dt.elastic, elastic, 1e-12 * elastic) << fracture;
     const double with_joints = fracture ? joint : elastic;
     EXPECT_NEAR(dt.with_joints, with_joints, 1e-12 * with_joints) << fracture;
-    EXPECT_NEAR(dt.with_contact, contact, 1e-12 * contact) << fracture;
+    EXPECT_NEAR(dt.contact, contact, 1e-12 * contact) << fracture;
+    // The contact's omega^2 adds to the elements' and joints' (Weyl), as in the solver.
+    const double both =
+        1.0 / std::sqrt(1.0 / (with_joints * with_joints) + 1.0 / (contact * contact));
+    EXPECT_NEAR(dt.with_contact, both, 1e-12 * both) << fracture;
   }
   // On demand no joint is there from the start: the fracture zone does not bound the step.
   const Scene on_demand = parseScene(InputDocument::fromString(
@@ -224,10 +231,12 @@ TEST(Mesher, ReportContactStepIsTheSqrt6Bound) {
   EXPECT_EQ(od.with_joints, od.elastic);
 }
 
-// On a mesher-made laminate where the contact penalty controls, the report's with_contact is the
-// limit the solver computes on the same mesh (read back from the .msh, every laminate element a
+// On a mesher-made laminate where the contact penalty controls, the report's contact bound is the
+// one the solver computes on the same mesh (read back from the .msh, every laminate element a
 // possible contact since there are fracture zones, the impactor rigid so neither counts it): the
-// same h, p_c, rho and factor, so they agree to round-off (the .msh keeps full precision).
+// same h, p_c, rho and factor, so they agree to round-off (the .msh keeps full precision). The
+// combined step adds the elements' omega^2, which the report estimates per element and the
+// solver by Lanczos on the whole mesh: there they agree within a few per cent.
 TEST(Mesher, ReportContactStepAgreesWithTheSolver) {
   std::string text = k2d;
   text.replace(text.find("velocity: 10 m/s}"), 17, "velocity: 10 m/s, rigid: true}");
@@ -245,7 +254,8 @@ TEST(Mesher, ReportContactStepAgreesWithTheSolver) {
       limit.elastic_dt * 1e9);
   ASSERT_TRUE(limit.contact_controls);
   EXPECT_LT(dt.with_contact, dt.with_joints);
-  EXPECT_NEAR(dt.with_contact, limit.dt, 1e-12 * limit.dt);  // measured 1.6e-14
+  EXPECT_NEAR(dt.contact, limit.contact_dt, 1e-12 * limit.contact_dt);
+  EXPECT_NEAR(dt.with_contact, limit.dt, 0.05 * limit.dt);  // measured 2.3e-2
 }
 
 const char* k3d = R"(name: small3d

@@ -3,6 +3,7 @@
 // ledger), fragments and mass after the break, and V9 (the speed of a running mode-I crack).
 // Thread independence with joints is tested on a whole fracturing impact
 // (test_fracturing_impact): these models are too small to run in parallel.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -320,11 +321,18 @@ TEST(V8FractureEnergy, ViscousJointsShortenTheStepWhateverSetsIt) {
   MeshModel mesh = testing::structuredStrip(4e-3, 2e-4, 4, 2);
   flagZone(mesh, 1e-3, 2e-3);
   auto limits = [&](const std::string& more, double contact_factor) {
+    // The scene's contact penalty: the model's elements carry it.
+    const std::string solver =
+        contact_factor > 0.0
+            ? fmt::format(
+                  "solver: {{fracture_insertion: intrinsic, contact: {{penalty_factor: {}}}}}\n",
+                  contact_factor)
+            : std::string(kIntrinsic);
     const Scene scene =
-        testing::stripScene(4e-3, 2e-4, "plane_strain", kIntrinsic, fracturingGlass(50, more));
+        testing::stripScene(4e-3, 2e-4, "plane_strain", solver, fracturingGlass(50, more));
     return stableTimeStep(buildModel(scene, mesh), contact_factor);
   };
-  for (double contact : {0.0, 1e4}) {
+  for (double contact : {0.0, 10.0}) {
     const StableStep plain = limits("", contact);
     const StableStep viscous = limits(", viscous_opening_rate: 2 m/s", contact);
     EXPECT_FALSE(plain.damped);

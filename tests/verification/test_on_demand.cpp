@@ -90,8 +90,10 @@ struct Outcome {
   std::vector<JointMode> modes;
 };
 
-Outcome run(SolverModel model, const Scene& scene, double end_time, double expected_g) {
+Outcome run(SolverModel model, const Scene& scene, double end_time, double expected_g,
+            double step_scale = 1.0) {
   SimulationSettings settings = settingsFor(scene, model);
+  settings.dt *= step_scale;
   settings.end_time = end_time;
   Simulation sim(std::move(model), settings);
   Outcome o;
@@ -136,7 +138,8 @@ Outcome run(SolverModel model, const Scene& scene, double end_time, double expec
 // its top and bottom edges are driven apart at +-(v_x, v_y): the two waves meet on the mid-line
 // at 1.5 x the strength of the mode they load. Pure mode I pulls in y, pure mode II shears in x
 // with every y held, mixed does both.
-Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g) {
+Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g,
+                        double step_scale = 1.0) {
   const double length = 4e-3, height = 2e-4;
   MeshModel mesh = testing::structuredStrip(length, height, 40, 2);
   std::fill(mesh.cell_fracture.begin(), mesh.cell_fracture.end(), 1);
@@ -159,9 +162,15 @@ Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g) {
       model.nodes.fixed_velocity[2 * i + 1] = hold_y ? 0.0 : sign * vy;
     }
   }
-  return run(std::move(model), scene, 0.3e-6, expected_g);
+  return run(std::move(model), scene, 0.3e-6, expected_g, step_scale);
 }
 
+// At the solver's own step (the elements' limit times the safety 0.5): each broken facet
+// dissipates G to round-off, since the law books the energy along its envelope exactly
+// (extrinsicDissipatedEnergy). The balance error is the central difference's, second order in
+// the step: at this step the opened joints' slope is soft (their activation state stores up to
+// ~G, docs/theory.md) and their modes ring at omega dt ~ 0.4, so it is checked against half the
+// step instead of a fixed bound (balanceFallsAsTheStepSquared).
 void expectExactG(const Outcome& o, const char* label) {
   std::printf(
       "%s: %zu facets opened, %zu broken; fracture %.6g J/m, G x broken area "
@@ -172,11 +181,28 @@ void expectExactG(const Outcome& o, const char* label) {
   EXPECT_EQ(o.stop, "");
   ASSERT_GT(o.broken, 0u);
   EXPECT_EQ(o.broken, o.activated);  // the whole line
-  EXPECT_LT(o.worst_facet, 0.005);
-  EXPECT_NEAR(o.fracture, o.expected, 0.005 * o.expected);
+  EXPECT_LT(o.worst_facet, 0.001);
+  EXPECT_NEAR(o.fracture, o.expected, 0.001 * o.expected);
   EXPECT_NEAR(o.fracture, o.joint_sum, 1e-12 * o.joint_sum);  // the ledger sums the joints
-  EXPECT_LT(o.balance, 0.01);
+  EXPECT_LT(o.balance, 0.02);
   EXPECT_NEAR(o.mass_nodes, o.mass_elements, 1e-13 * o.mass_elements);
+}
+
+// The same separation at half and a quarter of the solver's step: G stays exact, and the balance
+// error falls as dt^2 (a bookkeeping leak would not fall).
+void balanceFallsAsTheStepSquared(double vx, double vy, bool hold_y, double g, const char* label) {
+  const Outcome half = separateMidLine(vx, vy, hold_y, g, 0.5);
+  const Outcome quarter = separateMidLine(vx, vy, hold_y, g, 0.25);
+  std::printf("%s: balance %.2e at dt/2, %.2e at dt/4 (ratio %.2f); G %+.4f %%, %+.4f %%\n", label,
+              half.balance, quarter.balance, half.balance / quarter.balance,
+              100 * (half.fracture / half.expected - 1),
+              100 * (quarter.fracture / quarter.expected - 1));
+  EXPECT_EQ(half.stop, "");
+  EXPECT_EQ(quarter.stop, "");
+  EXPECT_NEAR(half.fracture, half.expected, 0.001 * half.expected);
+  EXPECT_NEAR(quarter.fracture, quarter.expected, 0.001 * quarter.expected);
+  EXPECT_LT(half.balance, 0.005);
+  EXPECT_GT(half.balance / quarter.balance, 3.0);
 }
 
 double shearWaveSpeed() {
@@ -194,6 +220,7 @@ TEST(V8OnDemand, ModeIDissipatesGIPerFacet) {
   EXPECT_EQ(o.broken, 40u);  // the whole mid-line
   for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::I);
   EXPECT_LT(o.worst_record_g, 1e-12);  // mode I's facets keep G_I
+  balanceFallsAsTheStepSquared(0.0, v, false, kGI, "V8 on demand, mode I");
 }
 
 TEST(V8OnDemand, ModeIIDissipatesGIIPerFacet) {
@@ -214,6 +241,7 @@ TEST(V8OnDemand, MixedModeDissipatesTheMixityWeightedG) {
   EXPECT_GT(o.worst_record_g, 0.05);
   EXPECT_LT(o.worst_record_g, kGII / kGI - 1 - 0.05);
   for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::Mixed);
+  balanceFallsAsTheStepSquared(vx, vy, false, kGI, "V8 on demand, mixed mode");
 }
 
 // A laterally restrained bar with a uniform strain rate (ends driven, the initial velocity linear

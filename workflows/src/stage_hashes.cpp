@@ -46,9 +46,21 @@ std::string meshInputHash(const YAML::Node& scene) {
   // properties: they stay those of the scene the mesh was made for (docs/output.md).
   YAML::Node impactor = YAML::Clone(scene.IsMap() ? scene["impactor"] : YAML::Node());
   for (const char* key : {"velocity", "angle", "rigid"}) removeKey(impactor, key);
+  // Which cells may crack also depends on which materials have a fracture section (every such
+  // ply by default) and on the insertion mode (only pre-inserted joints' zones cut the geometry).
+  std::string fracturing;
+  if (scene.IsMap() && scene["materials"] && scene["materials"].IsMap()) {
+    for (const auto& m : scene["materials"])
+      if (m.second.IsMap() && m.second["fracture"]) fracturing += m.first.as<std::string>() + ",";
+  }
+  std::string insertion;
+  if (scene.IsMap() && scene["solver"] && scene["solver"].IsMap() &&
+      scene["solver"]["fracture_insertion"])
+    insertion = canonicalText(scene["solver"]["fracture_insertion"]);
   const std::string text = std::string("fdem ") + FDEM_VERSION + "\nmesh\ngeometry " +
                            section(scene, "geometry") + "\nmesh " + section(scene, "mesh") +
-                           "\nimpactor " + canonicalText(impactor) + "\n";
+                           "\nimpactor " + canonicalText(impactor) + "\nfracturing " + fracturing +
+                           "\ninsertion " + insertion + "\n";
   return sha256Hex(text);
 }
 

@@ -233,8 +233,7 @@ JointResult breakJoint(const JointForceParams& p, const double* x, JointState& s
 }
 
 // An activated on-demand joint: the extrinsic law from its activation state, the energy released
-// as D grows booked like the pre-inserted law's (the trapezoid over the step of the stored
-// energy lost at fixed separation).
+// as D grows booked exactly from the envelope (extrinsicDissipatedEnergy).
 JointResult onDemandJointForces(const JointForceParams& p, const double* x, JointState& s,
                                 std::size_t j, SofteningKind softening) {
   double* f = &s.nodal_force[8 * j];
@@ -251,10 +250,9 @@ JointResult onDemandJointForces(const JointForceParams& p, const double* x, Join
     double* last = &s.last_separation[2 * point];
     const JointPointResult r = extrinsicStress(o, sl, damage, a, softening);
     if (r.damage > damage) {
-      const auto stored_at = [&](double so, double ss, double d) {
-        return extrinsicStoredEnergy(so, ss, d, a, softening);
-      };
-      s.dissipated[j] += releasedByDamage(stored_at, last, o, sl, damage, r.damage) * weight;
+      s.dissipated[j] += (extrinsicDissipatedEnergy(r.damage, a, softening) -
+                          extrinsicDissipatedEnergy(damage, a, softening)) *
+                         weight;
       s.mode[j] = static_cast<std::uint8_t>(r.mode);
       damage = r.damage;
     }

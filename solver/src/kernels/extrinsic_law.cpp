@@ -81,6 +81,16 @@ JointPointResult extrinsicStress(double opening, double sliding, double damage_m
   return r;
 }
 
+double extrinsicDissipatedEnergy(double damage, const ActivatedJoint& a, SofteningKind curve) {
+  if (!(a.strength > 0.0)) return 0.0;
+  const double d = std::clamp(damage, 0.0, 1.0);
+  const double start = a.strength / a.stiffness;
+  const double reach = start + d * a.critical_opening;
+  return 0.5 * a.strength * start +
+         a.strength * a.critical_opening * softeningPartialIntegral(curve, d) -
+         0.5 * a.strength * softening(curve, d) * reach;
+}
+
 double extrinsicStoredEnergy(double opening, double sliding, double damage, const ActivatedJoint& a,
                              SofteningKind curve) {
   const Shifted q = shifted(opening, sliding, a);

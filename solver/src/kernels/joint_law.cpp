@@ -55,6 +55,25 @@ double munjizaIntegral() {
   return polynomial - kAlpha * std::exp(kBeta) * (kA * j1 + kB * j);
 }
 
+// Z(D) of Munjiza's curve: with u = 1 - D', the polynomial part directly and the exponential
+// part from J_n(x) = integral_x^1 u^n exp(gamma u) du, J_n = (e^gamma - x^n e^(gamma x)) / gamma -
+// (n / gamma) J_(n-1) (stable as munjizaIntegral's, whose x = 0 case it is).
+double munjizaPartialIntegral(double damage) {
+  const double x = 1.0 - damage;
+  const double gamma = -kBeta;
+  const double eg = std::exp(gamma), egx = std::exp(gamma * x);
+  double j = (eg - egx) / gamma;  // J_0(x)
+  double j1 = 0.0, xn = 1.0;
+  for (int n = 1; n <= kC; ++n) {
+    xn *= x;
+    j = (eg - xn * egx) / gamma - (n / gamma) * j;
+    if (n == 1) j1 = j;
+  }
+  const double polynomial =
+      kA * (damage - 0.5 * damage * damage) + kB * (1.0 - intPow(x, kC + 1)) / (kC + 1.0);
+  return polynomial - kAlpha * std::exp(kBeta) * (kA * j1 + kB * j);
+}
+
 double exponentialIntegral() {
   const double k = kExponentialSofteningRate;
   const double ek = std::exp(-k);
@@ -125,6 +144,22 @@ double softeningIntegral(SofteningKind kind) {
       return 0.5;
     case SofteningKind::Exponential:
       return exponentialIntegral();
+  }
+  return 0.0;
+}
+
+double softeningPartialIntegral(SofteningKind kind, double damage) {
+  const double d = std::clamp(damage, 0.0, 1.0);
+  switch (kind) {
+    case SofteningKind::Munjiza:
+      return munjizaPartialIntegral(d);
+    case SofteningKind::Linear:
+      return d - 0.5 * d * d;
+    case SofteningKind::Exponential: {
+      const double k = kExponentialSofteningRate;
+      const double ek = std::exp(-k);
+      return ((1.0 - std::exp(-k * d)) / k - d * ek) / (1.0 - ek);
+    }
   }
   return 0.0;
 }

@@ -2,6 +2,7 @@
 // released joints' partners for contact detection.
 #include "fdem/solver/step/fracture_phase.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -36,9 +37,12 @@ void releaseJoints(SolverModel& model) {
 
 FracturePhase::FracturePhase(const SolverModel& model) {
   for (std::size_t j = 0; j < model.joints.count(); ++j) broken_joints_ += model.joints.broken[j];
-  if (model.on_demand)
+  if (model.on_demand) {
     splitter_ = std::make_unique<CrackSplitter<TriangleTraits>>(model.facets, model.elements.nodes,
                                                                 model.nodes.count());
+    in_contact_search_.assign(model.elements.count(), 0);
+    for (std::int32_t e : model.contact_active) in_contact_search_[static_cast<std::size_t>(e)] = 1;
+  }
 }
 
 FracturePhase::~FracturePhase() = default;
@@ -50,7 +54,7 @@ std::size_t FracturePhase::memoryBytes() const {
   return b +
          (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
              sizeof(std::int32_t) +
-         tractions_.capacity() * sizeof(double);
+         tractions_.capacity() * sizeof(double) + in_contact_search_.capacity();
 }
 FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
 
@@ -168,6 +172,7 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
   }
   JointState& joints = model.joints;
   const FacetTopology& facets = model.facets;
+  bool grew = false;
   for (std::size_t q = 0; q < activated_.size(); ++q) {
     const auto k = static_cast<std::size_t>(activated_[q]);
     const std::size_t j = joints.count();
@@ -203,7 +208,19 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
     record.start_energy = 0.5 * record.strength * record.strength / record.stiffness * area;
     ledger.activation +=
         extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
+    // Its two faces are crack faces from now on. They join the search at the next detection, which
+    // the motion since the last one triggers as for any element: every face of theirs was intact,
+    // so nothing but their neighbours (which never pair) is near them yet (docs/theory.md).
+    for (const std::int32_t side : {facets.element_a[k], facets.element_b[k]}) {
+      const auto e = static_cast<std::size_t>(side);
+      if (in_contact_search_[e] || model.contact_group[e] < 0) continue;
+      in_contact_search_[e] = 1;
+      model.contact_active.push_back(side);
+      grew = true;
+    }
   }
+  // In element order, as the model lists them: the detector's couples come out in that order.
+  if (grew) std::sort(model.contact_active.begin(), model.contact_active.end());
   // Every joint's nodes from its elements' current ones: a later cut may have given a side of an
   // older joint a copy. Nodes 0, 1 are A's along the facet, 3 and 2 B's at the same vertices.
   for (std::size_t j = 0; j < joints.count(); ++j) {

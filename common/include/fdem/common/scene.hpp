@@ -101,6 +101,8 @@ struct MeshSpec {
   std::optional<ImpactZone> impact_zone;
   int min_elements_through_ply = 0;
   std::vector<FractureZone> fracture_zones;  // empty: nothing fractures
+  bool fracture_by_default = false;          // no `fracture` key: every ply with a fracture
+                                             // section, everywhere
   std::string algorithm;                     // gmsh algorithm name
   int threads = 1;
   long max_elements = 0;  // refuse scenes that would need more (an impossible mesh size)
@@ -161,7 +163,7 @@ struct InterfaceSpec {
 };
 
 struct ContactSpec {
-  double penalty_factor = 0.0;  // p_c = factor * min(E) of the pair
+  double penalty_factor = 0.0;  // p_c = factor * min(E) of the pair; 0: automatic
   double friction = 0.0;        // Coulomb coefficient
   double buffer = 0.0;          // m, NBS buffer; 0: automatic
 };
@@ -203,6 +205,10 @@ struct Scene {
   const Material& material(const std::string& name) const;
   // Whether any fracture zone covers ply i (by name list; radius zones included).
   bool plyMayFracture(std::size_t ply_index) const;
+  // On demand, whether a cell of ply `ply_index` (-1: outside the laminate) whose centroid is at
+  // `centroid` (x and, in 3D, y in the plate's plane) lies in a fracture zone: zones say which
+  // cells may crack by their centroid, and do not cut the mesh.
+  bool cellMayFracture(int ply_index, const std::array<double, 2>& centroid) const;
 };
 
 // The schema of the scene file (used by validation and by the docs generator).

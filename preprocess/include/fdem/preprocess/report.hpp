@@ -20,6 +20,8 @@ struct TimeStepEstimate {
   double with_joints = 0.0;   // s, also the joint penalty's bound in fracture zones (pre-inserted
                               // joints only; on demand the elastic limit)
   double with_contact = 0.0;  // s, also the contact penalty's bound (the solver's, with sqrt(6))
+  double contact_penalty_factor = 0.0;  // the scene's, or the automatic one estimated here
+  double contact = 0.0;  // s, the contact penalty's own bound (the solver's contact_dt)
   std::size_t controlling_cell = 0;
   std::string controlling_body;
 };

@@ -41,6 +41,8 @@ struct SolverModel {
   std::vector<std::int32_t> contact_group;  // per element, -1: never in contact
   std::vector<std::uint8_t> self_contact;   // per element; empty: no self-contact
   std::vector<double> contact_penalty;      // per element
+  double contact_penalty_factor = 0.0;      // p_c / E, the scene's or the automatic one
+  bool contact_penalty_automatic = false;   // the scene left the factor to the solver
   double friction = 0.0;
 
   // Fracture: joints on every edge of the fracture zones (nodes split there), their material

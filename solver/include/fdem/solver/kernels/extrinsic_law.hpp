@@ -69,4 +69,11 @@ JointPointResult extrinsicStress(double opening, double sliding, double damage_m
 double extrinsicStoredEnergy(double opening, double sliding, double damage, const ActivatedJoint& a,
                              SofteningKind softening);
 
+// Energy per unit area dissipated once the damage has reached D, exactly: the work along the
+// envelope up to d_D less what the point then stores there,
+//   Phi(D) = t_c d_0 / 2 + t_c delta_c Z(D) - t_c z(D) d_D / 2,  Z(D) = integral_0^D z,
+// so Phi(0) = 0 and Phi(1) = t_c d_0 / 2 + G. Damage grows only on the envelope, so the energy a
+// step releases is Phi(D_new) - Phi(D_old) however long the step (docs/theory.md).
+double extrinsicDissipatedEnergy(double damage, const ActivatedJoint& a, SofteningKind softening);
+
 }  // namespace fdem::solver

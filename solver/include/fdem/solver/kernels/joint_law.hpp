@@ -23,6 +23,8 @@ double softening(SofteningKind kind, double damage);
 // I_z = integral of z over [0, 1], in closed form: Munjiza 0.386307, linear 1/2, exponential
 // 1/k - exp(-k)/(1 - exp(-k)) = 0.193216.
 double softeningIntegral(SofteningKind kind);
+// Z(D) = integral of z over [0, D], in closed form; Z(1) = I_z.
+double softeningPartialIntegral(SofteningKind kind, double damage);
 
 // Inputs of one joint material (one material pair: glass-glass, glass-interlayer, ...).
 struct JointParams {

@@ -57,6 +57,7 @@ class FracturePhase {
   std::vector<std::int32_t> activated_;
   std::vector<double> tractions_;
   std::vector<std::int32_t> new_node_source_, touched_;
+  std::vector<std::uint8_t> in_contact_search_;  // per element, on demand
 };
 
 }  // namespace fdem::solver
