@@ -3,17 +3,18 @@
 # What it shows: a 4.76 / 1.52 / 4.76 mm glass / PVB / glass laminate, simply supported 90 mm
 # apart, hit at mid-span by the ASTM E1996 small missile (2 g steel ball, R = 3.97 mm) at
 # 39.6 m/s. In plane strain the ball is a cylinder of the same radius (0.39 kg per metre of depth).
-# Within 5 mm of the impact every ply may fracture, on demand: the mesh stays conforming, and a
-# facet opens into a cohesive joint when its traction reaches the strength (cracking the glass,
-# debonding the glass/PVB interface, tearing the PVB); broken faces touch through friction and
-# contact (docs/theory.md, "On-demand fracture"). `solver.fracture_insertion: intrinsic` puts a
-# penalty joint on every zone edge instead (the joints' penalty_factor below is for that mode).
+# Every ply may fracture, anywhere, on demand (no `mesh.fracture`: the default): the mesh stays
+# conforming, and a facet opens into a cohesive joint when its traction reaches the strength
+# (cracking the glass, debonding the glass/PVB interface, tearing the PVB); broken faces touch
+# through friction and contact (docs/theory.md, "On-demand fracture"). `mesh.fracture` zones
+# would restrict it; `solver.fracture_insertion: intrinsic` puts a penalty joint on every edge of
+# such zones instead (the joints' penalty_factor below is for that mode).
 #
 # Resolution: 0.15 mm in the impact zone, so the default runs in under a minute on 2 cores
-# (35-57 s: 8.3k steps of 2.4 ns to 20 us, 25k triangles, 7.6k facets opened). That resolves glass's
+# (21 s: 3.6k steps of 5.6 ns to 20 us, 25k triangles, 12k facets opened). That resolves glass's
 # cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is
 # downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
-# pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and the radius of the zones to 10 mm.
+# pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and its radius to 10 mm.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml   (mesh, solve and the `fdem post` report)
 #        (or: build/bin/fdem mesh THIS --out out/ball/mesh &&
@@ -54,8 +55,6 @@ mesh:
   algorithm: delaunay
   impact_zone: {radius: 6 mm, element_size: 0.15 mm, transition: 20 mm}
   min_elements_through_ply: 4
-  fracture:
-    - {plies: [outer, interlayer, inner], radius: 5 mm}
   checks: {downgrade: [cohesive_zone]}  # 0.15 mm: see the resolution note above
 
 materials:
@@ -104,6 +103,8 @@ interfaces:
 solver:
   end_time: 20 us
   output_interval: 2 us
-  # Contact penalty 1 x E: the Hertz peak force within 0.2 % and the half-width within 1.2 % of
-  # the stiffest penalty, at 3.2 x the step of 10 (docs/verification/verification.md, hertz_penalty).
-  contact: {penalty_factor: 1, friction: 0.1}
+  # The automatic contact penalty (no penalty_factor: 0.091 x E here), whose bound matches the
+  # elements': the step is 5.6 ns against 2.4 ns at 1 x E. It costs the Hertz contact 1.3 % of its
+  # peak force and 7.7 % of its half-width (1 x E: 0.2 % and 1.2 %; docs/theory.md, "Stable time
+  # step"): set penalty_factor for a contact that must be resolved closer.
+  contact: {friction: 0.1}

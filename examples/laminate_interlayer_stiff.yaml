@@ -40,8 +40,6 @@ mesh:
   algorithm: delaunay
   impact_zone: {radius: 6 mm, element_size: 0.15 mm, transition: 20 mm}
   min_elements_through_ply: 4
-  fracture:
-    - {plies: [outer, interlayer, inner], radius: 5 mm}
   checks: {downgrade: [cohesive_zone]}  # 0.15 mm: see the resolution note above
 
 materials:
@@ -86,4 +84,4 @@ interfaces:
 solver:
   end_time: 20 us
   output_interval: 2 us
-  contact: {penalty_factor: 1, friction: 0.1}  # as laminate_2d_ball.yaml
+  contact: {friction: 0.1}  # the automatic penalty, as laminate_2d_ball.yaml

@@ -193,6 +193,8 @@ double jointDashpotRate(const SolverModel& model) {
 // direction), and two bodies of equal mass double the relative omega^2:
 // omega^2 = 2 (6 p L / h) / (rho L h / 2) = 24 p / (rho h^2), so K = sqrt(6). With K = 1 the
 // Hertz example ran away at 0.6 x the limit (docs/theory.md, "Stable time step").
+// With `active` empty every element of a contact group counts: the automatic penalty takes it so,
+// so that neither its factor nor the step depends on which cells a fracture zone lets crack.
 double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& active, std::size_t e,
                    double p) {
   const ElementState& el = model.elements;
@@ -200,7 +202,9 @@ double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& ac
   constexpr double kNever = std::numeric_limits<double>::infinity();
   if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid || !(p > 0.0)) return kNever;
   // Self-contacting elements may become crack faces: their penalty bound counts from the start.
-  const bool may_touch = active[e] || (!model.self_contact.empty() && model.self_contact[e]);
+  const bool may_touch =
+      active.empty() ? model.contact_group[e] >= 0
+                     : active[e] || (!model.self_contact.empty() && model.self_contact[e]);
   if (!may_touch) return kNever;
   const std::int32_t* c = &el.nodes[3 * e];
   double longest = 0.0;
@@ -225,11 +229,11 @@ double automaticContactPenaltyFactor(const SolverModel& model) {
   const double w2 = elasticOmegaSquared(model);
   if (!(w2 > 0.0)) return kLargestAutomaticContactPenaltyFactor;
   const double elastic_dt = 2.0 / std::sqrt(w2);
-  const std::vector<std::uint8_t> active = contactActiveFlags(model);
+  const std::vector<std::uint8_t> every;  // every element of a contact group
   double unit_dt = std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < model.elements.count(); ++e)
     unit_dt = std::min(
-        unit_dt, contactStep(model, active, e, model.law_stiffness[model.elements.material[e]]));
+        unit_dt, contactStep(model, every, e, model.law_stiffness[model.elements.material[e]]));
   if (!std::isfinite(unit_dt)) return kLargestAutomaticContactPenaltyFactor;
   // The contact's limit scales as factor^(-1/2): this factor puts it at the elements' limit, so
   // that the step is 1/sqrt(2) of the elements' own (stableTimeStep adds the two omega^2).
@@ -241,7 +245,8 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
   StableStep s;
   s.dt = s.elastic_dt = std::numeric_limits<double>::infinity();
   const ElementState& el = model.elements;
-  const std::vector<std::uint8_t> active = contactActiveFlags(model);
+  const std::vector<std::uint8_t> active =
+      model.contact_penalty_automatic ? std::vector<std::uint8_t>{} : contactActiveFlags(model);
   const double w2 = elasticOmegaSquared(model);
   const double undamped_dt =
       w2 > 0.0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
