@@ -110,14 +110,37 @@ std::optional<StopReason> Simulation::energyRunaway() const {
                 model_.element_tags.empty() ? squeezed : model_.element_tags[squeezed], smallest_j,
                 joints, joints == 1 ? "" : "s", in_contact ? "contact" : "no contact")
           : std::string();
+  // The joints' share of it: what each holds or gave off beyond the work put into it.
+  std::string by_joints;
+  const JointState& jt = model_.joints;
+  if (jt.count() > 0) {
+    double created = 0.0, worst = -std::numeric_limits<double>::infinity();
+    std::size_t worst_joint = 0;
+    for (std::size_t j = 0; j < jt.count(); ++j) {
+      const double c = jointEnergyCreated(jt, j);
+      created += c;
+      if (c > worst) {
+        worst = c;
+        worst_joint = j;
+      }
+    }
+    const double* p = &n.x[2 * static_cast<std::size_t>(jt.nodes[4 * worst_joint])];
+    const char* states[] = {"intact", "broken", "released"};
+    by_joints = fmt::format(
+        "; the joints created {:.3g} J{} in all, the most joint {} ({}, at x = {}, y = {}): "
+        "{:.3g} J{}",
+        created, model_.plane == PlaneKind::Strain ? "/m" : "", worst_joint,
+        states[std::min<int>(jt.broken[worst_joint], 2)], formatQuantity(p[0], dim::kLength),
+        formatQuantity(p[1], dim::kLength), worst, model_.plane == PlaneKind::Strain ? "/m" : "");
+  }
   return StopReason{fmt::format(
       "the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is "
       "being created (an unstable time step, or a contact or joint penalty too stiff); the "
-      "fastest node is {} (body '{}', {:.4g} m/s at x = {}, y = {}){}",
+      "fastest node is {} (body '{}', {:.4g} m/s at x = {}, y = {}){}{}",
       error, settings_.energy_tolerance, formatQuantity(time_, dim::kTime), model_.nodeTag(fastest),
       model_.bodies[model_.nodes.body[fastest]].name, std::sqrt(fastest_v2),
       formatQuantity(model_.nodes.x[2 * fastest], dim::kLength),
-      formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength), around)};
+      formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength), around, by_joints)};
 }
 
 namespace {

@@ -162,6 +162,39 @@ double elasticOmegaSquared(const SolverModel& model) {
   return estimate;
 }
 
+// On demand, the largest omega^2 any element reaches once its facets open: a free triangle with
+// its own lumped masses (rho A t / 3 on each node). Lanczos bounds the conforming mesh, whose
+// nodes carry the masses of every element around them; a crack's node copies carry only their
+// elements' share, and by the element eigenvalue theorem a fragment's omega_max is at most the
+// largest free-element omega of its elements. On good meshes that is ~20 % above the mesh's, on
+// distorted elements far more: without it a single-element fragment in the ball example's
+// crushed zone rang above the limit and ran away (docs/theory.md, "Stable time step").
+// Every laminate element counts (contact group 0, whatever a fracture zone says), so that a
+// zone's radius does not change the step.
+double freeElementOmegaSquared(const SolverModel& model) {
+  if (!model.on_demand) return 0.0;
+  const ElementState& el = model.elements;
+  double worst = 0.0;
+  for (std::size_t e = 0; e < el.count(); ++e) {
+    if (model.contact_group[e] != 0) continue;
+    const MaterialLaw& law = model.laws[el.material[e]];
+    if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid) continue;
+    double lambda = 0, mu = 0;
+    lameOf(law, lambda, mu);
+    const Eigen::Matrix<double, 6, 6> k =
+        model.depth * elementStiffness(&el.inv_ref[4 * e], el.area0[e], lambda, mu);
+    const double node_mass = law.density * el.area0[e] * model.depth / 3.0;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(k, Eigen::EigenvaluesOnly);
+    worst = std::max(worst, eig.eigenvalues()(5) / node_mass);
+  }
+  return worst;
+}
+
+// The elements' omega_max^2: the mesh's, and on demand that of its freed elements.
+double elementsOmegaSquared(const SolverModel& model) {
+  return std::max(elasticOmegaSquared(model), freeElementOmegaSquared(model));
+}
+
 // K of the contact bound above: sqrt(6).
 constexpr double kContactOmegaFactor = 2.449489742783178;
 
@@ -202,9 +235,9 @@ double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& ac
   constexpr double kNever = std::numeric_limits<double>::infinity();
   if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid || !(p > 0.0)) return kNever;
   // Self-contacting elements may become crack faces: their penalty bound counts from the start.
-  const bool may_touch =
-      active.empty() ? model.contact_group[e] >= 0
-                     : active[e] || (!model.self_contact.empty() && model.self_contact[e]);
+  const bool may_touch = active.empty()
+                             ? model.contact_group[e] >= 0
+                             : active[e] || (!model.self_contact.empty() && model.self_contact[e]);
   if (!may_touch) return kNever;
   const std::int32_t* c = &el.nodes[3 * e];
   double longest = 0.0;
@@ -226,7 +259,7 @@ std::vector<std::uint8_t> contactActiveFlags(const SolverModel& model) {
 }  // namespace
 
 double automaticContactPenaltyFactor(const SolverModel& model) {
-  const double w2 = elasticOmegaSquared(model);
+  const double w2 = elementsOmegaSquared(model);
   if (!(w2 > 0.0)) return kLargestAutomaticContactPenaltyFactor;
   const double elastic_dt = 2.0 / std::sqrt(w2);
   const std::vector<std::uint8_t> every;  // every element of a contact group
@@ -247,7 +280,7 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
   const ElementState& el = model.elements;
   const std::vector<std::uint8_t> active =
       model.contact_penalty_automatic ? std::vector<std::uint8_t>{} : contactActiveFlags(model);
-  const double w2 = elasticOmegaSquared(model);
+  const double w2 = elementsOmegaSquared(model);
   const double undamped_dt =
       w2 > 0.0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
   // A dashpot c on a mass m beside the stiffest mode omega: central differences (with the

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -346,7 +347,9 @@ TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
 }
 
 // The small laminate impact, slow enough and strong enough that no facet opens: on demand it is
-// bitwise the run without fracture (same mesh, same step and buffer).
+// bitwise the run without fracture (same mesh, same step, buffer and contact penalty: the
+// automatic penalty and the stable limit are chosen for the fragments fracture may make, so
+// they differ from an elastic run's by design).
 TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
   std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/data/small_2d.yaml");
   std::stringstream ss;
@@ -360,7 +363,7 @@ TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
   replace("tensile_strength: 45 MPa", "tensile_strength: 2 GPa");
   replace("bond: {tensile_strength: 8 MPa", "bond: {tensile_strength: 2 GPa");
   replace("  fracture: false",
-          "  time_step: 1 ns\n  contact: {buffer: 0.01 mm}\n  fracture: false");
+          "  time_step: 1 ns\n  contact: {buffer: 0.01 mm, penalty_factor: 10}\n  fracture: false");
   const std::string elastic_text = text;
   replace("  fracture: false", "  fracture: true\n  fracture_insertion: on_demand");
   const auto msh = std::filesystem::temp_directory_path() /
@@ -547,6 +550,60 @@ TEST(OnDemandZones, ZoneRadiusChangesNothingOnceTheZoneHoldsTheCracks) {
     EXPECT_EQ(0, std::memcmp(out[i].damage.data(), out[0].damage.data(),
                              out[0].damage.size() * sizeof(double)));
   }
+}
+
+// A broken on-demand joint pressed shut and sticking under friction, turned rigidly by 0.3 rad
+// and back: its energy does not change under a rigid turn, so its forces (the exact gradient,
+// frame included) do no work. The frame's turn must see the raw opening: with the shifted one
+// (the activation offset added, as the faces' penalty sees it) a spurious moment tau x offset
+// did work, which a broken face in the ball example's crushed zone turned into 1 J/m.
+TEST(OnDemandBrokenFaces, ARigidTurnDoesNoWork) {
+  const double h = 1e-4, k = 1e13, offset = 2e-7;
+  std::vector<JointMaterial> materials(1);
+  materials[0].on_demand = true;
+  JointState joints;
+  joints.resize(1);
+  joints.nodes = {0, 1, 2, 3};  // A: 0 -> 1 along x; B (2, 3) facing it below, n = -y
+  joints.length0[0] = h;
+  joints.activation.resize(1);
+  joints.activation[0].stiffness = k;
+  joints.activation[0].opening_offset = offset;
+  joints.broken[0] = 1;
+  // Raw opening -offset - 1e-7 (shifted: pressed 0.1 um), sliding 10 nm within the stick range.
+  const double o = -offset - 1e-7, slide = 1e-8;
+  const std::vector<double> rest = {0.0, 0.0, h, 0.0, h + slide, -o, slide, -o};
+  auto turned = [&](double angle) {
+    std::vector<double> x(8);
+    const double c = std::cos(angle), sn = std::sin(angle), cx = 0.5 * h, cy = 0.0;
+    for (int n = 0; n < 4; ++n) {
+      const double dx = rest[2 * n] - cx, dy = rest[2 * n + 1] - cy;
+      x[2 * n] = cx + c * dx - sn * dy;
+      x[2 * n + 1] = cy + sn * dx + c * dy;
+    }
+    return x;
+  };
+  const double friction = 0.5;
+  std::vector<double> x_prev = turned(0.0);
+  computeJointForces({materials, 1.0, 0.0, friction}, x_prev, joints);  // the first forces
+  const double stored = joints.stored[0];
+  ASSERT_GT(stored, 0.0);
+  const int steps = 2000;
+  double work = 0.0, work_at_most_turned = 0.0;
+  for (int q = 1; q <= steps; ++q) {
+    const double angle = 0.3 * std::sin(std::numbers::pi * q / steps);
+    const std::vector<double> x = turned(angle);
+    work += computeJointForces({materials, 1.0, 0.0, friction, x_prev, 1e-9}, x, joints).work;
+    if (q == steps / 2) work_at_most_turned = work;
+    x_prev = x;
+  }
+  std::printf(
+      "broken face turned by 0.3 rad: stored %.6g J/m, work %.3g J/m at the turn, %.3g J/m back; "
+      "friction %.3g J/m\n",
+      stored, work_at_most_turned, work, joints.friction[0]);
+  EXPECT_EQ(joints.broken[0], 1);  // still pressed: not released
+  EXPECT_LT(std::abs(work_at_most_turned), 1e-6 * stored);
+  EXPECT_LT(std::abs(work), 1e-6 * stored);
+  EXPECT_NEAR(joints.stored[0], stored, 1e-6 * stored);
 }
 
 }  // namespace

@@ -89,6 +89,15 @@ bool released(const DetectionInput& in, std::int32_t i, std::int32_t j) {
   return false;
 }
 
+// The two sides of a joint not released yet: its own faces' contact carries them.
+bool joined(const DetectionInput& in, std::int32_t i, std::int32_t j) {
+  if (in.released_offsets.empty()) return false;
+  const auto e = static_cast<std::size_t>(i);
+  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
+    if (in.released_partners[static_cast<std::size_t>(k)] == -(j + 2)) return true;
+  return false;
+}
+
 // Couples join different groups, or two self-contacting elements of one group that were not
 // neighbours in the mesh (no shared node, split copies counting as one; neighbours touch through
 // their joints), unless they are the two sides of a released joint.
@@ -96,6 +105,10 @@ inline bool mayTouch(const DetectionInput& in, std::int32_t i, std::int32_t code
                      std::int32_t code_j) {
   if ((code_i >> 1) != (code_j >> 1)) return true;
   if (!(code_i & code_j & 1)) return false;
+  if (in.joined_partners_listed) {
+    if (released(in, i, j)) return true;
+    return !joined(in, i, j) && !shareNode(in, i, j);
+  }
   return !shareNode(in, i, j) || released(in, i, j);
 }
 

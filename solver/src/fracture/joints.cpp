@@ -21,6 +21,8 @@ void JointState::resize(std::size_t n) {
   stored.assign(n, 0.0);
   dissipated.assign(n, 0.0);
   friction.assign(n, 0.0);
+  work_in.assign(n, 0.0);
+  input.assign(n, 0.0);
   nodal_force.assign(8 * n, 0.0);
   broken.assign(n, 0);
   mode.assign(n, static_cast<std::uint8_t>(JointMode::None));
@@ -45,6 +47,8 @@ void JointState::append() {
   stored.push_back(0.0);
   dissipated.push_back(0.0);
   friction.push_back(0.0);
+  work_in.push_back(0.0);
+  input.push_back(0.0);
   nodal_force.resize(nodal_force.size() + 8, 0.0);
   broken.push_back(0);
   mode.push_back(static_cast<std::uint8_t>(JointMode::None));
@@ -216,7 +220,10 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
     if (o >= 0.0) continue;  // apart
     const double energy = 0.5 * sigma * o + fric.energy;
     stored += energy * weight;
-    addPointForce(f, frame, fr, xi, o, sl, sigma, fric.tau, energy, weight);
+    // The frame's turn moves the faces' raw separations (the shift is a constant of the joint):
+    // with the shifted opening there it would not be the energy's gradient, and a broken face
+    // that slid and turned under friction gained 1.0 J/m in the ball example by 28 us.
+    addPointForce(f, frame, fr, xi, o - offset, sl, sigma, fric.tau, energy, weight);
   }
   addFrameForce(f, frame);
   return stored;
@@ -402,19 +409,27 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
     for (std::ptrdiff_t k = n * b / kBlocks; k < n * (b + 1) / kBlocks; ++k) {
       const auto j = static_cast<std::size_t>(k);
       double dx[8];
+      double work = 0.0;
       if (book_work) {
         stepOf(j, dx);
-        sum.work += power(j, dx);  // the old forces (the trapezoid's first half)
+        work += power(j, dx);  // the old forces (the trapezoid's first half)
       }
       const JointResult r = jointForces(p, x.data(), joints, j);
-      if (book_work) sum.work += power(j, dx);
+      if (book_work) {
+        work += power(j, dx);
+        sum.work += work;
+        joints.work_in[j] -= 0.5 * work;
+      }
       sum.stored += r.stored;
       sum.dissipated += joints.dissipated[j];
       sum.friction += joints.friction[j];
       if (r.broke) {
         joints.break_time[j] = p.time;
         ++sum.broke;
-        if (!joints.activation.empty()) sum.start_energy += joints.activation[j].start_energy;
+        if (!joints.activation.empty()) {
+          sum.start_energy += joints.activation[j].start_energy;
+          joints.input[j] -= joints.activation[j].start_energy;
+        }
       }
       sum.released += r.released;
     }
@@ -430,6 +445,11 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
     report.released_start_energy += q.start_energy;
   }
   return report;
+}
+
+double jointEnergyCreated(const JointState& joints, std::size_t j) {
+  return joints.stored[j] + joints.dissipated[j] + joints.friction[j] - joints.work_in[j] -
+         joints.input[j];
 }
 
 double jointDamage(const JointState& joints, std::size_t j) {

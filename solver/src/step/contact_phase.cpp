@@ -45,9 +45,10 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
                     model.contact_group,
                     p.buffer,
                     model.self_contact,
-                    model.mesh_node,
+                    model.on_demand ? std::span<const std::int32_t>{} : model.mesh_node,
                     model.released_offsets,
-                    model.released_partners};
+                    model.released_partners,
+                    model.on_demand};
   detector_.detect(in, new_couples_);
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);

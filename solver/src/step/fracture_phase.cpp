@@ -26,7 +26,8 @@ void releaseJoints(SolverModel& model) {
       for (std::int32_t q = model.released_offsets[e]; q < model.released_offsets[e + 1]; ++q) {
         const std::int32_t p = model.released_partners[static_cast<std::size_t>(q)];
         listed = listed || p == other;
-        if (p < 0 && free_slot < 0) free_slot = q;
+        // On demand the slot that lists the joint's other side as joined (-(other + 2)) is its.
+        if (free_slot < 0 && (p == -1 || p == -(other + 2))) free_slot = q;
       }
       if (!listed && free_slot >= 0)
         model.released_partners[static_cast<std::size_t>(free_slot)] = other;
@@ -206,8 +207,19 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
         std::hypot(nodes.x[2 * n1] - nodes.x[2 * n0], nodes.x[2 * n1 + 1] - nodes.x[2 * n0 + 1]);
     const double area = length * model.depth;
     record.start_energy = 0.5 * record.strength * record.strength / record.stiffness * area;
-    ledger.activation +=
-        extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
+    joints.input[j] = extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
+    ledger.activation += joints.input[j];
+    // Its two sides are joined through it until it is released (contact_phase never pairs them).
+    for (auto [self, other] : {std::pair{facets.element_a[k], facets.element_b[k]},
+                               std::pair{facets.element_b[k], facets.element_a[k]}}) {
+      const auto e = static_cast<std::size_t>(self);
+      for (std::int32_t s = model.released_offsets[e]; s < model.released_offsets[e + 1]; ++s) {
+        std::int32_t& slot = model.released_partners[static_cast<std::size_t>(s)];
+        if (slot != -1) continue;
+        slot = -(other + 2);
+        break;
+      }
+    }
     // Its two faces are crack faces from now on. They join the search at the next detection, which
     // the motion since the last one triggers as for any element: every face of theirs was intact,
     // so nothing but their neighbours (which never pair) is near them yet (docs/theory.md).

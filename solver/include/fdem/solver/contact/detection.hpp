@@ -31,9 +31,14 @@ struct DetectionInput {
   // Per node: the mesh node it copies (split copies count as shared); empty: the node ids.
   std::span<const std::int32_t> node_identity;
   // Per element (CSR): partners that may pair although they share a mesh node (the other side of
-  // a released joint); -1 entries are ignored. Empty: none.
+  // a released joint); -1 entries are ignored. Empty: none. With joined_partners_listed, entries
+  // <= -2 name the other side -(entry + 2) of a joint not released yet, which never pairs.
   std::span<const std::int32_t> released_offsets;
   std::span<const std::int32_t> released_partners;
+  // On demand: two self-contacting elements pair unless they share a current node or are the two
+  // sides of a joint not released yet (node_identity then empty). Elements of a vertex's fan that
+  // a crack separated there share no node any more and must not pass through each other.
+  bool joined_partners_listed = false;
 };
 
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.

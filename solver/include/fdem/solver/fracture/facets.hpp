@@ -79,10 +79,10 @@ class CrackSplitter {
   // Bytes held (capacities), for the memory-per-element figure.
   std::size_t memoryBytes() const {
     std::size_t b = 0;
-    for (const auto* v : {&facets_.element_a, &facets_.element_b, &facets_.local_a,
-                          &facets_.local_b, &facets_.of_element, &element_vertices_, &fan_offsets_,
-                          &fan_entries_, &vertices_, &group_parent_, &group_old_node_,
-                          &group_new_node_, &kept_nodes_})
+    for (const auto* v :
+         {&facets_.element_a, &facets_.element_b, &facets_.local_a, &facets_.local_b,
+          &facets_.of_element, &element_vertices_, &fan_offsets_, &fan_entries_, &vertices_,
+          &group_parent_, &group_old_node_, &group_new_node_, &kept_nodes_})
       b += v->capacity() * sizeof(std::int32_t);
     return b + cut_.capacity();
   }

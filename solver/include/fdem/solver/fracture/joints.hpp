@@ -56,11 +56,17 @@ struct JointState {
   std::vector<double> stored;           // J (J/m in 2D), energy stored at t [n]
   std::vector<double> dissipated;       // J (J/m in 2D), released by damage so far [n]
   std::vector<double> friction;         // J (J/m in 2D), friction of its broken faces [n]
-  std::vector<double> nodal_force;      // N, x and y on each of the 4 nodes [8 n]
-  std::vector<std::uint8_t> broken;     // 0 intact, 1 broken (faces touch through it), 2
-                                        // released (faces apart: general contact only) [n]
-  std::vector<std::uint8_t> mode;       // JointMode of the last damage growth (or the break) [n]
-  std::vector<double> break_time;       // s, -1 while intact [n]
+  // J (J/m in 2D): the work its nodes did on it so far (the ledger's trapezoid) and what the
+  // ledger booked into it from outside (on demand the activation state, less what the break took
+  // back) [n]. stored + dissipated + friction - work_in - input is what the joint created from
+  // nothing: its share of the ledger's balance error (jointEnergyCreated).
+  std::vector<double> work_in;
+  std::vector<double> input;
+  std::vector<double> nodal_force;   // N, x and y on each of the 4 nodes [8 n]
+  std::vector<std::uint8_t> broken;  // 0 intact, 1 broken (faces touch through it), 2
+                                     // released (faces apart: general contact only) [n]
+  std::vector<std::uint8_t> mode;    // JointMode of the last damage growth (or the break) [n]
+  std::vector<double> break_time;    // s, -1 while intact [n]
   // On-demand joints: the facet each one opened on (index into the model's facets) and what it
   // keeps of its activation [n]; empty for pre-inserted joints.
   std::vector<std::int32_t> facet;
@@ -113,6 +119,9 @@ JointForceReport computeJointForces(const JointForceParams& p, std::span<const d
                                     JointState& joints, PhaseTimers* timers = nullptr);
 
 // Largest point damage of joint j, 1 once it broke.
+// Energy joint j holds or gave off beyond what was put into it (see JointState::work_in).
+double jointEnergyCreated(const JointState& joints, std::size_t j);
+
 double jointDamage(const JointState& joints, std::size_t j);
 
 // Largest point damage of each element's joints (0 for elements with none, 1 for broken).

@@ -34,17 +34,19 @@ Stress2 neoHookeanStress(const Mat2& F, const Mat2& D, const NeoHookeanParams& p
 double neoHookeanEnergyDensity(const Mat2& F, const NeoHookeanParams& p, PlaneKind plane);
 
 struct PronyParams {
-  double bulk = 0;             // Pa, K (constant)
-  double long_term_shear = 0;  // Pa, G_inf
-  std::vector<double> shear;   // Pa, g_i
-  std::vector<double> decay;   // 1/s, beta_i
-  double eta = 0;              // Pa s, optional viscous damping
+  double bulk = 0;                    // Pa, K (constant)
+  double long_term_shear = 0;         // Pa, G_inf
+  std::vector<double> shear;          // Pa, g_i
+  std::vector<double> decay;          // 1/s, beta_i
+  double eta = 0;                     // Pa s, optional viscous damping
   double instantaneousShear() const;  // G_0 = G_inf + sum g_i
 };
 
 // History values per element for a Prony law with `terms` terms (previous isochoric stress and
 // one internal stress per term, each a symmetric 3x3 tensor in plane strain: xx, yy, xy, zz).
-constexpr int pronyHistoryStride(std::size_t terms) { return static_cast<int>(4 * (terms + 1)); }
+constexpr int pronyHistoryStride(std::size_t terms) {
+  return static_cast<int>(4 * (terms + 1));
+}
 
 // Advances the viscoelastic law over dt and returns the Cauchy stress at F; `history` is the
 // element's history slice, updated in place. Plane strain (F_zz = 1) only.
