@@ -22,6 +22,50 @@ void forCoupleCorners(const std::int32_t* element_nodes, const Couple& c, Visit&
     for (int k = 0; k < 3; ++k)
       visit(static_cast<std::size_t>(element_nodes[3 * elements[side] + k]), 2 * (3 * side + k));
 }
+
+// Whether two triangles overlap by more than a hair (separating axes: the six edge normals);
+// triangles that only touch, as two sides of a crack at a shared corner do, do not.
+bool trianglesOverlap(const double* x, const std::int32_t* a, const std::int32_t* b) {
+  const std::int32_t* tri[2] = {a, b};
+  double scale = 0.0;
+  for (int k = 0; k < 3; ++k)
+    scale = std::max(scale, std::abs(x[2 * a[(k + 1) % 3]] - x[2 * a[k]]) +
+                                std::abs(x[2 * a[(k + 1) % 3] + 1] - x[2 * a[k] + 1]));
+  const double hair = 1e-6 * scale;
+  for (int t = 0; t < 2; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const double* p = &x[2 * tri[t][k]];
+      const double* q = &x[2 * tri[t][(k + 1) % 3]];
+      const double nx = q[1] - p[1], ny = p[0] - q[0];
+      const double len = std::hypot(nx, ny);
+      if (!(len > 0.0)) continue;
+      double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+      for (int s = 0; s < 2; ++s) {
+        for (int m = 0; m < 3; ++m) {
+          const double* r = &x[2 * tri[s][m]];
+          const double d = ((r[0] - p[0]) * nx + (r[1] - p[1]) * ny) / len;
+          lo[s] = std::min(lo[s], d);
+          hi[s] = std::max(hi[s], d);
+        }
+      }
+      if (std::min(hi[0], hi[1]) - std::max(lo[0], lo[1]) <= hair) return false;  // separated
+    }
+  }
+  return true;
+}
+
+// Whether two elements were neighbours in the mesh (a shared vertex, split copies counting as
+// one).
+bool meshNeighbours(const SolverModel& model, const Couple& c) {
+  const std::int32_t* a = &model.elements.nodes[3 * static_cast<std::size_t>(c.first)];
+  const std::int32_t* b = &model.elements.nodes[3 * static_cast<std::size_t>(c.second)];
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q)
+      if (model.mesh_node[static_cast<std::size_t>(a[p])] ==
+          model.mesh_node[static_cast<std::size_t>(b[q])])
+        return true;
+  return false;
+}
 }  // namespace
 
 ContactPhase::ContactPhase(const SolverModel& model) {
@@ -50,6 +94,7 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
                     model.released_partners,
                     model.on_demand};
   detector_.detect(in, new_couples_);
+  if (model.on_demand) dropNeighboursBornOverlapping(model);
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
   std::swap(history_, new_history_);
@@ -57,6 +102,27 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
   assignSlots(model);
   motion_since_detection_ = 0.0;
   ++detections_;
+}
+
+void ContactPhase::dropNeighboursBornOverlapping(const SolverModel& model) {
+  // Two neighbours in the mesh become a couple when their joint is released or a crack separates
+  // their shared vertex; if they overlap by then, the potential would push them apart at once
+  // with energy nothing stored (28 released pairs and 11 split fans in the ball example's first
+  // 33 us, up to 12 kN/m at their first pass, ejecting fragments at 2.5 km/s). They pair once
+  // they have come apart; a couple already in the list stays.
+  std::size_t kept = 0, old = 0;
+  for (std::size_t c = 0; c < new_couples_.size(); ++c) {
+    const Couple& q = new_couples_[c];
+    while (old < couples_.size() && couples_[old] < q) ++old;
+    const bool persists = old < couples_.size() && couples_[old] == q;
+    if (!persists && meshNeighbours(model, q) &&
+        trianglesOverlap(model.nodes.x.data(),
+                         &model.elements.nodes[3 * static_cast<std::size_t>(q.first)],
+                         &model.elements.nodes[3 * static_cast<std::size_t>(q.second)]))
+      continue;
+    new_couples_[kept++] = q;
+  }
+  new_couples_.resize(kept);
 }
 
 void ContactPhase::nodesChanged(const SolverModel& model) {

@@ -67,6 +67,9 @@ class ContactPhase {
   // Contact forces (normal + friction) of the last pass on the nodes of the current couples only:
   // a slot per node (-1 without contact, rebuilt at each detection) and 2 values per slot. The
   // contact work is booked per couple, so no per-node history of these forces is kept.
+  // On demand: new couples of mesh neighbours (a released joint's sides, a split fan) that
+  // overlap are left out until they have come apart.
+  void dropNeighboursBornOverlapping(const SolverModel& model);
   std::vector<std::int32_t> contact_slot_;
   std::vector<std::int32_t> contact_nodes_;  // the node of each slot
   std::vector<double> f_contact_;
