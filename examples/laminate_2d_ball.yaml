@@ -10,8 +10,8 @@
 # would restrict it; `solver.fracture_insertion: intrinsic` puts a penalty joint on every edge of
 # such zones instead (the joints' penalty_factor below is for that mode).
 #
-# Resolution: 0.15 mm in the impact zone, so the default runs in under a minute on 2 cores
-# (21 s: 3.6k steps of 5.6 ns to 20 us, 25k triangles, 12k facets opened). That resolves glass's
+# Resolution: 0.15 mm in the impact zone, so the default runs in about a minute on 2 cores
+# (40-57 s: 5.5k steps of 3.6 ns to 20 us, 25k triangles, 10k facets opened). That resolves glass's
 # cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is
 # downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
 # pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and its radius to 10 mm.
@@ -103,8 +103,8 @@ interfaces:
 solver:
   end_time: 20 us
   output_interval: 2 us
-  # The automatic contact penalty (no penalty_factor: 0.091 x E here), whose bound matches the
-  # elements': the step is 5.6 ns against 2.4 ns at 1 x E. It costs the Hertz contact 1.3 % of its
-  # peak force and 7.7 % of its half-width (1 x E: 0.2 % and 1.2 %; docs/theory.md, "Stable time
-  # step"): set penalty_factor for a contact that must be resolved closer.
+  # The automatic contact penalty (no penalty_factor: 0.22 x E here), whose bound matches the
+  # elements': the step is 3.6 ns against 2.2 ns at 1 x E. On the Hertz example (0.127 x E) it
+  # costs 1.3 % of the peak force and 7.7 % of the half-width (1 x E: 0.2 % and 1.2 %;
+  # docs/theory.md, "Stable time step"): set penalty_factor for a contact resolved closer.
   contact: {friction: 0.1}

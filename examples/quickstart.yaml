@@ -2,7 +2,7 @@
 #
 # What it shows: the small-missile impact of laminate_2d_ball.yaml (a 2 g steel ball at 39.6 m/s
 # on 4.76 / 1.52 / 4.76 mm glass / PVB / glass, 2D plane strain) at a coarse resolution, so that
-# the whole chain runs in about 30 s on 2 cores: 0.3 mm elements at the impact, 12 us of
+# the whole chain runs in about 10 s on 2 cores: 0.3 mm elements at the impact, 12 us of
 # impact. The outer ply cracks under the ball; the report names the crack length per ply, the
 # cone, the fragments and the energy absorbed. The crack pattern at 0.3 mm is coarse (the glass's
 # cohesive zone is 0.28 mm): for the real pattern run laminate_2d_ball.yaml (0.15 mm) or

@@ -216,6 +216,21 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     CoupleForces& f = forces[c];
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
+    // Apart (bounding boxes disjoint): no contactor edge lies inside the target, which is what
+    // the full evaluation below would find, edge by edge (zero force, slip reset), at several
+    // times the cost. Most couples of a crushed zone are apart at any one step.
+    for (int d = 0; d < 2; ++d) {
+      const double lo0 = std::min({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
+      const double hi0 = std::max({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
+      const double lo1 = std::min({xs[1][d], xs[1][2 + d], xs[1][4 + d]});
+      const double hi1 = std::max({xs[1][d], xs[1][2 + d], xs[1][4 + d]});
+      if (hi0 < lo1 || hi1 < lo0) {
+        std::fill(std::begin(history[c].slip), std::end(history[c].slip), 0.0);
+        f.apart = true;
+        return;
+      }
+    }
+    f.apart = false;
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);
     const Friction friction{p.friction, p.tangential_penalty_ratio * penalty, p.dt};
     const Side first{xs[0], vs[0], f.normal, f.tangential};

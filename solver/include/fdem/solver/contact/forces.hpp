@@ -30,6 +30,7 @@ struct ContactParams {
 struct CoupleForces {
   double normal[12];
   double tangential[12];
+  bool apart = false;  // bounding boxes disjoint: every force is zero (scatter and work skip it)
 };
 
 // Evaluates every couple (positions x and half-step velocities v): writes forces[c] and updates
