@@ -171,6 +171,9 @@ double releasedByDamage(Stored&& stored_at, const double* last, double o, double
   return 0.5 * (at_start + at_end);
 }
 
+// cos 45 degrees: broken faces turned further against each other are released.
+constexpr double kFacingCosine = 0.7071067811865476;
+
 // A broken joint: its faces' contact (compression penalty, Coulomb friction with a stick
 // penalty). Returns the stored energy; releases the joint (state 2, no forces from then on) when
 // its faces have parted by a joint length or slid past each other by half of one, where they no
@@ -196,7 +199,20 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   // sliding only once neither end is pressed, or once they slid past each other entirely.
   const bool pressed = std::min(fr.o0, fr.o1) < 0.0;
   const bool slid_off = jm.on_demand ? slide > (pressed ? h0 : 0.5 * h0) : slide > 0.5 * h0;
-  if (std::min(fr.o0, fr.o1) > h0 || slid_off) {
+  // Faces that turned against each other no longer face each other: the joint's frame, from the
+  // mid-points of its ends, then shrinks and its direction (and so its forces) blows up. In the
+  // ball example a single-element fragment tumbled over on its broken face until the frame was
+  // 1 um of a 158 um facet, and the face pushed its node with 1.9 MN/m in one step. Released
+  // there (at 45 degrees, or a frame under half the facet), general contact takes the pair over;
+  // if they overlap by then, they pair once apart (contact_phase).
+  const std::int32_t* nd = &s.nodes[4 * j];
+  const double ax = x[2 * nd[1]] - x[2 * nd[0]], ay = x[2 * nd[1] + 1] - x[2 * nd[0] + 1];
+  const double bx = x[2 * nd[2]] - x[2 * nd[3]], by = x[2 * nd[2] + 1] - x[2 * nd[3] + 1];
+  const double facing = ax * bx + ay * by;
+  const bool turned =
+      facing < kFacingCosine * std::sqrt((ax * ax + ay * ay) * (bx * bx + by * by)) ||
+      fr.h < 0.5 * h0;
+  if (std::min(fr.o0, fr.o1) > h0 || slid_off || turned) {
     s.friction[j] += s.stored[j];
     s.broken[j] = 2;
     released = true;
