@@ -226,19 +226,11 @@ double jointDashpotRate(const SolverModel& model) {
 // direction), and two bodies of equal mass double the relative omega^2:
 // omega^2 = 2 (6 p L / h) / (rho L h / 2) = 24 p / (rho h^2), so K = sqrt(6). With K = 1 the
 // Hertz example ran away at 0.6 x the limit (docs/theory.md, "Stable time step").
-// With `active` empty every element of a contact group counts: the automatic penalty takes it so,
-// so that neither its factor nor the step depends on which cells a fracture zone lets crack.
-double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& active, std::size_t e,
-                   double p) {
+double contactStep(const SolverModel& model, std::size_t e, double p) {
   const ElementState& el = model.elements;
   const MaterialLaw& law = model.laws[el.material[e]];
   constexpr double kNever = std::numeric_limits<double>::infinity();
   if (law.kind == LawKind::Rigid || model.bodies[el.body[e]].rigid || !(p > 0.0)) return kNever;
-  // Self-contacting elements may become crack faces: their penalty bound counts from the start.
-  const bool may_touch = active.empty()
-                             ? model.contact_group[e] >= 0
-                             : active[e] || (!model.self_contact.empty() && model.self_contact[e]);
-  if (!may_touch) return kNever;
   const std::int32_t* c = &el.nodes[3 * e];
   double longest = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -250,10 +242,21 @@ double contactStep(const SolverModel& model, const std::vector<std::uint8_t>& ac
   return h / (kContactOmegaFactor * std::sqrt(p / law.density));
 }
 
-std::vector<std::uint8_t> contactActiveFlags(const SolverModel& model) {
-  std::vector<std::uint8_t> active(model.elements.count(), 0);
-  for (std::int32_t e : model.contact_active) active[static_cast<std::size_t>(e)] = 1;
-  return active;
+// The elements whose contact bound counts: the ones in the contact search and those that may
+// become crack faces (self-contacting). With the automatic penalty every element of a contact
+// group, so that neither its factor nor the step depends on which cells a fracture zone lets
+// crack.
+std::vector<std::uint8_t> elementsThatMayTouch(const SolverModel& model, bool every_element) {
+  const std::size_t n = model.elements.count();
+  std::vector<std::uint8_t> touch(n, 0);
+  if (every_element) {
+    for (std::size_t e = 0; e < n; ++e) touch[e] = model.contact_group[e] >= 0;
+    return touch;
+  }
+  for (std::int32_t e : model.contact_active) touch[static_cast<std::size_t>(e)] = 1;
+  for (std::size_t e = 0; e < model.self_contact.size(); ++e)
+    touch[e] = touch[e] || model.self_contact[e];
+  return touch;
 }
 
 }  // namespace
@@ -262,11 +265,12 @@ double automaticContactPenaltyFactor(const SolverModel& model) {
   const double w2 = elementsOmegaSquared(model);
   if (!(w2 > 0.0)) return kLargestAutomaticContactPenaltyFactor;
   const double elastic_dt = 2.0 / std::sqrt(w2);
-  const std::vector<std::uint8_t> every;  // every element of a contact group
+  const std::vector<std::uint8_t> touch = elementsThatMayTouch(model, true);
   double unit_dt = std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < model.elements.count(); ++e)
-    unit_dt = std::min(
-        unit_dt, contactStep(model, every, e, model.law_stiffness[model.elements.material[e]]));
+    if (touch[e])
+      unit_dt =
+          std::min(unit_dt, contactStep(model, e, model.law_stiffness[model.elements.material[e]]));
   if (!std::isfinite(unit_dt)) return kLargestAutomaticContactPenaltyFactor;
   // The contact's limit scales as factor^(-1/2): this factor puts it at the elements' limit, so
   // that the step is 1/sqrt(2) of the elements' own (stableTimeStep adds the two omega^2).
@@ -278,8 +282,8 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
   StableStep s;
   s.dt = s.elastic_dt = std::numeric_limits<double>::infinity();
   const ElementState& el = model.elements;
-  const std::vector<std::uint8_t> active =
-      model.contact_penalty_automatic ? std::vector<std::uint8_t>{} : contactActiveFlags(model);
+  const std::vector<std::uint8_t> touch =
+      elementsThatMayTouch(model, model.contact_penalty_automatic);
   const double w2 = elementsOmegaSquared(model);
   const double undamped_dt =
       w2 > 0.0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
@@ -298,7 +302,8 @@ StableStep stableTimeStep(const SolverModel& model, double contact_penalty_facto
   s.dt = undamped_dt;
   double contact_dt = std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < el.count() && contact_penalty_factor > 0.0; ++e) {
-    const double dt = contactStep(model, active, e, model.contact_penalty[e]);
+    if (!touch[e]) continue;
+    const double dt = contactStep(model, e, model.contact_penalty[e]);
     if (dt < contact_dt) {
       contact_dt = dt;
       s.controlling_element = e;

@@ -70,15 +70,7 @@ inline std::int32_t groupCode(const DetectionInput& in, std::int32_t element) {
 }
 
 bool shareNode(const DetectionInput& in, std::int32_t i, std::int32_t j) {
-  const std::int32_t* a = &in.element_nodes[3 * static_cast<std::size_t>(i)];
-  const std::int32_t* b = &in.element_nodes[3 * static_cast<std::size_t>(j)];
-  auto id = [&](std::int32_t n) {
-    return in.node_identity.empty() ? n : in.node_identity[static_cast<std::size_t>(n)];
-  };
-  for (int p = 0; p < 3; ++p)
-    for (int q = 0; q < 3; ++q)
-      if (id(a[p]) == id(b[q])) return true;
-  return false;
+  return trianglesShareNode(in.element_nodes, in.node_identity, i, j);
 }
 
 bool released(const DetectionInput& in, std::int32_t i, std::int32_t j) {

@@ -159,18 +159,6 @@ double storedAfter(double o, double sl, double damage, const JointConstants& c) 
   return o < 0.0 ? 0.5 * c.penalty_per_length * o * o : 0.0;
 }
 
-// Energy per unit area released as a point's damage grows from `before` to `after` in a step:
-// the stored energy lost at fixed separation, averaged over the separations at the start (`last`)
-// and the end (o, s) of the step (the trapezoidal rule of -dpsi/dD dD along the step). Summed over
-// a full separation it is the work of the law, G, to second order in the step.
-template <class Stored>
-double releasedByDamage(Stored&& stored_at, const double* last, double o, double s, double before,
-                        double after) {
-  const double at_end = stored_at(o, s, before) - stored_at(o, s, after);
-  const double at_start = stored_at(last[0], last[1], before) - stored_at(last[0], last[1], after);
-  return 0.5 * (at_start + at_end);
-}
-
 // cos 45 degrees: broken faces turned further against each other are released.
 constexpr double kFacingCosine = 0.7071067811865476;
 
@@ -337,11 +325,14 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
     double* last = &s.last_separation[2 * point];
     const JointPointResult r = jointStress(o, sl, damage, c);
     if (r.damage > damage) {
-      // At D < 1 storedAfter is the law's stored energy; at the break it keeps the compression.
-      const auto stored_at = [&](double so, double ss, double d) {
-        return storedAfter(so, ss, d, c);
-      };
-      s.dissipated[j] += releasedByDamage(stored_at, last, o, sl, damage, r.damage) * weight;
+      // Energy released as D grows: the stored energy at the old D minus at the new, averaged
+      // over the separations at the start and end of the step (the trapezoidal rule of
+      // -dpsi/dD dD along the step). Summed over a full separation it is the work of the law,
+      // G, to second order in the step. At the break storedAfter keeps the compression.
+      const double at_end = jointStoredEnergy(o, sl, damage, c) - storedAfter(o, sl, r.damage, c);
+      const double at_start = jointStoredEnergy(last[0], last[1], damage, c) -
+                              storedAfter(last[0], last[1], r.damage, c);
+      s.dissipated[j] += 0.5 * (at_start + at_end) * weight;
       s.mode[j] = static_cast<std::uint8_t>(r.mode);
       damage = r.damage;
     }

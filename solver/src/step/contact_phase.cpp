@@ -54,18 +54,6 @@ bool trianglesOverlap(const double* x, const std::int32_t* a, const std::int32_t
   return true;
 }
 
-// Whether two elements were neighbours in the mesh (a shared vertex, split copies counting as
-// one).
-bool meshNeighbours(const SolverModel& model, const Couple& c) {
-  const std::int32_t* a = &model.elements.nodes[3 * static_cast<std::size_t>(c.first)];
-  const std::int32_t* b = &model.elements.nodes[3 * static_cast<std::size_t>(c.second)];
-  for (int p = 0; p < 3; ++p)
-    for (int q = 0; q < 3; ++q)
-      if (model.mesh_node[static_cast<std::size_t>(a[p])] ==
-          model.mesh_node[static_cast<std::size_t>(b[q])])
-        return true;
-  return false;
-}
 }  // namespace
 
 ContactPhase::ContactPhase(const SolverModel& model) {
@@ -115,7 +103,8 @@ void ContactPhase::dropNeighboursBornOverlapping(const SolverModel& model) {
     const Couple& q = new_couples_[c];
     while (old < couples_.size() && couples_[old] < q) ++old;
     const bool persists = old < couples_.size() && couples_[old] == q;
-    if (!persists && meshNeighbours(model, q) &&
+    // Neighbours in the mesh: a shared vertex, split copies counting as one.
+    if (!persists && trianglesShareNode(model.elements.nodes, model.mesh_node, q.first, q.second) &&
         trianglesOverlap(model.nodes.x.data(),
                          &model.elements.nodes[3 * static_cast<std::size_t>(q.first)],
                          &model.elements.nodes[3 * static_cast<std::size_t>(q.second)]))

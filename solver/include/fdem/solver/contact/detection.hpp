@@ -41,6 +41,22 @@ struct DetectionInput {
   bool joined_partners_listed = false;
 };
 
+// Whether triangles i and j share a node; with `identity` (per node: the mesh node it copies) split
+// copies count as one node.
+inline bool trianglesShareNode(std::span<const std::int32_t> element_nodes,
+                               std::span<const std::int32_t> identity, std::int32_t i,
+                               std::int32_t j) {
+  const std::int32_t* a = &element_nodes[3 * static_cast<std::size_t>(i)];
+  const std::int32_t* b = &element_nodes[3 * static_cast<std::size_t>(j)];
+  auto id = [&](std::int32_t n) {
+    return identity.empty() ? n : identity[static_cast<std::size_t>(n)];
+  };
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q)
+      if (id(a[p]) == id(b[q])) return true;
+  return false;
+}
+
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.
 class NbsDetector {
  public:
