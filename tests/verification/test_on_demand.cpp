@@ -606,5 +606,64 @@ TEST(OnDemandBrokenFaces, ARigidTurnDoesNoWork) {
   EXPECT_NEAR(joints.stored[0], stored, 1e-6 * stored);
 }
 
+// An activated on-demand joint whose far side turns about the facet's mid-point, as a hinge: one
+// end opens and its point breaks, the other end is pressed shut and its point never softens, so the
+// joint never breaks by its law while its frame (from the ends' mid-points) turns with the faces.
+// In the ball example at 266 us such a joint held two single-element fragments, one flipped over
+// against the other with the frame at 7 % of the facet, and pushed their nodes with 1.9 MN/m in one
+// step. Past 45 degrees the joint now breaks and is released to general contact, its energy
+// accounted for: what it stored is dissipated, nothing is created.
+TEST(OnDemandTurnedJoint, BreaksAndIsReleasedPast45Degrees) {
+  const double h = 1e-4, k = 1e13, strength = 45e6;
+  std::vector<JointMaterial> materials(1);
+  materials[0].on_demand = true;
+  materials[0].extrinsic = {8.0, 40.0, SofteningKind::Munjiza};
+  JointState joints;
+  joints.resize(1);
+  joints.nodes = {0, 1, 2, 3};  // A: 0 -> 1 along x; B: 2 at 1, 3 at 0, below it (n = -y)
+  joints.length0[0] = h;
+  joints.activation.resize(1);
+  joints.activation[0] = activateJoint(strength, 0.0, k, materials[0].extrinsic);
+  joints.input[0] =
+      extrinsicStoredEnergy(0.0, 0.0, 0.0, joints.activation[0], SofteningKind::Munjiza) * h;
+  // B turned counter-clockwise about the facet's mid-point: its end 0 swings down (open), its
+  // end 1 up into A (pressed).
+  auto positions = [&](double angle) {
+    const double c = 0.5 * h * std::cos(angle), sn = 0.5 * h * std::sin(angle);
+    return std::vector<double>{0.0, 0.0, h, 0.0, 0.5 * h + c, sn, 0.5 * h - c, -sn};
+  };
+  std::vector<double> x_prev = positions(0.0);
+  computeJointForces({materials, 1.0, 0.0, 0.5}, x_prev, joints);
+  const int steps = 9000;
+  const double full_turn = std::numbers::pi / 2.0;
+  double largest_stored = 0.0, angle_at_release = -1.0, pressed_damage = -1.0;
+  for (int q = 1; q <= steps; ++q) {
+    const double angle = full_turn * q / steps;
+    const std::vector<double> x = positions(angle);
+    computeJointForces({materials, 1.0, 0.0, 0.5, x_prev, 1e-9}, x, joints);
+    x_prev = x;
+    if (joints.broken[0] == 2) {
+      if (angle_at_release < 0.0) angle_at_release = angle;
+      continue;
+    }
+    largest_stored = std::max(largest_stored, joints.stored[0]);
+    pressed_damage = joints.damage[1];  // the point near end 1
+  }
+  const double created = jointEnergyCreated(joints, 0);
+  std::printf(
+      "hinged on-demand joint: open point's damage %.3g, pressed point's %.3g before the release "
+      "at %.2f deg; largest stored %.4g J/m, dissipated %.4g J/m, created %.3g J/m\n",
+      joints.damage[0], pressed_damage, angle_at_release * 180.0 / std::numbers::pi,
+      largest_stored, joints.dissipated[0], created);
+  EXPECT_LT(pressed_damage, 0.5) << "the pressed end must hold: the case is a hinge";
+  ASSERT_EQ(joints.broken[0], 2) << "turned 90 degrees against each other, the faces still act";
+  // Released once the faces turned 45 degrees against each other, not before.
+  EXPECT_GT(angle_at_release, 0.25 * std::numbers::pi - 1e-9);
+  EXPECT_LT(angle_at_release, 0.25 * std::numbers::pi + 2.0 * full_turn / steps);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(joints.nodal_force[static_cast<std::size_t>(i)], 0.0);
+  // The joint's own account: what went in (work and the activation state) came out as stored,
+  // dissipated and friction, to the trapezoid's error.
+  EXPECT_LT(std::abs(created), 1e-3 * largest_stored);
+}
 }  // namespace
 }  // namespace fdem::solver

@@ -159,8 +159,19 @@ double storedAfter(double o, double sl, double damage, const JointConstants& c) 
   return o < 0.0 ? 0.5 * c.penalty_per_length * o * o : 0.0;
 }
 
-// cos 45 degrees: broken faces turned further against each other are released.
+// cos 45 degrees: joint faces turned further against each other no longer face each other.
 constexpr double kFacingCosine = 0.7071067811865476;
+
+// Whether a joint's two faces turned 45 degrees against each other, or its frame (from the
+// mid-points of its ends, length h) shrank under half the facet h0: the frame's direction, and
+// with it the openings and the forces, then stop meaning anything (docs/theory.md).
+bool facesTurned(const double* x, const std::int32_t* nd, double h, double h0) {
+  const double ax = x[2 * nd[1]] - x[2 * nd[0]], ay = x[2 * nd[1] + 1] - x[2 * nd[0] + 1];
+  const double bx = x[2 * nd[2]] - x[2 * nd[3]], by = x[2 * nd[2] + 1] - x[2 * nd[3] + 1];
+  const double facing = ax * bx + ay * by;
+  return facing < kFacingCosine * std::sqrt((ax * ax + ay * ay) * (bx * bx + by * by)) ||
+         h < 0.5 * h0;
+}
 
 // A broken joint: its faces' contact (compression penalty, Coulomb friction with a stick
 // penalty). Returns the stored energy; releases the joint (state 2, no forces from then on) when
@@ -193,14 +204,7 @@ double brokenFaceForces(const JointForceParams& p, const double* x, JointState& 
   // 1 um of a 158 um facet, and the face pushed its node with 1.9 MN/m in one step. Released
   // there (at 45 degrees, or a frame under half the facet), general contact takes the pair over;
   // if they overlap by then, they pair once apart (contact_phase).
-  const std::int32_t* nd = &s.nodes[4 * j];
-  const double ax = x[2 * nd[1]] - x[2 * nd[0]], ay = x[2 * nd[1] + 1] - x[2 * nd[0] + 1];
-  const double bx = x[2 * nd[2]] - x[2 * nd[3]], by = x[2 * nd[2] + 1] - x[2 * nd[3] + 1];
-  const double facing = ax * bx + ay * by;
-  const bool turned =
-      facing < kFacingCosine * std::sqrt((ax * ax + ay * ay) * (bx * bx + by * by)) ||
-      fr.h < 0.5 * h0;
-  if (std::min(fr.o0, fr.o1) > h0 || slid_off || turned) {
+  if (std::min(fr.o0, fr.o1) > h0 || slid_off || facesTurned(x, &s.nodes[4 * j], fr.h, h0)) {
     s.friction[j] += s.stored[j];
     s.broken[j] = 2;
     released = true;
@@ -239,8 +243,25 @@ JointResult breakJoint(const JointForceParams& p, const double* x, JointState& s
   s.broken[j] = 1;
   std::fill(f, f + 8, 0.0);
   bool released = false;
+  // What the intact joint stored is accounted for by its dissipation: a release in this pass must
+  // not book it again.
+  s.stored[j] = 0.0;
   s.stored[j] = brokenFaceForces(p, x, s, j, f, released);
   return {s.stored[j], true, released};
+}
+
+// A joint not yet broken whose faces turned against each other (facesTurned): a hinge, one end
+// far open and the other pressed, whose pressed point Mohr-Coulomb keeps from breaking. In the
+// ball example such a joint held two single-element fragments, one flipped over against the
+// other, with a frame 7 % of its facet, and pushed their nodes with 1.9 MN/m in one step. It
+// breaks there, dissipating what it stored (it has no more to give: the rest of G was never put
+// in), and general contact takes its faces over.
+JointResult breakTurnedJoint(const JointForceParams& p, const double* x, JointState& s,
+                             std::size_t j, double* f) {
+  s.dissipated[j] += s.stored[j];
+  for (int g = 0; g < JointState::kPoints; ++g)
+    s.damage[JointState::kPoints * j + static_cast<std::size_t>(g)] = 1.0;
+  return breakJoint(p, x, s, j, f);
 }
 
 // An activated on-demand joint: the extrinsic law from its activation state, the energy released
@@ -250,6 +271,10 @@ JointResult onDemandJointForces(const JointForceParams& p, const double* x, Join
   double* f = &s.nodal_force[8 * j];
   const ActivatedJoint& a = s.activation[j];
   const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  if (facesTurned(x, &s.nodes[4 * j], fr.h, s.length0[j])) {
+    s.dissipated[j] -= a.start_energy;
+    return breakTurnedJoint(p, x, s, j, f);
+  }
   const double weight = kJointGaussWeight * fr.h * p.depth;
   double stored = 0.0;
   bool all_broken = true;
@@ -304,6 +329,7 @@ JointResult jointForces(const JointForceParams& p, const double* x, JointState& 
   if (jm.on_demand) return onDemandJointForces(p, x, s, j, jm.extrinsic.softening);
   const JointConstants c = scaledJointConstants(jm.constants, s.length0[j], s.strength[j]);
   const JointFrame fr = jointFrame(x, &s.nodes[4 * j], s.length0[j]);
+  if (facesTurned(x, &s.nodes[4 * j], fr.h, s.length0[j])) return breakTurnedJoint(p, x, s, j, f);
   const double weight = kJointGaussWeight * fr.h * p.depth;
   // Rate-dependent joints: the openings at the start of the step, for the opening rates.
   const bool viscous =
