@@ -102,14 +102,14 @@ bool integrateEdge(const double a[3], const double b[3], EdgeIntegral& out) {
 // contactor nodes: since lambda is linear along an edge this is the same as distributing the
 // force at its points of action, and since sum_k lambda_k X_k = P (also outside the target) the
 // moment is conserved exactly. friction and slip (3, one per edge) are null for the normal part
-// alone.
-void contactorOnTarget(const Side& c, const Side& t, double penalty, const Friction* friction,
+// alone. Returns whether any contactor edge lies inside the target (otherwise nothing was added).
+bool contactorOnTarget(const Side& c, const Side& t, double penalty, const Friction* friction,
                        double* slip) {
   const double* X = t.x;
   const double twice_area = (X[2] - X[0]) * (X[5] - X[1]) - (X[3] - X[1]) * (X[4] - X[0]);
   if (!(twice_area > 0.0)) {
     if (slip) std::fill(slip, slip + 3, 0.0);
-    return;
+    return false;
   }
   // lambda[node][k]: area coordinates of the contactor's nodes in the target, each from its own
   // sub-triangle so that a node exactly on a target edge gets exactly zero.
@@ -126,6 +126,7 @@ void contactorOnTarget(const Side& c, const Side& t, double penalty, const Frict
     }
   }
 
+  bool inside = false;
   for (int e = 0; e < 3; ++e) {
     const int i = e;
     const int j = (e + 1) % 3;
@@ -136,6 +137,7 @@ void contactorOnTarget(const Side& c, const Side& t, double penalty, const Frict
       if (slip) slip[e] = 0.0;
       continue;
     }
+    inside = true;
     const double ex = c.x[2 * j] - c.x[2 * i];
     const double ey = c.x[2 * j + 1] - c.x[2 * i + 1];
     const double nx = ey;  // outward normal of a counter-clockwise triangle, |N| = edge length
@@ -191,6 +193,7 @@ void contactorOnTarget(const Side& c, const Side& t, double penalty, const Frict
       t.tangential[2 * k + 1] -= w * ty;
     }
   }
+  return inside;
 }
 
 }  // namespace
@@ -214,11 +217,10 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       }
     }
     CoupleForces& f = forces[c];
-    std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
-    std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     // Apart (bounding boxes disjoint): no contactor edge lies inside the target, which is what
     // the full evaluation below would find, edge by edge (zero force, slip reset), at several
-    // times the cost. Most couples of a crushed zone are apart at any one step.
+    // times the cost. Most couples of a crushed zone are apart at any one step; their forces are
+    // left as they were, unread (idle).
     for (int d = 0; d < 2; ++d) {
       const double lo0 = std::min({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
       const double hi0 = std::max({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
@@ -226,17 +228,20 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       const double hi1 = std::max({xs[1][d], xs[1][2 + d], xs[1][4 + d]});
       if (hi0 < lo1 || hi1 < lo0) {
         std::fill(std::begin(history[c].slip), std::end(history[c].slip), 0.0);
-        f.apart = true;
+        f.idle = true;
         return;
       }
     }
-    f.apart = false;
+    std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
+    std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);
     const Friction friction{p.friction, p.tangential_penalty_ratio * penalty, p.dt};
     const Side first{xs[0], vs[0], f.normal, f.tangential};
     const Side second{xs[1], vs[1], f.normal + 6, f.tangential + 6};
-    contactorOnTarget(first, second, penalty, &friction, history[c].slip);
-    contactorOnTarget(second, first, penalty, &friction, history[c].slip + 3);
+    const bool first_inside = contactorOnTarget(first, second, penalty, &friction, history[c].slip);
+    const bool second_inside =
+        contactorOnTarget(second, first, penalty, &friction, history[c].slip + 3);
+    f.idle = !first_inside && !second_inside;
   });
 }
 

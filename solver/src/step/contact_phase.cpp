@@ -147,7 +147,7 @@ void ContactPhase::bookWork(const SolverModel& model, std::span<const double> x_
   double normal = 0.0, tangential = 0.0;
   for (std::size_t c = 0; c < couples_.size(); ++c) {
     const CoupleForces& f = couple_forces_[c];
-    if (f.apart) continue;  // zero forces: nothing to add
+    if (f.idle) continue;  // no force: nothing to add
     forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
       for (int d = 0; d < 2; ++d) {
         const double dx = x[2 * node + d] - x_prev[2 * node + d];
@@ -174,7 +174,7 @@ void ContactPhase::computeForces(const SolverModel& model, const ContactPhasePar
   const std::int32_t* en = model.elements.nodes.data();
   for (std::size_t c = 0; c < couples_.size(); ++c) {
     const CoupleForces& f = couple_forces_[c];
-    if (f.apart) continue;  // zero forces: nothing to add
+    if (f.idle) continue;  // no force: nothing to add
     forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
       double* slot = &f_contact_[2 * static_cast<std::size_t>(contact_slot_[node])];
       slot[0] += f.normal[at] + f.tangential[at];
@@ -199,6 +199,7 @@ void ContactPhase::scatterImpactContact(const SolverModel& model) {
     const bool first = impactor_element_[static_cast<std::size_t>(couple.first)] != 0;
     if (first == (impactor_element_[static_cast<std::size_t>(couple.second)] != 0)) continue;
     const CoupleForces& f = couple_forces_[c];
+    if (f.idle) continue;
     const int side = first ? 1 : 0;  // the target's element
     const std::int32_t element = side == 0 ? couple.first : couple.second;
     for (int k = 0; k < 3; ++k) {

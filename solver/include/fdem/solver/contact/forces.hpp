@@ -30,7 +30,9 @@ struct ContactParams {
 struct CoupleForces {
   double normal[12];
   double tangential[12];
-  bool apart = false;  // bounding boxes disjoint: every force is zero (scatter and work skip it)
+  // No force this pass (bounding boxes disjoint, or no edge of either inside the other): the
+  // forces are then not written and must not be read; scatter, work and the impactor skip it.
+  bool idle = false;
 };
 
 // Evaluates every couple (positions x and half-step velocities v): writes forces[c] and updates
