@@ -285,27 +285,14 @@ ContactPeakFrame contactPeak(const std::vector<FrameContacts>& frames) {
   return best;
 }
 
-// One pass over the frames (each read once): the back face's deflection (the bottom of the last
-// ply, found on the first frame's reference positions), the contact radius in the frame nearest
-// the peak force, and the last frame kept.
+// One pass over the frames (each read once): the back face's deflection (the plate's, on the
+// bottom of the last ply, found on each frame's reference positions), the contact radius in the
+// frame nearest the peak force, and the last frame kept.
 void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const ResultsFrame& first,
                    const DensityFallback* fallback) {
   const PlyBounds& back = a.plies.back().bounds;
   const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
   const int last_ply = static_cast<int>(a.plies.size()) - 1;
-  // The back face's nodes of a frame: on demand, cracks add node copies as they open, so each
-  // frame has its own (the first frame's keep their indices; copies come after them).
-  std::vector<bool> on_back;
-  auto findBackFace = [&](const ResultsFrame& frame) {
-    on_back.assign(frame.reference_points.size(), false);
-    for (std::size_t c = 0; c < frame.mesh.triangles.size(); ++c)
-      if (frame.mesh.ply[c] == last_ply)
-        for (auto node : frame.mesh.triangles[c]) {
-          const auto n = static_cast<std::size_t>(node);
-          if (std::abs(frame.reference_points[n][1] - back.y_bottom) <= tolerance)
-            on_back[n] = true;
-        }
-  };
   const std::size_t first_points = first.reference_points.size();
   std::size_t nearest_peak = 0;
   for (std::size_t i = 0; i < entries.size(); ++i)
@@ -327,13 +314,9 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
                        fmt::format("has {} points, fewer than the first frame's {} (cracks only "
                                    "add points)",
                                    frame.displacement.size(), first_points));
-    findBackFace(frame);
-    double largest = 0, where = 0;
-    for (std::size_t n = 0; n < on_back.size(); ++n)
-      if (on_back[n] && -frame.displacement[n][1] > largest) {
-        largest = -frame.displacement[n][1];
-        where = frame.reference_points[n][0];
-      }
+    const BackFaceDeflection back_face =
+        plateBackFaceDeflection(frame, last_ply, back.y_bottom, tolerance);
+    const double largest = back_face.deflection, where = back_face.x;
     d.history.time.push_back(entries[f].time);
     d.history.value.push_back(largest);
     if (frame.strain_energy.size() == frame.mesh.triangles.size()) {
@@ -456,6 +439,40 @@ void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
 }
 
 }  // namespace
+
+BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame, int last_ply, double y_bottom,
+                                           double tolerance) {
+  const FragmentMesh& mesh = frame.mesh;
+  const auto& ref = frame.reference_points;
+  // The plate: the laminate's piece of largest reference area. On demand, cracks add node copies
+  // as they open, so each frame has its own nodes (the first frame's keep their indices).
+  std::vector<double> area;
+  for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
+    if (mesh.ply[c] < 0) continue;
+    const auto id = static_cast<std::size_t>(std::max(mesh.fragment[c], 0));
+    if (area.size() <= id) area.resize(id + 1, 0.0);
+    const auto& t = mesh.triangles[c];
+    const auto& a = ref[static_cast<std::size_t>(t[0])];
+    const auto& b = ref[static_cast<std::size_t>(t[1])];
+    const auto& d = ref[static_cast<std::size_t>(t[2])];
+    area[id] += 0.5 * std::abs((b[0] - a[0]) * (d[1] - a[1]) - (d[0] - a[0]) * (b[1] - a[1]));
+  }
+  if (area.empty()) return {};
+  const auto plate = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
+  BackFaceDeflection out;
+  for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
+    if (mesh.ply[c] != last_ply || std::max(mesh.fragment[c], 0) != plate) continue;
+    for (auto node : mesh.triangles[c]) {
+      const auto n = static_cast<std::size_t>(node);
+      if (std::abs(ref[n][1] - y_bottom) > tolerance) continue;
+      if (-frame.displacement[n][1] > out.deflection) {
+        out.deflection = -frame.displacement[n][1];
+        out.x = ref[n][0];
+      }
+    }
+  }
+  return out;
+}
 
 void measurePlyCrackSpeeds(PlyInfo& ply, int layer, const CrackNetwork& network,
                            std::span<const CrackSegment> segments, const CrackPathParams& params) {

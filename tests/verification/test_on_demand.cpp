@@ -653,8 +653,8 @@ TEST(OnDemandTurnedJoint, BreaksAndIsReleasedPast45Degrees) {
   std::printf(
       "hinged on-demand joint: open point's damage %.3g, pressed point's %.3g before the release "
       "at %.2f deg; largest stored %.4g J/m, dissipated %.4g J/m, created %.3g J/m\n",
-      joints.damage[0], pressed_damage, angle_at_release * 180.0 / std::numbers::pi,
-      largest_stored, joints.dissipated[0], created);
+      joints.damage[0], pressed_damage, angle_at_release * 180.0 / std::numbers::pi, largest_stored,
+      joints.dissipated[0], created);
   EXPECT_LT(pressed_damage, 0.5) << "the pressed end must hold: the case is a hinge";
   ASSERT_EQ(joints.broken[0], 2) << "turned 90 degrees against each other, the faces still act";
   // Released once the faces turned 45 degrees against each other, not before.

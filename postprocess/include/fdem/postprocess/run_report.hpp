@@ -106,7 +106,8 @@ struct EnergySplit {
   std::vector<TimeSeries> history;  // energy.csv columns against time
 };
 
-// The back face (the bottom of the last ply): its largest downward displacement over the frames.
+// The back face (the bottom of the last ply) of the plate: its largest downward displacement over
+// the frames.
 struct Deflection {
   double max_deflection = 0;  // m, ≥ 0 (downward)
   double time = 0;            // s, of the frame where it is reached
@@ -207,6 +208,17 @@ struct RunAnalysis {
 void measurePlyCrackSpeeds(PlyInfo& ply, int layer, const CrackNetwork& network,
                            std::span<const CrackSegment> segments,
                            const CrackPathParams& params = {});
+
+// One frame's back-face deflection: the largest downward displacement among the nodes on the
+// bottom of ply `last_ply` (reference y within `tolerance` of `y_bottom`) that belong to the plate,
+// the laminate's largest piece (fragment id) by reference area. A fragment that came off the back
+// face falls on its own and is not the plate's deflection.
+struct BackFaceDeflection {
+  double deflection = 0;  // m, >= 0 (downward)
+  double x = 0;           // m, reference x of the node where it is reached
+};
+BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame, int last_ply, double y_bottom,
+                                           double tolerance);
 
 // Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
 // run.json with its scene when present). Throws InputError naming the file (and array or

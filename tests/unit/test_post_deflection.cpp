@@ -1,0 +1,79 @@
+// Back-face deflection: the plate's (the laminate's largest piece), not a fragment's that came off
+// the back face and falls on its own; nodes above the back face and cells outside the laminate
+// never count.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "fdem/postprocess/run_report.hpp"
+
+namespace fdem::postprocess {
+namespace {
+
+constexpr int kColumns = 10;
+constexpr double kDx = 1e-3;
+constexpr double kDy = 1e-3;
+
+// One row of 2 kColumns triangles, the back ply (ply 1) from y = 0 to kDy, every cell of fragment
+// `plate` except those of columns `loose_from` on, fragment 7, whose back-face nodes have their own
+// copies (a piece off the back face). Plate nodes move down by plate_sag at the back face, the
+// loose piece's by loose_drop; the top nodes do not move.
+ResultsFrame laminateFrame(int plate, int loose_from, double plate_sag, double loose_drop) {
+  ResultsFrame f;
+  auto addPoint = [&](double x, double y, double dy) {
+    f.reference_points.push_back({x, y});
+    f.displacement.push_back({0.0, -dy});
+    return static_cast<std::int64_t>(f.reference_points.size() - 1);
+  };
+  std::vector<std::int64_t> bottom, top, loose_bottom;
+  for (int i = 0; i <= kColumns; ++i) {
+    bottom.push_back(addPoint(i * kDx, 0.0, plate_sag));
+    top.push_back(addPoint(i * kDx, kDy, 0.0));
+  }
+  for (int i = 0; i <= kColumns; ++i) loose_bottom.push_back(addPoint(i * kDx, 0.0, loose_drop));
+  for (int i = 0; i < kColumns; ++i) {
+    const bool loose = i >= loose_from;
+    const auto& b = loose ? loose_bottom : bottom;
+    f.mesh.triangles.push_back({b[i], b[i + 1], top[i + 1]});
+    f.mesh.triangles.push_back({b[i], top[i + 1], top[i]});
+    for (int k = 0; k < 2; ++k) {
+      f.mesh.fragment.push_back(loose ? 7 : plate);
+      f.mesh.ply.push_back(1);
+    }
+  }
+  // An impactor cell below everything, moving down fastest: outside the laminate.
+  const auto a = addPoint(0.0, -5 * kDy, 1.0), b = addPoint(kDx, -5 * kDy, 1.0),
+             c = addPoint(0.0, -4 * kDy, 1.0);
+  f.mesh.triangles.push_back({a, b, c});
+  f.mesh.fragment.push_back(9);
+  f.mesh.ply.push_back(-1);
+  f.mesh.points = f.reference_points;
+  return f;
+}
+
+TEST(PlateBackFaceDeflection, IsThePlatesNotAFallingFragments) {
+  // 8 columns of plate, 2 loose and falling 10 times further.
+  const ResultsFrame frame = laminateFrame(3, 8, 0.5e-3, 5e-3);
+  const BackFaceDeflection d = plateBackFaceDeflection(frame, 1, 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(d.deflection, 0.5e-3);
+  EXPECT_LE(d.x, 8 * kDx);
+}
+
+TEST(PlateBackFaceDeflection, ThePlateIsTheLargestPieceWhateverItsId) {
+  // The loose piece now has the larger area (7 of 10 columns): it is the plate.
+  const ResultsFrame frame = laminateFrame(3, 3, 0.5e-3, 2e-3);
+  EXPECT_DOUBLE_EQ(plateBackFaceDeflection(frame, 1, 0.0, 1e-9).deflection, 2e-3);
+}
+
+TEST(PlateBackFaceDeflection, OnlyTheBackFaceOfTheLastPlyCounts) {
+  ResultsFrame frame = laminateFrame(0, kColumns, 0.0, 0.0);
+  // The top nodes sag instead: they are not on the back face.
+  for (std::size_t n = 0; n < frame.displacement.size(); ++n)
+    if (frame.reference_points[n][1] == kDy) frame.displacement[n][1] = -1e-3;
+  EXPECT_EQ(plateBackFaceDeflection(frame, 1, 0.0, 1e-9).deflection, 0.0);
+  // Another ply's back face is not this one's.
+  EXPECT_EQ(plateBackFaceDeflection(frame, 0, 0.0, 1e-9).deflection, 0.0);
+}
+
+}  // namespace
+}  // namespace fdem::postprocess
