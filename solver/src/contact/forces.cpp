@@ -102,17 +102,23 @@ bool integrateEdge(const double a[3], const double b[3], EdgeIntegral& out) {
 // contactor nodes: since lambda is linear along an edge this is the same as distributing the
 // force at its points of action, and since sum_k lambda_k X_k = P (also outside the target) the
 // moment is conserved exactly. friction and slip (3, one per edge) are null for the normal part
-// alone. Returns whether any contactor edge lies inside the target (otherwise nothing was added).
-bool contactorOnTarget(const Side& c, const Side& t, double penalty, const Friction* friction,
-                       double* slip) {
+// alone.
+enum class EdgeContact {
+  kNone,       // no contactor edge inside the target: nothing added
+  kSeparated,  // none, and a target edge's line has the whole contactor on its outer side
+  kInside,     // some contactor edge inside the target: its forces added
+};
+EdgeContact contactorOnTarget(const Side& c, const Side& t, double penalty,
+                              const Friction* friction, double* slip) {
   const double* X = t.x;
   const double twice_area = (X[2] - X[0]) * (X[5] - X[1]) - (X[3] - X[1]) * (X[4] - X[0]);
   if (!(twice_area > 0.0)) {
     if (slip) std::fill(slip, slip + 3, 0.0);
-    return false;
+    return EdgeContact::kNone;
   }
   // lambda[node][k]: area coordinates of the contactor's nodes in the target, each from its own
-  // sub-triangle so that a node exactly on a target edge gets exactly zero.
+  // sub-triangle so that a node exactly on a target edge gets exactly zero; first their
+  // numerators (twice_area > 0 keeps the sign).
   double lambda[3][3];
   for (int node = 0; node < 3; ++node) {
     const double px = c.x[2 * node];
@@ -121,10 +127,21 @@ bool contactorOnTarget(const Side& c, const Side& t, double penalty, const Frict
       const int k1 = (k + 1) % 3;
       const int k2 = (k + 2) % 3;
       lambda[node][k] =
-          ((X[2 * k1] - px) * (X[2 * k2 + 1] - py) - (X[2 * k1 + 1] - py) * (X[2 * k2] - px)) /
-          twice_area;
+          (X[2 * k1] - px) * (X[2 * k2 + 1] - py) - (X[2 * k1 + 1] - py) * (X[2 * k2] - px);
     }
   }
+  // The contactor on the outer side of a target edge's line (lambda_k <= 0 at its three nodes):
+  // every one of its edges then has lambda_k <= 0 along it, which integrateEdge would find edge
+  // by edge after the divisions (no part inside, or a part on the boundary where the potential is
+  // exactly zero). Most couples that are not apart are such neighbours across a crack.
+  for (int k = 0; k < 3; ++k) {
+    if (lambda[0][k] <= 0.0 && lambda[1][k] <= 0.0 && lambda[2][k] <= 0.0) {
+      if (slip) std::fill(slip, slip + 3, 0.0);
+      return EdgeContact::kSeparated;
+    }
+  }
+  for (auto& node : lambda)
+    for (double& l : node) l /= twice_area;
 
   bool inside = false;
   for (int e = 0; e < 3; ++e) {
@@ -193,7 +210,7 @@ bool contactorOnTarget(const Side& c, const Side& t, double penalty, const Frict
       t.tangential[2 * k + 1] -= w * ty;
     }
   }
-  return inside;
+  return inside ? EdgeContact::kInside : EdgeContact::kNone;
 }
 
 }  // namespace
@@ -212,8 +229,6 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
         const auto node = static_cast<std::size_t>(element_nodes[3 * element[side] + k]);
         xs[side][2 * k] = x[2 * node];
         xs[side][2 * k + 1] = x[2 * node + 1];
-        vs[side][2 * k] = v[2 * node];
-        vs[side][2 * k + 1] = v[2 * node + 1];
       }
     }
     CoupleForces& f = forces[c];
@@ -232,16 +247,33 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
         return;
       }
     }
+    // The velocities (for friction) only for couples that may touch: the gather is most of an
+    // apart couple's cost.
+    for (int side = 0; side < 2; ++side) {
+      for (int k = 0; k < 3; ++k) {
+        const auto node = static_cast<std::size_t>(element_nodes[3 * element[side] + k]);
+        vs[side][2 * k] = v[2 * node];
+        vs[side][2 * k + 1] = v[2 * node + 1];
+      }
+    }
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);
     const Friction friction{p.friction, p.tangential_penalty_ratio * penalty, p.dt};
     const Side first{xs[0], vs[0], f.normal, f.tangential};
     const Side second{xs[1], vs[1], f.normal + 6, f.tangential + 6};
-    const bool first_inside = contactorOnTarget(first, second, penalty, &friction, history[c].slip);
-    const bool second_inside =
+    const EdgeContact first_on_second =
+        contactorOnTarget(first, second, penalty, &friction, history[c].slip);
+    if (first_on_second == EdgeContact::kSeparated) {
+      // A line separates the two (they touch along it at most): the other way round no edge of
+      // the second is inside the first either, but on that line, where the potential is zero.
+      std::fill(history[c].slip + 3, history[c].slip + 6, 0.0);
+      f.idle = true;
+      return;
+    }
+    const EdgeContact second_on_first =
         contactorOnTarget(second, first, penalty, &friction, history[c].slip + 3);
-    f.idle = !first_inside && !second_inside;
+    f.idle = first_on_second != EdgeContact::kInside && second_on_first != EdgeContact::kInside;
   });
 }
 
