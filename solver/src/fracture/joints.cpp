@@ -251,7 +251,8 @@ JointResult breakJoint(const JointForceParams& p, const double* x, JointState& s
 }
 
 // A joint not yet broken whose faces turned against each other (facesTurned): a hinge, one end
-// far open and the other pressed, whose pressed point Mohr-Coulomb keeps from breaking. In the
+// far open and the other pressed, whose pressed point never softens (pressing does not damage an
+// on-demand joint; Mohr-Coulomb strengthens a pre-inserted one), so the law never breaks it. In the
 // ball example such a joint held two single-element fragments, one flipped over against the
 // other, with a frame 7 % of its facet, and pushed their nodes with 1.9 MN/m in one step. It
 // breaks there, dissipating what it stored (it has no more to give: the rest of G was never put
