@@ -127,7 +127,7 @@ std::optional<StopReason> Simulation::energyRunaway() const {
     const double* p = &n.x[2 * static_cast<std::size_t>(jt.nodes[4 * worst_joint])];
     const char* states[] = {"intact", "broken", "released"};
     by_joints = fmt::format(
-        "; the joints created {:.3g} J{} in all, the most joint {} ({}, at x = {}, y = {}): "
+        "; the joints created {:.3g} J{} in all, joint {} the most ({}, at x = {}, y = {}): "
         "{:.3g} J{}",
         created, model_.plane == PlaneKind::Strain ? "/m" : "", worst_joint,
         states[std::min<int>(jt.broken[worst_joint], 2)], formatQuantity(p[0], dim::kLength),

@@ -183,7 +183,7 @@ double freeElementOmegaSquared(const SolverModel& model) {
     lameOf(law, lambda, mu);
     const Eigen::Matrix<double, 6, 6> k =
         model.depth * elementStiffness(&el.inv_ref[4 * e], el.area0[e], lambda, mu);
-    const double node_mass = law.density * el.area0[e] * model.depth / 3.0;
+    const double node_mass = model.element_mass[e] / 3.0;  // the lumped share of each node
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(k, Eigen::EigenvaluesOnly);
     worst = std::max(worst, eig.eigenvalues()(5) / node_mass);
   }

@@ -222,15 +222,19 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
   parallelFor(timers, "contact_forces", couples.size(), [&](std::size_t c) {
     const Couple& couple = couples[c];
     const std::int32_t element[2] = {couple.first, couple.second};
+    // The couple's 6 corners of a nodal field (positions, velocities).
+    auto gather = [&](std::span<const double> field, double out[2][6]) {
+      for (int side = 0; side < 2; ++side) {
+        for (int k = 0; k < 3; ++k) {
+          const auto node = static_cast<std::size_t>(element_nodes[3 * element[side] + k]);
+          out[side][2 * k] = field[2 * node];
+          out[side][2 * k + 1] = field[2 * node + 1];
+        }
+      }
+    };
     double xs[2][6];
     double vs[2][6];
-    for (int side = 0; side < 2; ++side) {
-      for (int k = 0; k < 3; ++k) {
-        const auto node = static_cast<std::size_t>(element_nodes[3 * element[side] + k]);
-        xs[side][2 * k] = x[2 * node];
-        xs[side][2 * k + 1] = x[2 * node + 1];
-      }
-    }
+    gather(x, xs);
     CoupleForces& f = forces[c];
     // Apart (bounding boxes disjoint): no contactor edge lies inside the target, which is what
     // the full evaluation below would find, edge by edge (zero force, slip reset), at several
@@ -249,13 +253,7 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     }
     // The velocities (for friction) only for couples that may touch: the gather is most of an
     // apart couple's cost.
-    for (int side = 0; side < 2; ++side) {
-      for (int k = 0; k < 3; ++k) {
-        const auto node = static_cast<std::size_t>(element_nodes[3 * element[side] + k]);
-        vs[side][2 * k] = v[2 * node];
-        vs[side][2 * k + 1] = v[2 * node + 1];
-      }
-    }
+    gather(v, vs);
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);

@@ -118,10 +118,10 @@ struct JointForceReport {
 JointForceReport computeJointForces(const JointForceParams& p, std::span<const double> x,
                                     JointState& joints, PhaseTimers* timers = nullptr);
 
-// Largest point damage of joint j, 1 once it broke.
 // Energy joint j holds or gave off beyond what was put into it (see JointState::work_in).
 double jointEnergyCreated(const JointState& joints, std::size_t j);
 
+// Largest point damage of joint j, 1 once it broke.
 double jointDamage(const JointState& joints, std::size_t j);
 
 // Largest point damage of each element's joints (0 for elements with none, 1 for broken).
