@@ -45,8 +45,14 @@ std::optional<StopReason> Simulation::step() {
     integrator_.addNodes(model_, fracture_.newNodeSources());
     contact_.nodesChanged(model_);
   }
-  if (fracture_.computeJoints(model_, time_, settings_.dt, integrator_.xPrev(), ledger_, &timers_))
+  // A released joint's sides pair in contact: pre-inserted, at a detection now; on demand,
+  // pairNeighbours takes them, with the neighbours a crack separated.
+  if (fracture_.computeJoints(model_, time_, settings_.dt, integrator_.xPrev(), ledger_,
+                              &timers_) &&
+      !model_.on_demand)
     redetect_ = true;
+  contact_.pairNeighbours(model_, contact, fracture_.splitVertices(), fracture_.joinedSearch(),
+                          fracture_.releasedPairs(), &timers_);
   contact_.computeForces(model_, contact, integrator_.xPrev(), ledger_, &timers_);
   contact_.accumulateImpact(model_, contact);
   integrator_.advance(model_, settings_.dt, contact_.slots(), contact_.slotForces(), !first_step_,

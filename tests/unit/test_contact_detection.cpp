@@ -11,6 +11,7 @@
 #include <limits>
 #include <new>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -297,6 +298,62 @@ TEST(ContactDetection, ReportsElementIndicesOfAnUnsortedActiveSubset) {
     EXPECT_NE(c.first % 3, 0);
     EXPECT_NE(c.second % 3, 0);
   }
+}
+
+// Elements that join the search after a detection, while everything has moved a little: the
+// couples detectAround gives them, from the grid of then, hold every couple a detection now would
+// give them (a superset), whatever they are near: small elements, large ones searched apart, the
+// others that joined before them or with them.
+TEST(ContactDetection, ElementsThatJoinLaterFindEveryCoupleADetectionNowWould) {
+  for (unsigned seed : {61u, 62u, 63u}) {
+    Layout layout = randomLayout(seed, 3000, 60.0, 0.2, 2.0, 3);
+    std::mt19937 rng(seed + 100);
+    for (int k = 0; k < 4; ++k) layout.add(15.0 * (k + 1), 30.0, 12.0, k % 3, rng);  // large
+    const auto count = static_cast<std::int32_t>(layout.group.size());
+    std::vector<std::int32_t> binned, earlier, fresh;
+    for (std::int32_t e = 0; e < count; ++e)
+      (e % 3 != 0 ? binned : (e % 2 == 0 ? earlier : fresh)).push_back(e);
+    layout.active = binned;
+    NbsDetector detector;
+    std::vector<Couple> unused;
+    detector.detect(layout.input(), unused);
+    ASSERT_FALSE(unused.empty());
+    // Every node moves by up to `drift`, then the others join: all of them active now.
+    const double drift = 0.3 * layout.buffer;
+    std::uniform_real_distribution<double> move(-drift / std::sqrt(2.0), drift / std::sqrt(2.0));
+    for (double& v : layout.x) v += move(rng);
+    layout.active.resize(static_cast<std::size_t>(count));
+    std::iota(layout.active.begin(), layout.active.end(), 0);
+    std::vector<Couple> found;
+    ASSERT_TRUE(detector.detectAround(layout.input(), fresh, earlier, drift, found));
+    std::sort(found.begin(), found.end());
+    std::vector<std::uint8_t> is_fresh(static_cast<std::size_t>(count), 0);
+    for (std::int32_t e : fresh) is_fresh[static_cast<std::size_t>(e)] = 1;
+    std::size_t expected_count = 0, with_large = 0;
+    for (const Couple& c : bruteForceCouples(layout.input())) {
+      if (!is_fresh[static_cast<std::size_t>(c.first)] &&
+          !is_fresh[static_cast<std::size_t>(c.second)])
+        continue;
+      ++expected_count;
+      with_large += c.second >= count - 4;
+      EXPECT_TRUE(std::binary_search(found.begin(), found.end(), c))
+          << "seed " << seed << ": couple " << c.first << "-" << c.second << " missed";
+    }
+    EXPECT_GT(expected_count, 100u);
+    EXPECT_GT(with_large, 0u) << "the layout must put a joining element next to a large one";
+    for (const Couple& c : found) {
+      EXPECT_TRUE(is_fresh[static_cast<std::size_t>(c.first)] ||
+                  is_fresh[static_cast<std::size_t>(c.second)]);
+      EXPECT_NE(layout.group[static_cast<std::size_t>(c.first)],
+                layout.group[static_cast<std::size_t>(c.second)]);
+    }
+  }
+  // Before any detection there is no grid to search: the caller detects everything instead.
+  NbsDetector fresh_detector;
+  std::vector<Couple> found;
+  const Layout layout = randomLayout(64, 10, 5.0, 0.2, 2.0, 3);
+  const std::int32_t one = 0;
+  EXPECT_FALSE(fresh_detector.detectAround(layout.input(), {&one, 1}, {}, 0.0, found));
 }
 
 TEST(ContactDetection, DegenerateInputs) {

@@ -2,7 +2,8 @@
 // the extrinsic law in mode I, mode II and mixed mode (G per facet and in the ledger), activation
 // exactly at the strength under slowly rising tension (and at each facet's own Weibull strength),
 // mass kept through the node splits, and an elastic run that stays bitwise the run without
-// fracture while no facet reaches its strength.
+// fracture while no facet reaches its strength, and a fracturing run the contact buffer changes
+// no bit of.
 #include <gtest/gtest.h>
 #include <omp.h>
 #include <unistd.h>
@@ -394,59 +395,81 @@ TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
   EXPECT_EQ(0, std::memcmp(elastic.v.data(), on_demand.v.data(), elastic.v.size() * 8));
 }
 
-// Opening facets, splitting nodes and the joints they add give the same bits on 1 and 2 threads:
-// the small laminate struck at 60 m/s, on demand.
-TEST(OnDemandActivation, OneAndTwoThreadsGiveTheSameBits) {
+// The small laminate struck at 60 m/s, on demand, for 1500 steps: facets open, nodes split,
+// joints break and release, and the crushed zone's pieces meet in contact.
+struct SmallImpactFinal {
+  std::vector<double> x, v, damage;
+  std::vector<std::int32_t> element_nodes;
+  std::size_t joints = 0, broken = 0, released = 0;
+  std::int64_t detections = 0;
+  double balance = 0;
+};
+
+SmallImpactFinal runSmallOnDemandImpact(int threads, double buffer_factor = 1.0) {
   const Scene scene = parseScene(InputDocument::fromString(
       testing::smallFracturingSceneText("on_demand"), "small_on_demand.yaml"));
   const auto msh = std::filesystem::temp_directory_path() /
-                   ("fdem_test_on_demand_threads_" + std::to_string(::getpid()) + ".msh");
+                   ("fdem_test_on_demand_impact_" + std::to_string(::getpid()) + ".msh");
   preprocess::meshScene(scene, msh);
   const MeshModel mesh = readMesh(msh);
   std::filesystem::remove(msh);
-  struct Final {
-    std::vector<double> x, v, damage;
-    std::vector<std::int32_t> element_nodes;
-    std::size_t joints = 0, broken = 0;
-    double balance = 0;
-  };
-  auto runWith = [&](int threads) {
-    omp_set_num_threads(threads);
-    SolverModel model = buildModel(scene, mesh);
-    for (std::int32_t n : model.impactor_nodes) {
-      model.nodes.x[2 * n + 1] -= 0.099e-3;
-      model.nodes.v[2 * n + 1] = -60.0;
-    }
-    const SimulationSettings settings = settingsFor(scene, model);
-    Simulation sim(std::move(model), settings);
-    for (int s = 0; s < 1500; ++s) {
-      const auto stop = sim.step();
-      EXPECT_FALSE(stop.has_value()) << stop->message;
-      if (stop) break;
-    }
-    const SolverModel& m = sim.model();
-    return Final{m.nodes.x,
-                 m.nodes.v,
-                 m.joints.damage,
-                 m.elements.nodes,
-                 m.joints.count(),
-                 sim.brokenJoints(),
-                 sim.ledger().balanceError()};
-  };
-  const Final one = runWith(1), two = runWith(2);
+  omp_set_num_threads(threads);
+  SolverModel model = buildModel(scene, mesh);
+  for (std::int32_t n : model.impactor_nodes) {
+    model.nodes.x[2 * n + 1] -= 0.099e-3;
+    model.nodes.v[2 * n + 1] = -60.0;
+  }
+  SimulationSettings settings = settingsFor(scene, model);
+  settings.contact_buffer *= buffer_factor;
+  Simulation sim(std::move(model), settings);
+  for (int s = 0; s < 1500; ++s) {
+    const auto stop = sim.step();
+    EXPECT_FALSE(stop.has_value()) << stop->message;
+    if (stop) break;
+  }
   omp_set_num_threads(1);
-  std::printf(
-      "on demand, 1 and 2 threads: %zu facets opened, %zu broken, %zu nodes, balance %.2e\n",
-      one.joints, one.broken, one.x.size() / 2, one.balance);
-  ASSERT_GT(one.broken, 0u) << "the run must open and break facets";
+  const SolverModel& m = sim.model();
+  SmallImpactFinal out{
+      m.nodes.x,          m.nodes.v, m.joints.damage,  m.elements.nodes,           m.joints.count(),
+      sim.brokenJoints(), 0,         sim.detections(), sim.ledger().balanceError()};
+  for (std::size_t j = 0; j < m.joints.count(); ++j) out.released += m.joints.broken[j] == 2;
+  return out;
+}
+
+void expectSameBits(const SmallImpactFinal& one, const SmallImpactFinal& two) {
   ASSERT_EQ(one.x.size(), two.x.size());
   EXPECT_EQ(one.joints, two.joints);
+  EXPECT_EQ(one.released, two.released);
   EXPECT_EQ(one.element_nodes, two.element_nodes);
   EXPECT_EQ(0, std::memcmp(one.x.data(), two.x.data(), one.x.size() * sizeof(double)));
   EXPECT_EQ(0, std::memcmp(one.v.data(), two.v.data(), one.v.size() * sizeof(double)));
   ASSERT_EQ(one.damage.size(), two.damage.size());
   EXPECT_EQ(0, std::memcmp(one.damage.data(), two.damage.data(), one.damage.size() * 8));
+}
+
+// Opening facets, splitting nodes and the joints they add give the same bits on 1 and 2 threads.
+TEST(OnDemandActivation, OneAndTwoThreadsGiveTheSameBits) {
+  const SmallImpactFinal one = runSmallOnDemandImpact(1), two = runSmallOnDemandImpact(2);
+  std::printf(
+      "on demand, 1 and 2 threads: %zu facets opened, %zu broken, %zu nodes, balance %.2e\n",
+      one.joints, one.broken, one.x.size() / 2, one.balance);
+  ASSERT_GT(one.broken, 0u) << "the run must open and break facets";
+  expectSameBits(one, two);
   EXPECT_LT(one.balance, 0.01);
+}
+
+// The contact buffer only says how often the couples are searched for: with 4x the buffer (a
+// quarter of the detections) the fracturing run is bitwise the same. Mesh neighbours that a
+// crack or a released joint makes a couple are held out while they overlap and paired the step
+// they come apart, whenever the next search comes (docs/theory.md, "Contact").
+TEST(OnDemandContact, TheBufferChangesNoBit) {
+  const SmallImpactFinal base = runSmallOnDemandImpact(1), wide = runSmallOnDemandImpact(1, 4.0);
+  std::printf("buffer x1 and x4: %lld and %lld detections, %zu facets opened, %zu released\n",
+              static_cast<long long>(base.detections), static_cast<long long>(wide.detections),
+              base.joints, base.released);
+  ASSERT_GT(base.released, 0u) << "the run must release joints, whose sides then pair";
+  ASSERT_LT(wide.detections, base.detections);
+  expectSameBits(base, wide);
 }
 
 // On demand a fracture zone only says which cells may crack, by their centroids: it does not cut

@@ -104,6 +104,14 @@ inline bool mayTouch(const DetectionInput& in, std::int32_t i, std::int32_t code
   return !shareNode(in, i, j) || released(in, i, j);
 }
 
+}  // namespace
+
+bool mayPair(const DetectionInput& in, std::int32_t i, std::int32_t j) {
+  return mayTouch(in, i, groupCode(in, i), j, groupCode(in, j));
+}
+
+namespace {
+
 inline bool closeEnough(double dx, double dy, double reach) {
   return reach > 0.0 && dx * dx + dy * dy < reach * reach;
 }
@@ -235,6 +243,8 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
                          PhaseTimers* timers) {
   couples.clear();
   cell_count_ = 0;
+  grid_.valid = false;
+  large_slots_.clear();
 
   // Searching elements in increasing index, each keeping only partners of larger index, makes
   // every pair tested once and the output come out sorted with no final sort of all couples
@@ -332,6 +342,9 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
     grid.block_mask = cell_count_ / kBlockCells - 1;
   }
 
+  grid_ = {grid.lo_x,  grid.lo_y,       grid.inv_d, grid.nx, grid.ny,
+           grid.dense, grid.block_mask, all.r_max,  true};
+
   // Counting sort, one histogram per thread so that the binning runs in parallel yet places each
   // cell's elements in increasing index whatever the thread count: thread c's part of a cell
   // comes after thread c-1's.
@@ -413,6 +426,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
       const std::size_t p = large_[a];
       const std::int32_t i = ids[p], code = groupCode(in, i);
       const double x = centre_[2 * p], y = centre_[2 * p + 1], r = radius_[p];
+      large_slots_.push_back({x, y, r, i, code});
       grid.forBox(x, y, r + all.r_max + two_b, cell_start_,
                   [&](std::int32_t begin, std::int32_t end) {
                     for (const Slot& s : std::span(slots_).subspan(begin, end - begin))
@@ -441,11 +455,47 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
          couples.end());
 }
 
+bool NbsDetector::detectAround(const DetectionInput& in, std::span<const std::int32_t> fresh,
+                               std::span<const std::int32_t> earlier, double drift,
+                               std::vector<Couple>& found) const {
+  if (!grid_.valid) return false;
+  Grid grid{grid_.lo_x, grid_.lo_y, grid_.inv_d, grid_.nx, grid_.ny, grid_.dense, grid_.block_mask};
+  const double two_b = 2.0 * in.buffer;
+  // A binned element's nodes moved at most `drift` since: its centroid too, and its radius grew
+  // by at most twice that.
+  const double widen = 3.0 * drift;
+  auto keep = [&](std::int32_t i, std::int32_t j) {
+    if (mayPair(in, i, j)) found.push_back({std::min(i, j), std::max(i, j)});
+  };
+  for (std::size_t a = 0; a < fresh.size(); ++a) {
+    const std::int32_t i = fresh[a];
+    const Circle me = boundingCircle(in, i);
+    if (!isFinite(me)) continue;
+    auto test = [&](const Slot& s) {
+      if (s.element != i && closeEnough(me.x - s.x, me.y - s.y, me.r + s.r + two_b + widen))
+        keep(i, s.element);
+    };
+    grid.forBox(me.x, me.y, me.r + grid_.r_max + two_b + widen, cell_start_,
+                [&](std::int32_t begin, std::int32_t end) {
+                  for (const Slot& s : std::span(slots_).subspan(begin, end - begin)) test(s);
+                });
+    for (const Slot& s : large_slots_) test(s);
+    // The others that joined since: their circles now.
+    auto testNow = [&](std::int32_t j) {
+      const Circle other = boundingCircle(in, j);
+      if (closeEnough(me.x - other.x, me.y - other.y, me.r + other.r + two_b)) keep(i, j);
+    };
+    for (std::size_t b = a + 1; b < fresh.size(); ++b) testNow(fresh[b]);
+    for (std::int32_t j : earlier) testNow(j);
+  }
+  return true;
+}
+
 std::size_t NbsDetector::memoryBytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t b = bytes(centre_) + bytes(radius_) + bytes(cell_of_) + bytes(cell_start_) +
                   bytes(order_) + bytes(slots_) + bytes(large_) + bytes(radius_work_) +
-                  bytes(large_couples_) + bytes(merged_) + bytes(chunks_);
+                  bytes(large_couples_) + bytes(merged_) + bytes(chunks_) + bytes(large_slots_);
   for (const Chunk& c : chunks_) b += bytes(c.cursor) + bytes(c.couples) + bytes(c.candidates);
   return b;
 }

@@ -64,6 +64,37 @@ ContactPhase::ContactPhase(const SolverModel& model) {
     for (std::size_t e = 0; e < model.elements.count(); ++e)
       impactor_element_[e] = model.bodies[model.elements.body[e]].is_impactor ? 1 : 0;
   }
+  if (model.on_demand) {
+    const std::size_t vertices = model.nodes.count();
+    fan_offsets_.assign(vertices + 1, 0);
+    auto vertexOf = [&](std::size_t at) {
+      const auto node = static_cast<std::size_t>(model.elements.nodes[at]);
+      return static_cast<std::size_t>(model.mesh_node.empty() ? node : model.mesh_node[node]);
+    };
+    for (std::size_t at = 0; at < model.elements.nodes.size(); ++at)
+      ++fan_offsets_[vertexOf(at) + 1];
+    for (std::size_t v = 0; v < vertices; ++v) fan_offsets_[v + 1] += fan_offsets_[v];
+    fan_elements_.resize(model.elements.nodes.size());
+    std::vector<std::int32_t> fill(fan_offsets_.begin(), fan_offsets_.end() - 1);
+    for (std::size_t at = 0; at < model.elements.nodes.size(); ++at)
+      fan_elements_[static_cast<std::size_t>(fill[vertexOf(at)]++)] =
+          static_cast<std::int32_t>(at / 3);
+    in_search_.assign(model.elements.count(), 0);
+    for (std::int32_t e : model.contact_active) in_search_[static_cast<std::size_t>(e)] = 1;
+  }
+}
+
+DetectionInput ContactPhase::detectionInput(const SolverModel& model, double buffer) const {
+  return DetectionInput{model.nodes.x,
+                        model.elements.nodes,
+                        model.contact_active,
+                        model.contact_group,
+                        buffer,
+                        model.self_contact,
+                        model.on_demand ? std::span<const std::int32_t>{} : model.mesh_node,
+                        model.released_offsets,
+                        model.released_partners,
+                        model.on_demand};
 }
 
 void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhaseParams& p, bool force,
@@ -71,47 +102,159 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
   if (model.contact_active.empty()) return;
   if (!force && motion_since_detection_ < p.buffer) return;
   ScopedPhase phase(timers, "contact_detection");
-  DetectionInput in{model.nodes.x,
-                    model.elements.nodes,
-                    model.contact_active,
-                    model.contact_group,
-                    p.buffer,
-                    model.self_contact,
-                    model.on_demand ? std::span<const std::int32_t>{} : model.mesh_node,
-                    model.released_offsets,
-                    model.released_partners,
-                    model.on_demand};
-  detector_.detect(in, new_couples_);
-  if (model.on_demand) dropNeighboursBornOverlapping(model);
+  detector_.detect(detectionInput(model, p.buffer), new_couples_);
+  if (!pending_neighbours_.empty()) {
+    // Both sorted: leave out the neighbours held out while they overlap.
+    std::size_t kept = 0, held = 0;
+    for (const Couple& q : new_couples_) {
+      while (held < pending_neighbours_.size() && pending_neighbours_[held] < q) ++held;
+      if (held < pending_neighbours_.size() && pending_neighbours_[held] == q) continue;
+      new_couples_[kept++] = q;
+    }
+    new_couples_.resize(kept);
+  }
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
   std::swap(history_, new_history_);
   couple_forces_.resize(couples_.size());
   assignSlots(model);
   motion_since_detection_ = 0.0;
+  joined_since_detection_.clear();
   ++detections_;
 }
 
-void ContactPhase::dropNeighboursBornOverlapping(const SolverModel& model) {
-  // Two neighbours in the mesh become a couple when their joint is released or a crack separates
-  // their shared vertex; if they overlap by then, the potential would push them apart at once
-  // with energy nothing stored (28 released pairs and 11 split fans in the ball example's first
-  // 33 us, up to 12 kN/m at their first pass, ejecting fragments at 2.5 km/s). They pair once
-  // they have come apart; a couple already in the list stays.
-  std::size_t kept = 0, old = 0;
-  for (std::size_t c = 0; c < new_couples_.size(); ++c) {
-    const Couple& q = new_couples_[c];
-    while (old < couples_.size() && couples_[old] < q) ++old;
-    const bool persists = old < couples_.size() && couples_[old] == q;
-    // Neighbours in the mesh: a shared vertex, split copies counting as one.
-    if (!persists && trianglesShareNode(model.elements.nodes, model.mesh_node, q.first, q.second) &&
-        trianglesOverlap(model.nodes.x.data(),
+void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhaseParams& p,
+                                  std::span<const std::int32_t> split_vertices,
+                                  std::span<const std::int32_t> joined_search,
+                                  std::span<const std::int32_t> released_pairs,
+                                  PhaseTimers* timers) {
+  if (!model.on_demand) return;
+  admitted_.clear();
+  // Two neighbours in the mesh become a possible couple when a crack separates their shared
+  // vertices or their joint is released; if they overlap by then, the potential would push them
+  // apart at once with energy nothing stored (28 released pairs and 11 split fans in the ball
+  // example's first 33 us, up to 12 kN/m at their first pass, ejecting fragments at 2.5 km/s).
+  // They pair the step they have come apart. Deciding this at the event, not at the next
+  // detection, keeps the run independent of the buffer (docs/theory.md, "Contact").
+  for (std::int32_t e : joined_search) in_search_[static_cast<std::size_t>(e)] = 1;
+  const DetectionInput in = detectionInput(model, p.buffer);
+  if (!split_vertices.empty() || !joined_search.empty() || !released_pairs.empty()) {
+    auto fan = [&](std::size_t v) {
+      return std::span<const std::int32_t>{fan_elements_}.subspan(
+          static_cast<std::size_t>(fan_offsets_[v]),
+          static_cast<std::size_t>(fan_offsets_[v + 1] - fan_offsets_[v]));
+    };
+    for (std::int32_t v : split_vertices) {
+      const auto around = fan(static_cast<std::size_t>(v));
+      for (std::size_t a = 0; a < around.size(); ++a)
+        for (std::size_t b = a + 1; b < around.size(); ++b)
+          considerNeighbours(model, in, around[a], around[b]);
+    }
+    const std::int32_t* en = model.elements.nodes.data();
+    for (std::int32_t e : joined_search) {
+      for (int k = 0; k < 3; ++k) {
+        const auto node = static_cast<std::size_t>(en[3 * static_cast<std::size_t>(e) + k]);
+        for (std::int32_t other : fan(static_cast<std::size_t>(model.mesh_node[node])))
+          considerNeighbours(model, in, e, other);
+      }
+    }
+    for (std::size_t q = 0; q + 1 < released_pairs.size(); q += 2)
+      considerNeighbours(model, in, released_pairs[q], released_pairs[q + 1]);
+  }
+  // Those held out that came apart this step pair now.
+  std::size_t kept = 0;
+  for (const Couple& q : pending_neighbours_) {
+    if (trianglesOverlap(model.nodes.x.data(),
                          &model.elements.nodes[3 * static_cast<std::size_t>(q.first)],
                          &model.elements.nodes[3 * static_cast<std::size_t>(q.second)]))
-      continue;
-    new_couples_[kept++] = q;
+      pending_neighbours_[kept++] = q;
+    else
+      admitted_.push_back(q);
   }
-  new_couples_.resize(kept);
+  pending_neighbours_.resize(kept);
+  if (!joined_search.empty()) {
+    // New crack faces join the search at once: their couples with what is near them, from the
+    // last detection's grid, rather than a detection of everything (docs/theory.md, "Contact").
+    // Their neighbours in the mesh were considered above.
+    ScopedPhase phase(timers, "contact_detection");
+    found_.clear();
+    if (detector_.detectAround(in, joined_search, joined_since_detection_, motion_since_detection_,
+                               found_)) {
+      for (const Couple& q : found_)
+        if (!std::binary_search(pending_neighbours_.begin(), pending_neighbours_.end(), q))
+          admitted_.push_back(q);
+    }
+    joined_since_detection_.insert(joined_since_detection_.end(), joined_search.begin(),
+                                   joined_search.end());
+  }
+  mergeAdmitted(model);
+}
+
+void ContactPhase::considerNeighbours(const SolverModel& model, const DetectionInput& in,
+                                      std::int32_t i, std::int32_t j) {
+  if (i == j || !in_search_[static_cast<std::size_t>(i)] ||
+      !in_search_[static_cast<std::size_t>(j)])
+    return;
+  const Couple c{std::min(i, j), std::max(i, j)};
+  if (!mayPair(in, c.first, c.second)) return;
+  const std::uint64_t key =
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.first)) << 32) |
+      static_cast<std::uint32_t>(c.second);
+  if (!neighbours_seen_.insert(key).second) return;  // contact has had it since
+  if (trianglesOverlap(model.nodes.x.data(),
+                       &model.elements.nodes[3 * static_cast<std::size_t>(c.first)],
+                       &model.elements.nodes[3 * static_cast<std::size_t>(c.second)])) {
+    pending_neighbours_.insert(
+        std::lower_bound(pending_neighbours_.begin(), pending_neighbours_.end(), c), c);
+    return;
+  }
+  admitted_.push_back(c);
+}
+
+void ContactPhase::mergeAdmitted(const SolverModel& model) {
+  if (admitted_.empty()) return;
+  std::sort(admitted_.begin(), admitted_.end());
+  admitted_.erase(std::unique(admitted_.begin(), admitted_.end()), admitted_.end());
+  // Those listed already stay as they are.
+  std::size_t kept = 0;
+  for (const Couple& q : admitted_)
+    if (!std::binary_search(couples_.begin(), couples_.end(), q)) admitted_[kept++] = q;
+  admitted_.resize(kept);
+  if (admitted_.empty()) return;
+  // Merged from the back, in place: the list stays in couple order, each history with its couple.
+  const std::size_t old_size = couples_.size();
+  couples_.resize(old_size + kept);
+  history_.resize(old_size + kept);
+  std::size_t from = old_size, add = kept, to = old_size + kept;
+  while (add > 0) {
+    --to;
+    if (from > 0 && admitted_[add - 1] < couples_[from - 1]) {
+      --from;
+      couples_[to] = couples_[from];
+      history_[to] = history_[from];
+    } else {
+      --add;
+      couples_[to] = admitted_[add];
+      history_[to] = CoupleHistory{};
+    }
+  }
+  // Every couple's forces are written by the next computeForces before anything reads them.
+  couple_forces_.resize(couples_.size());
+  for (const Couple& c : admitted_) {
+    forCoupleCorners(model.elements.nodes.data(), c, [&](std::size_t node, int) {
+      std::int32_t& slot = contact_slot_[node];
+      if (slot >= 0) return;
+      slot = static_cast<std::int32_t>(contact_nodes_.size());
+      contact_nodes_.push_back(static_cast<std::int32_t>(node));
+      f_contact_.push_back(0.0);
+      f_contact_.push_back(0.0);
+      if (!model.impactor_nodes.empty()) {
+        f_on_target_.push_back(0.0);
+        f_on_target_.push_back(0.0);
+        target_listed_.push_back(0);
+      }
+    });
+  }
 }
 
 void ContactPhase::nodesChanged(const SolverModel& model) {
@@ -268,7 +411,12 @@ std::size_t ContactPhase::memoryBytes() const {
   return bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
          bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
          bytesOf(contact_nodes_) + bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
-         bytesOf(new_history_) + bytesOf(couple_forces_) + detector_.memoryBytes();
+         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(fan_offsets_) +
+         bytesOf(fan_elements_) + bytesOf(in_search_) + bytesOf(pending_neighbours_) +
+         bytesOf(admitted_) + bytesOf(found_) + bytesOf(joined_since_detection_) +
+         neighbours_seen_.bucket_count() * sizeof(void*) +
+         neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*)) +
+         detector_.memoryBytes();
 }
 
 }  // namespace fdem::solver

@@ -13,12 +13,14 @@
 namespace fdem::solver {
 
 namespace {
-// A released joint's two elements may pair in general contact from the next detection on.
-void releaseJoints(SolverModel& model) {
+// A released joint's two elements may pair in general contact from now on; appends the two
+// elements of each joint released since the last call to `released`.
+void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
   JointState& j = model.joints;
   for (std::size_t k = 0; k < j.count(); ++k) {
     if (j.broken[k] != 2) continue;
     const std::int32_t a = j.elements[2 * k], b = j.elements[2 * k + 1];
+    bool newly = false;
     for (auto [self, other] : {std::pair{a, b}, std::pair{b, a}}) {
       const auto e = static_cast<std::size_t>(self);
       bool listed = false;
@@ -29,8 +31,14 @@ void releaseJoints(SolverModel& model) {
         // On demand the slot that lists the joint's other side as joined (-(other + 2)) is its.
         if (free_slot < 0 && (p == -1 || p == -(other + 2))) free_slot = q;
       }
-      if (!listed && free_slot >= 0)
+      if (!listed && free_slot >= 0) {
         model.released_partners[static_cast<std::size_t>(free_slot)] = other;
+        newly = true;
+      }
+    }
+    if (newly) {
+      released.push_back(a);
+      released.push_back(b);
     }
   }
 }
@@ -62,6 +70,9 @@ FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
 bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, EnergyLedger& ledger,
                              PhaseTimers* timers) {
   new_node_source_.clear();
+  split_vertices_.clear();
+  joined_search_.clear();
+  released_pairs_.clear();
   if (!splitter_) return false;
   // Gershgorin on a node of one element's mass with two new joints beside the element's own
   // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 allows 0.5 (1 - safety^2); a
@@ -166,6 +177,7 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
       }
       nodes.body[to] = nodes.body[from];
       model.mesh_node[to] = model.mesh_node[from];
+      split_vertices_.push_back(model.mesh_node[from]);
     }
     model.incidence = buildNodeIncidence(node_count, el.nodes, TriangleTraits::kNodes);
     lumpedNodeMass<TriangleTraits>(model.incidence.offsets, model.incidence.entries,
@@ -220,14 +232,14 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
         break;
       }
     }
-    // Its two faces are crack faces from now on. They join the search at the next detection, which
-    // the motion since the last one triggers as for any element: every face of theirs was intact,
-    // so nothing but their neighbours (which never pair) is near them yet (docs/theory.md).
+    // Its two faces are crack faces from now on: they join the search, and contact_phase pairs them
+    // with what is near them in this step (docs/theory.md, "Contact").
     for (const std::int32_t side : {facets.element_a[k], facets.element_b[k]}) {
       const auto e = static_cast<std::size_t>(side);
       if (in_contact_search_[e] || model.contact_group[e] < 0) continue;
       in_contact_search_[e] = 1;
       model.contact_active.push_back(side);
+      joined_search_.push_back(side);
       grew = true;
     }
   }
@@ -267,7 +279,7 @@ bool FracturePhase::computeJoints(SolverModel& model, double time, double dt,
   ledger.activation -= joints.released_start_energy;
   broken_joints_ += joints.newly_broken;
   if (joints.newly_released == 0) return false;
-  releaseJoints(model);
+  releaseJoints(model, released_pairs_);
   return true;
 }
 

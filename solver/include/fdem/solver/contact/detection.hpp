@@ -57,6 +57,10 @@ inline bool trianglesShareNode(std::span<const std::int32_t> element_nodes,
   return false;
 }
 
+// Whether elements i and j may pair at all, whatever their distance: the detector's own rule
+// (different contact groups, or self-contact without a shared node or joint between them).
+bool mayPair(const DetectionInput& in, std::int32_t i, std::int32_t j);
+
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.
 class NbsDetector {
  public:
@@ -65,6 +69,16 @@ class NbsDetector {
   // centroid-to-node distance) are closer than 2b.
   void detect(const DetectionInput& in, std::vector<Couple>& couples,
               PhaseTimers* timers = nullptr);
+
+  // Couples of `fresh` (elements that joined the search since the last detect(), in `in.active`
+  // now) with the elements binned then, with each other and with `earlier` (those that joined
+  // before them since then), by the same criterion; the binned elements' circles are those of
+  // then, widened by `drift` (m, how far their nodes may have moved since). A superset of the
+  // couples that detect() would now give them, until the next detect(). Appends to `found`, in
+  // no order. False when the last detect() binned nothing (then detect again).
+  bool detectAround(const DetectionInput& in, std::span<const std::int32_t> fresh,
+                    std::span<const std::int32_t> earlier, double drift,
+                    std::vector<Couple>& found) const;
 
   std::size_t cellCount() const { return cell_count_; }  // grid cells of the last detection
   // Bytes held by its work arrays (capacities), for the solver's memory figure.
@@ -95,8 +109,18 @@ class NbsDetector {
     std::vector<Couple> couples;       // found by this thread (the first writes to the output)
     std::vector<Couple> candidates;    // one element's partners before sorting
   };
-  std::vector<Slot> slots_;    // per binned element
-  std::vector<Chunk> chunks_;  // per thread
+  // The last detection's grid (the search's cells), for detectAround.
+  struct GridShape {
+    double lo_x = 0, lo_y = 0, inv_d = 0;
+    std::int64_t nx = 0, ny = 0;
+    bool dense = true;
+    std::size_t block_mask = 0;
+    double r_max = 0;    // largest binned radius
+    bool valid = false;  // false: nothing binned
+  } grid_;
+  std::vector<Slot> slots_;        // per binned element
+  std::vector<Slot> large_slots_;  // the large elements, searched apart
+  std::vector<Chunk> chunks_;      // per thread
   // Elements far larger than the median, searched apart, and what they found.
   std::vector<std::size_t> large_;
   std::vector<double> radius_work_;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <span>
+#include <unordered_set>
 #include <vector>
 
 #include "fdem/solver/contact/detection.hpp"
@@ -29,9 +30,18 @@ class ContactPhase {
   explicit ContactPhase(const SolverModel& model);
 
   // Detects the couples again when the motion since the last detection used up the buffer, or
-  // when `force` (first step, released joints, new crack faces).
+  // when `force` (the first step, pre-inserted joints released).
   void detectIfNeeded(const SolverModel& model, const ContactPhaseParams& p, bool force,
                       PhaseTimers* timers);
+  // On demand, called every step before computeForces with what this step's fracture changed:
+  // mesh neighbours that may now pair (a crack split a vertex they share, one of them joined the
+  // search, their joint was released) are paired at once, unless they overlap; those are held out
+  // of contact and paired the step they come apart, whenever the next detection comes.
+  // New crack faces (elements that joined the search) are paired with what is near them at once.
+  void pairNeighbours(const SolverModel& model, const ContactPhaseParams& p,
+                      std::span<const std::int32_t> split_vertices,
+                      std::span<const std::int32_t> joined_search,
+                      std::span<const std::int32_t> released_pairs, PhaseTimers* timers);
   // Adds the work of the couples' forces of the last pass over the step from x_prev to x (half of
   // the trapezoid: called with the old forces, then with the new).
   void bookWork(const SolverModel& model, std::span<const double> x_prev, EnergyLedger& ledger);
@@ -67,9 +77,13 @@ class ContactPhase {
   // Contact forces (normal + friction) of the last pass on the nodes of the current couples only:
   // a slot per node (-1 without contact, rebuilt at each detection) and 2 values per slot. The
   // contact work is booked per couple, so no per-node history of these forces is kept.
-  // On demand: new couples of mesh neighbours (a released joint's sides, a split fan) that
-  // overlap are left out until they have come apart.
-  void dropNeighboursBornOverlapping(const SolverModel& model);
+  DetectionInput detectionInput(const SolverModel& model, double buffer) const;
+  // Neighbours i and j may pair from now on: paired, or held out while they overlap.
+  void considerNeighbours(const SolverModel& model, const DetectionInput& in, std::int32_t i,
+                          std::int32_t j);
+  // Adds admitted_'s couples not listed yet to the list (in order, with no history) and slots
+  // for their nodes.
+  void mergeAdmitted(const SolverModel& model);
   std::vector<std::int32_t> contact_slot_;
   std::vector<std::int32_t> contact_nodes_;  // the node of each slot
   std::vector<double> f_contact_;
@@ -86,6 +100,16 @@ class ContactPhase {
     double force[2] = {0, 0};
     double moment0 = 0, moment2 = 0;
   } impact_window_;
+
+  // On demand: the elements around each mesh vertex (the fans before any crack), which elements
+  // are in the search, the neighbour couples seen to become possible (each is considered once),
+  // and those held out while they overlap (sorted; the detector's couples leave them out).
+  std::vector<std::int32_t> fan_offsets_, fan_elements_;
+  std::vector<std::uint8_t> in_search_;
+  std::unordered_set<std::uint64_t> neighbours_seen_;
+  std::vector<Couple> pending_neighbours_;
+  std::vector<Couple> admitted_, found_;              // scratch of pairNeighbours
+  std::vector<std::int32_t> joined_since_detection_;  // elements that joined the search since
 
   NbsDetector detector_;
   std::vector<Couple> couples_, new_couples_;

@@ -36,9 +36,17 @@ class FracturePhase {
 
   // Joint forces at the model's positions, their work over the step from x_prev, the joints'
   // stored, dissipated and friction energies. Returns true when a joint was released this pass
-  // (its two elements may pair in contact: detect again).
+  // (its two elements may pair in contact: pre-inserted, detect again; on demand,
+  // releasedPairs() lists them).
   bool computeJoints(SolverModel& model, double time, double dt, std::span<const double> x_prev,
                      EnergyLedger& ledger, PhaseTimers* timers);
+
+  // What this step's fracture changed for contact between mesh neighbours (on demand; cleared by
+  // activate()): the mesh vertices whose nodes it split, the elements that joined the contact
+  // search, and the two elements of each joint it released.
+  std::span<const std::int32_t> splitVertices() const { return split_vertices_; }
+  std::span<const std::int32_t> joinedSearch() const { return joined_search_; }
+  std::span<const std::int32_t> releasedPairs() const { return released_pairs_; }
 
   std::size_t brokenJoints() const { return broken_joints_; }
   // Bytes held by the splitter and the activation scratch (capacities).
@@ -58,6 +66,7 @@ class FracturePhase {
   std::vector<double> tractions_;
   std::vector<std::int32_t> new_node_source_, touched_;
   std::vector<std::uint8_t> in_contact_search_;  // per element, on demand
+  std::vector<std::int32_t> split_vertices_, joined_search_, released_pairs_;
 };
 
 }  // namespace fdem::solver
