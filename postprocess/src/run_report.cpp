@@ -27,7 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr double kGlassDensityThreshold = 2000.0;  // kg/m³: glass ≈ 2500, interlayers ≤ 1250
 constexpr double kContactThreshold = 1e-3;         // of the peak force: in contact
 
 // The scene the results came from, when run.json names it and it still loads.

@@ -232,7 +232,8 @@ PendingJointMaterial jointMaterialFor(const Scene& scene, const std::string& a,
     f = &*ma.fracture;
     pending.key = "materials." + a + ".fracture";
     jm.name = a;
-    jm.kind = ma.model == MaterialModel::Viscoelastic ? JointKind::Tear : JointKind::Crack;
+    // By density, as the report classes plies: a stiff neo-Hookean interlayer tears too.
+    jm.kind = countsAsGlass(ma) ? JointKind::Crack : JointKind::Tear;
     stiffness = ma.stiffness();
   } else {
     for (std::size_t k = 0; k < scene.interfaces.size(); ++k) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -37,7 +38,15 @@ struct OneCouple {
     params.tangential_penalty_ratio = ratio;
     params.dt = dt;
   }
+  // Moves the nodes there, adding twice the largest distance a node moved to the motion, as the
+  // solver does each step (ContactParams::motion).
   void place(const Tri& a, const Tri& b) {
+    double largest = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      const double* to = k < 3 ? &a[2 * k] : &b[2 * (k - 3)];
+      largest = std::max(largest, std::hypot(to[0] - x[2 * k], to[1] - x[2 * k + 1]));
+    }
+    params.motion += 2.0 * largest;
     std::copy(a.begin(), a.end(), x.begin());
     std::copy(b.begin(), b.end(), x.begin() + 6);
   }
@@ -440,6 +449,49 @@ TEST(ContactForces, RigidApproachAndSeparationReturnsTheWork) {
   ASSERT_GT(w.peak, 0.0);
   RecordProperty("relative_net_work", scientific(w.net / w.peak));
   EXPECT_LT(std::abs(w.net), 1e-2 * w.peak);
+}
+
+// A couple found apart is skipped while the motion since cannot have closed the gap between its
+// boxes: along an approach from far, a touch, a slide and a parting, every pass gives the same
+// bits as evaluating the couple in full each time; and it is skipped on most passes while apart.
+TEST(ContactForces, ApartCouplesAreSkippedOnlyWhileTheGapCannotHaveClosed) {
+  const Tri b = {-1.0, -1.0, 1.0, -1.0, 0.0, 0.2};
+  const Tri a = {0.1, 0.3, 0.6, 1.2, -0.5, 1.0};
+  std::vector<std::array<double, 3>> path{{0.0, 2.0, 0.0}};
+  appendLeg(path, {0.0, -0.3, 0.0}, 300);
+  appendLeg(path, {0.4, -0.3, 0.2}, 200);
+  appendLeg(path, {0.4, 2.5, 0.2}, 300);
+  OneCouple skipping(1e9, 0.3, 1.0, 1e-3), full(1e9, 0.3, 1.0, 1e-3);
+  const double cx = (a[0] + a[2] + a[4]) / 3.0, cy = (a[1] + a[3] + a[5]) / 3.0;
+  int skipped = 0, touching = 0;
+  for (const auto& q : path) {
+    Tri t;
+    const double cs = std::cos(q[2]), sn = std::sin(q[2]);
+    for (int k = 0; k < 3; ++k) {
+      const double rx = a[2 * k] - cx, ry = a[2 * k + 1] - cy;
+      t[2 * k] = cx + q[0] + cs * rx - sn * ry;
+      t[2 * k + 1] = cy + q[1] + sn * rx + cs * ry;
+    }
+    skipping.place(t, b);
+    full.place(t, b);
+    skipping.move({0, -1, 0, -1, 0, -1}, {0, 0, 0, 0, 0, 0});
+    full.move({0, -1, 0, -1, 0, -1}, {0, 0, 0, 0, 0, 0});
+    const bool would_skip = skipping.params.motion < skipping.history[0].apart_until;
+    full.history[0].apart_until = 0.0;  // never skipped
+    const CoupleForces& f = skipping.run();
+    const CoupleForces& g = full.run();
+    skipped += would_skip;
+    ASSERT_EQ(f.idle, g.idle);
+    touching += !g.idle;
+    if (!g.idle) {
+      EXPECT_EQ(0, std::memcmp(f.normal, g.normal, sizeof f.normal));
+      EXPECT_EQ(0, std::memcmp(f.tangential, g.tangential, sizeof f.tangential));
+    }
+    EXPECT_EQ(0, std::memcmp(skipping.history[0].slip, full.history[0].slip,
+                             sizeof full.history[0].slip));
+  }
+  EXPECT_GT(touching, 30);
+  EXPECT_GT(skipped, 200) << "most passes while apart should be skipped";
 }
 
 TEST(ContactForces, ClosedRigidLoopDoesNoNetWork) {

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <sstream>
@@ -393,6 +394,39 @@ TEST(OnDemandActivation, BelowTheStrengthTheRunIsBitwiseTheElasticOne) {
   ASSERT_EQ(elastic.x.size(), on_demand.x.size());
   EXPECT_EQ(0, std::memcmp(elastic.x.data(), on_demand.x.data(), elastic.x.size() * 8));
   EXPECT_EQ(0, std::memcmp(elastic.v.data(), on_demand.v.data(), elastic.v.size() * 8));
+}
+
+// A ply's own joints are cracks in glass and tears in an interlayer, by the interlayer's density
+// as the report classes plies, not by its material model: a stiff neo-Hookean interlayer (an
+// ionoplast-like 1 GPa) tears, so its fracture energy is not booked as glass cracking.
+TEST(OnDemandJointKinds, AStiffNeoHookeanInterlayerTears) {
+  std::string text = testing::smallFracturingSceneText("on_demand");
+  const std::string viscoelastic =
+      "    model: viscoelastic\n    density: 1100 kg/m3\n    bulk_modulus: 2 GPa\n"
+      "    long_term_shear_modulus: 0.69 MPa\n"
+      "    prony: [{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}]\n";
+  const auto at = text.find(viscoelastic);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, viscoelastic.size(),
+               "    E: 1 GPa\n    nu: 0.45\n    density: 1100 kg/m3\n"
+               "    fracture: {tensile_strength: 30 MPa, fracture_energy_I: 5000 J/m2}\n");
+  const std::string zone = "    - {plies: [outer, inner], radius: 3 mm}\n";
+  ASSERT_NE(text.find(zone), std::string::npos);
+  text.replace(text.find(zone), zone.size(),
+               "    - {plies: [outer, interlayer, inner], radius: 3 mm}\n");
+  const Scene scene = parseScene(InputDocument::fromString(text, "stiff_interlayer.yaml"));
+  const auto msh = std::filesystem::temp_directory_path() /
+                   ("fdem_test_joint_kinds_" + std::to_string(::getpid()) + ".msh");
+  preprocess::meshScene(scene, msh);
+  const MeshModel mesh = readMesh(msh);
+  std::filesystem::remove(msh);
+  const SolverModel model = buildModel(scene, mesh);
+  std::map<std::string, JointKind> kinds;
+  for (const JointMaterial& jm : model.joint_materials) kinds[jm.name] = jm.kind;
+  ASSERT_TRUE(kinds.contains("glass") && kinds.contains("pvb") && kinds.contains("glass/pvb"));
+  EXPECT_EQ(kinds["glass"], JointKind::Crack);
+  EXPECT_EQ(kinds["pvb"], JointKind::Tear);
+  EXPECT_EQ(kinds["glass/pvb"], JointKind::Interface);
 }
 
 // The small laminate struck at 60 m/s, on demand, for 1500 steps: facets open, nodes split,

@@ -220,6 +220,13 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
                           std::span<const Couple> couples, std::span<CoupleHistory> history,
                           std::span<CoupleForces> forces, PhaseTimers* timers) {
   parallelFor(timers, "contact_forces", couples.size(), [&](std::size_t c) {
+    CoupleForces& f = forces[c];
+    // Boxes found apart by a gap that the motion since cannot have closed: apart still, which is
+    // what the test below would find, for one read instead of six nodes' gather.
+    if (p.motion < history[c].apart_until) {
+      f.idle = true;
+      return;
+    }
     const Couple& couple = couples[c];
     const std::int32_t element[2] = {couple.first, couple.second};
     // The couple's 6 corners of a nodal field (positions, velocities).
@@ -235,21 +242,25 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     double xs[2][6];
     double vs[2][6];
     gather(x, xs);
-    CoupleForces& f = forces[c];
     // Apart (bounding boxes disjoint): no contactor edge lies inside the target, which is what
     // the full evaluation below would find, edge by edge (zero force, slip reset), at several
     // times the cost. Most couples of a crushed zone are apart at any one step; their forces are
     // left as they were, unread (idle).
+    double gap = 0.0;
     for (int d = 0; d < 2; ++d) {
       const double lo0 = std::min({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
       const double hi0 = std::max({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
       const double lo1 = std::min({xs[1][d], xs[1][2 + d], xs[1][4 + d]});
       const double hi1 = std::max({xs[1][d], xs[1][2 + d], xs[1][4 + d]});
-      if (hi0 < lo1 || hi1 < lo0) {
-        std::fill(std::begin(history[c].slip), std::end(history[c].slip), 0.0);
-        f.idle = true;
-        return;
-      }
+      gap = std::max({gap, lo1 - hi0, lo0 - hi1});
+    }
+    if (gap > 0.0) {
+      std::fill(std::begin(history[c].slip), std::end(history[c].slip), 0.0);
+      // Each box edge moves with a node, at most half the motion: the gap closes by at most the
+      // motion. Kept a little short of it, so that rounding cannot skip a meeting.
+      history[c].apart_until = p.motion + 0.99 * gap;
+      f.idle = true;
+      return;
     }
     // The velocities (for friction) only for couples that may touch: the gather is most of an
     // apart couple's cost.

@@ -240,26 +240,32 @@ void ContactPhase::mergeAdmitted(const SolverModel& model) {
   }
   // Every couple's forces are written by the next computeForces before anything reads them.
   couple_forces_.resize(couples_.size());
-  for (const Couple& c : admitted_) {
-    forCoupleCorners(model.elements.nodes.data(), c, [&](std::size_t node, int) {
-      std::int32_t& slot = contact_slot_[node];
-      if (slot >= 0) return;
-      slot = static_cast<std::int32_t>(contact_nodes_.size());
-      contact_nodes_.push_back(static_cast<std::int32_t>(node));
-      f_contact_.push_back(0.0);
-      f_contact_.push_back(0.0);
-      if (!model.impactor_nodes.empty()) {
-        f_on_target_.push_back(0.0);
-        f_on_target_.push_back(0.0);
-        target_listed_.push_back(0);
-      }
-    });
+  for (const Couple& c : admitted_)
+    forCoupleCorners(model.elements.nodes.data(), c,
+                     [&](std::size_t node, int) { addSlot(model, node); });
+}
+
+void ContactPhase::addSlot(const SolverModel& model, std::size_t node) {
+  std::int32_t& slot = contact_slot_[node];
+  if (slot >= 0) return;
+  slot = static_cast<std::int32_t>(contact_nodes_.size());
+  contact_nodes_.push_back(static_cast<std::int32_t>(node));
+  f_contact_.push_back(0.0);
+  f_contact_.push_back(0.0);
+  if (!model.impactor_nodes.empty()) {
+    f_on_target_.push_back(0.0);
+    f_on_target_.push_back(0.0);
+    target_listed_.push_back(0);
   }
 }
 
 void ContactPhase::nodesChanged(const SolverModel& model) {
+  // A split leaves each element with its node or gives it a new one: the couples' corners need
+  // slots for the new nodes only (a slot no couple uses just holds a zero force). Rebuilding all
+  // slots here cost 2 % of the ball example's run.
+  const std::size_t old_count = contact_slot_.size();
   contact_slot_.resize(model.nodes.count(), -1);
-  assignSlots(model);
+  for (std::size_t node = old_count; node < model.nodes.count(); ++node) addSlot(model, node);
 }
 
 void ContactPhase::assignSlots(const SolverModel& model) {
@@ -307,7 +313,8 @@ void ContactPhase::computeForces(const SolverModel& model, const ContactPhasePar
                                  std::span<const double> x_prev, EnergyLedger& ledger,
                                  PhaseTimers* timers) {
   if (couples_.empty()) return;
-  ContactParams params{model.contact_penalty, model.friction, p.tangential_penalty_ratio, p.dt};
+  ContactParams params{model.contact_penalty, model.friction, p.tangential_penalty_ratio, p.dt,
+                       total_motion_};
   computeContactForces(params, model.nodes.x, model.nodes.v, model.elements.nodes, couples_,
                        history_, couple_forces_, timers);
   ScopedPhase phase(timers, "contact_scatter");

@@ -156,6 +156,15 @@ struct Material {
   double stiffness() const;
 };
 
+// A material counts as glass (brittle: its own joints are cracks) from this density on, whatever
+// its model; below it, a ply's own joints tear (an interlayer, neo-Hookean or viscoelastic). Glass
+// is about 2500 kg/m3, interlayers at most 1250. The solver's joint kinds and the report's ply
+// classes both use it, so the two agree on what is glass fracture.
+constexpr double kGlassDensityThreshold = 2000.0;  // kg/m3
+inline bool countsAsGlass(const Material& m) {
+  return m.density >= kGlassDensityThreshold;
+}
+
 // Cohesive properties of the bond between two materials (the glass-interlayer interface).
 struct InterfaceSpec {
   std::array<std::string, 2> materials;

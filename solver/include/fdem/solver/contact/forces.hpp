@@ -13,9 +13,11 @@
 namespace fdem::solver {
 
 // History a couple carries from step to step: the slip of each contactor edge, for each of the
-// two directions (A on B, then B on A): 3 edges x 2 directions.
+// two directions (A on B, then B on A): 3 edges x 2 directions; and, for a couple found apart,
+// the motion mark (ContactParams::motion) below which its bounding boxes cannot meet yet.
 struct CoupleHistory {
   double slip[6] = {0, 0, 0, 0, 0, 0};  // m
+  double apart_until = 0.0;             // m
 };
 
 struct ContactParams {
@@ -23,6 +25,9 @@ struct ContactParams {
   double friction = 0.0;                  // Coulomb coefficient mu
   double tangential_penalty_ratio = 1.0;  // p_t = ratio x p_c (per unit length of slip)
   double dt = 0.0;                        // s, for the slip increment
+  // m, the motion accumulated since the start (the sum over the steps of twice the largest
+  // distance a node moved): two boxes a gap g apart cannot meet before it has grown by g.
+  double motion = 0.0;
 };
 
 // Forces on the 6 nodes of a couple (first element's 3 nodes, then the second's), x and y,

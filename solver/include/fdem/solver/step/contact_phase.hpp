@@ -52,7 +52,10 @@ class ContactPhase {
   // to the running sample.
   void accumulateImpact(const SolverModel& model, const ContactPhaseParams& p);
   // Buffer use since the last detection: twice the largest distance a node moved.
-  void addMotion(double distance) { motion_since_detection_ += distance; }
+  void addMotion(double distance) {
+    motion_since_detection_ += distance;
+    total_motion_ += distance;
+  }
   // Nodes were added and elements renumbered (crack faces split): the couples stay, their nodes'
   // slots are assigned again.
   void nodesChanged(const SolverModel& model);
@@ -84,6 +87,8 @@ class ContactPhase {
   // Adds admitted_'s couples not listed yet to the list (in order, with no history) and slots
   // for their nodes.
   void mergeAdmitted(const SolverModel& model);
+  // A slot for the node, if it has none.
+  void addSlot(const SolverModel& model, std::size_t node);
   std::vector<std::int32_t> contact_slot_;
   std::vector<std::int32_t> contact_nodes_;  // the node of each slot
   std::vector<double> f_contact_;
@@ -116,6 +121,7 @@ class ContactPhase {
   std::vector<CoupleHistory> history_, new_history_;
   std::vector<CoupleForces> couple_forces_;
   double motion_since_detection_ = 0.0;
+  double total_motion_ = 0.0;  // m, the same since the start
   std::int64_t detections_ = 0;
 };
 
