@@ -37,7 +37,9 @@ bool trianglesOverlap(const double* x, const std::int32_t* a, const std::int32_t
       const double* p = &x[2 * tri[t][k]];
       const double* q = &x[2 * tri[t][(k + 1) % 3]];
       const double nx = q[1] - p[1], ny = p[0] - q[0];
-      const double len = std::hypot(nx, ny);
+      // Edge lengths of order the mesh size: no scaling trouble, and std::hypot cost 3 % of the
+      // ball example's run here, the held-out pairs being tested every step.
+      const double len = std::sqrt(nx * nx + ny * ny);
       if (!(len > 0.0)) continue;
       double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
       for (int s = 0; s < 2; ++s) {
