@@ -25,6 +25,7 @@
 
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
+#include "fdem/solver/kernels/element_traits.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "structured.hpp"
@@ -554,8 +555,11 @@ std::set<std::pair<std::int32_t, std::int32_t>> edgePath(const MeshModel& mesh,
 
 enum class StripMesh { Structured, Delaunay };
 
+// on_demand: the mesh stays conforming and the notch's facets are opened and broken at once when
+// it is cut; the crack then opens facets as their traction reaches the strength.
 CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0.1e-3,
-                         double load = 0.6, double viscous_opening_rate = 0.0) {
+                         double load = 0.6, double viscous_opening_rate = 0.0,
+                         bool on_demand = false) {
   const double length = 10e-3, height = 4e-3, notch = 2e-3;
   MeshModel mesh =
       kind == StripMesh::Structured
@@ -572,10 +576,25 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
       viscous_opening_rate > 0.0
           ? ", viscous_opening_rate: " + std::to_string(viscous_opening_rate) + " m/s"
           : std::string();
-  const Scene scene = testing::stripScene(length, height, "plane_strain", kIntrinsic,
-                                          fracturingGlass(50, rate_law));
+  const Scene scene =
+      testing::stripScene(length, height, "plane_strain",
+                          on_demand ? "solver: {fracture_insertion: on_demand}\n" : kIntrinsic,
+                          fracturingGlass(50, rate_law));
   const Material& glass = scene.material("glass");
   SolverModel model = buildModel(scene, mesh);
+  // On demand, the notch's facets (the model's nodes are the mesh's until something cracks).
+  std::set<std::size_t> notch_facets;
+  if (on_demand) {
+    for (std::size_t k = 0; k < model.facets.count(); ++k) {
+      const auto a = static_cast<std::size_t>(model.facets.element_a[k]);
+      const auto& local =
+          TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(model.facets.local_a[k])];
+      const std::int32_t p = model.elements.nodes[3 * a + local[0]];
+      const std::int32_t q = model.elements.nodes[3 * a + local[1]];
+      if (notch_edges.count({std::min(p, q), std::max(p, q)})) notch_facets.insert(k);
+    }
+    EXPECT_EQ(notch_facets.size(), notch_edges.size());
+  }
   auto inNotch = [&](const SolverModel& m, std::size_t j) {
     const std::int32_t* n = &m.joints.nodes[4 * j];
     const std::int32_t p = mesh_node.at({m.nodes.x0[2 * n[0]], m.nodes.x0[2 * n[0] + 1]});
@@ -616,7 +635,7 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
   SimulationSettings settings = settingsFor(scene, model);
   Simulation sim(std::move(model), settings);
   const std::clock_t cpu_start = std::clock();
-  bool notched = false;
+  bool notched = false, notch_opened = !on_demand;
   double fracture_at_notch = 0.0, furthest = notch;
   while (sim.time() < notch_at + 6e-6 && furthest < length - 1.5e-3) {
     SolverModel& m = sim.model();
@@ -633,6 +652,12 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
       r.stored_at_notch = sim.ledger().strain + sim.ledger().joint_stored;
       r.g_available = r.stored_at_notch / (length * m.depth);
       fracture_at_notch = sim.ledger().fracture;
+      // On demand: no facet opened under the load; the notch's open at the next step, with a
+      // strength next to nothing, and are broken then.
+      if (on_demand) {
+        EXPECT_EQ(m.joints.count(), 0u) << "the strip cracked before the notch";
+      }
+      for (std::size_t k : notch_facets) m.facet_strength[k] = 1e-12;
       for (std::size_t j = 0; j < m.joints.count(); ++j) {
         if (!inNotch(m, j)) continue;
         EXPECT_EQ(m.joints.broken[j], 0) << "the strip cracked before the notch was cut";
@@ -643,6 +668,19 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
     const auto stop = sim.step();
     EXPECT_FALSE(stop.has_value()) << stop->message;
     if (stop) break;
+    if (notched && !notch_opened) {
+      notch_opened = true;
+      SolverModel& opened = sim.model();
+      std::size_t cut = 0;
+      for (std::size_t j = 0; j < opened.joints.count(); ++j) {
+        if (!notch_facets.count(static_cast<std::size_t>(opened.joints.facet[j]))) continue;
+        opened.joints.broken[j] = 1;
+        opened.joints.damage[2 * j] = opened.joints.damage[2 * j + 1] = 1.0;
+        ++cut;
+      }
+      EXPECT_EQ(cut, notch_facets.size()) << "every notch facet opens at once";
+      fracture_at_notch = sim.ledger().fracture;
+    }
     // The end of the run: the tip past the fitted part (checked every 100 steps).
     if (notched && sim.steps() % 100 == 0)
       for (std::size_t j = 0; j < sim.model().joints.count(); ++j)
@@ -746,6 +784,28 @@ TEST(V9CrackSpeed, TerminalSpeedInTheMeasuredRange) {
   EXPECT_LT(r.speed, 0.65 * r.c_r);
   // The viscous work takes what the rate-independent crack left behind (0.64 G booked there).
   EXPECT_GT(r.fracture_per_advance, 0.9 * r.g_available);
+}
+
+// V9 on demand, on Delaunay cells of 0.2, 0.133 and 0.1 mm: no joint until a facet's traction
+// reaches the strength, so the crack's speed is the extrinsic law's; below c_R at each size, and
+// the mesh dependence printed (docs/verification.md, V9).
+TEST(V9CrackSpeed, OnDemandCrackRunsBelowTheRayleighSpeedAtThreeMeshSizes) {
+  std::vector<double> speeds;
+  for (double cell : {0.2e-3, 0.4e-3 / 3, 0.1e-3}) {
+    const CrackRun r = runNotchedStrip(StripMesh::Delaunay, cell, 0.6, 0.0, true);
+    printRun(fmt::format("on demand, Delaunay {:.3f} mm", cell * 1e3).c_str(), r);
+    // At rest, with the continuum's G: no joint's compliance takes any of it.
+    EXPECT_LT(r.kinetic_at_notch, 1e-2 * r.stored_at_notch);
+    EXPECT_NEAR(r.g_available / r.g_closed_form, 1.0, 0.02);
+    ASSERT_GT(r.tip.size(), 10u) << "the crack did not run on " << cell * 1e3 << " mm cells";
+    EXPECT_LT(r.speed, r.c_r);
+    EXPECT_GT(r.speed, 0.4 * r.c_r);
+    speeds.push_back(r.speed / r.c_r);
+  }
+  std::printf(
+      "V9 on demand: %.3f, %.3f, %.3f c_R on 0.2, 0.133, 0.1 mm cells (change %.1f %%, %.1f %%)\n",
+      speeds[0], speeds[1], speeds[2], 100.0 * (speeds[1] / speeds[0] - 1.0),
+      100.0 * (speeds[2] / speeds[1] - 1.0));
 }
 
 }  // namespace
