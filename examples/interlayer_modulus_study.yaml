@@ -29,5 +29,11 @@ sweep:
   combine: zip
   parameters:
     materials.ionoplast.E: ["1 MPa", "10 MPa", "100 MPa", "300 MPa", "1 GPa"]
+    # The bulk modulus held at PVB's 2 GPa, nu = 1/2 - E / (6 K): real interlayers are stiff in
+    # volume whatever their shear stiffness. At nu = 0.45 throughout, the 1 MPa interlayer's
+    # K = 3.3 MPa let the glass crush it until an element inverted at 20.7 us (docs/theory.md,
+    # "Triangle internal forces"; linear triangles lock somewhat near nu = 1/2, so the softest
+    # cases are resolved a little stiff).
+    materials.ionoplast.nu: [0.4999167, 0.4991667, 0.4916667, 0.475, 0.4166667]
     interfaces[0].bond.penalty_factor: [200, 50, 50, 50, 50]
     materials.ionoplast.fracture.penalty_factor: [200, 50, 50, 50, 50]

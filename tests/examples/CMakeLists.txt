@@ -206,6 +206,7 @@ add_test(NAME example_interlayer_modulus_study_run
                  "s/solver.end_time: 30 us/solver.end_time: 4 us/"
                  "s/\\[\"1 MPa\", \"10 MPa\", \"100 MPa\", \"300 MPa\", \"1 GPa\"\\]/[\"1 MPa\", \"1 GPa\"]/"
                  "s/\\[200, 50, 50, 50, 50\\]/[200, 50]/"
+                 "s/\\[0.4999167, 0.4991667, 0.4916667, 0.475, 0.4166667\\]/[0.4999167, 0.4166667]/"
                  ${COARSE_OVERRIDES})
 set_tests_properties(example_small_missile_run example_interlayer_modulus_study_run PROPERTIES TIMEOUT 600)
 
