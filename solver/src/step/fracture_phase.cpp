@@ -105,6 +105,17 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
       if (material[k] < 0 || joint[k] >= 0) continue;
       const auto a = static_cast<std::size_t>(facets.element_a[k]);
       const auto c = static_cast<std::size_t>(facets.element_b[k]);
+      const double* sa = &stress[4 * a];
+      const double* sb = &stress[4 * c];
+      const double sxx = 0.5 * (sa[0] + sb[0]), syy = 0.5 * (sa[1] + sb[1]);
+      const double sxy = 0.5 * (sa[2] + sb[2]);
+      const JointMaterial& jm = model.joint_materials[static_cast<std::size_t>(material[k])];
+      const double factor = model.facet_strength[k];
+      // No traction on any plane exceeds the stress's Frobenius norm, and the criterion needs
+      // one of at least min(f_t, c) (tension: t_n^2 + (t_s f_t / c)^2 >= f_t^2; compression:
+      // |t_s| >= c + mu |t_n|): most facets are left there, before their nodes are read.
+      const double least = factor * std::min(jm.strength.tensile, jm.strength.cohesion);
+      if (sxx * sxx + syy * syy + 2.0 * sxy * sxy < (1.0 - 1e-9) * least * least) continue;
       const auto& local =
           TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
       const double* p0 = &x[2 * static_cast<std::size_t>(element_nodes[3 * a + local[0]])];
@@ -114,14 +125,8 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
       if (!(length > 0.0)) continue;
       // e along the facet in A's order, n away from A (the joint frame's: fracture/joints.cpp).
       const double ex = tx / length, ey = ty / length, nx = ey, ny = -ex;
-      const double* sa = &stress[4 * a];
-      const double* sb = &stress[4 * c];
-      const double sxx = 0.5 * (sa[0] + sb[0]), syy = 0.5 * (sa[1] + sb[1]);
-      const double sxy = 0.5 * (sa[2] + sb[2]);
       const double tnx = sxx * nx + sxy * ny, tny = sxy * nx + syy * ny;
       const double normal = tnx * nx + tny * ny, shear = tnx * ex + tny * ey;
-      const JointMaterial& jm = model.joint_materials[static_cast<std::size_t>(material[k])];
-      const double factor = model.facet_strength[k];
       const FacetStrength strength{jm.strength.tensile * factor, jm.strength.cohesion * factor,
                                    jm.strength.friction};
       if (activationLoad(normal, shear, strength) < 1.0) continue;
