@@ -1,6 +1,7 @@
 // Whole-step benchmark of the explicit solver: a 2D laminate (laminate_2d_ball geometry) with the
-// impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads, elastic (joints 0)
-// and with joint elements on every edge within 10 mm of the impact (joints 1). Prints
+// impactor in contact, at ~10k, ~100k and ~1M triangles, on 1 and 2 threads, elastic (mode 0),
+// with joint elements on every edge within 10 mm of the impact (mode 1), and on demand in the
+// fracturing phase, 6 us into the impact with cracks growing (mode 2). Prints
 // triangle-steps per second, each phase's share, NBS detection time per element and memory per
 // triangle (the capacities of the solver's arrays). A figure, not a timed test: run
 // build/bin/bench_solver on a Release build.
@@ -24,20 +25,31 @@ namespace {
 
 using namespace fdem;
 
-std::string sceneText(double fine_mm, bool joints) {
-  const std::string fracture = joints ? R"(
+// 0: fracture off; 1: joints pre-inserted on every edge within 10 mm of the impact; 2: on
+// demand, every ply may crack anywhere (the ball example's fracture properties and contact).
+enum Mode { kElastic = 0, kPreInserted = 1, kOnDemand = 2 };
+
+std::string sceneText(double fine_mm, int mode) {
+  const bool fractures = mode != kElastic;
+  const std::string fracture = mode == kPreInserted ? R"(
   fracture: [{plies: [outer, interlayer, inner], radius: 10 mm}])"
-                                      : "";
+                                                    : "";
   const std::string glass_fracture =
-      joints ? ", fracture: {tensile_strength: 45 MPa, fracture_energy_I: 8 J/m2, "
-               "internal_friction: 0.5}"
-             : "";
+      fractures ? ", fracture: {tensile_strength: 45 MPa, shear_strength: 400 MPa, "
+                  "internal_friction: 0.5, fracture_energy_I: 8 J/m2, fracture_energy_II: 40 "
+                  "J/m2}"
+                : "";
   const std::string pvb_fracture =
-      joints ? "\n    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}" : "";
+      fractures ? "\n    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}" : "";
   const std::string interfaces =
-      joints ? "interfaces: [{between: [glass, pvb], bond: {tensile_strength: 8 MPa, "
-               "fracture_energy_I: 600 J/m2}}]\n"
-             : "";
+      fractures ? "interfaces: [{between: [glass, pvb], bond: {tensile_strength: 8 MPa, "
+                  "fracture_energy_I: 600 J/m2, fracture_energy_II: 1000 J/m2}}]\n"
+                : "";
+  const std::string solver =
+      mode == kOnDemand ? "solver: {contact: {friction: 0.1}}"
+      : mode == kPreInserted
+          ? "solver: {fracture_insertion: intrinsic, contact: {penalty_factor: 10, friction: 0.1}}"
+          : "solver: {contact: {penalty_factor: 10, friction: 0.1}}";
   return fmt::format(R"(name: bench
 geometry:
   dimension: 2d
@@ -49,7 +61,7 @@ geometry:
   supports: [{{name: line, type: simple, positions: [45 mm]}}]
 impactor: {{shape: cylinder, radius: 3.97 mm, material: steel, gap: 0.0005 mm, velocity: 39.6 m/s}}
 mesh:
-  element_size: 2 mm
+  element_size: 2 mm{}
   impact_zone: {{radius: 10 mm, element_size: {} mm, transition: 25 mm}}
   checks: {{downgrade: [cohesive_zone]}}{}
 materials:
@@ -61,9 +73,10 @@ materials:
     long_term_shear_modulus: 0.69 MPa
     prony: [{{shear_modulus: 999.31 MPa, decay_rate: 12.6 1/s}}]{}
   steel: {{E: 210 GPa, nu: 0.3, density: 7850 kg/m3}}
-{}solver: {{contact: {{penalty_factor: 10, friction: 0.1}}}}
+{}{}
 )",
-                     fine_mm, fracture, glass_fracture, pvb_fracture, interfaces);
+                     mode == kOnDemand ? "\n  algorithm: delaunay" : "", fine_mm, fracture,
+                     glass_fracture, pvb_fracture, interfaces, solver);
 }
 
 struct Case {
@@ -72,15 +85,15 @@ struct Case {
 };
 
 // Meshing a million triangles takes gmsh ~20 s: each size is meshed once.
-const Case& meshedCase(int fine_um, bool joints) {
-  static std::map<std::pair<int, bool>, std::unique_ptr<Case>> cache;
-  auto& slot = cache[{fine_um, joints}];
+const Case& meshedCase(int fine_um, int mode) {
+  static std::map<std::pair<int, int>, std::unique_ptr<Case>> cache;
+  auto& slot = cache[{fine_um, mode}];
   if (!slot) {
     slot = std::make_unique<Case>();
     slot->scene =
-        parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0, joints), "bench.yaml"));
+        parseScene(InputDocument::fromString(sceneText(fine_um / 1000.0, mode), "bench.yaml"));
     const auto msh = std::filesystem::temp_directory_path() /
-                     fmt::format("fdem_bench_solver_{}_{}.msh", fine_um, joints ? 1 : 0);
+                     fmt::format("fdem_bench_solver_{}_{}.msh", fine_um, mode);
     preprocess::meshScene(slot->scene, msh);
     slot->mesh = solver::readMesh(msh);
   }
@@ -90,15 +103,20 @@ const Case& meshedCase(int fine_um, bool joints) {
 void BM_Step(benchmark::State& state) {
   const int fine_um = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const bool joints = state.range(2) != 0;
-  const Case& c = meshedCase(fine_um, joints);
+  const int mode = static_cast<int>(state.range(2));
+  const Case& c = meshedCase(fine_um, mode);
   omp_set_num_threads(threads);
   solver::SolverModel model = solver::buildModel(c.scene, c.mesh);
   const solver::SimulationSettings settings = solver::settingsFor(c.scene, model);
   const std::size_t elements = model.elements.count();
   solver::Simulation sim(std::move(model), settings);
-  // Into contact first: the ball starts 0.5 um above the plate.
-  while (sim.couples() == 0 || sim.steps() < 50) (void)sim.step();
+  // Into contact first: the ball starts 0.5 um above the plate. On demand, on into the
+  // fracturing phase: 6 us in, the cone and the crushed zone are growing and their faces touch.
+  while (sim.couples() == 0 || sim.steps() < 50 || (mode == kOnDemand && sim.time() < 6e-6))
+    if (sim.step()) {
+      state.SkipWithError("the run stopped before the measurement");
+      return;
+    }
   const double memory = static_cast<double>(sim.memoryBytes());
   const auto timers_before = sim.timers().entries();
   std::int64_t steps = 0;
@@ -131,7 +149,8 @@ void BM_Step(benchmark::State& state) {
 BENCHMARK(BM_Step)
     ->ArgsProduct({{300, 75, 24}, {1, 2}, {0}})
     ->ArgsProduct({{300, 75}, {1, 2}, {1}})
-    ->ArgNames({"fine_um", "threads", "joints"})
+    ->ArgsProduct({{150, 75}, {1, 2}, {2}})
+    ->ArgNames({"fine_um", "threads", "mode"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0)
     ->UseRealTime();
