@@ -396,28 +396,30 @@ struct PathWork {
   double net = 0.0;
   double peak = 0.0;
 };
+// Triangle a moved rigidly by the pose q (dx, dy, angle about its centroid).
+Tri posed(const Tri& a, const std::array<double, 3>& q) {
+  const double cx = (a[0] + a[2] + a[4]) / 3.0, cy = (a[1] + a[3] + a[5]) / 3.0;
+  Tri t;
+  const double cs = std::cos(q[2]), sn = std::sin(q[2]);
+  for (int k = 0; k < 3; ++k) {
+    const double rx = a[2 * k] - cx, ry = a[2 * k + 1] - cy;
+    t[2 * k] = cx + q[0] + cs * rx - sn * ry;
+    t[2 * k + 1] = cy + q[1] + sn * rx + cs * ry;
+  }
+  return t;
+}
+
 PathWork workAlong(const Tri& a, const Tri& b, const std::vector<std::array<double, 3>>& poses) {
   OneCouple c(1e9, 0.0, 1.0, 1e-3);
-  const double cx = (a[0] + a[2] + a[4]) / 3.0, cy = (a[1] + a[3] + a[5]) / 3.0;
-  auto posed = [&](const std::array<double, 3>& q) {
-    Tri t;
-    const double cs = std::cos(q[2]), sn = std::sin(q[2]);
-    for (int k = 0; k < 3; ++k) {
-      const double rx = a[2 * k] - cx, ry = a[2 * k + 1] - cy;
-      t[2 * k] = cx + q[0] + cs * rx - sn * ry;
-      t[2 * k + 1] = cy + q[1] + sn * rx + cs * ry;
-    }
-    return t;
-  };
   PathWork w;
-  Tri prev = posed(poses[0]);
+  Tri prev = posed(a, poses[0]);
   c.place(prev, b);
   double f_prev[6];
   const CoupleForces& f0 = c.run();
   std::copy(f0.normal, f0.normal + 6, f_prev);
   double work = 0.0;
   for (std::size_t q = 1; q < poses.size(); ++q) {
-    const Tri now = posed(poses[q]);
+    const Tri now = posed(a, poses[q]);
     c.place(now, b);
     const CoupleForces& f = c.run();
     for (int k = 0; k < 6; ++k) work += 0.5 * (f_prev[k] + f.normal[k]) * (now[k] - prev[k]);
@@ -462,16 +464,9 @@ TEST(ContactForces, ApartCouplesAreSkippedOnlyWhileTheGapCannotHaveClosed) {
   appendLeg(path, {0.4, -0.3, 0.2}, 200);
   appendLeg(path, {0.4, 2.5, 0.2}, 300);
   OneCouple skipping(1e9, 0.3, 1.0, 1e-3), full(1e9, 0.3, 1.0, 1e-3);
-  const double cx = (a[0] + a[2] + a[4]) / 3.0, cy = (a[1] + a[3] + a[5]) / 3.0;
   int skipped = 0, touching = 0;
   for (const auto& q : path) {
-    Tri t;
-    const double cs = std::cos(q[2]), sn = std::sin(q[2]);
-    for (int k = 0; k < 3; ++k) {
-      const double rx = a[2 * k] - cx, ry = a[2 * k + 1] - cy;
-      t[2 * k] = cx + q[0] + cs * rx - sn * ry;
-      t[2 * k + 1] = cy + q[1] + sn * rx + cs * ry;
-    }
+    const Tri t = posed(a, q);
     skipping.place(t, b);
     full.place(t, b);
     skipping.move({0, -1, 0, -1, 0, -1}, {0, 0, 0, 0, 0, 0});
