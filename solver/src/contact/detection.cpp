@@ -211,6 +211,9 @@ struct Grid {
     const std::int64_t y0 = cellCoord(y - reach, lo_y, inv_d);
     const std::int64_t x1 = std::min(cellCoord(x + reach, lo_x, inv_d), nx - 1);
     const std::int64_t y1 = std::min(cellCoord(y + reach, lo_y, inv_d), ny - 1);
+    // A box wholly beyond the grid (an element that joined after the grid was built, far out):
+    // no binned element is near it.
+    if (x0 > x1 || y0 > y1) return;
     for (std::int64_t cy = y0; cy <= y1; ++cy) {
       if (dense) {
         visit(cell_start[static_cast<std::size_t>(cy * nx + x0)],

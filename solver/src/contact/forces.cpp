@@ -256,9 +256,10 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     }
     if (gap > 0.0) {
       std::fill(std::begin(history[c].slip), std::end(history[c].slip), 0.0);
-      // Each box edge moves with a node, at most half the motion: the gap closes by at most the
-      // motion. Kept a little short of it, so that rounding cannot skip a meeting.
-      history[c].apart_until = p.motion + 0.99 * gap;
+      // Each box edge moves with a node, at most half the motion, so the gap closes by at most the
+      // motion; rounding x + dt v can at most double a step's displacement (near rest, where dt v
+      // is an ulp or so of x): half the gap is safe either way.
+      history[c].apart_until = p.motion + 0.49 * gap;
       f.idle = true;
       return;
     }

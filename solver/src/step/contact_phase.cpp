@@ -178,16 +178,28 @@ void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhasePa
     // New crack faces join the search at once: their couples with what is near them, from the
     // last detection's grid, rather than a detection of everything (docs/theory.md, "Contact").
     // Their neighbours in the mesh were considered above.
-    ScopedPhase phase(timers, "contact_detection");
-    found_.clear();
-    if (detector_.detectAround(in, joined_search, joined_since_detection_, motion_since_detection_,
-                               found_)) {
-      for (const Couple& q : found_)
-        if (!std::binary_search(pending_neighbours_.begin(), pending_neighbours_.end(), q))
-          admitted_.push_back(q);
+    // Each new face is tested against those that joined before it since the last detection;
+    // past a few thousand of them a detection of everything is cheaper (and, the run not
+    // depending on when detections come, changes nothing).
+    constexpr std::size_t kMostJoinedBetweenDetections = 4096;
+    bool searched = false;
+    if (joined_since_detection_.size() + joined_search.size() <= kMostJoinedBetweenDetections) {
+      ScopedPhase phase(timers, "contact_detection");
+      found_.clear();
+      searched = detector_.detectAround(in, joined_search, joined_since_detection_,
+                                        motion_since_detection_, found_);
+      if (searched) {
+        for (const Couple& q : found_)
+          if (!std::binary_search(pending_neighbours_.begin(), pending_neighbours_.end(), q))
+            admitted_.push_back(q);
+        joined_since_detection_.insert(joined_since_detection_.end(), joined_search.begin(),
+                                       joined_search.end());
+      }
     }
-    joined_since_detection_.insert(joined_since_detection_.end(), joined_search.begin(),
-                                   joined_search.end());
+    // No grid to search (the last detection binned nothing), or too many new faces: detect
+    // everything now; it leaves the held-out pairs out, and the admitted ones are listed anew
+    // or merged below.
+    if (!searched) detectIfNeeded(model, p, true, timers);
   }
   mergeAdmitted(model);
 }
@@ -196,6 +208,10 @@ void ContactPhase::considerNeighbours(const SolverModel& model, const DetectionI
                                       std::int32_t i, std::int32_t j) {
   if (i == j || !in_search_[static_cast<std::size_t>(i)] ||
       !in_search_[static_cast<std::size_t>(j)])
+    return;
+  // Elements of different contact groups pair whatever they share: the detector has them.
+  if (model.contact_group[static_cast<std::size_t>(i)] !=
+      model.contact_group[static_cast<std::size_t>(j)])
     return;
   const Couple c{std::min(i, j), std::max(i, j)};
   if (!mayPair(in, c.first, c.second)) return;

@@ -56,8 +56,8 @@ class ContactPhase {
     motion_since_detection_ += distance;
     total_motion_ += distance;
   }
-  // Nodes were added and elements renumbered (crack faces split): the couples stay, their nodes'
-  // slots are assigned again.
+  // Nodes were added and elements given some of them (crack faces split): the couples stay, and
+  // the new nodes get contact slots.
   void nodesChanged(const SolverModel& model);
 
   // Per node: its slot in slotForces(), -1 without contact.
