@@ -12,8 +12,8 @@
 #
 # Resolution: 0.15 mm in the impact zone, so the default runs in under a minute on 2 cores
 # (23-31 s on 2 threads, docs/performance.md: 5.5k steps of 3.6 ns to 20 us, 25k triangles, 10k
-# facets opened). That resolves glass's cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2 elements, so the cohesive_zone check is
-# downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
+# facets opened). That resolves glass's cohesive zone l_cz = E G / f_t^2 = 0.28 mm by under 2
+# elements, so the cohesive_zone check is downgraded to a warning: the crack pattern still depends on the mesh. For a mesh-independent
 # pattern set impact_zone.element_size to 0.09 mm (l_cz / 3) and its radius to 10 mm.
 #
 # Run:   ./run.sh examples/laminate_2d_ball.yaml   (mesh, solve and the `fdem post` report)
