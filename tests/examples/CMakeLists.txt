@@ -218,10 +218,11 @@ add_test(NAME example_verification_run
                  "s/\\[\"0.08 mm\", \"0.04 mm\", \"0.02 mm\"\\]/[\"0.16 mm\", \"0.08 mm\"]/"
                  "s/solver.end_time: 24 us/solver.end_time: 5 us/"
                  "s/element_size: 0.04 mm/element_size: 0.16 mm/"
-                 "s/{from: 1, to: 1000, steps: 4, scale: log}/{from: 10, to: 100, steps: 2, scale: log}/"
+                 "s/\\[0.127, 1, 10, 100, 1000\\]/[0.127, 10]/"
                  "s/solver.end_time: 36 us/solver.end_time: 5 us/"
                  "s/\\[0.9, 0.45, 0.225, 0.1125\\]/[0.45, 0.225]/"
                  "s/element_size: 0.08 mm/element_size: 0.16 mm\\n      solver.end_time: 5 us/"
                  "s/\\[\"0.8 mm\", \"0.4 mm\", \"0.2 mm\"\\]/[\"0.8 mm\", \"0.4 mm\"]/"
+                 "s/\\[\"0.18 mm\", \"0.09 mm\", \"0.045 mm\"\\]/[\"0.8 mm\", \"0.4 mm\"]/"
                  "s/solver.end_time: 8 us/solver.end_time: 2 us/")
 set_tests_properties(example_verification_run PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")

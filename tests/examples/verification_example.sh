@@ -23,7 +23,8 @@ fail = []
 v = json.load(open(f"{d}/verification.json"))
 md = open(f"{d}/verification.md").read()
 names = [s["name"] for s in v["studies"]]
-if names != ["hertz_mesh", "hertz_penalty", "energy_dt", "fracture_mesh"]:
+if names != ["hertz_mesh", "hertz_penalty", "energy_dt", "fracture_mesh",
+             "fracture_mesh_intrinsic", "fracture_mesh_p5"]:
     fail.append(f"studies {names}")
 for s in v["studies"]:
     m = json.load(open(f"{d}/{s['name']}/manifest.json"))
