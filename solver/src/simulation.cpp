@@ -52,7 +52,7 @@ std::optional<StopReason> Simulation::step() {
       !model_.on_demand)
     redetect_ = true;
   contact_.pairNeighbours(model_, contact, fracture_.splitVertices(), fracture_.joinedSearch(),
-                          fracture_.releasedPairs(), &timers_);
+                          fracture_.releasedPairs(), fracture_.inContactSearch(), &timers_);
   contact_.computeForces(model_, contact, integrator_.xPrev(), ledger_, &timers_);
   contact_.accumulateImpact(model_, contact);
   integrator_.advance(model_, settings_.dt, contact_.slots(), contact_.slotForces(), !first_step_,

@@ -66,24 +66,8 @@ ContactPhase::ContactPhase(const SolverModel& model) {
     for (std::size_t e = 0; e < model.elements.count(); ++e)
       impactor_element_[e] = model.bodies[model.elements.body[e]].is_impactor ? 1 : 0;
   }
-  if (model.on_demand) {
-    const std::size_t vertices = model.nodes.count();
-    fan_offsets_.assign(vertices + 1, 0);
-    auto vertexOf = [&](std::size_t at) {
-      const auto node = static_cast<std::size_t>(model.elements.nodes[at]);
-      return static_cast<std::size_t>(model.mesh_node.empty() ? node : model.mesh_node[node]);
-    };
-    for (std::size_t at = 0; at < model.elements.nodes.size(); ++at)
-      ++fan_offsets_[vertexOf(at) + 1];
-    for (std::size_t v = 0; v < vertices; ++v) fan_offsets_[v + 1] += fan_offsets_[v];
-    fan_elements_.resize(model.elements.nodes.size());
-    std::vector<std::int32_t> fill(fan_offsets_.begin(), fan_offsets_.end() - 1);
-    for (std::size_t at = 0; at < model.elements.nodes.size(); ++at)
-      fan_elements_[static_cast<std::size_t>(fill[vertexOf(at)]++)] =
-          static_cast<std::int32_t>(at / 3);
-    in_search_.assign(model.elements.count(), 0);
-    for (std::int32_t e : model.contact_active) in_search_[static_cast<std::size_t>(e)] = 1;
-  }
+  // On demand the model's nodes are still the mesh's vertices here: their incidence is the fans.
+  if (model.on_demand) vertex_fans_ = model.incidence;
 }
 
 DetectionInput ContactPhase::detectionInput(const SolverModel& model, double buffer) const {
@@ -129,7 +113,7 @@ void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhasePa
                                   std::span<const std::int32_t> split_vertices,
                                   std::span<const std::int32_t> joined_search,
                                   std::span<const std::int32_t> released_pairs,
-                                  PhaseTimers* timers) {
+                                  std::span<const std::uint8_t> in_search, PhaseTimers* timers) {
   if (!model.on_demand) return;
   admitted_.clear();
   // Two neighbours in the mesh become a possible couple when a crack separates their shared
@@ -138,30 +122,31 @@ void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhasePa
   // example's first 33 us, up to 12 kN/m at their first pass, ejecting fragments at 2.5 km/s).
   // They pair the step they have come apart. Deciding this at the event, not at the next
   // detection, keeps the run independent of the buffer (docs/theory.md, "Contact").
-  for (std::int32_t e : joined_search) in_search_[static_cast<std::size_t>(e)] = 1;
   const DetectionInput in = detectionInput(model, p.buffer);
   if (!split_vertices.empty() || !joined_search.empty() || !released_pairs.empty()) {
-    auto fan = [&](std::size_t v) {
-      return std::span<const std::int32_t>{fan_elements_}.subspan(
-          static_cast<std::size_t>(fan_offsets_[v]),
-          static_cast<std::size_t>(fan_offsets_[v + 1] - fan_offsets_[v]));
+    // The elements around mesh vertex v (incidence entries are 3 x element + corner).
+    const NodeIncidence& fans = vertex_fans_;
+    auto element = [&](std::int32_t entry) {
+      return fans.entries[static_cast<std::size_t>(entry)] / 3;
     };
     for (std::int32_t v : split_vertices) {
-      const auto around = fan(static_cast<std::size_t>(v));
-      for (std::size_t a = 0; a < around.size(); ++a)
-        for (std::size_t b = a + 1; b < around.size(); ++b)
-          considerNeighbours(model, in, around[a], around[b]);
+      const std::int32_t begin = fans.offsets[static_cast<std::size_t>(v)];
+      const std::int32_t end = fans.offsets[static_cast<std::size_t>(v) + 1];
+      for (std::int32_t a = begin; a < end; ++a)
+        for (std::int32_t b = a + 1; b < end; ++b)
+          considerNeighbours(model, in, in_search, element(a), element(b));
     }
     const std::int32_t* en = model.elements.nodes.data();
     for (std::int32_t e : joined_search) {
       for (int k = 0; k < 3; ++k) {
         const auto node = static_cast<std::size_t>(en[3 * static_cast<std::size_t>(e) + k]);
-        for (std::int32_t other : fan(static_cast<std::size_t>(model.mesh_node[node])))
-          considerNeighbours(model, in, e, other);
+        const auto v = static_cast<std::size_t>(model.mesh_node[node]);
+        for (std::int32_t q = fans.offsets[v]; q < fans.offsets[v + 1]; ++q)
+          considerNeighbours(model, in, in_search, e, element(q));
       }
     }
     for (std::size_t q = 0; q + 1 < released_pairs.size(); q += 2)
-      considerNeighbours(model, in, released_pairs[q], released_pairs[q + 1]);
+      considerNeighbours(model, in, in_search, released_pairs[q], released_pairs[q + 1]);
   }
   // Those held out that came apart this step pair now.
   std::size_t kept = 0;
@@ -205,9 +190,9 @@ void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhasePa
 }
 
 void ContactPhase::considerNeighbours(const SolverModel& model, const DetectionInput& in,
-                                      std::int32_t i, std::int32_t j) {
-  if (i == j || !in_search_[static_cast<std::size_t>(i)] ||
-      !in_search_[static_cast<std::size_t>(j)])
+                                      std::span<const std::uint8_t> in_search, std::int32_t i,
+                                      std::int32_t j) {
+  if (i == j || !in_search[static_cast<std::size_t>(i)] || !in_search[static_cast<std::size_t>(j)])
     return;
   // Elements of different contact groups pair whatever they share: the detector has them.
   if (model.contact_group[static_cast<std::size_t>(i)] !=
@@ -436,9 +421,9 @@ std::size_t ContactPhase::memoryBytes() const {
   return bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
          bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
          bytesOf(contact_nodes_) + bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
-         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(fan_offsets_) +
-         bytesOf(fan_elements_) + bytesOf(in_search_) + bytesOf(pending_neighbours_) +
-         bytesOf(admitted_) + bytesOf(found_) + bytesOf(joined_since_detection_) +
+         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(vertex_fans_.offsets) +
+         bytesOf(vertex_fans_.entries) + bytesOf(pending_neighbours_) + bytesOf(admitted_) +
+         bytesOf(found_) + bytesOf(joined_since_detection_) +
          neighbours_seen_.bucket_count() * sizeof(void*) +
          neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*)) +
          detector_.memoryBytes();

@@ -13,6 +13,7 @@
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/output.hpp"
 #include "fdem/solver/parallel.hpp"
+#include "fdem/solver/state.hpp"
 
 namespace fdem::solver {
 
@@ -41,7 +42,8 @@ class ContactPhase {
   void pairNeighbours(const SolverModel& model, const ContactPhaseParams& p,
                       std::span<const std::int32_t> split_vertices,
                       std::span<const std::int32_t> joined_search,
-                      std::span<const std::int32_t> released_pairs, PhaseTimers* timers);
+                      std::span<const std::int32_t> released_pairs,
+                      std::span<const std::uint8_t> in_search, PhaseTimers* timers);
   // Adds the work of the couples' forces of the last pass over the step from x_prev to x (half of
   // the trapezoid: called with the old forces, then with the new).
   void bookWork(const SolverModel& model, std::span<const double> x_prev, EnergyLedger& ledger);
@@ -82,8 +84,9 @@ class ContactPhase {
   // contact work is booked per couple, so no per-node history of these forces is kept.
   DetectionInput detectionInput(const SolverModel& model, double buffer) const;
   // Neighbours i and j may pair from now on: paired, or held out while they overlap.
-  void considerNeighbours(const SolverModel& model, const DetectionInput& in, std::int32_t i,
-                          std::int32_t j);
+  // in_search: per element, 1 when it is in the contact search.
+  void considerNeighbours(const SolverModel& model, const DetectionInput& in,
+                          std::span<const std::uint8_t> in_search, std::int32_t i, std::int32_t j);
   // Adds admitted_'s couples not listed yet to the list (in order, with no history) and slots
   // for their nodes.
   void mergeAdmitted(const SolverModel& model);
@@ -106,11 +109,10 @@ class ContactPhase {
     double moment0 = 0, moment2 = 0;
   } impact_window_;
 
-  // On demand: the elements around each mesh vertex (the fans before any crack), which elements
-  // are in the search, the neighbour couples seen to become possible (each is considered once),
+  // On demand: the elements around each mesh vertex (the fans before any crack), the neighbour
+  // couples seen to become possible (each is considered once),
   // and those held out while they overlap (sorted; the detector's couples leave them out).
-  std::vector<std::int32_t> fan_offsets_, fan_elements_;
-  std::vector<std::uint8_t> in_search_;
+  NodeIncidence vertex_fans_;
   std::unordered_set<std::uint64_t> neighbours_seen_;
   std::vector<Couple> pending_neighbours_;
   std::vector<Couple> admitted_, found_;              // scratch of pairNeighbours

@@ -47,6 +47,8 @@ class FracturePhase {
   std::span<const std::int32_t> splitVertices() const { return split_vertices_; }
   std::span<const std::int32_t> joinedSearch() const { return joined_search_; }
   std::span<const std::int32_t> releasedPairs() const { return released_pairs_; }
+  // Per element, 1 when it is in the contact search (on demand; empty otherwise).
+  std::span<const std::uint8_t> inContactSearch() const { return in_contact_search_; }
 
   std::size_t brokenJoints() const { return broken_joints_; }
   // Bytes held by the splitter and the activation scratch (capacities).
