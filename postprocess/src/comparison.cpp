@@ -34,7 +34,8 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
   if (!cases.empty())
     for (const auto& s : cases.front().swept) table.parameters.push_back(s.path);
   std::vector<json> reports(cases.size());
-  std::vector<std::string> plies;  // in first-seen order
+  std::vector<std::string> plies;        // in first-seen order
+  std::vector<std::string> glass_plies;  // those that can crack (report.json `plies[].brittle`)
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const ComparisonCase& c = cases[i];
     std::vector<std::string> paths;
@@ -57,6 +58,9 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
         const std::string name = ply.value("name", "");
         if (!name.empty() && std::find(plies.begin(), plies.end(), name) == plies.end())
           plies.push_back(name);
+        if (!name.empty() && ply.value("brittle", false) &&
+            std::find(glass_plies.begin(), glass_plies.end(), name) == glass_plies.end())
+          glass_plies.push_back(name);
       }
   }
 
@@ -64,9 +68,18 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
                    {"contact_duration", "contact duration", "s"},
                    {"energy_absorbed", "energy absorbed (impactor's loss)", "J/m"},
                    {"fracture_energy", "fracture energy", "J/m"},
-                   {"max_back_face_deflection", "maximum back-face deflection", "m"}};
+                   {"max_back_face_deflection", "maximum back-face deflection", "m"},
+                   {"final_back_face_deflection", "back-face deflection, last frame", "m"},
+                   {"impactor_final_velocity", "impactor's final velocity (y)", "m/s"},
+                   {"interface_debonding", "interface debonding", "J/m"},
+                   {"interlayer_tearing", "interlayer tearing", "J/m"}};
   for (const auto& ply : plies)
     table.metrics.push_back({kCrackLengthPrefix + ply, "crack length, " + ply, "m"});
+  for (const auto& ply : glass_plies)
+    table.metrics.push_back({kFractureEnergyPrefix + ply, "glass fracture energy, " + ply, "J/m"});
+  for (const auto& ply : plies)
+    if (std::find(glass_plies.begin(), glass_plies.end(), ply) == glass_plies.end())
+      table.metrics.push_back({kMaxStretchPrefix + ply, "largest stretch, " + ply, ""});
   table.metrics.push_back({"glass_fragments", "glass fragments", ""});
   table.metrics.push_back({"free_glass_mass", "free glass mass", "kg/m"});
   table.metrics.push_back({"cone_angle", "cone angle", "deg"});

@@ -26,6 +26,17 @@ double reportFigure(const json& report, const std::string& key) {
   if (key == "fracture_energy") return numberAt(report, "/impact_summary/energy/fracture");
   if (key == "max_back_face_deflection")
     return numberAt(report, "/impact_summary/max_back_face_deflection");
+  if (key == "final_back_face_deflection")
+    return numberAt(report, "/impact_summary/final_back_face_deflection");
+  if (key == "impactor_final_velocity")
+    return numberAt(report, "/impact_summary/impactor_final_velocity/1");
+  if (key == "interface_debonding")
+    return numberAt(report, "/impact_summary/energy/interface_debonding");
+  if (key == "interlayer_tearing")
+    return numberAt(report, "/impact_summary/energy/interlayer_tearing");
+  if (key.starts_with(kMaxStretchPrefix))
+    return numberAt(report, "/impact_summary/max_stretch_per_ply/" +
+                                key.substr(std::string(kMaxStretchPrefix).size()) + "/max");
   if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
   if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
   // At the contact's peak from the step averages, else (older results) from the frames.
@@ -40,6 +51,14 @@ double reportFigure(const json& report, const std::string& key) {
   if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
   if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
   if (key == "cone_angle") return numberAt(report, "/cone/mean_angle_deg");
+  if (key.starts_with(kFractureEnergyPrefix)) {
+    const std::string ply = key.substr(std::string(kFractureEnergyPrefix).size());
+    const json::json_pointer per_ply("/impact_summary/energy/glass_fracture_per_ply");
+    if (!report.contains(per_ply) || !report.at(per_ply).is_object()) return kNaN;
+    const json& energies = report.at(per_ply);
+    return energies.contains(ply) && energies.at(ply).is_number() ? energies.at(ply).get<double>()
+                                                                  : kNaN;
+  }
   const json::json_pointer plies("/cracks/crack_length_per_ply");
   if (!report.contains(plies) || !report.at(plies).is_object()) return kNaN;
   if (key == "crack_length") {

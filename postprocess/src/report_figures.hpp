@@ -8,6 +8,8 @@
 namespace fdem::postprocess {
 
 inline constexpr const char* kCrackLengthPrefix = "crack_length_";
+inline constexpr const char* kFractureEnergyPrefix = "fracture_energy_";
+inline constexpr const char* kMaxStretchPrefix = "max_stretch_";
 
 // The number at a JSON pointer; NaN when absent, null or not a number.
 double numberAt(const nlohmann::json& j, const std::string& pointer);
@@ -15,8 +17,10 @@ double numberAt(const nlohmann::json& j, const std::string& pointer);
 // peak_contact_force, contact_duration, energy_absorbed, fracture_energy,
 // max_back_face_deflection, glass_fragments, free_glass_mass, cone_angle, contact_half_width and
 // contact_peak_force (at the contact's peak, from the step averages, else from the frames),
-// peak_frame_force, energy_balance_error, crack_length (all plies), crack_length_<ply>; NaN for
-// a figure the report does not have (or an unknown key).
+// peak_frame_force, energy_balance_error, crack_length (all plies), crack_length_<ply>,
+// fracture_energy_<ply> (a glass ply's crack joints), interface_debonding, interlayer_tearing,
+// final_back_face_deflection, impactor_final_velocity (y: > 0 rebounding), max_stretch_<ply>; NaN for a figure the report does not have
+// (or an unknown key).
 double reportFigure(const nlohmann::json& report, const std::string& key);
 
 }  // namespace fdem::postprocess

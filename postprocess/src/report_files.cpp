@@ -229,9 +229,21 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
     if (!ply.strain_energy.value.empty())
       strain_by_ply[ply.name] = {{"final", ply.strain_energy.value.back()},
                                  {"max", ply.strain_energy_max}};
-  json fracture_by_ply = json::object();
+  json stretch_by_ply = json::object();
   for (const PlyInfo& ply : a.plies)
-    if (ply.glass) fracture_by_ply[ply.name] = ply.fracture_energy;
+    if (!ply.max_stretch.value.empty())
+      stretch_by_ply[ply.name] = {{"max", ply.max_stretch_overall},
+                                  {"max_time", ply.max_stretch_time},
+                                  {"final", ply.max_stretch.value.back()}};
+  json fracture_by_ply = json::object(), fracture_by_mode = json::object();
+  for (const PlyInfo& ply : a.plies) {
+    if (!ply.glass) continue;
+    fracture_by_ply[ply.name] = ply.fracture_energy;
+    fracture_by_mode[ply.name] = {{"I", ply.fracture_energy_by_mode[1]},
+                                  {"II", ply.fracture_energy_by_mode[2]},
+                                  {"mixed", ply.fracture_energy_by_mode[3]},
+                                  {"none", ply.fracture_energy_by_mode[0]}};
+  }
   report["impact_summary"] = {
       {"peak_contact_force", s.peak_force},
       {"peak_time", s.peak_time},
@@ -252,9 +264,13 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
         {"absorbed", e.absorbed_by_target},
         {"glass_fracture", e.glass_fracture},
         {"glass_fracture_per_ply", fracture_by_ply},
+        {"glass_fracture_by_mode_per_ply", fracture_by_mode},
         {"interface_debonding", e.interface_debonding},
         {"interlayer_tearing", e.interlayer_tearing},
         {"strain_per_ply", strain_by_ply}}},
+      {"max_stretch_per_ply", stretch_by_ply},
+      {"final_back_face_deflection",
+       a.deflection.history.value.empty() ? 0.0 : a.deflection.history.value.back()},
       {"max_back_face_deflection", a.deflection.max_deflection},
       {"max_deflection_time", a.deflection.time},
       {"max_deflection_x", a.deflection.x},
@@ -317,7 +333,9 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
       fmt::format("| absorbed by the target (impactor's loss) | {} |\n", num(e.absorbed_by_target));
   for (const PlyInfo& ply : a.plies)
     if (ply.glass)
-      md += fmt::format("| glass fracture, {} | {} |\n", ply.name, num(ply.fracture_energy));
+      md += fmt::format("| glass fracture, {} (mode I / II / mixed) | {} ({} / {} / {}) |\n",
+                        ply.name, num(ply.fracture_energy), num(ply.fracture_energy_by_mode[1]),
+                        num(ply.fracture_energy_by_mode[2]), num(ply.fracture_energy_by_mode[3]));
   md += fmt::format("| interface debonding | {} |\n", num(e.interface_debonding));
   md += fmt::format("| interlayer tearing | {} |\n", num(e.interlayer_tearing));
   md += fmt::format("| fracture, ledger total | {} |\n", num(e.ledger_fracture));

@@ -183,8 +183,12 @@ void analyseEnergy(RunAnalysis& a, const CsvTable& energy) {
     } else {
       e.glass_fracture += w;
       const int p = j.segment.layer;
-      if (p >= 0 && static_cast<std::size_t>(p) < a.plies.size())
-        a.plies[static_cast<std::size_t>(p)].fracture_energy += w;
+      if (p >= 0 && static_cast<std::size_t>(p) < a.plies.size()) {
+        PlyInfo& ply = a.plies[static_cast<std::size_t>(p)];
+        ply.fracture_energy += w;
+        const int mode = j.segment.mode;
+        ply.fracture_energy_by_mode[mode >= 0 && mode < 4 ? mode : 0] += w;
+      }
     }
   }
   if (energy.hasColumn("balance_error")) {
@@ -284,6 +288,42 @@ ContactPeakFrame contactPeak(const std::vector<FrameContacts>& frames) {
   return best;
 }
 
+// Per ply, the largest principal stretch of its elements: sqrt of the largest eigenvalue of
+// C = F^T F, F mapping the cell's reference edges onto its current ones (1 where a ply has no
+// cell).
+std::vector<double> largestStretchPerPly(const ResultsFrame& frame, std::size_t plies) {
+  std::vector<double> largest(plies, 1.0);
+  const FragmentMesh& m = frame.mesh;
+  for (std::size_t c = 0; c < m.triangles.size(); ++c) {
+    const int p = m.ply[c];
+    if (p < 0 || static_cast<std::size_t>(p) >= plies) continue;
+    const auto& t = m.triangles[c];
+    const auto at = [&](int k) { return static_cast<std::size_t>(t[static_cast<std::size_t>(k)]); };
+    const Point2& r0 = frame.reference_points[at(0)];
+    const double X[4] = {frame.reference_points[at(1)][0] - r0[0],
+                         frame.reference_points[at(2)][0] - r0[0],
+                         frame.reference_points[at(1)][1] - r0[1],
+                         frame.reference_points[at(2)][1] - r0[1]};
+    const auto& x0 = m.points[at(0)];
+    const double x[4] = {m.points[at(1)][0] - x0[0], m.points[at(2)][0] - x0[0],
+                         m.points[at(1)][1] - x0[1], m.points[at(2)][1] - x0[1]};
+    const double det = X[0] * X[3] - X[1] * X[2];
+    if (!(std::abs(det) > 0.0)) continue;
+    // F = x X^-1 (both with the edges as columns).
+    const double inv[4] = {X[3] / det, -X[1] / det, -X[2] / det, X[0] / det};
+    const double F[4] = {x[0] * inv[0] + x[1] * inv[2], x[0] * inv[1] + x[1] * inv[3],
+                         x[2] * inv[0] + x[3] * inv[2], x[2] * inv[1] + x[3] * inv[3]};
+    const double c11 = F[0] * F[0] + F[2] * F[2], c22 = F[1] * F[1] + F[3] * F[3];
+    const double c12 = F[0] * F[1] + F[2] * F[3];
+    const double mean = 0.5 * (c11 + c22);
+    const double radius = std::sqrt(0.25 * (c11 - c22) * (c11 - c22) + c12 * c12);
+    const double stretch = std::sqrt(mean + radius);
+    if (std::isfinite(stretch))
+      largest[static_cast<std::size_t>(p)] = std::max(largest[static_cast<std::size_t>(p)], stretch);
+  }
+  return largest;
+}
+
 // One pass over the frames (each read once): the back face's deflection (the plate's, on the
 // bottom of the last ply, found on each frame's reference positions), the contact radius in the
 // frame nearest the peak force, and the last frame kept.
@@ -331,6 +371,17 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
         ply.strain_energy.time.push_back(entries[f].time);
         ply.strain_energy.value.push_back(per_ply[p]);
         ply.strain_energy_max = std::max(ply.strain_energy_max, per_ply[p]);
+      }
+    }
+    const std::vector<double> stretch = largestStretchPerPly(frame, a.plies.size());
+    for (std::size_t p = 0; p < a.plies.size(); ++p) {
+      PlyInfo& ply = a.plies[p];
+      ply.max_stretch.label = ply.name;
+      ply.max_stretch.time.push_back(entries[f].time);
+      ply.max_stretch.value.push_back(stretch[p]);
+      if (stretch[p] > ply.max_stretch_overall) {
+        ply.max_stretch_overall = stretch[p];
+        ply.max_stretch_time = entries[f].time;
       }
     }
     if (largest > d.max_deflection) {

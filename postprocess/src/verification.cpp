@@ -89,6 +89,11 @@ const std::vector<VerificationFigure>& verificationFigures() {
       {"energy_absorbed", "energy absorbed", "J/m", dim::kEnergy / dim::kLength},
       {"fracture_energy", "fracture energy (ledger)", "J/m", dim::kEnergy / dim::kLength},
       {"max_back_face_deflection", "maximum back-face deflection", "m", dim::kLength},
+      {"final_back_face_deflection", "back-face deflection at the last frame", "m", dim::kLength},
+      {"impactor_final_velocity", "impactor's final velocity (y, > 0 rebounding)", "m/s",
+       dim::kLength / dim::kTime},
+      {"interface_debonding", "interface debonding energy", "J/m", dim::kEnergy / dim::kLength},
+      {"interlayer_tearing", "interlayer tearing energy", "J/m", dim::kEnergy / dim::kLength},
       {"crack_length", "crack length, all plies", "m", dim::kLength},
       {"glass_fragments", "glass fragments", "", dim::kNone},
       {"free_glass_mass", "free glass mass", "kg/m", dim::kMass / dim::kLength},
@@ -106,9 +111,15 @@ std::optional<VerificationFigure> findVerificationFigure(const std::string& key,
                                                          const std::vector<std::string>& plies) {
   for (const auto& f : verificationFigures())
     if (f.key == key) return f;
-  for (const auto& ply : plies)
+  for (const auto& ply : plies) {
     if (key == kCrackLengthPrefix + ply)
       return VerificationFigure{key, "crack length, " + ply, "m", dim::kLength};
+    if (key == kFractureEnergyPrefix + ply)
+      return VerificationFigure{key, "glass fracture energy, " + ply, "J/m",
+                                dim::kEnergy / dim::kLength};
+    if (key == kMaxStretchPrefix + ply)
+      return VerificationFigure{key, "largest principal stretch, " + ply, "", dim::kNone};
+  }
   return std::nullopt;
 }
 

@@ -73,6 +73,18 @@ split = e["glass_fracture"] + e["interface_debonding"] + e["interlayer_tearing"]
 if not abs(split - e["fracture"]) <= 0.05 * e["fracture"]:
     fail.append(f"glass + interface + interlayer fracture {split} vs ledger {e['fracture']}")
 if not e["glass_fracture"] > 0: fail.append("no glass fracture energy")
+# Each glass ply's energy splits by mode without loss, and the figures name the same numbers.
+for ply, by_mode in e["glass_fracture_by_mode_per_ply"].items():
+    total = e["glass_fracture_per_ply"][ply]
+    if not abs(sum(by_mode.values()) - total) <= 1e-9 * max(1.0, abs(total)):
+        fail.append(f"{ply}: modes {by_mode} do not add up to {total}")
+# The interlayer is stretched at least somewhere where the ball bends the plate; no element
+# can be unstretched everywhere (stretch >= 1 by definition).
+st = s["max_stretch_per_ply"]
+if sorted(st) != sorted(p["name"] for p in r["plies"]): fail.append(f"stretch per ply {st}")
+for ply, v in st.items():
+    if not (v["max"] > 1.0 and v["final"] >= 1.0 and v["max"] >= v["final"]): fail.append(f"stretch of {ply}: {v}")
+if not s["final_back_face_deflection"] <= s["max_back_face_deflection"]: fail.append("final deflection above the largest")
 # Crack speed along connected paths, compared with the ply's Rayleigh speed (the scene is there);
 # a path above c_R is a warning, never the table's speed.
 ps = c["path_speed"][outer]

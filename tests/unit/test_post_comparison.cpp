@@ -22,7 +22,8 @@ fs::path writeReport(const fs::path& dir, double peak_force, double outer_cracks
                      const char* cone_angle) {
   fs::create_directories(dir);
   std::ofstream(dir / "report.json") << R"({
-  "plies": [{"name": "outer"}, {"name": "interlayer"}, {"name": "inner"}],
+  "plies": [{"name": "outer", "brittle": true}, {"name": "interlayer", "brittle": false},
+            {"name": "inner", "brittle": true}],
   "cracks": {"crack_length_per_ply": {"inner": 0.001, "interlayer": 0.0, "outer": )"
                                      << outer_cracks << R"(}},
   "cone": {"mean_angle_deg": )" << cone_angle
@@ -31,7 +32,10 @@ fs::path writeReport(const fs::path& dir, double peak_force, double outer_cracks
   "impact_summary": {"peak_contact_force": )"
                                      << peak_force << R"(,
     "contact_duration": 2e-05, "max_back_face_deflection": 0.0003,
-    "energy": {"absorbed": 120.0, "fracture": 4.5}}
+    "final_back_face_deflection": 0.0002, "impactor_final_velocity": [0.5, -3.25],
+    "max_stretch_per_ply": {"interlayer": {"max": 1.42, "final": 1.3}},
+    "energy": {"absorbed": 120.0, "fracture": 4.5, "interlayer_tearing": 0.75,
+               "glass_fracture_per_ply": {"outer": 3.0, "inner": 0.5}}}
 })";
   return dir / "report.json";
 }
@@ -87,6 +91,19 @@ TEST_F(PostComparison, FiguresComeFromTheReportsAndFailedCasesKeepTheirReason) {
   EXPECT_TRUE(std::isnan(table.rows[1].values[column(table, "cone_angle")]));  // no cone
   EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "energy_absorbed")], 120.0);
   EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "glass_fragments")], 12.0);
+  // What the interlayer study plots against E: per glass ply its fracture energy, per other ply
+  // its stretch (no stretch column for a glass ply, no fracture column for the interlayer), the
+  // deflection at the end and the impactor's final velocity (y).
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "fracture_energy_outer")], 3.0);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "fracture_energy_inner")], 0.5);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "max_stretch_interlayer")], 1.42);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "final_back_face_deflection")], 0.0002);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "impactor_final_velocity")], -3.25);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "interlayer_tearing")], 0.75);
+  for (const auto& m : table.metrics) {
+    EXPECT_NE(m.key, "fracture_energy_interlayer");
+    EXPECT_NE(m.key, "max_stretch_outer");
+  }
   // The failed case: no figures but its wall time, and its reason in the Markdown.
   EXPECT_TRUE(std::isnan(table.rows[2].values[column(table, "peak_contact_force")]));
   EXPECT_DOUBLE_EQ(table.rows[2].values[column(table, "wall_seconds")], 3.0);

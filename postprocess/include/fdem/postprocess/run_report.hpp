@@ -70,10 +70,19 @@ struct PlyInfo {
     return fastest_path.valid && rayleigh_speed > 0 && fastest_path.speed > rayleigh_speed;
   }
   double fracture_energy = 0;  // J/m, released by the ply's crack joints
+  // The same by the mode of each joint's last damage growth (CrackSegment::mode): 0 none, I,
+  // II (sliding; on demand also every facet opened in compression, crushing), mixed.
+  double fracture_energy_by_mode[4] = {0, 0, 0, 0};
   // Strain energy stored in the ply's elements, per frame (frames with `strain_energy`; empty
   // for older results), and its largest value.
   TimeSeries strain_energy;
   double strain_energy_max = 0;
+  // The largest principal stretch of the ply's elements in each frame (from the frame's
+  // reference and current positions: how far an interlayer is drawn out where it bridges the
+  // cracks), and its largest value over the frames with the time of that frame.
+  TimeSeries max_stretch;
+  double max_stretch_overall = 0;
+  double max_stretch_time = 0;
 };
 
 struct ImpactSummary {
