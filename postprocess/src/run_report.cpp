@@ -27,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr double kContactThreshold = 1e-3;         // of the peak force: in contact
+constexpr double kContactThreshold = 1e-3;  // of the peak force: in contact
 
 // The scene the results came from, when run.json names it and it still loads.
 std::optional<Scene> sceneOfRun(const json& run, const fs::path& results) {
@@ -300,10 +300,9 @@ std::vector<double> largestStretchPerPly(const ResultsFrame& frame, std::size_t 
     const auto& t = m.triangles[c];
     const auto at = [&](int k) { return static_cast<std::size_t>(t[static_cast<std::size_t>(k)]); };
     const Point2& r0 = frame.reference_points[at(0)];
-    const double X[4] = {frame.reference_points[at(1)][0] - r0[0],
-                         frame.reference_points[at(2)][0] - r0[0],
-                         frame.reference_points[at(1)][1] - r0[1],
-                         frame.reference_points[at(2)][1] - r0[1]};
+    const double X[4] = {
+        frame.reference_points[at(1)][0] - r0[0], frame.reference_points[at(2)][0] - r0[0],
+        frame.reference_points[at(1)][1] - r0[1], frame.reference_points[at(2)][1] - r0[1]};
     const auto& x0 = m.points[at(0)];
     const double x[4] = {m.points[at(1)][0] - x0[0], m.points[at(2)][0] - x0[0],
                          m.points[at(1)][1] - x0[1], m.points[at(2)][1] - x0[1]};
@@ -319,7 +318,8 @@ std::vector<double> largestStretchPerPly(const ResultsFrame& frame, std::size_t 
     const double radius = std::sqrt(0.25 * (c11 - c22) * (c11 - c22) + c12 * c12);
     const double stretch = std::sqrt(mean + radius);
     if (std::isfinite(stretch))
-      largest[static_cast<std::size_t>(p)] = std::max(largest[static_cast<std::size_t>(p)], stretch);
+      largest[static_cast<std::size_t>(p)] =
+          std::max(largest[static_cast<std::size_t>(p)], stretch);
   }
   return largest;
 }
