@@ -89,6 +89,8 @@ studies:
       fracture_energy: {against: finest}
       crack_length_outer: {against: finest}
       crack_length_inner: {against: finest}
+      fracture_energy_outer: {against: finest}
+      fracture_energy_inner: {against: finest}
       glass_fragments: {against: finest}
       peak_contact_force: {against: finest}
   - name: fracture_mesh_intrinsic
@@ -112,6 +114,8 @@ studies:
       fracture_energy: {against: finest}
       crack_length_outer: {against: finest}
       crack_length_inner: {against: finest}
+      fracture_energy_outer: {against: finest}
+      fracture_energy_inner: {against: finest}
       glass_fragments: {against: finest}
       peak_contact_force: {against: finest}
   - name: fracture_mesh_p5
@@ -131,5 +135,9 @@ studies:
       fracture_energy: {against: finest}
       crack_length_outer: {against: finest}
       crack_length_inner: {against: finest}
+      fracture_energy_outer: {against: finest}
+      fracture_energy_inner: {against: finest}
+      interlayer_tearing: {against: finest}
+      interface_debonding: {against: finest}
       glass_fragments: {against: finest}
       peak_contact_force: {against: finest}

@@ -48,6 +48,12 @@ double Material::stiffness() const {
   return youngs_modulus;
 }
 
+double Material::cohesiveZoneLength() const {
+  if (!fracture) return 0.0;
+  const double ft = fracture->tensile_strength;
+  return stiffness() * fracture->fracture_energy_I / (ft * ft);
+}
+
 double Material::pWaveSpeed(Formulation f) const {
   double l = lambda();
   const double m = mu();

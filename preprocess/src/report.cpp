@@ -63,10 +63,7 @@ CheckOptions checkOptionsFor(const Scene& scene) {
                                                             : scene.mesh.min_elements_through_ply);
     double lcz = 0.0;
     const Material& m = scene.material(p.material);
-    if (scene.plyMayFracture(i) && m.fracture) {
-      lcz = m.stiffness() * m.fracture->fracture_energy_I /
-            (m.fracture->tensile_strength * m.fracture->tensile_strength);
-    }
+    if (scene.plyMayFracture(i)) lcz = m.cohesiveZoneLength();
     o.cohesive_zone_length.push_back(lcz);
   }
   if (scene.mesh.impact_zone) {
@@ -229,10 +226,7 @@ nlohmann::json buildMeshReport(const Scene& scene, const std::string& scene_hash
                         {"fracture_zone_elements", ply_fracture[i]},
                         {"element_size", ply_size[i].json()},
                         {"p_wave_speed", m.pWaveSpeed(scene.geometry.formulation)}};
-    if (scene.plyMayFracture(i) && m.fracture) {
-      const double ft = m.fracture->tensile_strength;
-      p["cohesive_zone_length"] = m.stiffness() * m.fracture->fracture_energy_I / (ft * ft);
-    }
+    if (scene.plyMayFracture(i) && m.fracture) p["cohesive_zone_length"] = m.cohesiveZoneLength();
     plies.push_back(p);
   }
   r["plies"] = plies;

@@ -34,8 +34,7 @@ int checkCommand(const CheckCommandOptions& options) {
         fmt::format("  ply {:<12} {:<10} {:.4g} mm, c_p {:.0f} m/s", p.name, p.material,
                     p.thickness * 1e3, m.pWaveSpeed(scene.geometry.formulation));
     if (scene.plyMayFracture(i) && m.fracture) {
-      const double lcz =
-          m.stiffness() * m.fracture->fracture_energy_I / std::pow(m.fracture->tensile_strength, 2);
+      const double lcz = m.cohesiveZoneLength();
       pj["cohesive_zone_length"] = lcz;
       line += fmt::format(", fractures (l_cz {:.3g} mm)", lcz * 1e3);
     }

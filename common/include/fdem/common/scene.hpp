@@ -154,6 +154,9 @@ struct Material {
   double pWaveSpeed(Formulation f) const;
   // Representative Young's modulus (instantaneous for viscoelastic).
   double stiffness() const;
+  // Hillerborg's cohesive zone length E G_I / f_t^2 (docs/theory.md): what a mesh must resolve
+  // for a crack pattern that does not depend on it; 0 without a fracture section.
+  double cohesiveZoneLength() const;
 };
 
 // A material counts as glass (brittle: its own joints are cracks) from this density on, whatever
