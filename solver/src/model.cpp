@@ -14,6 +14,7 @@
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/units.hpp"
+#include "fdem/solver/contact/detection.hpp"
 #include "fdem/solver/fracture/node_splitting.hpp"
 #include "fdem/solver/time_step.hpp"
 
@@ -372,7 +373,8 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     ++model.released_offsets[static_cast<std::size_t>(facets.element_b[k]) + 1];
   }
   for (std::size_t e = 0; e < ne; ++e) model.released_offsets[e + 1] += model.released_offsets[e];
-  model.released_partners.assign(static_cast<std::size_t>(model.released_offsets[ne]), -1);
+  model.released_partners.assign(static_cast<std::size_t>(model.released_offsets[ne]),
+                                 kFreePartnerSlot);
   model.joint_incidence = buildNodeIncidence(model.nodes.count(), model.joints.nodes, 4);
   // The elements on either side of a facet that may open touch their own body once it has
   // cracked. They join the contact search when one of their facets opens (fracture_phase.cpp):
@@ -688,7 +690,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
     for (std::int32_t e : joints.elements)
       ++model.released_offsets[static_cast<std::size_t>(e) + 1];
     for (std::size_t e = 0; e < ne; ++e) model.released_offsets[e + 1] += model.released_offsets[e];
-    model.released_partners.assign(joints.elements.size(), -1);
+    model.released_partners.assign(joints.elements.size(), kFreePartnerSlot);
     // Every laminate element may end up on a crack face, and the elements of the joints search
     // for contact from the start. Adding them only when a joint breaks would let a fragment pass
     // unseen into the intact elements ahead of it, and their first contact, born deep, push it

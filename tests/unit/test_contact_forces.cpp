@@ -29,6 +29,7 @@ struct OneCouple {
   std::vector<Couple> couples{{0, 1}};
   std::vector<CoupleHistory> history = std::vector<CoupleHistory>(1);
   std::vector<CoupleForces> forces = std::vector<CoupleForces>(1);
+  std::vector<std::uint8_t> idle = std::vector<std::uint8_t>(1, 0);
   std::vector<double> penalty{1.0, 1.0};
   ContactParams params;
 
@@ -55,7 +56,7 @@ struct OneCouple {
     std::copy(vb.begin(), vb.end(), v.begin() + 6);
   }
   const CoupleForces& run() {
-    computeContactForces(params, x, v, nodes, couples, history, forces);
+    computeContactForces(params, x, v, nodes, couples, history, forces, idle);
     return forces[0];
   }
 };
@@ -476,9 +477,9 @@ TEST(ContactForces, ApartCouplesAreSkippedOnlyWhileTheGapCannotHaveClosed) {
     const CoupleForces& f = skipping.run();
     const CoupleForces& g = full.run();
     skipped += would_skip;
-    ASSERT_EQ(f.idle, g.idle);
-    touching += !g.idle;
-    if (!g.idle) {
+    ASSERT_EQ(skipping.idle[0], full.idle[0]);
+    touching += !full.idle[0];
+    if (!full.idle[0]) {
       EXPECT_EQ(0, std::memcmp(f.normal, g.normal, sizeof f.normal));
       EXPECT_EQ(0, std::memcmp(f.tangential, g.tangential, sizeof f.tangential));
     }
@@ -652,14 +653,17 @@ TEST(ContactForces, ResultsDoNotDependOnTheThreadCount) {
   params.dt = 1e-2;
   std::vector<CoupleHistory> h1(pairs), h2(pairs);
   std::vector<CoupleForces> f1(pairs), f2(pairs);
+  std::vector<std::uint8_t> idle1(pairs, 0), idle2(pairs, 0);
   const int threads = omp_get_max_threads();
   PhaseTimers timers;
   omp_set_num_threads(1);
-  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h1, f1, &timers);
+  for (int s = 0; s < 3; ++s)
+    computeContactForces(params, x, v, nodes, couples, h1, f1, idle1, &timers);
   omp_set_num_threads(2);
-  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h2, f2);
+  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h2, f2, idle2);
   omp_set_num_threads(threads);
   for (int q = 0; q < pairs; ++q) {
+    ASSERT_EQ(idle1[q], idle2[q]);
     for (int k = 0; k < 12; ++k) {
       ASSERT_EQ(f1[q].normal[k], f2[q].normal[k]);
       ASSERT_EQ(f1[q].tangential[k], f2[q].tangential[k]);

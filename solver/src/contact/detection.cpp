@@ -86,7 +86,7 @@ bool joined(const DetectionInput& in, std::int32_t i, std::int32_t j) {
   if (in.released_offsets.empty()) return false;
   const auto e = static_cast<std::size_t>(i);
   for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
-    if (in.released_partners[static_cast<std::size_t>(k)] == -(j + 2)) return true;
+    if (in.released_partners[static_cast<std::size_t>(k)] == joinedPartnerEntry(j)) return true;
   return false;
 }
 
@@ -151,12 +151,8 @@ inline std::size_t bucketOf(std::int64_t ix, std::int64_t iy, std::size_t block_
   return blockStart(ix >> kBlockBits, iy >> kBlockBits, block_mask) + inBlock(ix, iy);
 }
 
-struct Grid {
-  double lo_x, lo_y, inv_d;
-  std::int64_t nx, ny;
-  bool dense;
-  std::size_t block_mask;  // hashed: blocks in the table - 1
-
+// The grid's lookups: a cell of a point, the slot ranges around a point or in a box.
+struct Grid : NbsGridShape {
   std::size_t cellOf(double x, double y) const {
     const std::int64_t ix = cellCoord(x, lo_x, inv_d), iy = cellCoord(y, lo_y, inv_d);
     return dense ? static_cast<std::size_t>(iy * nx + ix) : bucketOf(ix, iy, block_mask);
@@ -246,7 +242,7 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
                          PhaseTimers* timers) {
   couples.clear();
   cell_count_ = 0;
-  grid_.valid = false;
+  grid_valid_ = false;
   large_slots_.clear();
 
   // Searching elements in increasing index, each keeping only partners of larger index, makes
@@ -345,8 +341,9 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
     grid.block_mask = cell_count_ / kBlockCells - 1;
   }
 
-  grid_ = {grid.lo_x,  grid.lo_y,       grid.inv_d, grid.nx, grid.ny,
-           grid.dense, grid.block_mask, all.r_max,  true};
+  grid_ = grid;
+  grid_r_max_ = all.r_max;
+  grid_valid_ = true;
 
   // Counting sort, one histogram per thread so that the binning runs in parallel yet places each
   // cell's elements in increasing index whatever the thread count: thread c's part of a cell
@@ -461,8 +458,8 @@ void NbsDetector::detect(const DetectionInput& in, std::vector<Couple>& couples,
 bool NbsDetector::detectAround(const DetectionInput& in, std::span<const std::int32_t> fresh,
                                std::span<const std::int32_t> earlier, double drift,
                                std::vector<Couple>& found) const {
-  if (!grid_.valid) return false;
-  Grid grid{grid_.lo_x, grid_.lo_y, grid_.inv_d, grid_.nx, grid_.ny, grid_.dense, grid_.block_mask};
+  if (!grid_valid_) return false;
+  const Grid grid{grid_};
   const double two_b = 2.0 * in.buffer;
   // A binned element's nodes moved at most `drift` since: its centroid too, and its radius grew
   // by at most twice that.
@@ -478,7 +475,7 @@ bool NbsDetector::detectAround(const DetectionInput& in, std::span<const std::in
       if (s.element != i && closeEnough(me.x - s.x, me.y - s.y, me.r + s.r + two_b + widen))
         keep(i, s.element);
     };
-    grid.forBox(me.x, me.y, me.r + grid_.r_max + two_b + widen, cell_start_,
+    grid.forBox(me.x, me.y, me.r + grid_r_max_ + two_b + widen, cell_start_,
                 [&](std::int32_t begin, std::int32_t end) {
                   for (const Slot& s : std::span(slots_).subspan(begin, end - begin)) test(s);
                 });

@@ -176,7 +176,9 @@ EdgeContact contactorOnTarget(const Side& c, const Side& t, double penalty,
       slip[e] = 0.0;
       continue;
     }
-    const double length = std::hypot(ex, ey);
+    // Edge lengths of order the mesh size: sqrt cannot overflow or underflow here, and
+    // std::hypot's care for that cost 3 % of a fracturing run.
+    const double length = std::sqrt(ex * ex + ey * ey);
     const double tx = ex / length;
     const double ty = ey / length;
     const double sm = 0.5 * (in.s_min + in.s_max);
@@ -218,13 +220,13 @@ EdgeContact contactorOnTarget(const Side& c, const Side& t, double penalty,
 void computeContactForces(const ContactParams& p, std::span<const double> x,
                           std::span<const double> v, std::span<const std::int32_t> element_nodes,
                           std::span<const Couple> couples, std::span<CoupleHistory> history,
-                          std::span<CoupleForces> forces, PhaseTimers* timers) {
+                          std::span<CoupleForces> forces, std::span<std::uint8_t> idle,
+                          PhaseTimers* timers) {
   parallelFor(timers, "contact_forces", couples.size(), [&](std::size_t c) {
-    CoupleForces& f = forces[c];
     // Boxes found apart by a gap that the motion since cannot have closed: apart still, which is
     // what the test below would find, for one read instead of six nodes' gather.
     if (p.motion < history[c].apart_until) {
-      f.idle = true;
+      idle[c] = 1;
       return;
     }
     const Couple& couple = couples[c];
@@ -260,12 +262,13 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       // motion; rounding x + dt v can at most double a step's displacement (near rest, where dt v
       // is an ulp or so of x): half the gap is safe either way.
       history[c].apart_until = p.motion + 0.49 * gap;
-      f.idle = true;
+      idle[c] = 1;
       return;
     }
     // The velocities (for friction) only for couples that may touch: the gather is most of an
     // apart couple's cost.
     gather(v, vs);
+    CoupleForces& f = forces[c];
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);
@@ -278,12 +281,13 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       // A line separates the two (they touch along it at most): the other way round no edge of
       // the second is inside the first either, but on that line, where the potential is zero.
       std::fill(history[c].slip + 3, history[c].slip + 6, 0.0);
-      f.idle = true;
+      idle[c] = 1;
       return;
     }
     const EdgeContact second_on_first =
         contactorOnTarget(second, first, penalty, &friction, history[c].slip + 3);
-    f.idle = first_on_second != EdgeContact::kInside && second_on_first != EdgeContact::kInside;
+    idle[c] =
+        first_on_second != EdgeContact::kInside && second_on_first != EdgeContact::kInside ? 1 : 0;
   });
 }
 

@@ -103,6 +103,8 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
   std::swap(couples_, new_couples_);
   std::swap(history_, new_history_);
   couple_forces_.resize(couples_.size());
+  couple_idle_.assign(couples_.size(), 1);
+  acting_couples_.clear();
   assignSlots(model);
   motion_since_detection_ = 0.0;
   joined_since_detection_.clear();
@@ -243,6 +245,8 @@ void ContactPhase::mergeAdmitted(const SolverModel& model) {
   }
   // Every couple's forces are written by the next computeForces before anything reads them.
   couple_forces_.resize(couples_.size());
+  couple_idle_.assign(couples_.size(), 1);
+  acting_couples_.clear();
   for (const Couple& c : admitted_)
     forCoupleCorners(model.elements.nodes.data(), c,
                      [&](std::size_t node, int) { addSlot(model, node); });
@@ -297,9 +301,9 @@ void ContactPhase::bookWork(const SolverModel& model, std::span<const double> x_
   const std::int32_t* en = model.elements.nodes.data();
   const double* x = model.nodes.x.data();
   double normal = 0.0, tangential = 0.0;
-  for (std::size_t c = 0; c < couples_.size(); ++c) {
+  for (const std::int32_t acting : acting_couples_) {
+    const auto c = static_cast<std::size_t>(acting);
     const CoupleForces& f = couple_forces_[c];
-    if (f.idle) continue;  // no force: nothing to add
     forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
       for (int d = 0; d < 2; ++d) {
         const double dx = x[2 * node + d] - x_prev[2 * node + d];
@@ -315,19 +319,23 @@ void ContactPhase::bookWork(const SolverModel& model, std::span<const double> x_
 void ContactPhase::computeForces(const SolverModel& model, const ContactPhaseParams& p,
                                  std::span<const double> x_prev, EnergyLedger& ledger,
                                  PhaseTimers* timers) {
+  acting_couples_.clear();
   if (couples_.empty()) return;
   ContactParams params{model.contact_penalty, model.friction, p.tangential_penalty_ratio, p.dt,
                        total_motion_};
   computeContactForces(params, model.nodes.x, model.nodes.v, model.elements.nodes, couples_,
-                       history_, couple_forces_, timers);
+                       history_, couple_forces_, couple_idle_, timers);
   ScopedPhase phase(timers, "contact_scatter");
+  // Idle couples add nothing to the work, the scatter or the impactor's force.
+  for (std::size_t c = 0; c < couples_.size(); ++c)
+    if (!couple_idle_[c]) acting_couples_.push_back(static_cast<std::int32_t>(c));
   bookWork(model, x_prev, ledger);
   // Scatter in couple order: a fixed order, so the sums do not depend on the thread count.
   std::fill(f_contact_.begin(), f_contact_.end(), 0.0);
   const std::int32_t* en = model.elements.nodes.data();
-  for (std::size_t c = 0; c < couples_.size(); ++c) {
+  for (const std::int32_t acting : acting_couples_) {
+    const auto c = static_cast<std::size_t>(acting);
     const CoupleForces& f = couple_forces_[c];
-    if (f.idle) continue;  // no force: nothing to add
     forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
       double* slot = &f_contact_[2 * static_cast<std::size_t>(contact_slot_[node])];
       slot[0] += f.normal[at] + f.tangential[at];
@@ -347,12 +355,12 @@ void ContactPhase::scatterImpactContact(const SolverModel& model) {
   }
   target_slots_.clear();
   const std::int32_t* en = model.elements.nodes.data();
-  for (std::size_t c = 0; c < couples_.size(); ++c) {
+  for (const std::int32_t acting : acting_couples_) {
+    const auto c = static_cast<std::size_t>(acting);
     const Couple& couple = couples_[c];
     const bool first = impactor_element_[static_cast<std::size_t>(couple.first)] != 0;
     if (first == (impactor_element_[static_cast<std::size_t>(couple.second)] != 0)) continue;
     const CoupleForces& f = couple_forces_[c];
-    if (f.idle) continue;
     const int side = first ? 1 : 0;  // the target's element
     const std::int32_t element = side == 0 ? couple.first : couple.second;
     for (int k = 0; k < 3; ++k) {
@@ -389,7 +397,8 @@ void ContactPhase::accumulateImpact(const SolverModel& model, const ContactPhase
   }
   for (std::int32_t slot : target_slots_) {
     const auto s = static_cast<std::size_t>(slot);
-    const double magnitude = std::hypot(f_on_target_[2 * s], f_on_target_[2 * s + 1]);
+    const double fx = f_on_target_[2 * s], fy = f_on_target_[2 * s + 1];
+    const double magnitude = std::sqrt(fx * fx + fy * fy);
     if (magnitude == 0.0) continue;
     const double dx = n.x[2 * static_cast<std::size_t>(contact_nodes_[s])] - centre;
     w.moment0 += magnitude;
@@ -421,10 +430,10 @@ std::size_t ContactPhase::memoryBytes() const {
   return bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
          bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
          bytesOf(contact_nodes_) + bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
-         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(vertex_fans_.offsets) +
-         bytesOf(vertex_fans_.entries) + bytesOf(pending_neighbours_) + bytesOf(admitted_) +
-         bytesOf(found_) + bytesOf(joined_since_detection_) +
-         neighbours_seen_.bucket_count() * sizeof(void*) +
+         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(couple_idle_) +
+         bytesOf(acting_couples_) + bytesOf(vertex_fans_.offsets) + bytesOf(vertex_fans_.entries) +
+         bytesOf(pending_neighbours_) + bytesOf(admitted_) + bytesOf(found_) +
+         bytesOf(joined_since_detection_) + neighbours_seen_.bucket_count() * sizeof(void*) +
          neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*)) +
          detector_.memoryBytes();
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "fdem/solver/contact/detection.hpp"
 #include "fdem/solver/fracture/joints.hpp"
 #include "fdem/solver/kernels/element_traits.hpp"
 #include "fdem/solver/kernels/extrinsic_law.hpp"
@@ -28,8 +29,9 @@ void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
       for (std::int32_t q = model.released_offsets[e]; q < model.released_offsets[e + 1]; ++q) {
         const std::int32_t p = model.released_partners[static_cast<std::size_t>(q)];
         listed = listed || p == other;
-        // On demand the slot that lists the joint's other side as joined (-(other + 2)) is its.
-        if (free_slot < 0 && (p == -1 || p == -(other + 2))) free_slot = q;
+        // On demand the slot that lists the joint's other side as joined is its.
+        if (free_slot < 0 && (p == kFreePartnerSlot || p == joinedPartnerEntry(other)))
+          free_slot = q;
       }
       if (!listed && free_slot >= 0) {
         model.released_partners[static_cast<std::size_t>(free_slot)] = other;
@@ -232,8 +234,8 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
       const auto e = static_cast<std::size_t>(self);
       for (std::int32_t s = model.released_offsets[e]; s < model.released_offsets[e + 1]; ++s) {
         std::int32_t& slot = model.released_partners[static_cast<std::size_t>(s)];
-        if (slot != -1) continue;
-        slot = -(other + 2);
+        if (slot != kFreePartnerSlot) continue;
+        slot = joinedPartnerEntry(other);
         break;
       }
     }

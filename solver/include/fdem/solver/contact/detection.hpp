@@ -31,8 +31,9 @@ struct DetectionInput {
   // Per node: the mesh node it copies (split copies count as shared); empty: the node ids.
   std::span<const std::int32_t> node_identity;
   // Per element (CSR): partners that may pair although they share a mesh node (the other side of
-  // a released joint); -1 entries are ignored. Empty: none. With joined_partners_listed, entries
-  // <= -2 name the other side -(entry + 2) of a joint not released yet, which never pairs.
+  // a released joint); kFreePartnerSlot entries are ignored. Empty: none. With
+  // joined_partners_listed, joinedPartnerEntry(other) names the other side of a joint not
+  // released yet, which never pairs.
   std::span<const std::int32_t> released_offsets;
   std::span<const std::int32_t> released_partners;
   // On demand: two self-contacting elements pair unless they share a current node or are the two
@@ -57,9 +58,25 @@ inline bool trianglesShareNode(std::span<const std::int32_t> element_nodes,
   return false;
 }
 
+// An entry of DetectionInput::released_partners: a free slot, or the other side of a joint not
+// released yet (on demand; never pairs), told apart from a released partner's element index.
+inline constexpr std::int32_t kFreePartnerSlot = -1;
+constexpr std::int32_t joinedPartnerEntry(std::int32_t other) {
+  return -(other + 2);
+}
+
 // Whether elements i and j may pair at all, whatever their distance: the detector's own rule
 // (different contact groups, or self-contact without a shared node or joint between them).
 bool mayPair(const DetectionInput& in, std::int32_t i, std::int32_t j);
+
+// Where a detection's cells lie: square cells of side 1 / inv_d from (lo_x, lo_y), nx by ny,
+// numbered row by row (dense) or hashed in blocks into a table (block_mask + 1 blocks).
+struct NbsGridShape {
+  double lo_x = 0, lo_y = 0, inv_d = 0;
+  std::int64_t nx = 0, ny = 0;
+  bool dense = true;
+  std::size_t block_mask = 0;
+};
 
 // Keeps its work arrays between calls: after the first few detections it allocates nothing.
 class NbsDetector {
@@ -109,15 +126,11 @@ class NbsDetector {
     std::vector<Couple> couples;       // found by this thread (the first writes to the output)
     std::vector<Couple> candidates;    // one element's partners before sorting
   };
-  // The last detection's grid (the search's cells), for detectAround.
-  struct GridShape {
-    double lo_x = 0, lo_y = 0, inv_d = 0;
-    std::int64_t nx = 0, ny = 0;
-    bool dense = true;
-    std::size_t block_mask = 0;
-    double r_max = 0;    // largest binned radius
-    bool valid = false;  // false: nothing binned
-  } grid_;
+  // The last detection's grid (the search's cells), for detectAround: its shape, the largest
+  // radius it binned, and whether it binned anything.
+  NbsGridShape grid_;
+  double grid_r_max_ = 0;
+  bool grid_valid_ = false;
   std::vector<Slot> slots_;        // per binned element
   std::vector<Slot> large_slots_;  // the large elements, searched apart
   std::vector<Chunk> chunks_;      // per thread

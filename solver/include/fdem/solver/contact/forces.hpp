@@ -35,17 +35,19 @@ struct ContactParams {
 struct CoupleForces {
   double normal[12];
   double tangential[12];
-  // No force this pass (bounding boxes disjoint, or no edge of either inside the other): the
-  // forces are then not written and must not be read; scatter, work and the impactor skip it.
-  bool idle = false;
 };
 
-// Evaluates every couple (positions x and half-step velocities v): writes forces[c] and updates
-// history[c] (same length as couples).
+// Evaluates every couple (positions x and half-step velocities v): updates history[c], sets
+// idle[c] to 1 when the couple has no force this pass (bounding boxes disjoint, or no edge of
+// either inside the other) and otherwise to 0 with forces[c] written (all three the length of
+// couples). An idle couple's forces are not written and must not be read. The flags are apart
+// from the forces so that the passes after (work, scatter, the impactor) read a byte per couple,
+// not a 192-byte record, to find the few that act.
 void computeContactForces(const ContactParams& p, std::span<const double> x,
                           std::span<const double> v, std::span<const std::int32_t> element_nodes,
                           std::span<const Couple> couples, std::span<CoupleHistory> history,
-                          std::span<CoupleForces> forces, PhaseTimers* timers = nullptr);
+                          std::span<CoupleForces> forces, std::span<std::uint8_t> idle,
+                          PhaseTimers* timers = nullptr);
 
 // The force of one contactor triangle on one target triangle (both given by their 3 corner
 // positions, counter-clockwise): adds to f_contactor and f_target (3 nodes x 2) the normal forces

@@ -122,6 +122,8 @@ class ContactPhase {
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory> history_, new_history_;
   std::vector<CoupleForces> couple_forces_;
+  std::vector<std::uint8_t> couple_idle_;     // of the last force pass, per couple
+  std::vector<std::int32_t> acting_couples_;  // the couples it found not idle, in couple order
   double motion_since_detection_ = 0.0;
   double total_motion_ = 0.0;  // m, the same since the start
   std::int64_t detections_ = 0;
