@@ -156,32 +156,52 @@ std::size_t bytesOf(const std::vector<T>& v) {
 }
 }  // namespace
 
-std::size_t Simulation::memoryBytes() const {
+std::vector<std::pair<std::string, std::size_t>> Simulation::memoryParts() const {
   const NodeState& n = model_.nodes;
   const ElementState& e = model_.elements;
-  std::size_t b = bytesOf(n.x0) + bytesOf(n.x) + bytesOf(n.v) + bytesOf(n.f) + bytesOf(n.mass) +
-                  bytesOf(n.fixed) + bytesOf(n.fixed_velocity) + bytesOf(n.body);
-  b += bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) + bytesOf(e.ply) +
-       bytesOf(e.inv_ref) + bytesOf(e.area0) + bytesOf(e.stress) + bytesOf(e.strain_energy) +
-       bytesOf(e.nodal_force) + bytesOf(e.history);
-  b += bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) +
-       bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
-       bytesOf(model_.contact_penalty) + bytesOf(model_.element_tags) + bytesOf(model_.node_tags) +
-       bytesOf(model_.impactor_nodes);
-  b += integrator_.memoryBytes() + contact_.memoryBytes() + fracture_.memoryBytes();
+  const std::size_t nodes = bytesOf(n.x0) + bytesOf(n.x) + bytesOf(n.v) + bytesOf(n.f) +
+                            bytesOf(n.mass) + bytesOf(n.fixed) + bytesOf(n.fixed_velocity) +
+                            bytesOf(n.body) + bytesOf(model_.node_tags) +
+                            bytesOf(model_.mesh_node) + bytesOf(model_.impactor_nodes);
+  const std::size_t elements = bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) +
+                               bytesOf(e.ply) + bytesOf(e.inv_ref) + bytesOf(e.area0) +
+                               bytesOf(e.stress) + bytesOf(e.strain_energy) +
+                               bytesOf(e.nodal_force) + bytesOf(e.history) + bytesOf(e.history_slot) +
+                               bytesOf(model_.element_tags) + bytesOf(model_.element_mass) +
+                               bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
+                               bytesOf(model_.contact_penalty) + bytesOf(model_.self_contact) +
+                               bytesOf(model_.released_offsets) + bytesOf(model_.released_partners);
+  const std::size_t incidence =
+      bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) +
+      bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries);
   const JointState& j = model_.joints;
-  b += bytesOf(j.nodes) + bytesOf(j.elements) + bytesOf(j.material) + bytesOf(j.length0) +
-       bytesOf(j.strength) + bytesOf(j.damage) + bytesOf(j.last_separation) +
-       bytesOf(j.viscous_force) + bytesOf(j.stored) + bytesOf(j.dissipated) +
-       bytesOf(j.nodal_force) + bytesOf(j.broken) + bytesOf(j.mode) + bytesOf(j.break_time);
-  b += bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries) +
-       bytesOf(model_.self_contact) + bytesOf(model_.released_offsets) +
-       bytesOf(model_.released_partners) + bytesOf(model_.mesh_node) + bytesOf(j.friction) +
-       bytesOf(j.stick) + bytesOf(j.facet) + bytesOf(j.activation);
+  const std::size_t joints =
+      bytesOf(j.nodes) + bytesOf(j.elements) + bytesOf(j.material) + bytesOf(j.length0) +
+      bytesOf(j.strength) + bytesOf(j.damage) + bytesOf(j.last_separation) +
+      bytesOf(j.viscous_force) + bytesOf(j.stored) + bytesOf(j.dissipated) +
+      bytesOf(j.nodal_force) + bytesOf(j.broken) + bytesOf(j.mode) + bytesOf(j.break_time) +
+      bytesOf(j.friction) + bytesOf(j.stick) + bytesOf(j.facet) + bytesOf(j.activation);
   const FacetTopology& f = model_.facets;
-  b += bytesOf(f.element_a) + bytesOf(f.element_b) + bytesOf(f.local_a) + bytesOf(f.local_b) +
-       bytesOf(f.of_element) + bytesOf(model_.facet_material) + bytesOf(model_.facet_strength) +
-       bytesOf(model_.facet_joint) + bytesOf(model_.element_mass);
+  const std::size_t facets = bytesOf(f.element_a) + bytesOf(f.element_b) + bytesOf(f.local_a) +
+                             bytesOf(f.local_b) + bytesOf(f.of_element) +
+                             bytesOf(model_.facet_material) + bytesOf(model_.facet_strength) +
+                             bytesOf(model_.facet_joint);
+  const ContactPhase::Memory contact = contact_.memory();
+  return {{"nodes", nodes},
+          {"elements", elements},
+          {"incidence", incidence},
+          {"contact couples", contact.couples},
+          {"contact detection", contact.detection},
+          {"contact other", contact.rest},
+          {"facets", facets},
+          {"joints", joints},
+          {"fracture phase", fracture_.memoryBytes()},
+          {"integrator", integrator_.memoryBytes()}};
+}
+
+std::size_t Simulation::memoryBytes() const {
+  std::size_t b = 0;
+  for (const auto& [part, bytes] : memoryParts()) b += bytes;
   return b;
 }
 

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,7 @@ void BM_Step(benchmark::State& state) {
       return;
     }
   const double memory = static_cast<double>(sim.memoryBytes());
+  const auto memory_parts = sim.memoryParts();
   const auto timers_before = sim.timers().entries();
   std::int64_t steps = 0;
   for (auto _ : state) {
@@ -128,6 +130,11 @@ void BM_Step(benchmark::State& state) {
   state.counters["triangle_steps_per_s"] = benchmark::Counter(
       static_cast<double>(elements) * static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["bytes_per_triangle"] = memory / static_cast<double>(elements);
+  for (const auto& [part, bytes] : memory_parts) {
+    std::string name = "bytes_per_triangle_" + part;
+    std::replace(name.begin(), name.end(), ' ', '_');
+    state.counters[name] = static_cast<double>(bytes) / static_cast<double>(elements);
+  }
   state.counters["couples"] = static_cast<double>(sim.couples());
   state.counters["joints"] = static_cast<double>(sim.model().joints.count());
   double total = 0;

@@ -28,8 +28,9 @@ struct OneCouple {
   std::vector<std::int32_t> nodes{0, 1, 2, 3, 4, 5};
   std::vector<Couple> couples{{0, 1}};
   std::vector<CoupleHistory> history = std::vector<CoupleHistory>(1);
-  std::vector<CoupleForces> forces = std::vector<CoupleForces>(1);
-  std::vector<std::uint8_t> idle = std::vector<std::uint8_t>(1, 0);
+  ActingCouples acting;
+  CoupleForces last{};  // the forces of the last pass that found the couple acting
+  bool idle = false;    // the last pass found it without force
   std::vector<double> penalty{1.0, 1.0};
   ContactParams params;
 
@@ -56,8 +57,10 @@ struct OneCouple {
     std::copy(vb.begin(), vb.end(), v.begin() + 6);
   }
   const CoupleForces& run() {
-    computeContactForces(params, x, v, nodes, couples, history, forces, idle);
-    return forces[0];
+    computeContactForces(params, x, v, nodes, couples, history, acting);
+    idle = acting.count() == 0;
+    if (!idle) acting.forEach([&](std::int32_t, const CoupleForces& f) { last = f; });
+    return last;
   }
 };
 
@@ -206,7 +209,7 @@ TEST(ContactForces, TouchingGivesZero) {
   // Edge on edge: A's top edge lies on B's base.
   c.place({0, -2, 2, 0, -2, 0}, {-1, 0, 1, 0, 0, 1});
   EXPECT_EQ(sumAbs(c.run().normal, 12), 0.0);
-  EXPECT_EQ(sumAbs(c.forces[0].tangential, 12), 0.0);
+  EXPECT_EQ(sumAbs(c.last.tangential, 12), 0.0);
   // Corner on edge: A's corner touches B's base from below.
   c.place({0.2, 0, -0.3, -1, 0.6, -1}, {-1, 0, 1, 0, 0, 1});
   EXPECT_EQ(sumAbs(c.run().normal, 12), 0.0);
@@ -317,7 +320,7 @@ TEST(ContactForces, NewtonsThirdLawForcesAndMoments) {
     c.place(a, b);
     c.move(va, vb);
     for (int step = 0; step < 4; ++step) c.run();  // builds up slip, some edges at the cap
-    const CoupleForces& f = c.forces[0];
+    const CoupleForces& f = c.last;
     if (sumAbs(f.normal, 12) > 0.0) ++touching;
     if (sumAbs(f.tangential, 12) > 0.0) ++sliding;
     for (const double* part : {f.normal, f.tangential}) {
@@ -368,7 +371,7 @@ TEST(ContactForces, SwappingOrMirroringTheCoupleMirrorsTheForces) {
     auto reflect = [](const Tri& t) { return Tri{-t[0], t[1], -t[4], t[5], -t[2], t[3]}; };
     mirror.place(reflect(a), reflect(b)), mirror.move(reflect(va), reflect(vb));
     for (int step = 0; step < 3; ++step) ab.run(), ba.run(), mirror.run();
-    const CoupleForces &f = ab.forces[0], &g = ba.forces[0], &m = mirror.forces[0];
+    const CoupleForces &f = ab.last, &g = ba.last, &m = mirror.last;
     const double scale = sumAbs(f.normal, 12) + sumAbs(f.tangential, 12) + 1e-300;
     const int node_of_mirror[3] = {0, 2, 1};
     for (int n = 0; n < 6; ++n) {
@@ -477,9 +480,9 @@ TEST(ContactForces, ApartCouplesAreSkippedOnlyWhileTheGapCannotHaveClosed) {
     const CoupleForces& f = skipping.run();
     const CoupleForces& g = full.run();
     skipped += would_skip;
-    ASSERT_EQ(skipping.idle[0], full.idle[0]);
-    touching += !full.idle[0];
-    if (!full.idle[0]) {
+    ASSERT_EQ(skipping.idle, full.idle);
+    touching += !full.idle;
+    if (!full.idle) {
       EXPECT_EQ(0, std::memcmp(f.normal, g.normal, sizeof f.normal));
       EXPECT_EQ(0, std::memcmp(f.tangential, g.tangential, sizeof f.tangential));
     }
@@ -568,8 +571,7 @@ TEST(ContactForces, FrictionGrowsWithSlipCapsAndReverses) {
   // linear growth up to the cap, which the top edge reaches at p_t u dt n = cap
   EXPECT_EQ(capped_top, static_cast<int>(std::floor(cap[0] / (pt * u * dt))));
   EXPECT_GT(reversed_sign, 100);
-  const double final_fx =
-      c.forces[0].tangential[0] + c.forces[0].tangential[2] + c.forces[0].tangential[4];
+  const double final_fx = c.last.tangential[0] + c.last.tangential[2] + c.last.tangential[4];
   EXPECT_NEAR(final_fx, cap[0] + cap[1] + 2.0 * cs * cap[2], 1e-12 * (cap[0] + cap[1]));
   // the capped top-edge slip is mu F_n / p_t in closed form
   EXPECT_NEAR(c.history[0].slip[1], -cap[0] / pt, 1e-12);
@@ -603,8 +605,8 @@ TEST(ContactForces, NoFrictionCoefficientNoTangentialForce) {
   c.place(lens.contactor(), lens.target());
   c.move({1, 0, 1, 0, 1, 0}, {0, 0.5, 0, 0.5, 0, 0.5});
   for (int step = 0; step < 5; ++step) c.run();
-  EXPECT_GT(sumAbs(c.forces[0].normal, 12), 0.0);
-  EXPECT_EQ(sumAbs(c.forces[0].tangential, 12), 0.0);
+  EXPECT_GT(sumAbs(c.last.normal, 12), 0.0);
+  EXPECT_EQ(sumAbs(c.last.tangential, 12), 0.0);
   EXPECT_EQ(sumAbs(c.history[0].slip, 6), 0.0);
 }
 
@@ -652,24 +654,26 @@ TEST(ContactForces, ResultsDoNotDependOnTheThreadCount) {
   params.friction = 0.4;
   params.dt = 1e-2;
   std::vector<CoupleHistory> h1(pairs), h2(pairs);
-  std::vector<CoupleForces> f1(pairs), f2(pairs);
-  std::vector<std::uint8_t> idle1(pairs, 0), idle2(pairs, 0);
+  ActingCouples a1, a2;
   const int threads = omp_get_max_threads();
   PhaseTimers timers;
   omp_set_num_threads(1);
-  for (int s = 0; s < 3; ++s)
-    computeContactForces(params, x, v, nodes, couples, h1, f1, idle1, &timers);
+  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h1, a1, &timers);
   omp_set_num_threads(2);
-  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h2, f2, idle2);
+  for (int s = 0; s < 3; ++s) computeContactForces(params, x, v, nodes, couples, h2, a2);
   omp_set_num_threads(threads);
-  for (int q = 0; q < pairs; ++q) {
-    ASSERT_EQ(idle1[q], idle2[q]);
-    for (int k = 0; k < 12; ++k) {
-      ASSERT_EQ(f1[q].normal[k], f2[q].normal[k]);
-      ASSERT_EQ(f1[q].tangential[k], f2[q].tangential[k]);
-    }
-    for (int k = 0; k < 6; ++k) ASSERT_EQ(h1[q].slip[k], h2[q].slip[k]);
+  // The same couples act, with the same forces, in the same order.
+  std::vector<std::pair<std::int32_t, CoupleForces>> l1, l2;
+  a1.forEach([&](std::int32_t c, const CoupleForces& f) { l1.emplace_back(c, f); });
+  a2.forEach([&](std::int32_t c, const CoupleForces& f) { l2.emplace_back(c, f); });
+  ASSERT_EQ(l1.size(), l2.size());
+  EXPECT_GT(l1.size(), 0u);
+  for (std::size_t k = 0; k < l1.size(); ++k) {
+    ASSERT_EQ(l1[k].first, l2[k].first);
+    ASSERT_EQ(0, std::memcmp(&l1[k].second, &l2[k].second, sizeof(CoupleForces)));
   }
+  for (int q = 0; q < pairs; ++q)
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(h1[q].slip[k], h2[q].slip[k]);
   ASSERT_EQ(timers.entries().count("contact_forces"), 1u);
   EXPECT_EQ(timers.entries().at("contact_forces").launches, 3u);
 }

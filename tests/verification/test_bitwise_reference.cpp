@@ -83,7 +83,17 @@ FinalState finalState(const std::string& scene_text, const std::string& name, in
   h.add(std::span<const double>(m.nodes.v));
   h.add(std::span<const double>(m.nodes.f));
   h.add(std::span<const double>(m.elements.stress));
-  h.add(std::span<const double>(m.elements.history));
+  // Every element's history, zeros where it keeps none: the state does not depend on how the
+  // histories are stored.
+  {
+    const auto stride = static_cast<std::size_t>(m.elements.history_stride);
+    std::vector<double> every(stride * m.elements.count(), 0.0);
+    for (std::size_t e = 0; e < m.elements.count(); ++e) {
+      const std::span<const double> own = m.elements.historyOf(e);
+      std::copy(own.begin(), own.end(), every.begin() + static_cast<std::ptrdiff_t>(stride * e));
+    }
+    h.add(std::span<const double>(every));
+  }
   h.add(std::span<const double>(m.joints.damage));
   h.add(std::span<const std::uint8_t>(m.joints.broken));
   const EnergyLedger& e = sim.ledger();

@@ -220,15 +220,12 @@ EdgeContact contactorOnTarget(const Side& c, const Side& t, double penalty,
 void computeContactForces(const ContactParams& p, std::span<const double> x,
                           std::span<const double> v, std::span<const std::int32_t> element_nodes,
                           std::span<const Couple> couples, std::span<CoupleHistory> history,
-                          std::span<CoupleForces> forces, std::span<std::uint8_t> idle,
-                          PhaseTimers* timers) {
-  parallelFor(timers, "contact_forces", couples.size(), [&](std::size_t c) {
+                          ActingCouples& acting, PhaseTimers* timers) {
+  // One couple: false when it has no force (`f` then unwritten).
+  auto evaluate = [&](std::size_t c, CoupleForces& f) -> bool {
     // Boxes found apart by a gap that the motion since cannot have closed: apart still, which is
     // what the test below would find, for one read instead of six nodes' gather.
-    if (p.motion < history[c].apart_until) {
-      idle[c] = 1;
-      return;
-    }
+    if (p.motion < history[c].apart_until) return false;
     const Couple& couple = couples[c];
     const std::int32_t element[2] = {couple.first, couple.second};
     // The couple's 6 corners of a nodal field (positions, velocities).
@@ -246,8 +243,7 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     gather(x, xs);
     // Apart (bounding boxes disjoint): no contactor edge lies inside the target, which is what
     // the full evaluation below would find, edge by edge (zero force, slip reset), at several
-    // times the cost. Most couples of a crushed zone are apart at any one step; their forces are
-    // left as they were, unread (idle).
+    // times the cost. Most couples of a crushed zone are apart at any one step: not listed.
     double gap = 0.0;
     for (int d = 0; d < 2; ++d) {
       const double lo0 = std::min({xs[0][d], xs[0][2 + d], xs[0][4 + d]});
@@ -262,13 +258,11 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       // motion; rounding x + dt v can at most double a step's displacement (near rest, where dt v
       // is an ulp or so of x): half the gap is safe either way.
       history[c].apart_until = p.motion + 0.49 * gap;
-      idle[c] = 1;
-      return;
+      return false;
     }
     // The velocities (for friction) only for couples that may touch: the gather is most of an
     // apart couple's cost.
     gather(v, vs);
-    CoupleForces& f = forces[c];
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
     const double penalty = std::min(p.penalty[element[0]], p.penalty[element[1]]);
@@ -281,14 +275,46 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
       // A line separates the two (they touch along it at most): the other way round no edge of
       // the second is inside the first either, but on that line, where the potential is zero.
       std::fill(history[c].slip + 3, history[c].slip + 6, 0.0);
-      idle[c] = 1;
-      return;
+      return false;
     }
     const EdgeContact second_on_first =
         contactorOnTarget(second, first, penalty, &friction, history[c].slip + 3);
-    idle[c] =
-        first_on_second != EdgeContact::kInside && second_on_first != EdgeContact::kInside ? 1 : 0;
-  });
+    return first_on_second == EdgeContact::kInside || second_on_first == EdgeContact::kInside;
+  };
+  ScopedPhase phase(timers, "contact_forces");
+  const auto n = static_cast<std::ptrdiff_t>(couples.size());
+  constexpr auto kBlocks = static_cast<std::ptrdiff_t>(ActingCouples::kBlocks);
+#pragma omp parallel for schedule(static) if (couples.size() >= kParallelThreshold)
+  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
+    std::vector<std::int32_t>& listed = acting.couple[static_cast<std::size_t>(b)];
+    std::vector<CoupleForces>& forces = acting.forces[static_cast<std::size_t>(b)];
+    listed.clear();
+    forces.clear();
+    CoupleForces f;
+    for (std::ptrdiff_t c = n * b / kBlocks; c < n * (b + 1) / kBlocks; ++c) {
+      if (!evaluate(static_cast<std::size_t>(c), f)) continue;
+      listed.push_back(static_cast<std::int32_t>(c));
+      forces.push_back(f);
+    }
+  }
+}
+
+std::size_t ActingCouples::count() const {
+  std::size_t total = 0;
+  for (const auto& listed : couple) total += listed.size();
+  return total;
+}
+
+void ActingCouples::clear() {
+  for (auto& listed : couple) listed.clear();
+  for (auto& f : forces) f.clear();
+}
+
+std::size_t ActingCouples::memoryBytes() const {
+  std::size_t b = 0;
+  for (const auto& listed : couple) b += listed.capacity() * sizeof(std::int32_t);
+  for (const auto& f : forces) b += f.capacity() * sizeof(CoupleForces);
+  return b;
 }
 
 void potentialForce(const double contactor[6], const double target[6], double penalty,

@@ -102,9 +102,7 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
   remapHistory(couples_, history_, new_couples_, new_history_);
   std::swap(couples_, new_couples_);
   std::swap(history_, new_history_);
-  couple_forces_.resize(couples_.size());
-  couple_idle_.assign(couples_.size(), 1);
-  acting_couples_.clear();
+  acting_.clear();
   assignSlots(model);
   motion_since_detection_ = 0.0;
   joined_since_detection_.clear();
@@ -244,9 +242,7 @@ void ContactPhase::mergeAdmitted(const SolverModel& model) {
     }
   }
   // Every couple's forces are written by the next computeForces before anything reads them.
-  couple_forces_.resize(couples_.size());
-  couple_idle_.assign(couples_.size(), 1);
-  acting_couples_.clear();
+  acting_.clear();
   for (const Couple& c : admitted_)
     forCoupleCorners(model.elements.nodes.data(), c,
                      [&](std::size_t node, int) { addSlot(model, node); });
@@ -301,17 +297,15 @@ void ContactPhase::bookWork(const SolverModel& model, std::span<const double> x_
   const std::int32_t* en = model.elements.nodes.data();
   const double* x = model.nodes.x.data();
   double normal = 0.0, tangential = 0.0;
-  for (const std::int32_t acting : acting_couples_) {
-    const auto c = static_cast<std::size_t>(acting);
-    const CoupleForces& f = couple_forces_[c];
-    forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
+  acting_.forEach([&](std::int32_t c, const CoupleForces& f) {
+    forCoupleCorners(en, couples_[static_cast<std::size_t>(c)], [&](std::size_t node, int at) {
       for (int d = 0; d < 2; ++d) {
         const double dx = x[2 * node + d] - x_prev[2 * node + d];
         normal += dx * f.normal[at + d];
         tangential += dx * f.tangential[at + d];
       }
     });
-  }
+  });
   ledger.contact_normal_work -= 0.5 * normal;
   ledger.contact_friction_work -= 0.5 * tangential;
 }
@@ -319,29 +313,26 @@ void ContactPhase::bookWork(const SolverModel& model, std::span<const double> x_
 void ContactPhase::computeForces(const SolverModel& model, const ContactPhaseParams& p,
                                  std::span<const double> x_prev, EnergyLedger& ledger,
                                  PhaseTimers* timers) {
-  acting_couples_.clear();
-  if (couples_.empty()) return;
+  if (couples_.empty()) {
+    acting_.clear();
+    return;
+  }
   ContactParams params{model.contact_penalty, model.friction, p.tangential_penalty_ratio, p.dt,
                        total_motion_};
   computeContactForces(params, model.nodes.x, model.nodes.v, model.elements.nodes, couples_,
-                       history_, couple_forces_, couple_idle_, timers);
+                       history_, acting_, timers);
   ScopedPhase phase(timers, "contact_scatter");
-  // Idle couples add nothing to the work, the scatter or the impactor's force.
-  for (std::size_t c = 0; c < couples_.size(); ++c)
-    if (!couple_idle_[c]) acting_couples_.push_back(static_cast<std::int32_t>(c));
   bookWork(model, x_prev, ledger);
   // Scatter in couple order: a fixed order, so the sums do not depend on the thread count.
   std::fill(f_contact_.begin(), f_contact_.end(), 0.0);
   const std::int32_t* en = model.elements.nodes.data();
-  for (const std::int32_t acting : acting_couples_) {
-    const auto c = static_cast<std::size_t>(acting);
-    const CoupleForces& f = couple_forces_[c];
-    forCoupleCorners(en, couples_[c], [&](std::size_t node, int at) {
+  acting_.forEach([&](std::int32_t c, const CoupleForces& f) {
+    forCoupleCorners(en, couples_[static_cast<std::size_t>(c)], [&](std::size_t node, int at) {
       double* slot = &f_contact_[2 * static_cast<std::size_t>(contact_slot_[node])];
       slot[0] += f.normal[at] + f.tangential[at];
       slot[1] += f.normal[at + 1] + f.tangential[at + 1];
     });
-  }
+  });
   if (!model.impactor_nodes.empty()) scatterImpactContact(model);
 }
 
@@ -355,12 +346,10 @@ void ContactPhase::scatterImpactContact(const SolverModel& model) {
   }
   target_slots_.clear();
   const std::int32_t* en = model.elements.nodes.data();
-  for (const std::int32_t acting : acting_couples_) {
-    const auto c = static_cast<std::size_t>(acting);
-    const Couple& couple = couples_[c];
+  acting_.forEach([&](std::int32_t c, const CoupleForces& f) {
+    const Couple& couple = couples_[static_cast<std::size_t>(c)];
     const bool first = impactor_element_[static_cast<std::size_t>(couple.first)] != 0;
-    if (first == (impactor_element_[static_cast<std::size_t>(couple.second)] != 0)) continue;
-    const CoupleForces& f = couple_forces_[c];
+    if (first == (impactor_element_[static_cast<std::size_t>(couple.second)] != 0)) return;
     const int side = first ? 1 : 0;  // the target's element
     const std::int32_t element = side == 0 ? couple.first : couple.second;
     for (int k = 0; k < 3; ++k) {
@@ -375,7 +364,7 @@ void ContactPhase::scatterImpactContact(const SolverModel& model) {
       f_on_target_[s] += f.normal[at] + f.tangential[at];
       f_on_target_[s + 1] += f.normal[at + 1] + f.tangential[at + 1];
     }
-  }
+  });
 }
 
 void ContactPhase::accumulateImpact(const SolverModel& model, const ContactPhaseParams& p) {
@@ -426,16 +415,18 @@ void ContactPhase::nodalForces(std::size_t node_count, std::vector<double>& out)
   }
 }
 
-std::size_t ContactPhase::memoryBytes() const {
-  return bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
-         bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
-         bytesOf(contact_nodes_) + bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
-         bytesOf(new_history_) + bytesOf(couple_forces_) + bytesOf(couple_idle_) +
-         bytesOf(acting_couples_) + bytesOf(vertex_fans_.offsets) + bytesOf(vertex_fans_.entries) +
-         bytesOf(pending_neighbours_) + bytesOf(admitted_) + bytesOf(found_) +
-         bytesOf(joined_since_detection_) + neighbours_seen_.bucket_count() * sizeof(void*) +
-         neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*)) +
-         detector_.memoryBytes();
+ContactPhase::Memory ContactPhase::memory() const {
+  Memory m;
+  m.couples = bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
+              bytesOf(new_history_) + acting_.memoryBytes();
+  m.detection = detector_.memoryBytes();
+  m.rest = bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
+           bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
+           bytesOf(contact_nodes_) + bytesOf(vertex_fans_.offsets) + bytesOf(vertex_fans_.entries) +
+           bytesOf(pending_neighbours_) + bytesOf(admitted_) + bytesOf(found_) +
+           bytesOf(joined_since_detection_) + neighbours_seen_.bucket_count() * sizeof(void*) +
+           neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
+  return m;
 }
 
 }  // namespace fdem::solver

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fdem/common/scene.hpp"
@@ -71,8 +72,10 @@ class Simulation {
   std::int64_t detections() const { return contact_.detections(); }
   std::size_t brokenJoints() const { return fracture_.brokenJoints(); }
   // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element
-  // figure.
+  // figure: in all, and by part (nodes, elements, incidence, contact couples, contact detection,
+  // contact other, facets, joints, fracture phase, integrator), in that order.
   std::size_t memoryBytes() const;
+  std::vector<std::pair<std::string, std::size_t>> memoryParts() const;
 
  private:
   std::optional<StopReason> energyRunaway() const;

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace fdem::solver {
@@ -36,12 +37,21 @@ struct ElementState {
   std::vector<double> stress;          // Pa, Cauchy stress xx, yy, xy, zz at time t [4 * n]
   std::vector<double> strain_energy;   // J (J/m in 2D), hyperelastic energy stored at t [n]
   std::vector<double> nodal_force;     // N, force on each of the 3 nodes, x and y [6 * n]
-  // Material history (viscoelastic internal variables): `history_stride` values per element,
-  // zero for elements whose law keeps none.
+  // Material history (viscoelastic internal variables): `history_stride` values per slot,
+  // default 0 (undeformed, relaxed). With history_slot each element's slot (-1: its law keeps
+  // none, so a glass element costs no history); without it, element e's is slot e.
   int history_stride = 0;
-  std::vector<double> history;  // [history_stride * n], default 0 (undeformed, relaxed)
+  std::vector<double> history;             // [history_stride * slots]
+  std::vector<std::int32_t> history_slot;  // [n] or empty
 
   std::size_t count() const { return area0.size(); }
+  // The history of element e (history_stride values; empty when it has none).
+  std::span<const double> historyOf(std::size_t e) const {
+    const std::int64_t slot = history_slot.empty() ? static_cast<std::int64_t>(e) : history_slot[e];
+    if (slot < 0 || history_stride == 0) return {};
+    const auto stride = static_cast<std::size_t>(history_stride);
+    return {history.data() + stride * static_cast<std::size_t>(slot), stride};
+  }
 };
 
 // Node -> incident (element, local node) lists in CSR form: per-node gathers of element results

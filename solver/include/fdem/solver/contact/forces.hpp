@@ -3,6 +3,7 @@
 // edges inside the target, with Coulomb friction from an accumulated slip.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -37,17 +38,33 @@ struct CoupleForces {
   double tangential[12];
 };
 
-// Evaluates every couple (positions x and half-step velocities v): updates history[c], sets
-// idle[c] to 1 when the couple has no force this pass (bounding boxes disjoint, or no edge of
-// either inside the other) and otherwise to 0 with forces[c] written (all three the length of
-// couples). An idle couple's forces are not written and must not be read. The flags are apart
-// from the forces so that the passes after (work, scatter, the impactor) read a byte per couple,
-// not a 192-byte record, to find the few that act.
+// The couples that act in a pass (those with a force: most couples have their boxes apart, or
+// no edge of either inside the other) and their forces, in couple order: the pass's couples
+// cut into kBlocks fixed blocks, each listing its acting couples. Memory goes with the couples
+// that act, not with all of them, and the passes after (work, scatter, the impactor) walk only
+// these.
+struct ActingCouples {
+  static constexpr std::size_t kBlocks = 64;
+  std::array<std::vector<std::int32_t>, kBlocks> couple;  // index into the pass's couples
+  std::array<std::vector<CoupleForces>, kBlocks> forces;
+
+  // visit(couple index, forces) in couple order.
+  template <class Visit>
+  void forEach(Visit&& visit) const {
+    for (std::size_t b = 0; b < kBlocks; ++b)
+      for (std::size_t k = 0; k < couple[b].size(); ++k) visit(couple[b][k], forces[b][k]);
+  }
+  std::size_t count() const;
+  void clear();
+  std::size_t memoryBytes() const;
+};
+
+// Evaluates every couple (positions x and half-step velocities v): updates history[c] (the
+// length of couples) and lists in `acting` the couples with a force, with their forces.
 void computeContactForces(const ContactParams& p, std::span<const double> x,
                           std::span<const double> v, std::span<const std::int32_t> element_nodes,
                           std::span<const Couple> couples, std::span<CoupleHistory> history,
-                          std::span<CoupleForces> forces, std::span<std::uint8_t> idle,
-                          PhaseTimers* timers = nullptr);
+                          ActingCouples& acting, PhaseTimers* timers = nullptr);
 
 // The force of one contactor triangle on one target triangle (both given by their 3 corner
 // positions, counter-clockwise): adds to f_contactor and f_target (3 nodes x 2) the normal forces

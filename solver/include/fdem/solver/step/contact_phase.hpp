@@ -73,7 +73,12 @@ class ContactPhase {
 
   std::size_t couples() const { return couples_.size(); }
   std::int64_t detections() const { return detections_; }
-  std::size_t memoryBytes() const;
+  // Bytes held (capacities): the couple lists (couples, histories, forces, current and next),
+  // the detector's work arrays, and the rest (slots, neighbours, the impactor's sums).
+  struct Memory {
+    std::size_t couples = 0, detection = 0, rest = 0;
+  };
+  Memory memory() const;
 
  private:
   void assignSlots(const SolverModel& model);
@@ -121,9 +126,7 @@ class ContactPhase {
   NbsDetector detector_;
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory> history_, new_history_;
-  std::vector<CoupleForces> couple_forces_;
-  std::vector<std::uint8_t> couple_idle_;     // of the last force pass, per couple
-  std::vector<std::int32_t> acting_couples_;  // the couples it found not idle, in couple order
+  ActingCouples acting_;  // of the last force pass
   double motion_since_detection_ = 0.0;
   double total_motion_ = 0.0;  // m, the same since the start
   std::int64_t detections_ = 0;
