@@ -331,7 +331,8 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
                    const DensityFallback* fallback) {
   const PlyBounds& back = a.plies.back().bounds;
   const double tolerance = 1e-6 * (a.plies.front().bounds.y_top - back.y_bottom);
-  const int last_ply = static_cast<int>(a.plies.size()) - 1;
+  std::vector<double> ply_bottoms;
+  for (const PlyInfo& ply : a.plies) ply_bottoms.push_back(ply.bounds.y_bottom);
   const std::size_t first_points = first.reference_points.size();
   std::size_t nearest_peak = 0;
   for (std::size_t i = 0; i < entries.size(); ++i)
@@ -353,8 +354,7 @@ void analyseFrames(RunAnalysis& a, const std::vector<PvdEntry>& entries, const R
                        fmt::format("has {} points, fewer than the first frame's {} (cracks only "
                                    "add points)",
                                    frame.displacement.size(), first_points));
-    const BackFaceDeflection back_face =
-        plateBackFaceDeflection(frame, last_ply, back.y_bottom, tolerance);
+    const BackFaceDeflection back_face = plateBackFaceDeflection(frame, ply_bottoms, tolerance);
     const double largest = back_face.deflection, where = back_face.x;
     d.history.time.push_back(entries[f].time);
     d.history.value.push_back(largest);
@@ -490,10 +490,12 @@ void analyseFragmentsOf(RunAnalysis& a, const ResultsFrame& first) {
 
 }  // namespace
 
-BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame, int last_ply, double y_bottom,
-                                           double tolerance) {
+BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame,
+                                           std::span<const double> ply_bottoms, double tolerance) {
   const FragmentMesh& mesh = frame.mesh;
   const auto& ref = frame.reference_points;
+  const auto plies = static_cast<int>(ply_bottoms.size());
+  if (plies == 0) return {};
   // The plate: the laminate's piece of largest reference area. On demand, cracks add node copies
   // as they open, so each frame has its own nodes (the first frame's keep their indices).
   std::vector<double> area;
@@ -509,12 +511,51 @@ BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame, int last_p
   }
   if (area.empty()) return {};
   const auto plate = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
+  auto ofPlate = [&](std::size_t c) {
+    return mesh.ply[c] >= 0 && mesh.ply[c] < plies && std::max(mesh.fragment[c], 0) == plate;
+  };
+  // The reference x-spans the plate's cells cover below each ply (merged): a node of a ply's
+  // bottom inside one is covered by the plate's material underneath, not its back face.
+  std::vector<std::vector<std::pair<double, double>>> spans(static_cast<std::size_t>(plies));
+  for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
+    if (!ofPlate(c)) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (auto node : mesh.triangles[c]) {
+      lo = std::min(lo, ref[static_cast<std::size_t>(node)][0]);
+      hi = std::max(hi, ref[static_cast<std::size_t>(node)][0]);
+    }
+    spans[static_cast<std::size_t>(mesh.ply[c])].emplace_back(lo, hi);
+  }
+  std::vector<std::vector<std::pair<double, double>>> below(static_cast<std::size_t>(plies));
+  for (int p = plies - 2; p >= 0; --p) {
+    auto& merged = below[static_cast<std::size_t>(p)];
+    merged = below[static_cast<std::size_t>(p + 1)];
+    const auto& next = spans[static_cast<std::size_t>(p + 1)];
+    merged.insert(merged.end(), next.begin(), next.end());
+    std::sort(merged.begin(), merged.end());
+    std::vector<std::pair<double, double>> joined;
+    for (const auto& s : merged) {
+      if (!joined.empty() && s.first <= joined.back().second + tolerance)
+        joined.back().second = std::max(joined.back().second, s.second);
+      else
+        joined.push_back(s);
+    }
+    merged = std::move(joined);
+  }
+  auto covered = [&](int p, double x) {
+    const auto& merged = below[static_cast<std::size_t>(p)];
+    auto it = std::upper_bound(merged.begin(), merged.end(), std::pair{x + tolerance, 0.0},
+                               [](const auto& a, const auto& b) { return a.first < b.first; });
+    return it != merged.begin() && x <= std::prev(it)->second + tolerance;
+  };
   BackFaceDeflection out;
   for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
-    if (mesh.ply[c] != last_ply || std::max(mesh.fragment[c], 0) != plate) continue;
+    if (!ofPlate(c)) continue;
+    const int p = mesh.ply[c];
     for (auto node : mesh.triangles[c]) {
       const auto n = static_cast<std::size_t>(node);
-      if (std::abs(ref[n][1] - y_bottom) > tolerance) continue;
+      if (std::abs(ref[n][1] - ply_bottoms[static_cast<std::size_t>(p)]) > tolerance) continue;
+      if (p + 1 < plies && covered(p, ref[n][0])) continue;
       if (-frame.displacement[n][1] > out.deflection) {
         out.deflection = -frame.displacement[n][1];
         out.x = ref[n][0];

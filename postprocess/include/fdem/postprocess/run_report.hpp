@@ -218,16 +218,19 @@ void measurePlyCrackSpeeds(PlyInfo& ply, int layer, const CrackNetwork& network,
                            std::span<const CrackSegment> segments,
                            const CrackPathParams& params = {});
 
-// One frame's back-face deflection: the largest downward displacement among the nodes on the
-// bottom of ply `last_ply` (reference y within `tolerance` of `y_bottom`) that belong to the plate,
-// the laminate's largest piece (fragment id) by reference area. A fragment that came off the back
-// face falls on its own and is not the plate's deflection.
+// One frame's back-face deflection: the largest downward displacement of the plate's back face,
+// the plate being the laminate's largest piece (fragment id) by reference area. Its back face is
+// the bottom of the last ply (ply_bottoms.size() - 1; nodes with reference y within `tolerance`
+// of ply_bottoms[ply]), and where the last ply's glass has left the plate (debonded pieces under
+// the impact) the bottom of the ply above it that the plate still has there, and so on up: a
+// fragment that came off the back face falls on its own and is not the plate's deflection, but
+// the interlayer it leaves bare is the plate's back face.
 struct BackFaceDeflection {
   double deflection = 0;  // m, >= 0 (downward)
   double x = 0;           // m, reference x of the node where it is reached
 };
-BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame, int last_ply, double y_bottom,
-                                           double tolerance);
+BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame,
+                                           std::span<const double> ply_bottoms, double tolerance);
 
 // Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
 // run.json with its scene when present). Throws InputError naming the file (and array or
