@@ -34,9 +34,15 @@ double reportFigure(const json& report, const std::string& key) {
     return numberAt(report, "/impact_summary/energy/interface_debonding");
   if (key == "interlayer_tearing")
     return numberAt(report, "/impact_summary/energy/interlayer_tearing");
-  if (key.starts_with(kMaxStretchPrefix))
-    return numberAt(report, "/impact_summary/max_stretch_per_ply/" +
-                                key.substr(std::string(kMaxStretchPrefix).size()) + "/max");
+  if (key.starts_with(kMaxStretchPrefix)) {
+    // By the object, not a pointer spelled from the ply's name (which may hold '/' or '~').
+    const std::string ply = key.substr(std::string(kMaxStretchPrefix).size());
+    const json::json_pointer per_ply("/impact_summary/max_stretch_per_ply");
+    if (!report.contains(per_ply) || !report.at(per_ply).is_object()) return kNaN;
+    const json& stretch = report.at(per_ply);
+    if (!stretch.contains(ply) || !stretch.at(ply).is_object()) return kNaN;
+    return numberAt(stretch.at(ply), "/max");
+  }
   if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
   if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
   // At the contact's peak from the step averages, else (older results) from the frames.

@@ -514,17 +514,25 @@ BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame,
   auto ofPlate = [&](std::size_t c) {
     return mesh.ply[c] >= 0 && mesh.ply[c] < plies && std::max(mesh.fragment[c], 0) == plate;
   };
-  // The reference x-spans the plate's cells cover below each ply (merged): a node of a ply's
-  // bottom inside one is covered by the plate's material underneath, not its back face.
+  // The reference x-spans of each ply's bottom face that the plate still has (its cells' edges
+  // on that face), merged below each ply: a node of a ply's bottom inside one is covered by the
+  // plate's material underneath, not its back face. Plies are indexed top to bottom, so a
+  // higher index lies below. A ply whose lower part spalled keeps no bottom edge there, and the
+  // ply above then shows through: the back face is never lost.
   std::vector<std::vector<std::pair<double, double>>> spans(static_cast<std::size_t>(plies));
   for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
     if (!ofPlate(c)) continue;
+    const double bottom = ply_bottoms[static_cast<std::size_t>(mesh.ply[c])];
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    int on_face = 0;
     for (auto node : mesh.triangles[c]) {
-      lo = std::min(lo, ref[static_cast<std::size_t>(node)][0]);
-      hi = std::max(hi, ref[static_cast<std::size_t>(node)][0]);
+      const auto& r = ref[static_cast<std::size_t>(node)];
+      if (std::abs(r[1] - bottom) > tolerance) continue;
+      ++on_face;
+      lo = std::min(lo, r[0]);
+      hi = std::max(hi, r[0]);
     }
-    spans[static_cast<std::size_t>(mesh.ply[c])].emplace_back(lo, hi);
+    if (on_face >= 2) spans[static_cast<std::size_t>(mesh.ply[c])].emplace_back(lo, hi);
   }
   std::vector<std::vector<std::pair<double, double>>> below(static_cast<std::size_t>(plies));
   for (int p = plies - 2; p >= 0; --p) {

@@ -128,5 +128,43 @@ TEST(PlateBackFaceDeflection, WhereTheGlassDebondedTheBareInterlayerIsTheBackFac
   EXPECT_DOUBLE_EQ(bare.x, 5 * kDx);
 }
 
+TEST(PlateBackFaceDeflection, WhereOnlyTheGlassesLowerCellsSpalledTheBackFaceIsNotLost) {
+  // Glass (ply 1) in two rows, 0 to kDy and kDy to 2 kDy, under an interlayer (ply 0, 2 kDy to
+  // 3 kDy); the lower row's columns 4 and 5 came off. The plate keeps glass above them but no
+  // bottom face there: the interlayer shows through (its bottom sags 2 mm), not nothing.
+  ResultsFrame f;
+  auto addPoint = [&](double x, double y, double dy) {
+    f.reference_points.push_back({x, y});
+    f.displacement.push_back({0.0, -dy});
+    return static_cast<std::int64_t>(f.reference_points.size() - 1);
+  };
+  std::vector<std::int64_t> y0, y1, y2, y3;
+  for (int i = 0; i <= kColumns; ++i) {
+    y0.push_back(addPoint(i * kDx, 0.0, 0.5e-3));
+    y1.push_back(addPoint(i * kDx, kDy, 1e-3));
+    y2.push_back(addPoint(i * kDx, 2 * kDy, 2e-3));
+    y3.push_back(addPoint(i * kDx, 3 * kDy, 0.0));
+  }
+  auto addRow = [&](const std::vector<std::int64_t>& lo, const std::vector<std::int64_t>& hi, int i,
+                    int fragment, int ply) {
+    f.mesh.triangles.push_back({lo[i], lo[i + 1], hi[i + 1]});
+    f.mesh.triangles.push_back({lo[i], hi[i + 1], hi[i]});
+    for (int k = 0; k < 2; ++k) {
+      f.mesh.fragment.push_back(fragment);
+      f.mesh.ply.push_back(ply);
+    }
+  };
+  for (int i = 0; i < kColumns; ++i) {
+    addRow(y2, y3, i, 0, 0);
+    addRow(y1, y2, i, 0, 1);
+    if (i < 4 || i >= 6) addRow(y0, y1, i, 0, 1);
+  }
+  f.mesh.points = f.reference_points;
+  const std::array<double, 2> plies{2 * kDy, 0.0};
+  const BackFaceDeflection d = plateBackFaceDeflection(f, plies, 1e-9);
+  EXPECT_DOUBLE_EQ(d.deflection, 2e-3);
+  EXPECT_DOUBLE_EQ(d.x, 5 * kDx);
+}
+
 }  // namespace
 }  // namespace fdem::postprocess
