@@ -658,6 +658,7 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
         EXPECT_EQ(m.joints.count(), 0u) << "the strip cracked before the notch";
       }
       for (std::size_t k : notch_facets) m.facet_strength[k] = 1e-12;
+      sim.facetStrengthsChanged();
       for (std::size_t j = 0; j < m.joints.count(); ++j) {
         if (!inNotch(m, j)) continue;
         EXPECT_EQ(m.joints.broken[j], 0) << "the strip cracked before the notch was cut";

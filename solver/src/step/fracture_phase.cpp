@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "fdem/solver/contact/detection.hpp"
@@ -53,10 +54,24 @@ FracturePhase::FracturePhase(const SolverModel& model) {
                                                                 model.nodes.count());
     in_contact_search_.assign(model.elements.count(), 0);
     for (std::int32_t e : model.contact_active) in_contact_search_[static_cast<std::size_t>(e)] = 1;
+    facetStrengthsChanged(model);
+    stressed_.assign(model.elements.count(), 1);
   }
 }
 
 FracturePhase::~FracturePhase() = default;
+
+void FracturePhase::facetStrengthsChanged(const SolverModel& model) {
+  least_strength_ = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < model.facets.count(); ++k) {
+    if (model.facet_material[k] < 0) continue;
+    const JointMaterial& jm =
+        model.joint_materials[static_cast<std::size_t>(model.facet_material[k])];
+    least_strength_ =
+        std::min(least_strength_,
+                 model.facet_strength[k] * std::min(jm.strength.tensile, jm.strength.cohesion));
+  }
+}
 
 std::size_t FracturePhase::memoryBytes() const {
   std::size_t b = splitter_ ? splitter_->memoryBytes() : 0;
@@ -65,7 +80,8 @@ std::size_t FracturePhase::memoryBytes() const {
   return b +
          (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
              sizeof(std::int32_t) +
-         tractions_.capacity() * sizeof(double) + in_contact_search_.capacity();
+         tractions_.capacity() * sizeof(double) + in_contact_search_.capacity() +
+         stressed_.capacity();
 }
 FracturePhase::FracturePhase(FracturePhase&&) noexcept = default;
 
@@ -96,6 +112,18 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   const double* stress = model.elements.stress.data();
   const std::int32_t* material = model.facet_material.data();
   const std::int32_t* joint = model.facet_joint.data();
+  // An element whose stress norm is under the least strength of any facet (with a margin over
+  // the facets' own prefilter below): the average of two such elements' stresses is under it
+  // too (the norm is convex), so a facet between two of them is one the prefilter would leave.
+  // Testing the elements first reads each stress once instead of twice per facet.
+  const auto element_count = static_cast<std::ptrdiff_t>(model.elements.count());
+  const double least_squared = (1.0 - 1e-6) * least_strength_ * least_strength_;
+  std::uint8_t* stressed = stressed_.data();
+#pragma omp parallel for schedule(static) if (model.elements.count() >= kParallelThreshold)
+  for (std::ptrdiff_t e = 0; e < element_count; ++e) {
+    const double* s = &stress[4 * e];
+    stressed[e] = s[0] * s[0] + s[1] * s[1] + 2.0 * s[2] * s[2] >= least_squared ? 1 : 0;
+  }
 #pragma omp parallel for schedule(static) if (facets.count() >= kParallelThreshold)
   for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
     std::vector<std::int32_t>& list = block_facets_[static_cast<std::size_t>(b)];
@@ -107,6 +135,7 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
       if (material[k] < 0 || joint[k] >= 0) continue;
       const auto a = static_cast<std::size_t>(facets.element_a[k]);
       const auto c = static_cast<std::size_t>(facets.element_b[k]);
+      if (!stressed[a] && !stressed[c]) continue;
       const double* sa = &stress[4 * a];
       const double* sb = &stress[4 * c];
       const double sxx = 0.5 * (sa[0] + sb[0]), syy = 0.5 * (sa[1] + sb[1]);

@@ -71,6 +71,8 @@ class Simulation {
   std::size_t couples() const { return contact_.couples(); }
   std::int64_t detections() const { return contact_.detections(); }
   std::size_t brokenJoints() const { return fracture_.brokenJoints(); }
+  // After changing model().facet_strength (the activation reads it once, at the start).
+  void facetStrengthsChanged() { fracture_.facetStrengthsChanged(model_); }
   // Bytes held by the model's and the loop's arrays (capacities), for the memory-per-element
   // figure: in all, and by part (nodes, elements, incidence, contact couples, contact detection,
   // contact other, facets, joints, fracture phase, integrator), in that order.

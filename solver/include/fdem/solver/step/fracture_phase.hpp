@@ -51,6 +51,9 @@ class FracturePhase {
   std::span<const std::uint8_t> inContactSearch() const { return in_contact_search_; }
 
   std::size_t brokenJoints() const { return broken_joints_; }
+  // The facets' strengths (model.facet_strength) are read once; after changing them (a test's
+  // notch) call this.
+  void facetStrengthsChanged(const SolverModel& model);
   // Bytes held by the splitter and the activation scratch (capacities).
   std::size_t memoryBytes() const;
 
@@ -68,6 +71,11 @@ class FracturePhase {
   std::vector<double> tractions_;
   std::vector<std::int32_t> new_node_source_, touched_;
   std::vector<std::uint8_t> in_contact_search_;  // per element, on demand
+  // The least strength any facet needs a stress norm of to open (min over the facets of their
+  // min(f_t, c)), and per element whether its own stress reaches it: a facet between two
+  // elements that do not is left without reading their stresses (activate()).
+  double least_strength_ = 0.0;
+  std::vector<std::uint8_t> stressed_;
   std::vector<std::int32_t> split_vertices_, joined_search_, released_pairs_;
 };
 
