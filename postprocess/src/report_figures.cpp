@@ -2,6 +2,7 @@
 #include "report_figures.hpp"
 
 #include <limits>
+#include <optional>
 
 namespace fdem::postprocess {
 namespace {
@@ -9,6 +10,28 @@ namespace {
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The number a ply's entry of a per-ply object holds (`field` of it when the entry is an
+// object), looked up by the object rather than by a pointer spelled from the ply's name, which
+// may hold '/' or '~'; NaN when any part is missing.
+double perPly(const json& report, const char* object, const std::string& ply,
+              const char* field = nullptr) {
+  const json::json_pointer at(object);
+  if (!report.contains(at) || !report.at(at).is_object()) return kNaN;
+  const json& per_ply = report.at(at);
+  if (!per_ply.contains(ply)) return kNaN;
+  const json& entry = per_ply.at(ply);
+  if (field == nullptr) return entry.is_number() ? entry.get<double>() : kNaN;
+  return entry.is_object() && entry.contains(field) && entry.at(field).is_number()
+             ? entry.at(field).get<double>()
+             : kNaN;
+}
+
+// The ply a per-ply key names after its prefix, when it has that prefix.
+std::optional<std::string> plyOf(const std::string& key, const char* prefix) {
+  if (!key.starts_with(prefix)) return std::nullopt;
+  return key.substr(std::string(prefix).size());
+}
 
 }  // namespace
 
@@ -34,15 +57,8 @@ double reportFigure(const json& report, const std::string& key) {
     return numberAt(report, "/impact_summary/energy/interface_debonding");
   if (key == "interlayer_tearing")
     return numberAt(report, "/impact_summary/energy/interlayer_tearing");
-  if (key.starts_with(kMaxStretchPrefix)) {
-    // By the object, not a pointer spelled from the ply's name (which may hold '/' or '~').
-    const std::string ply = key.substr(std::string(kMaxStretchPrefix).size());
-    const json::json_pointer per_ply("/impact_summary/max_stretch_per_ply");
-    if (!report.contains(per_ply) || !report.at(per_ply).is_object()) return kNaN;
-    const json& stretch = report.at(per_ply);
-    if (!stretch.contains(ply) || !stretch.at(ply).is_object()) return kNaN;
-    return numberAt(stretch.at(ply), "/max");
-  }
+  if (const auto ply = plyOf(key, kMaxStretchPrefix))
+    return perPly(report, "/impact_summary/max_stretch_per_ply", *ply, "max");
   if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
   if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
   // At the contact's peak from the step averages, else (older results) from the frames.
@@ -57,14 +73,8 @@ double reportFigure(const json& report, const std::string& key) {
   if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
   if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
   if (key == "cone_angle") return numberAt(report, "/cone/mean_angle_deg");
-  if (key.starts_with(kFractureEnergyPrefix)) {
-    const std::string ply = key.substr(std::string(kFractureEnergyPrefix).size());
-    const json::json_pointer per_ply("/impact_summary/energy/glass_fracture_per_ply");
-    if (!report.contains(per_ply) || !report.at(per_ply).is_object()) return kNaN;
-    const json& energies = report.at(per_ply);
-    return energies.contains(ply) && energies.at(ply).is_number() ? energies.at(ply).get<double>()
-                                                                  : kNaN;
-  }
+  if (const auto ply = plyOf(key, kFractureEnergyPrefix))
+    return perPly(report, "/impact_summary/energy/glass_fracture_per_ply", *ply);
   const json::json_pointer plies("/cracks/crack_length_per_ply");
   if (!report.contains(plies) || !report.at(plies).is_object()) return kNaN;
   if (key == "crack_length") {
@@ -73,12 +83,8 @@ double reportFigure(const json& report, const std::string& key) {
       if (length.is_number()) total += length.get<double>();
     return total;
   }
-  if (key.starts_with(kCrackLengthPrefix)) {
-    const std::string ply = key.substr(std::string(kCrackLengthPrefix).size());
-    const json& per_ply = report.at(plies);
-    return per_ply.contains(ply) && per_ply.at(ply).is_number() ? per_ply.at(ply).get<double>()
-                                                                : kNaN;
-  }
+  if (const auto ply = plyOf(key, kCrackLengthPrefix))
+    return perPly(report, "/cracks/crack_length_per_ply", *ply);
   return kNaN;
 }
 

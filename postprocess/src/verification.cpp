@@ -107,19 +107,22 @@ const std::vector<VerificationFigure>& verificationFigures() {
   return figures;
 }
 
+std::vector<VerificationFigure> verificationFigures(const std::vector<std::string>& plies) {
+  std::vector<VerificationFigure> all = verificationFigures();
+  for (const auto& ply : plies)
+    all.push_back({kCrackLengthPrefix + ply, "crack length, " + ply, "m", dim::kLength});
+  for (const auto& ply : plies)
+    all.push_back({kFractureEnergyPrefix + ply, "glass fracture energy, " + ply, "J/m",
+                   dim::kEnergy / dim::kLength});
+  for (const auto& ply : plies)
+    all.push_back({kMaxStretchPrefix + ply, "largest principal stretch, " + ply, "", dim::kNone});
+  return all;
+}
+
 std::optional<VerificationFigure> findVerificationFigure(const std::string& key,
                                                          const std::vector<std::string>& plies) {
-  for (const auto& f : verificationFigures())
+  for (auto& f : verificationFigures(plies))
     if (f.key == key) return f;
-  for (const auto& ply : plies) {
-    if (key == kCrackLengthPrefix + ply)
-      return VerificationFigure{key, "crack length, " + ply, "m", dim::kLength};
-    if (key == kFractureEnergyPrefix + ply)
-      return VerificationFigure{key, "glass fracture energy, " + ply, "J/m",
-                                dim::kEnergy / dim::kLength};
-    if (key == kMaxStretchPrefix + ply)
-      return VerificationFigure{key, "largest principal stretch, " + ply, "", dim::kNone};
-  }
   return std::nullopt;
 }
 

@@ -560,15 +560,11 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
       model.laws[k].prony.eta = eta;
     }
   }
-  el.history_stride = model.history_terms > 0 ? pronyHistoryStride(model.history_terms) : 0;
   // A history slot for each viscoelastic element only: the glass of a laminate keeps none.
-  el.history_slot.assign(ne, -1);
-  std::int32_t slots = 0;
-  for (std::size_t e = 0; e < ne; ++e)
-    if (model.laws[static_cast<std::size_t>(el.material[e])].kind == LawKind::Viscoelastic)
-      el.history_slot[e] = slots++;
-  el.history.assign(static_cast<std::size_t>(el.history_stride) * static_cast<std::size_t>(slots),
-                    0.0);
+  el.assignHistory(
+      model.history_terms > 0 ? pronyHistoryStride(model.history_terms) : 0, [&](std::size_t e) {
+        return model.laws[static_cast<std::size_t>(el.material[e])].kind == LawKind::Viscoelastic;
+      });
   model.incidence = buildNodeIncidence(nn, el.nodes, 3);
   model.element_tags = mesh.cell_tags;
   model.node_tags = mesh.node_tags;

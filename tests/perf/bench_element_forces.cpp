@@ -69,8 +69,8 @@ Problem structured(std::size_t elements, LawKind kind) {
   law.neo_hookean = {2.0e10, 3.0e10, 10.0};
   law.prony = {2e9, 0.69e6, {999.31e6, 1e6}, {12.6, 1000.0}, 10.0};
   p.laws = {law};
-  el.history_stride = kind == LawKind::Viscoelastic ? pronyHistoryStride(2) : 0;
-  el.history.assign(static_cast<std::size_t>(el.history_stride) * ne, 0.0);
+  el.assignHistory(kind == LawKind::Viscoelastic ? pronyHistoryStride(2) : 0,
+                   [](std::size_t) { return true; });
   p.inc = buildNodeIncidence(nn, el.nodes, 3);
   return p;
 }

@@ -187,8 +187,7 @@ OneElement oneElement(const std::vector<double>& x0, int history_stride) {
   o.el.stress.assign(4, 0.0);
   o.el.strain_energy.assign(1, 0.0);
   o.el.nodal_force.assign(6, 0.0);
-  o.el.history_stride = history_stride;
-  o.el.history.assign(static_cast<std::size_t>(history_stride), 0.0);
+  o.el.assignHistory(history_stride, [](std::size_t) { return true; });
   o.inc = buildNodeIncidence(3, o.el.nodes, 3);
   return o;
 }

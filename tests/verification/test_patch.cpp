@@ -94,8 +94,7 @@ Model buildModel(const Mesh& m, std::vector<std::int32_t> material, int history_
   el.stress.assign(4 * ne, 0.0);
   el.strain_energy.assign(ne, 0.0);
   el.nodal_force.assign(6 * ne, 0.0);
-  el.history_stride = history_stride;
-  el.history.assign(static_cast<std::size_t>(history_stride) * ne, 0.0);
+  el.assignHistory(history_stride, [](std::size_t) { return true; });
   mod.inc = buildNodeIncidence(m.X.size() / 2, el.nodes, 3);
   return mod;
 }

@@ -809,10 +809,7 @@ bool safeStudyName(const std::string& name) {
 
 std::vector<std::string> figureNames(const std::vector<std::string>& plies) {
   std::vector<std::string> names;
-  for (const auto& f : postprocess::verificationFigures()) names.push_back(f.key);
-  for (const auto& p : plies) names.push_back("crack_length_" + p);
-  for (const auto& p : plies) names.push_back("fracture_energy_" + p);
-  for (const auto& p : plies) names.push_back("max_stretch_" + p);
+  for (const auto& f : postprocess::verificationFigures(plies)) names.push_back(f.key);
   return names;
 }
 

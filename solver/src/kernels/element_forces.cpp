@@ -28,14 +28,9 @@ void checkInputs(const ElementForceParams& p, std::span<const double> x, std::sp
   requireSize(el.stress.size(), 4 * n, "elements.stress");
   requireSize(el.strain_energy.size(), n, "elements.strain_energy");
   requireSize(el.nodal_force.size(), 6 * n, "elements.nodal_force");
-  if (el.history_slot.empty()) {
-    requireSize(el.history.size(), static_cast<std::size_t>(el.history_stride) * n,
-                "elements.history");
-  } else {
-    // The slots themselves are the model's (buildSolverModel gives each viscoelastic element
-    // one): checking them here would read every element on every step.
-    requireSize(el.history_slot.size(), n, "elements.history_slot");
-  }
+  // The slots themselves come from ElementState::assignHistory: checking each here would read
+  // every element on every step.
+  requireSize(el.history_slot.size(), n, "elements.history_slot");
   if (v.size() != x.size())
     throw std::invalid_argument("computeElementForces: x and v differ in size");
   for (const MaterialLaw& law : p.materials) {
@@ -90,8 +85,7 @@ ElementForceReport computeElementForces(const ElementForceParams& p, std::span<c
   double* force = elements.nodal_force.data();
   double* history = elements.history.data();
   const auto hstride = static_cast<std::size_t>(elements.history_stride);
-  const std::int32_t* history_slot =
-      elements.history_slot.empty() ? nullptr : elements.history_slot.data();
+  const std::int32_t* history_slot = elements.history_slot.data();
   const double depth = p.depth;
   const double dt = p.dt;
   const PlaneKind plane = p.plane;
@@ -156,8 +150,7 @@ ElementForceReport computeElementForces(const ElementForceParams& p, std::span<c
       s = neoHookeanStress(F, D, law.neo_hookean, plane);
       w = neoHookeanEnergyDensity(F, law.neo_hookean, plane);
     } else {
-      const std::size_t slot =
-          history_slot ? static_cast<std::size_t>(history_slot[e]) : static_cast<std::size_t>(e);
+      const auto slot = static_cast<std::size_t>(history_slot[e]);
       s = viscoelasticStress(F, D, dt, law.prony,
                              std::span<double>(history + hstride * slot, hstride));
       // The relaxed (G_inf, K) energy: a lower bound of what is stored, since the energy held in

@@ -23,9 +23,12 @@ struct VerificationFigure {
   Dimension dimension;
 };
 
-// The figures with fixed keys; `crack_length_<ply>` (one per ply of the scene) comes on top.
+// The figures with fixed keys; `crack_length_<ply>`, `fracture_energy_<ply>` and
+// `max_stretch_<ply>` (one each per ply of the scene) come on top.
 const std::vector<VerificationFigure>& verificationFigures();
-// The figure of a key, with crack_length_<ply> for the given plies; nothing when unknown.
+// Every figure for the given plies: the fixed ones, then the per-ply ones.
+std::vector<VerificationFigure> verificationFigures(const std::vector<std::string>& plies);
+// The figure of a key for the given plies; nothing when unknown.
 std::optional<VerificationFigure> findVerificationFigure(const std::string& key,
                                                          const std::vector<std::string>& plies);
 

@@ -38,19 +38,28 @@ struct ElementState {
   std::vector<double> strain_energy;   // J (J/m in 2D), hyperelastic energy stored at t [n]
   std::vector<double> nodal_force;     // N, force on each of the 3 nodes, x and y [6 * n]
   // Material history (viscoelastic internal variables): `history_stride` values per slot,
-  // default 0 (undeformed, relaxed). With history_slot each element's slot (-1: its law keeps
-  // none, so a glass element costs no history); without it, element e's is slot e.
+  // default 0 (undeformed, relaxed), and each element's slot (-1: its law keeps none, so a glass
+  // element costs no history). Set both with assignHistory.
   int history_stride = 0;
   std::vector<double> history;             // [history_stride * slots]
-  std::vector<std::int32_t> history_slot;  // [n] or empty
+  std::vector<std::int32_t> history_slot;  // [n]
 
   std::size_t count() const { return area0.size(); }
+  // A zero history of `stride` values for each element e with keeps(e), none for the others.
+  template <class Keeps>
+  void assignHistory(int stride, Keeps&& keeps) {
+    history_stride = stride;
+    history_slot.assign(count(), -1);
+    std::int32_t slots = 0;
+    for (std::size_t e = 0; e < count(); ++e)
+      if (stride > 0 && keeps(e)) history_slot[e] = slots++;
+    history.assign(static_cast<std::size_t>(stride) * static_cast<std::size_t>(slots), 0.0);
+  }
   // The history of element e (history_stride values; empty when it has none).
   std::span<const double> historyOf(std::size_t e) const {
-    const std::int64_t slot = history_slot.empty() ? static_cast<std::int64_t>(e) : history_slot[e];
-    if (slot < 0 || history_stride == 0) return {};
+    if (history_slot[e] < 0) return {};
     const auto stride = static_cast<std::size_t>(history_stride);
-    return {history.data() + stride * static_cast<std::size_t>(slot), stride};
+    return {history.data() + stride * static_cast<std::size_t>(history_slot[e]), stride};
   }
 };
 
