@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "fdem/common/error.hpp"
@@ -183,7 +184,7 @@ class Reader {
     fillNodes(cells, mesh);
     fillCells(cells, mesh);
     fillNodeSets(mesh);
-    return mesh;
+    return alongMortonCurve(mesh, true);
   }
 
  private:
@@ -470,6 +471,80 @@ int MeshModel::plyIndex(std::string_view name) const {
 int MeshModel::bodyIndex(std::string_view name) const {
   auto it = std::find(body_names.begin(), body_names.end(), name);
   return it == body_names.end() ? -1 : static_cast<int>(it - body_names.begin());
+}
+
+std::vector<std::int32_t> numberNodesByFirstUse(std::span<std::int32_t> cell_nodes,
+                                                std::size_t node_count) {
+  std::vector<std::int32_t> new_id(node_count, -1);
+  std::int32_t next = 0;
+  for (std::int32_t& n : cell_nodes) {
+    std::int32_t& id = new_id[static_cast<std::size_t>(n)];
+    if (id < 0) id = next++;
+    n = id;
+  }
+  for (std::int32_t& id : new_id)
+    if (id < 0) id = next++;
+  return new_id;
+}
+
+MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use) {
+  const std::size_t nc = mesh.cellCount();
+  const auto dim = static_cast<std::size_t>(mesh.dimension);
+  const auto npc = static_cast<std::size_t>(mesh.nodes_per_cell);
+  if ((dim != 2 && dim != 3) || mesh.cell_nodes.size() != npc * nc ||
+      mesh.x.size() != dim * mesh.nodeCount())
+    throw std::invalid_argument("alongMortonCurve: the mesh's arrays do not fit its dimension");
+  std::array<double, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  std::vector<double> centre(dim * nc, 0.0);
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (std::size_t d = 0; d < dim; ++d) {
+      double sum = 0.0;
+      for (std::size_t k = 0; k < npc; ++k)
+        sum += mesh.x[dim * static_cast<std::size_t>(mesh.cell_nodes[npc * c + k]) + d];
+      centre[dim * c + d] = sum / static_cast<double>(npc);
+      lo[d] = std::min(lo[d], centre[dim * c + d]);
+      hi[d] = std::max(hi[d], centre[dim * c + d]);
+    }
+  }
+  // 21 bits per coordinate, interleaved (x in bit 0, y in bit 1, z in bit 2 of each group).
+  double extent = std::numeric_limits<double>::min();
+  for (std::size_t d = 0; d < dim; ++d) extent = std::max(extent, hi[d] - lo[d]);
+  const double scale = static_cast<double>((1 << 21) - 1) / extent;
+  std::vector<std::pair<std::uint64_t, std::size_t>> key(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    std::uint64_t code = 0;
+    for (std::size_t d = 0; d < dim; ++d) {
+      const auto q = static_cast<std::uint64_t>((centre[dim * c + d] - lo[d]) * scale);
+      for (std::size_t bit = 0; bit < 21; ++bit) code |= ((q >> bit) & 1U) << (dim * bit + d);
+    }
+    key[c] = {code, c};
+  }
+  std::sort(key.begin(), key.end());
+  MeshModel sorted = mesh;
+  for (std::size_t k = 0; k < nc; ++k) {
+    const std::size_t c = key[k].second;
+    for (std::size_t j = 0; j < npc; ++j)
+      sorted.cell_nodes[npc * k + j] = mesh.cell_nodes[npc * c + j];
+    sorted.cell_tags[k] = mesh.cell_tags[c];
+    sorted.cell_ply[k] = mesh.cell_ply[c];
+    sorted.cell_body[k] = mesh.cell_body[c];
+    sorted.cell_fracture[k] = mesh.cell_fracture[c];
+  }
+  if (!nodes_by_first_use) return sorted;
+  const std::size_t nn = mesh.nodeCount();
+  const std::vector<std::int32_t> new_id = numberNodesByFirstUse(sorted.cell_nodes, nn);
+  for (std::size_t n = 0; n < nn; ++n) {
+    const auto to = static_cast<std::size_t>(new_id[n]);
+    sorted.node_tags[to] = mesh.node_tags[n];
+    for (std::size_t d = 0; d < dim; ++d) sorted.x[dim * to + d] = mesh.x[dim * n + d];
+  }
+  for (auto& [name, set] : sorted.node_sets) {
+    for (std::int32_t& n : set) n = new_id[static_cast<std::size_t>(n)];
+    std::sort(set.begin(), set.end());
+  }
+  return sorted;
 }
 
 MeshModel readMesh(const std::filesystem::path& msh) {

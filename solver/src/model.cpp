@@ -100,72 +100,14 @@ void fixDofs(NodeState& nodes, const std::vector<std::int32_t>& set, const NodeC
   }
 }
 
-// The mesh with its cells sorted along a Morton (Z-order) curve of their centroids: neighbours in
-// space become neighbours in memory, which the split model (three times the nodes, gathered by
-// elements and joints) needs to stay cache-friendly. Nodes are renumbered after splitting.
-MeshModel cellsAlongMortonCurve(const MeshModel& mesh) {
-  const std::size_t nc = mesh.cellCount();
-  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  double hi[2] = {-lo[0], -lo[1]};
-  std::vector<double> centre(2 * nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    for (int d = 0; d < 2; ++d) {
-      double sum = 0.0;
-      for (int k = 0; k < 3; ++k)
-        sum += mesh.x[2 * static_cast<std::size_t>(
-                              mesh.cell_nodes[3 * c + static_cast<std::size_t>(k)]) +
-                      static_cast<std::size_t>(d)];
-      centre[2 * c + static_cast<std::size_t>(d)] = sum / 3.0;
-      lo[d] = std::min(lo[d], sum / 3.0);
-      hi[d] = std::max(hi[d], sum / 3.0);
-    }
-  }
-  auto spread = [](std::uint64_t v) {  // the low 21 bits onto the even bits
-    v &= 0x1fffff;
-    v = (v | (v << 16)) & 0x0000ffff0000ffffULL;
-    v = (v | (v << 8)) & 0x00ff00ff00ff00ffULL;
-    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0fULL;
-    v = (v | (v << 2)) & 0x3333333333333333ULL;
-    v = (v | (v << 1)) & 0x5555555555555555ULL;
-    return v;
-  };
-  const double scale = static_cast<double>((1 << 21) - 1) /
-                       std::max({hi[0] - lo[0], hi[1] - lo[1], std::numeric_limits<double>::min()});
-  std::vector<std::pair<std::uint64_t, std::size_t>> key(nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    const auto ix = static_cast<std::uint64_t>((centre[2 * c] - lo[0]) * scale);
-    const auto iy = static_cast<std::uint64_t>((centre[2 * c + 1] - lo[1]) * scale);
-    key[c] = {spread(ix) | (spread(iy) << 1), c};
-  }
-  std::sort(key.begin(), key.end());
-  MeshModel sorted = mesh;
-  for (std::size_t k = 0; k < nc; ++k) {
-    const std::size_t c = key[k].second;
-    for (int j = 0; j < 3; ++j)
-      sorted.cell_nodes[3 * k + static_cast<std::size_t>(j)] =
-          mesh.cell_nodes[3 * c + static_cast<std::size_t>(j)];
-    sorted.cell_tags[k] = mesh.cell_tags[c];
-    sorted.cell_ply[k] = mesh.cell_ply[c];
-    sorted.cell_body[k] = mesh.cell_body[c];
-    sorted.cell_fracture[k] = mesh.cell_fracture[c];
-  }
-  return sorted;
-}
-
 // Renumbers the split nodes by first use in cell order (the cells' own copies then sit together),
 // and orders the joints by their first cell.
 void renumberForLocality(SplitTopology& t) {
   const std::size_t nn = t.original_node.size();
-  std::vector<std::int32_t> new_id(nn, -1);
-  std::int32_t next = 0;
-  for (std::int32_t& n : t.cell_nodes) {
-    std::int32_t& id = new_id[static_cast<std::size_t>(n)];
-    if (id < 0) id = next++;
-    n = id;
-  }
+  const std::vector<std::int32_t> new_id = numberNodesByFirstUse(t.cell_nodes, nn);
   std::vector<std::int32_t> original(nn);
   for (std::size_t n = 0; n < nn; ++n)
-    if (new_id[n] >= 0) original[static_cast<std::size_t>(new_id[n])] = t.original_node[n];
+    original[static_cast<std::size_t>(new_id[n])] = t.original_node[n];
   t.original_node = std::move(original);
   for (std::int32_t& n : t.joint_nodes) n = new_id[static_cast<std::size_t>(n)];
   const std::size_t nj = t.joint_cells.size() / 2;
@@ -196,14 +138,14 @@ std::uint64_t mixBits(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// The uniform variate of one facet, a function of the seed and the facet's two mesh vertices
-// only: a facet keeps its strength whichever facets around it may crack, so a fracture zone's
-// radius does not reshuffle the strengths inside it.
-double facetUnitVariate(std::uint64_t seed, std::int32_t v0, std::int32_t v1) {
-  const auto lo = static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(v0, v1)));
-  const auto hi = static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::max(v0, v1)));
-  const std::uint64_t z = mixBits(mixBits(seed + 0x9e3779b97f4a7c15ULL) ^ (hi << 32 | lo));
-  return (static_cast<double>(z >> 11) + 0.5) * 0x1.0p-53;
+// The uniform variate of one facet, a function of the seed and the gmsh tags of the facet's two
+// mesh vertices only: a facet keeps its strength whichever facets around it may crack (a fracture
+// zone's radius does not reshuffle the strengths inside it) and however its nodes are numbered
+// (readMesh orders them for locality: alongMortonCurve).
+double facetUnitVariate(std::uint64_t seed, std::uint64_t tag0, std::uint64_t tag1) {
+  const std::uint64_t lo = std::min(tag0, tag1), hi = std::max(tag0, tag1);
+  const std::uint64_t z = mixBits(mixBits(seed + 0x9e3779b97f4a7c15ULL) ^ hi) ^ lo;
+  return (static_cast<double>(mixBits(z) >> 11) + 0.5) * 0x1.0p-53;
 }
 
 // The joint material of an edge between materials a and b: the material's own fracture law, or
@@ -314,6 +256,7 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
   for (std::size_t e = 0; e < ne; ++e)
     model.element_mass[e] = model.laws[el.material[e]].density * el.area0[e] * model.depth;
   model.facets = buildFacets<TriangleTraits>(model.nodes.count(), el.nodes);
+  model.vertex_fans = buildNodeIncidence(model.nodes.count(), el.nodes, TriangleTraits::kNodes);
   const FacetTopology& facets = model.facets;
   const std::size_t nf = facets.count();
   model.facet_material.assign(nf, -1);
@@ -347,7 +290,7 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
     model.joint_materials.push_back(jm);
   }
-  // Weibull strengths: per facet from the material's seed and the facet's vertices.
+  // Weibull strengths: per facet from the material's seed and its vertices' gmsh tags.
   for (std::size_t k = 0; k < nf; ++k) {
     if (model.facet_material[k] < 0) continue;
     const auto m = static_cast<std::size_t>(model.facet_material[k]);
@@ -362,7 +305,9 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     const double* p1 = &model.nodes.x0[2 * static_cast<std::size_t>(v1)];
     const double length = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
     const double ratio = f->weibull_reference_length ? length / *f->weibull_reference_length : 1.0;
-    const double u = facetUnitVariate(static_cast<std::uint64_t>(f->weibull_seed), v0, v1);
+    const double u = facetUnitVariate(static_cast<std::uint64_t>(f->weibull_seed),
+                                      model.nodeTag(static_cast<std::size_t>(v0)),
+                                      model.nodeTag(static_cast<std::size_t>(v1)));
     model.facet_strength[k] = strengthFactor(u, jm.weibull_modulus, ratio);
   }
   // One release slot per facet that may open.
@@ -411,8 +356,9 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
       cell_fracture[c] = known_ply && scene.cellMayFracture(input.cell_ply[c], centroid) ? 1 : 0;
     }
   }
-  // With pre-inserted joints the cells are reordered for locality (see cellsAlongMortonCurve);
-  // on demand the mesh stays as it is, so that below the strength the run is the elastic one.
+  // With pre-inserted joints the cells are reordered again for locality: readMesh's order is lost
+  // to the split (alongMortonCurve; the split nodes are renumbered below). Without joints, or on
+  // demand, the mesh stays as it is, so that below the strength the run is the elastic one.
   const bool any_zone =
       scene.solver.fracture &&
       std::any_of(cell_fracture.begin(), cell_fracture.end(), [](auto f) { return f; });
@@ -420,7 +366,7 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
       any_zone && scene.solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
   const bool fractures = any_zone && !on_demand;
   MeshModel sorted;
-  if (fractures) sorted = cellsAlongMortonCurve(input);
+  if (fractures) sorted = alongMortonCurve(input, false);
   const MeshModel& mesh = fractures ? sorted : input;
   if (mesh.dimension != 2 || scene.geometry.dimension != SpatialDimension::Two)
     throw InputError(

@@ -163,14 +163,14 @@ std::vector<std::pair<std::string, std::size_t>> Simulation::memoryParts() const
                             bytesOf(n.mass) + bytesOf(n.fixed) + bytesOf(n.fixed_velocity) +
                             bytesOf(n.body) + bytesOf(model_.node_tags) +
                             bytesOf(model_.mesh_node) + bytesOf(model_.impactor_nodes);
-  const std::size_t elements = bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) +
-                               bytesOf(e.ply) + bytesOf(e.inv_ref) + bytesOf(e.area0) +
-                               bytesOf(e.stress) + bytesOf(e.strain_energy) +
-                               bytesOf(e.nodal_force) + bytesOf(e.history) + bytesOf(e.history_slot) +
-                               bytesOf(model_.element_tags) + bytesOf(model_.element_mass) +
-                               bytesOf(model_.contact_active) + bytesOf(model_.contact_group) +
-                               bytesOf(model_.contact_penalty) + bytesOf(model_.self_contact) +
-                               bytesOf(model_.released_offsets) + bytesOf(model_.released_partners);
+  const std::size_t elements =
+      bytesOf(e.nodes) + bytesOf(e.material) + bytesOf(e.body) + bytesOf(e.ply) +
+      bytesOf(e.inv_ref) + bytesOf(e.area0) + bytesOf(e.stress) + bytesOf(e.strain_energy) +
+      bytesOf(e.nodal_force) + bytesOf(e.history) + bytesOf(e.history_slot) +
+      bytesOf(model_.element_tags) + bytesOf(model_.element_mass) + bytesOf(model_.contact_active) +
+      bytesOf(model_.contact_group) + bytesOf(model_.contact_penalty) +
+      bytesOf(model_.self_contact) + bytesOf(model_.released_offsets) +
+      bytesOf(model_.released_partners);
   const std::size_t incidence =
       bytesOf(model_.incidence.offsets) + bytesOf(model_.incidence.entries) +
       bytesOf(model_.joint_incidence.offsets) + bytesOf(model_.joint_incidence.entries);
@@ -185,7 +185,8 @@ std::vector<std::pair<std::string, std::size_t>> Simulation::memoryParts() const
   const std::size_t facets = bytesOf(f.element_a) + bytesOf(f.element_b) + bytesOf(f.local_a) +
                              bytesOf(f.local_b) + bytesOf(f.of_element) +
                              bytesOf(model_.facet_material) + bytesOf(model_.facet_strength) +
-                             bytesOf(model_.facet_joint);
+                             bytesOf(model_.facet_joint) + bytesOf(model_.vertex_fans.offsets) +
+                             bytesOf(model_.vertex_fans.entries);
   const ContactPhase::Memory contact = contact_.memory();
   return {{"nodes", nodes},
           {"elements", elements},

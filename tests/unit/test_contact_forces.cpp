@@ -610,25 +610,77 @@ TEST(ContactForces, NoFrictionCoefficientNoTangentialForce) {
   EXPECT_EQ(sumAbs(c.history[0].slip, 6), 0.0);
 }
 
+// The copying remap the in-place one replaces: the reference for the tests below.
+std::vector<CoupleHistory> remappedCopy(const std::vector<Couple>& old_couples,
+                                        const std::vector<CoupleHistory>& old_history,
+                                        const std::vector<Couple>& new_couples) {
+  std::vector<CoupleHistory> out(new_couples.size());
+  for (std::size_t n = 0; n < new_couples.size(); ++n) {
+    const auto it = std::lower_bound(old_couples.begin(), old_couples.end(), new_couples[n]);
+    if (it != old_couples.end() && *it == new_couples[n])
+      out[n] = old_history[static_cast<std::size_t>(it - old_couples.begin())];
+  }
+  return out;
+}
+
+void expectSameHistories(const std::vector<CoupleHistory>& a, const std::vector<CoupleHistory>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(a[c].slip[k], b[c].slip[k]) << "couple " << c;
+    EXPECT_EQ(a[c].apart_until, b[c].apart_until) << "couple " << c;
+  }
+}
+
 TEST(ContactForces, RemapKeepsSlipOfSurvivingCouples) {
   const std::vector<Couple> old_couples{{0, 1}, {0, 4}, {2, 3}, {5, 9}};
   std::vector<CoupleHistory> old_history(4);
   for (int c = 0; c < 4; ++c)
     for (int k = 0; k < 6; ++k) old_history[c].slip[k] = 10.0 * c + k + 1;
   const std::vector<Couple> new_couples{{0, 2}, {0, 4}, {1, 7}, {5, 9}, {6, 8}};
-  std::vector<CoupleHistory> new_history(2);  // stale content and size are replaced
-  new_history[0].slip[0] = 42.0;
-  remapHistory(old_couples, old_history, new_couples, new_history);
-  ASSERT_EQ(new_history.size(), new_couples.size());
+  std::vector<Couple> couples = old_couples;
+  std::vector<CoupleHistory> history = old_history;
+  remapHistory(couples, history, new_couples);
+  ASSERT_EQ(history.size(), new_couples.size());
   for (int k = 0; k < 6; ++k) {
-    EXPECT_EQ(new_history[0].slip[k], 0.0);
-    EXPECT_EQ(new_history[1].slip[k], old_history[1].slip[k]);
-    EXPECT_EQ(new_history[2].slip[k], 0.0);
-    EXPECT_EQ(new_history[3].slip[k], old_history[3].slip[k]);
-    EXPECT_EQ(new_history[4].slip[k], 0.0);
+    EXPECT_EQ(history[0].slip[k], 0.0);
+    EXPECT_EQ(history[1].slip[k], old_history[1].slip[k]);
+    EXPECT_EQ(history[2].slip[k], 0.0);
+    EXPECT_EQ(history[3].slip[k], old_history[3].slip[k]);
+    EXPECT_EQ(history[4].slip[k], 0.0);
   }
-  remapHistory(old_couples, old_history, {}, new_history);
-  EXPECT_TRUE(new_history.empty());
+  couples = old_couples;
+  history = old_history;
+  remapHistory(couples, history, {});
+  EXPECT_TRUE(history.empty());
+  std::vector<Couple> mismatched = old_couples;
+  std::vector<CoupleHistory> short_history(3);
+  EXPECT_THROW(remapHistory(mismatched, short_history, new_couples), std::invalid_argument);
+}
+
+// In place, the survivors move both down (couples dropped before them) and up (couples added
+// before them): random lists of every mix against the copying remap.
+TEST(ContactForces, RemapInPlaceEqualsACopyingRemap) {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int universe = 1 + trial % 40;
+    std::bernoulli_distribution in_old(0.1 + 0.8 * (trial % 7) / 6.0);
+    std::bernoulli_distribution in_new(0.1 + 0.8 * (trial % 5) / 4.0);
+    std::vector<Couple> old_couples, new_couples;
+    for (int c = 0; c < universe; ++c) {
+      if (in_old(rng)) old_couples.push_back({c / 7, c});
+      if (in_new(rng)) new_couples.push_back({c / 7, c});
+    }
+    std::vector<CoupleHistory> old_history(old_couples.size());
+    for (std::size_t c = 0; c < old_history.size(); ++c) {
+      for (int k = 0; k < 6; ++k) old_history[c].slip[k] = static_cast<double>(c * 6 + k + 1);
+      old_history[c].apart_until = 0.5 * static_cast<double>(c + 1);
+    }
+    const std::vector<CoupleHistory> expected = remappedCopy(old_couples, old_history, new_couples);
+    std::vector<Couple> couples = old_couples;
+    std::vector<CoupleHistory> history = old_history;
+    remapHistory(couples, history, new_couples);
+    expectSameHistories(history, expected);
+  }
 }
 
 TEST(ContactForces, ResultsDoNotDependOnTheThreadCount) {

@@ -169,6 +169,7 @@ template <class Traits>
 struct OpenedMesh {
   const Mesh& mesh;
   FacetTopology facets;
+  NodeIncidence fans;
   CrackSplitter<Traits> splitter;
   std::vector<std::int32_t> element_nodes;
   std::size_t node_count;
@@ -181,7 +182,8 @@ struct OpenedMesh {
   explicit OpenedMesh(const Mesh& m)
       : mesh(m),
         facets(buildFacets<Traits>(m.vertexCount(), m.elements)),
-        splitter(facets, m.elements, m.vertexCount()),
+        fans(buildNodeIncidence(m.vertexCount(), m.elements, Traits::kNodes)),
+        splitter(facets, fans, m.elements, m.vertexCount()),
         element_nodes(m.elements),
         node_count(m.vertexCount()),
         vertex_of(node_count) {
@@ -209,7 +211,7 @@ struct OpenedMesh {
     new_node_source.clear();
     touched.clear();
     const std::size_t old_count = node_count;
-    splitter.cut(cut_facets, element_nodes, node_count, new_node_source, touched);
+    splitter.cut(cut_facets, element_nodes, vertex_of, node_count, new_node_source, touched);
     ASSERT_EQ(new_node_source.size(), node_count - old_count);
     for (std::int32_t source : new_node_source) {
       vertex_of.push_back(vertex_of[source]);
@@ -502,12 +504,30 @@ TEST(CrackSplitter, RejectsBadInput) {
   OpenedMesh<TriangleTraits> o(m);
   std::size_t count = o.node_count;
   std::vector<std::int32_t> sources, touched;
-  EXPECT_THROW(
-      o.splitter.cut(std::vector<std::int32_t>{0, 99}, o.element_nodes, count, sources, touched),
-      std::out_of_range);
+  EXPECT_THROW(o.splitter.cut(std::vector<std::int32_t>{0, 99}, o.element_nodes, o.vertex_of, count,
+                              sources, touched),
+               std::out_of_range);
   EXPECT_FALSE(o.splitter.isCut(0));  // nothing was cut before the error
   std::vector<std::int32_t> short_nodes(o.element_nodes.begin(), o.element_nodes.end() - 3);
-  EXPECT_THROW(o.splitter.cut(std::vector<std::int32_t>{0}, short_nodes, count, sources, touched),
+  EXPECT_THROW(o.splitter.cut(std::vector<std::int32_t>{0}, short_nodes, o.vertex_of, count,
+                              sources, touched),
+               std::invalid_argument);
+  const std::vector<std::int32_t> short_vertices(o.vertex_of.begin(), o.vertex_of.end() - 1);
+  EXPECT_THROW(o.splitter.cut(std::vector<std::int32_t>{0}, o.element_nodes, short_vertices, count,
+                              sources, touched),
+               std::invalid_argument);
+  // A facet's element naming a node that does not exist.
+  std::vector<std::int32_t> unknown_node = o.element_nodes;
+  const auto a = static_cast<std::size_t>(o.facets.element_a[0]);
+  unknown_node[3 * a] = static_cast<std::int32_t>(count);
+  EXPECT_THROW(o.splitter.cut(std::vector<std::int32_t>{0}, unknown_node, o.vertex_of, count,
+                              sources, touched),
+               std::invalid_argument);
+  EXPECT_FALSE(o.splitter.isCut(0));
+  // Fans that are not the mesh's.
+  NodeIncidence other_fans = o.fans;
+  other_fans.entries.pop_back();
+  EXPECT_THROW(CrackSplitter<TriangleTraits>(o.facets, other_fans, m.elements, m.vertexCount()),
                std::invalid_argument);
   // An element given another node at vertex 4 outside cut(): its group no longer agrees.
   std::vector<std::int32_t> tampered = o.element_nodes;
@@ -516,7 +536,8 @@ TEST(CrackSplitter, RejectsBadInput) {
   const auto at_centre = facetsWhere<TriangleTraits>(
       m, o.facets, [](const double*, std::int32_t v) { return v == 4 || v == 0; });
   ASSERT_EQ(at_centre.size(), 1u);
-  EXPECT_THROW(o.splitter.cut(at_centre, tampered, count, sources, touched), std::logic_error);
+  EXPECT_THROW(o.splitter.cut(at_centre, tampered, o.vertex_of, count, sources, touched),
+               std::logic_error);
 }
 
 TEST(CrackSplitterTetrahedra, TwoTetrahedraSharingAFace) {

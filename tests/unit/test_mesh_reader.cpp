@@ -7,11 +7,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -189,6 +192,99 @@ class MeshReader : public ::testing::Test {
   fs::path dir_;
 };
 
+// Cells along a Morton curve: on a grid numbered row by row with its cells shuffled, a cell's
+// nodes end up close in the numbering, node sets follow their nodes, and nothing is lost.
+TEST(MeshOrder, AlongMortonCurveKeepsTheMeshAndBringsNeighboursTogether) {
+  MeshModel m;
+  m.dimension = 2;
+  m.nodes_per_cell = 3;
+  const int cols = 64, rows = 64;
+  for (int j = 0; j <= rows; ++j)
+    for (int i = 0; i <= cols; ++i) {
+      m.x.push_back(i * 1e-3);
+      m.x.push_back(j * 1e-3);
+      m.node_tags.push_back(static_cast<std::size_t>(1000 + j * (cols + 1) + i));
+    }
+  std::vector<std::array<std::int32_t, 3>> cells;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) {
+      const std::int32_t a = j * (cols + 1) + i, b = a + 1, c = a + cols + 1, d = c + 1;
+      cells.push_back({a, b, d});
+      cells.push_back({a, d, c});
+    }
+  std::mt19937 rng(3);
+  std::shuffle(cells.begin(), cells.end(), rng);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    m.cell_nodes.insert(m.cell_nodes.end(), cells[c].begin(), cells[c].end());
+    m.cell_tags.push_back(c + 1);
+    m.cell_ply.push_back(static_cast<std::int32_t>(c % 2));
+    m.cell_body.push_back(0);
+    m.cell_fracture.push_back(static_cast<std::uint8_t>(c % 3 == 0));
+  }
+  m.node_sets["left"] = {};
+  for (int j = 0; j <= rows; ++j) m.node_sets["left"].push_back(j * (cols + 1));
+  // Locality: the median spread of a cell's node numbers, and the mean distance between the
+  // centroids of consecutive cells (in cell sizes).
+  auto medianSpread = [](const MeshModel& mesh) {
+    std::vector<std::int32_t> spread;
+    for (std::size_t c = 0; c < mesh.cellCount(); ++c) {
+      const auto [lo, hi] = std::minmax(
+          {mesh.cell_nodes[3 * c], mesh.cell_nodes[3 * c + 1], mesh.cell_nodes[3 * c + 2]});
+      spread.push_back(hi - lo);
+    }
+    std::nth_element(spread.begin(), spread.begin() + spread.size() / 2, spread.end());
+    return spread[spread.size() / 2];
+  };
+  auto meanStep = [](const MeshModel& mesh) {
+    double sum = 0.0, last[2] = {0.0, 0.0};
+    for (std::size_t c = 0; c < mesh.cellCount(); ++c) {
+      double centre[2] = {0.0, 0.0};
+      for (std::size_t k = 0; k < 3; ++k)
+        for (std::size_t d = 0; d < 2; ++d)
+          centre[d] += mesh.x[2 * static_cast<std::size_t>(mesh.cell_nodes[3 * c + k]) + d] / 3.0;
+      if (c > 0) sum += std::hypot(centre[0] - last[0], centre[1] - last[1]) / 1e-3;
+      last[0] = centre[0];
+      last[1] = centre[1];
+    }
+    return sum / static_cast<double>(mesh.cellCount() - 1);
+  };
+  const MeshModel sorted = alongMortonCurve(m, true);
+  ASSERT_EQ(sorted.cellCount(), m.cellCount());
+  ASSERT_EQ(sorted.nodeCount(), m.nodeCount());
+  // The same cells (by tag): the same corners (by node tag and place), the same ply and flags.
+  std::map<std::size_t, std::size_t> cell_of_tag;
+  for (std::size_t c = 0; c < m.cellCount(); ++c) cell_of_tag[m.cell_tags[c]] = c;
+  for (std::size_t c = 0; c < sorted.cellCount(); ++c) {
+    const std::size_t o = cell_of_tag.at(sorted.cell_tags[c]);
+    EXPECT_EQ(sorted.cell_ply[c], m.cell_ply[o]);
+    EXPECT_EQ(sorted.cell_fracture[c], m.cell_fracture[o]);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto nn = static_cast<std::size_t>(sorted.cell_nodes[3 * c + k]);
+      const auto no = static_cast<std::size_t>(m.cell_nodes[3 * o + k]);
+      EXPECT_EQ(sorted.node_tags[nn], m.node_tags[no]);
+      EXPECT_EQ(sorted.x[2 * nn], m.x[2 * no]);
+      EXPECT_EQ(sorted.x[2 * nn + 1], m.x[2 * no + 1]);
+    }
+  }
+  const auto& left = sorted.node_sets.at("left");
+  EXPECT_TRUE(std::is_sorted(left.begin(), left.end()));
+  ASSERT_EQ(left.size(), static_cast<std::size_t>(rows + 1));
+  for (std::int32_t n : left) EXPECT_EQ(sorted.x[2 * static_cast<std::size_t>(n)], 0.0);
+  // Row by row a cell's nodes lie a row apart (65 or 66); shuffled, consecutive cells lie across
+  // the grid. Along the curve both are a few.
+  const std::int32_t spread_before = medianSpread(m), spread_after = medianSpread(sorted);
+  const double step_before = meanStep(m), step_after = meanStep(sorted);
+  std::printf("median node spread in a cell %d -> %d, mean step between cells %.2f -> %.2f cells\n",
+              spread_before, spread_after, step_before, step_after);
+  EXPECT_LE(spread_after, 16);
+  EXPECT_GE(spread_before, 65);
+  EXPECT_LT(step_after, 1.5);
+  EXPECT_GT(step_before, 10.0);
+  MeshModel short_x = m;
+  short_x.x.pop_back();
+  EXPECT_THROW(alongMortonCurve(short_x, true), std::invalid_argument);
+}
+
 TEST_F(MeshReader, TwoPliesAndImpactorIn2D) {
   const fs::path msh = dir_ / "two_plies.msh";
   const TwoPlies expected = writeTwoPlies(msh);
@@ -209,8 +305,18 @@ TEST_F(MeshReader, TwoPliesAndImpactorIn2D) {
   ASSERT_EQ(m.cell_ply.size(), cells);
   ASSERT_EQ(m.cell_body.size(), cells);
   ASSERT_EQ(m.cell_fracture.size(), cells);
-  EXPECT_TRUE(std::is_sorted(m.node_tags.begin(), m.node_tags.end()));
-  EXPECT_TRUE(std::is_sorted(m.cell_tags.begin(), m.cell_tags.end()));
+  // Every gmsh tag once; the nodes numbered by first use in cell order (alongMortonCurve).
+  std::vector<std::size_t> node_tags = m.node_tags, cell_tags = m.cell_tags;
+  std::sort(node_tags.begin(), node_tags.end());
+  std::sort(cell_tags.begin(), cell_tags.end());
+  EXPECT_EQ(std::adjacent_find(node_tags.begin(), node_tags.end()), node_tags.end());
+  EXPECT_EQ(std::adjacent_find(cell_tags.begin(), cell_tags.end()), cell_tags.end());
+  std::int32_t next_new = 0;
+  for (std::int32_t node : m.cell_nodes) {
+    EXPECT_LE(node, next_new);
+    if (node == next_new) ++next_new;
+  }
+  EXPECT_EQ(static_cast<std::size_t>(next_new), n);
 
   std::size_t in_a = 0, in_b = 0, in_impactor = 0;
   double area_a = 0, area_b = 0, area_impactor = 0;

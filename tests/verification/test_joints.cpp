@@ -582,15 +582,19 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
                           fracturingGlass(50, rate_law));
   const Material& glass = scene.material("glass");
   SolverModel model = buildModel(scene, mesh);
-  // On demand, the notch's facets (the model's nodes are the mesh's until something cracks).
+  // On demand, the notch's facets (by where their nodes are: the model numbers them its own way).
   std::set<std::size_t> notch_facets;
   if (on_demand) {
+    auto meshNodeOf = [&](std::int32_t node) {
+      const auto n = static_cast<std::size_t>(node);
+      return mesh_node.at({model.nodes.x0[2 * n], model.nodes.x0[2 * n + 1]});
+    };
     for (std::size_t k = 0; k < model.facets.count(); ++k) {
       const auto a = static_cast<std::size_t>(model.facets.element_a[k]);
       const auto& local =
           TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(model.facets.local_a[k])];
-      const std::int32_t p = model.elements.nodes[3 * a + local[0]];
-      const std::int32_t q = model.elements.nodes[3 * a + local[1]];
+      const std::int32_t p = meshNodeOf(model.elements.nodes[3 * a + local[0]]);
+      const std::int32_t q = meshNodeOf(model.elements.nodes[3 * a + local[1]]);
       if (notch_edges.count({std::min(p, q), std::max(p, q)})) notch_facets.insert(k);
     }
     EXPECT_EQ(notch_facets.size(), notch_edges.size());

@@ -250,9 +250,13 @@ TEST(V8OnDemand, MixedModeDissipatesTheMixityWeightedG) {
 // in x): the stress rises uniformly, 1 % of f_t in about 30 steps, so the facets open exactly at
 // their strength. Returns the activation tractions over each facet's own strength.
 struct Activation {
-  std::vector<double> ratio;       // t_c / (x_k f_t) per opened facet
-  std::vector<double> factor;      // x_k of the opened facets
-  std::vector<double> all_factor;  // x_k of every eligible facet
+  std::vector<double> ratio;  // t_c / (x_k f_t) per opened facet
+  // Per opened facet, its activation load (activationLoad, >= 1 opens) at the end of the step
+  // before the one it opened in: under 1 when it opened the first step it reached its strength.
+  std::vector<double> load_before;
+  std::size_t opened_with_first = 0;  // facets opened in the step the first one did
+  std::vector<double> factor;         // x_k of the opened facets
+  std::vector<double> all_factor;     // x_k of every eligible facet
   std::size_t broken = 0;
   double stress_at_first = 0;  // mean sigma_xx of the bar in the step the first facet opened
   std::string stop;
@@ -285,12 +289,45 @@ Activation pullSlowly(const std::string& more, int cells) {
   SimulationSettings settings = settingsFor(scene, model);
   settings.end_time = 4e-6;
   Simulation sim(std::move(model), settings);
+  // The criterion as docs/theory.md states it, from the current stresses and positions: the
+  // mean of the two elements' stresses on the facet's current plane.
+  auto loadOf = [](const SolverModel& m, std::size_t k) {
+    const auto ea = static_cast<std::size_t>(m.facets.element_a[k]);
+    const auto eb = static_cast<std::size_t>(m.facets.element_b[k]);
+    const double* sa = &m.elements.stress[4 * ea];
+    const double* sb = &m.elements.stress[4 * eb];
+    const double sxx = 0.5 * (sa[0] + sb[0]), syy = 0.5 * (sa[1] + sb[1]);
+    const double sxy = 0.5 * (sa[2] + sb[2]);
+    const auto& local =
+        TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(m.facets.local_a[k])];
+    const double* p0 =
+        &m.nodes.x[2 * static_cast<std::size_t>(m.elements.nodes[3 * ea + local[0]])];
+    const double* p1 =
+        &m.nodes.x[2 * static_cast<std::size_t>(m.elements.nodes[3 * ea + local[1]])];
+    const double l = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
+    const double ex = (p1[0] - p0[0]) / l, ey = (p1[1] - p0[1]) / l, nx = ey, ny = -ex;
+    const double tnx = sxx * nx + sxy * ny, tny = sxy * nx + syy * ny;
+    const JointMaterial& jm = m.joint_materials[static_cast<std::size_t>(m.facet_material[k])];
+    const double x = m.facet_strength[k];
+    return activationLoad(
+        tnx * nx + tny * ny, tnx * ex + tny * ey,
+        {jm.strength.tensile * x, jm.strength.cohesion * x, jm.strength.friction});
+  };
+  std::vector<double> last_load(sim.model().facets.count(), 0.0);
+  std::vector<double> load_before_opening(sim.model().facets.count(), -1.0);
   while (sim.time() < settings.end_time) {
+    for (std::size_t k = 0; k < last_load.size(); ++k)
+      if (sim.model().facet_material[k] >= 0 && sim.model().facet_joint[k] < 0)
+        last_load[k] = loadOf(sim.model(), k);
     if (const auto stop = sim.step()) {
       a.stop = stop->message;
       break;
     }
+    for (std::size_t k = 0; k < last_load.size(); ++k)
+      if (sim.model().facet_joint[k] >= 0 && load_before_opening[k] < 0.0)
+        load_before_opening[k] = last_load[k];
     if (a.stress_at_first == 0.0 && sim.model().joints.count() > 0) {
+      a.opened_with_first = sim.model().joints.count();
       const ElementState& el = sim.model().elements;
       for (std::size_t e = 0; e < el.count(); ++e) a.stress_at_first += el.stress[4 * e];
       a.stress_at_first /= static_cast<double>(el.count());
@@ -300,6 +337,7 @@ Activation pullSlowly(const std::string& more, int cells) {
   for (std::size_t j = 0; j < m.joints.count(); ++j) {
     const double x = m.joints.strength[j];
     a.ratio.push_back(m.joints.activation[j].strength / (x * kStrength));
+    a.load_before.push_back(load_before_opening[static_cast<std::size_t>(m.joints.facet[j])]);
     a.factor.push_back(x);
   }
   a.broken = sim.brokenJoints();
@@ -316,6 +354,7 @@ TEST(OnDemandActivation, UniformTensionOpensFacetsAtTheStrength) {
       a.ratio.size(), *lo, *hi, a.broken, a.stress_at_first / kStrength);
   EXPECT_GE(*lo, 1.0);
   EXPECT_LT(*hi, 1.01);
+  EXPECT_LT(*std::max_element(a.load_before.begin(), a.load_before.end()), 1.0);
   EXPECT_GT(a.broken, 0u);                                      // the bar breaks
   EXPECT_NEAR(a.stress_at_first, kStrength, 0.01 * kStrength);  // it breaks at f_t
 }
@@ -331,8 +370,18 @@ TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
       "Weibull: %zu facets, weakest %.4f f_t; %zu opened at %.5f..%.5f of their own strength, the "
       "first at %.4f f_t; bar stress then %.4f f_t\n",
       a.all_factor.size(), weakest, a.ratio.size(), *lo, *hi, first, a.stress_at_first / kStrength);
+  // Each facet opens in the first step its load reaches 1, at the traction it then carries: never
+  // under its strength, and one step earlier it was under it (a facet that opens after others
+  // have, in their waves, can overshoot by what one step of those waves adds: up to 2 % here).
   EXPECT_GE(*lo, 1.0);
-  EXPECT_LT(*hi, 1.01);
+  const double latest_before = *std::max_element(a.load_before.begin(), a.load_before.end());
+  std::printf("Weibull: the largest load one step before a facet opened %.6f\n", latest_before);
+  EXPECT_LT(latest_before, 1.0);
+  // Those that opened with the first, while the bar's stress still rose 1 % in 30 steps, within
+  // 1 % of their strength.
+  ASSERT_GT(a.opened_with_first, 0u);
+  for (std::size_t j = 0; j < a.opened_with_first; ++j)
+    EXPECT_LT(a.ratio[j], 1.01) << "joint " << j;
   EXPECT_NEAR(first, weakest, 1e-12);  // the weakest facet opens first
   EXPECT_NEAR(a.stress_at_first, weakest * kStrength, 0.01 * weakest * kStrength);
   // The drawn strengths follow P(x) = 1 - exp(-x^m) (Kolmogorov-Smirnov at 1 %).

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
+#include <string>
 
 namespace fdem::solver {
 namespace {
@@ -326,13 +328,32 @@ void potentialForce(const double contactor[6], const double target[6], double pe
   contactorOnTarget(c, t, penalty, nullptr, nullptr);
 }
 
-void remapHistory(std::span<const Couple> old_couples, std::span<const CoupleHistory> old_history,
-                  std::span<const Couple> new_couples, std::vector<CoupleHistory>& new_history) {
-  new_history.assign(new_couples.size(), CoupleHistory{});
-  std::size_t o = 0;
-  for (std::size_t n = 0; n < new_couples.size(); ++n) {
-    while (o < old_couples.size() && old_couples[o] < new_couples[n]) ++o;
-    if (o < old_couples.size() && old_couples[o] == new_couples[n]) new_history[n] = old_history[o];
+void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory>& history,
+                  std::span<const Couple> new_couples) {
+  if (history.size() != old_couples.size())
+    throw std::invalid_argument("remapHistory: " + std::to_string(history.size()) +
+                                " histories for " + std::to_string(old_couples.size()) +
+                                " couples");
+  std::size_t kept = 0;
+  for (std::size_t o = 0, n = 0; o < old_couples.size(); ++o) {
+    while (n < new_couples.size() && new_couples[n] < old_couples[o]) ++n;
+    if (n == new_couples.size() || new_couples[n] != old_couples[o]) continue;
+    old_couples[kept] = old_couples[o];
+    history[kept] = history[o];
+    ++kept;
+  }
+  old_couples.resize(kept);
+  // The survivors are a sorted subset of new_couples, so survivor s sits at an index >= s there:
+  // walking both from the back, each write lands at or above every index still to be read.
+  history.resize(new_couples.size());
+  std::size_t s = kept;
+  for (std::size_t n = new_couples.size(); n-- > 0;) {
+    if (s > 0 && old_couples[s - 1] == new_couples[n]) {
+      --s;
+      history[n] = history[s];
+    } else {
+      history[n] = CoupleHistory{};
+    }
   }
 }
 

@@ -119,9 +119,9 @@ FacetTopology buildFacets(std::size_t vertex_count,
     if (other < 0 || toIndex(other) < s) continue;
     const auto index = static_cast<std::int32_t>(t.element_a.size());
     t.element_a.push_back(static_cast<std::int32_t>(s / kFacets));
-    t.local_a.push_back(static_cast<std::int32_t>(s % kFacets));
+    t.local_a.push_back(static_cast<std::uint8_t>(s % kFacets));
     t.element_b.push_back(other / kFacets);
-    t.local_b.push_back(other % kFacets);
+    t.local_b.push_back(static_cast<std::uint8_t>(other % kFacets));
     t.of_element[s] = index;
     t.of_element[toIndex(other)] = index;
   }
@@ -129,27 +129,26 @@ FacetTopology buildFacets(std::size_t vertex_count,
 }
 
 template <class Traits>
-CrackSplitter<Traits>::CrackSplitter(FacetTopology facets,
+CrackSplitter<Traits>::CrackSplitter(const FacetTopology& facets, const NodeIncidence& fans,
                                      std::span<const std::int32_t> element_vertices,
                                      std::size_t vertex_count)
-    : facets_(std::move(facets)),
-      element_vertices_(element_vertices.begin(), element_vertices.end()) {
+    : element_a_(facets.element_a),
+      element_b_(facets.element_b),
+      of_element_(facets.of_element),
+      local_a_(facets.local_a),
+      fan_offsets_(fans.offsets),
+      fan_entries_(fans.entries),
+      element_node_count_(element_vertices.size()) {
   checkConnectivity<Traits>(vertex_count, element_vertices, "CrackSplitter");
   const std::size_t elements = element_vertices.size() / Traits::kNodes;
-  const std::size_t n = facets_.count();
-  if (facets_.of_element.size() != Traits::kFacets * elements || facets_.element_b.size() != n ||
-      facets_.local_a.size() != n || facets_.local_b.size() != n)
+  const std::size_t n = facets.count();
+  if (facets.of_element.size() != Traits::kFacets * elements || facets.element_b.size() != n ||
+      facets.local_a.size() != n || facets.local_b.size() != n)
     throw std::invalid_argument("CrackSplitter: the facets are not those of this mesh (sizes)");
+  if (fans.offsets.size() != vertex_count + 1 || fans.entries.size() != element_vertices.size() ||
+      fans.offsets.back() != static_cast<std::int32_t>(fans.entries.size()))
+    throw std::invalid_argument("CrackSplitter: the fans are not those of this mesh (sizes)");
   cut_.assign(n, 0);
-
-  // Fans by a counting sort in element order, so each fan is ascending by element.
-  fan_offsets_.assign(vertex_count + 1, 0);
-  for (std::int32_t v : element_vertices) ++fan_offsets_[toIndex(v) + 1];
-  for (std::size_t v = 0; v < vertex_count; ++v) fan_offsets_[v + 1] += fan_offsets_[v];
-  fan_entries_.resize(element_vertices.size());
-  std::vector<std::int32_t> cursor(fan_offsets_.begin(), fan_offsets_.end() - 1);
-  for (std::size_t j = 0; j < element_vertices.size(); ++j)
-    fan_entries_[toIndex(cursor[toIndex(element_vertices[j])]++)] = static_cast<std::int32_t>(j);
 
   std::size_t largest_fan = 0;
   for (std::size_t v = 0; v < vertex_count; ++v)
@@ -162,28 +161,41 @@ CrackSplitter<Traits>::CrackSplitter(FacetTopology facets,
 
 template <class Traits>
 void CrackSplitter<Traits>::cut(std::span<const std::int32_t> facets,
-                                std::span<std::int32_t> element_nodes, std::size_t& node_count,
+                                std::span<std::int32_t> element_nodes,
+                                std::span<const std::int32_t> node_vertex, std::size_t& node_count,
                                 std::vector<std::int32_t>& new_node_source,
                                 std::vector<std::int32_t>& touched_nodes) {
-  if (element_nodes.size() != element_vertices_.size())
+  if (element_nodes.size() != element_node_count_)
     throw std::invalid_argument("CrackSplitter::cut: element_nodes holds " +
                                 std::to_string(element_nodes.size()) + " ids, " +
-                                std::to_string(element_vertices_.size()) + " expected");
-  for (std::int32_t f : facets)
+                                std::to_string(element_node_count_) + " expected");
+  if (node_vertex.size() != node_count)
+    throw std::invalid_argument("CrackSplitter::cut: node_vertex holds " +
+                                std::to_string(node_vertex.size()) + " vertices, " +
+                                std::to_string(node_count) + " expected");
+  for (std::int32_t f : facets) {
     if (f < 0 || toIndex(f) >= cut_.size())
       throw std::out_of_range("CrackSplitter::cut: facet " + std::to_string(f) + " of " +
                               std::to_string(cut_.size()));
+    const std::size_t a = toIndex(element_a_[toIndex(f)]);
+    for (int k = 0; k < Traits::kNodes; ++k)
+      if (const std::int32_t node = element_nodes[Traits::kNodes * a + k];
+          node < 0 || toIndex(node) >= node_count)
+        throw std::invalid_argument("CrackSplitter::cut: element " + std::to_string(a) +
+                                    " names node " + std::to_string(node) + " of " +
+                                    std::to_string(node_count));
+  }
 
   vertices_.clear();
   for (std::int32_t f : facets) {
     if (cut_[toIndex(f)]) continue;
     cut_[toIndex(f)] = 1;
     ++cut_count_;
-    const std::size_t a = toIndex(facets_.element_a[toIndex(f)]);
-    const auto local = toIndex(facets_.local_a[toIndex(f)]);
+    const std::size_t a = toIndex(element_a_[toIndex(f)]);
+    const std::size_t local = local_a_[toIndex(f)];
     for (int c = 0; c < Traits::kFacetNodes; ++c)
-      vertices_.push_back(
-          element_vertices_[Traits::kNodes * a + Traits::kFacetLocalNodes[local][c]]);
+      vertices_.push_back(node_vertex[toIndex(
+          element_nodes[Traits::kNodes * a + Traits::kFacetLocalNodes[local][c]])]);
   }
   // Increasing vertex id, each once: the numbering of new nodes does not depend on the facets'
   // order.
@@ -230,10 +242,10 @@ void CrackSplitter<Traits>::splitAt(std::int32_t vertex, std::span<std::int32_t>
     const int local_node = entry % kNodes;
     for (int f = 0; f < Traits::kFacets; ++f) {
       if (!facetHasNode<Traits>(f, local_node)) continue;
-      const std::int32_t facet = facets_.of_element[toIndex(Traits::kFacets * element + f)];
+      const std::int32_t facet = of_element_[toIndex(Traits::kFacets * element + f)];
       if (facet == kNoFacet || cut_[toIndex(facet)]) continue;
-      const std::int32_t a = facets_.element_a[toIndex(facet)];
-      const std::int32_t neighbour = a == element ? facets_.element_b[toIndex(facet)] : a;
+      const std::int32_t a = element_a_[toIndex(facet)];
+      const std::int32_t neighbour = a == element ? element_b_[toIndex(facet)] : a;
       if (neighbour < element) continue;  // the pair was joined from the neighbour's side
       // The facet holds the vertex, so the neighbour is in the fan, which is sorted by element.
       const auto j = static_cast<std::int32_t>(

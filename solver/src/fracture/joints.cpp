@@ -31,7 +31,25 @@ void JointState::resize(std::size_t n) {
   activation.clear();
 }
 
+void JointState::reserve(std::size_t n) {
+  nodes.reserve(4 * n);
+  elements.reserve(2 * n);
+  for (auto* v :
+       {&length0, &strength, &stored, &dissipated, &friction, &work_in, &input, &break_time})
+    v->reserve(n);
+  for (auto* v : {&damage, &stick}) v->reserve(kPoints * n);
+  last_separation.reserve(2 * kPoints * n);
+  if (!viscous_force.empty()) viscous_force.reserve(kPoints * n);
+  nodal_force.reserve(8 * n);
+  for (auto* v : {&material, &facet}) v->reserve(n);
+  broken.reserve(n);
+  mode.reserve(n);
+  activation.reserve(n);
+}
+
 void JointState::append() {
+  // An eighth to spare, not the vectors' own doubling (resizeGrowing, state.hpp).
+  if (count() == length0.capacity()) reserve(count() + count() / 8 + 64);
   nodes.resize(nodes.size() + 4, 0);
   elements.resize(elements.size() + 2, 0);
   material.push_back(0);

@@ -66,8 +66,6 @@ ContactPhase::ContactPhase(const SolverModel& model) {
     for (std::size_t e = 0; e < model.elements.count(); ++e)
       impactor_element_[e] = model.bodies[model.elements.body[e]].is_impactor ? 1 : 0;
   }
-  // On demand the model's nodes are still the mesh's vertices here: their incidence is the fans.
-  if (model.on_demand) vertex_fans_ = model.incidence;
 }
 
 DetectionInput ContactPhase::detectionInput(const SolverModel& model, double buffer) const {
@@ -99,9 +97,8 @@ void ContactPhase::detectIfNeeded(const SolverModel& model, const ContactPhasePa
     }
     new_couples_.resize(kept);
   }
-  remapHistory(couples_, history_, new_couples_, new_history_);
+  remapHistory(couples_, history_, new_couples_);
   std::swap(couples_, new_couples_);
-  std::swap(history_, new_history_);
   acting_.clear();
   assignSlots(model);
   motion_since_detection_ = 0.0;
@@ -125,7 +122,7 @@ void ContactPhase::pairNeighbours(const SolverModel& model, const ContactPhasePa
   const DetectionInput in = detectionInput(model, p.buffer);
   if (!split_vertices.empty() || !joined_search.empty() || !released_pairs.empty()) {
     // The elements around mesh vertex v (incidence entries are 3 x element + corner).
-    const NodeIncidence& fans = vertex_fans_;
+    const NodeIncidence& fans = model.vertex_fans;
     auto element = [&](std::int32_t entry) {
       return fans.entries[static_cast<std::size_t>(entry)] / 3;
     };
@@ -267,7 +264,7 @@ void ContactPhase::nodesChanged(const SolverModel& model) {
   // slots for the new nodes only (a slot no couple uses just holds a zero force). Rebuilding all
   // slots here cost 2 % of the ball example's run.
   const std::size_t old_count = contact_slot_.size();
-  contact_slot_.resize(model.nodes.count(), -1);
+  resizeGrowing(contact_slot_, model.nodes.count(), -1);
   for (std::size_t node = old_count; node < model.nodes.count(); ++node) addSlot(model, node);
 }
 
@@ -417,14 +414,13 @@ void ContactPhase::nodalForces(std::size_t node_count, std::vector<double>& out)
 
 ContactPhase::Memory ContactPhase::memory() const {
   Memory m;
-  m.couples = bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) +
-              bytesOf(new_history_) + acting_.memoryBytes();
+  m.couples = bytesOf(couples_) + bytesOf(new_couples_) + bytesOf(history_) + acting_.memoryBytes();
   m.detection = detector_.memoryBytes();
   m.rest = bytesOf(f_contact_) + bytesOf(f_on_target_) + bytesOf(impactor_element_) +
            bytesOf(target_slots_) + bytesOf(target_listed_) + bytesOf(contact_slot_) +
-           bytesOf(contact_nodes_) + bytesOf(vertex_fans_.offsets) + bytesOf(vertex_fans_.entries) +
-           bytesOf(pending_neighbours_) + bytesOf(admitted_) + bytesOf(found_) +
-           bytesOf(joined_since_detection_) + neighbours_seen_.bucket_count() * sizeof(void*) +
+           bytesOf(contact_nodes_) + bytesOf(pending_neighbours_) + bytesOf(admitted_) +
+           bytesOf(found_) + bytesOf(joined_since_detection_) +
+           neighbours_seen_.bucket_count() * sizeof(void*) +
            neighbours_seen_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   return m;
 }

@@ -50,8 +50,8 @@ void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
 FracturePhase::FracturePhase(const SolverModel& model) {
   for (std::size_t j = 0; j < model.joints.count(); ++j) broken_joints_ += model.joints.broken[j];
   if (model.on_demand) {
-    splitter_ = std::make_unique<CrackSplitter<TriangleTraits>>(model.facets, model.elements.nodes,
-                                                                model.nodes.count());
+    splitter_ = std::make_unique<CrackSplitter<TriangleTraits>>(
+        model.facets, model.vertex_fans, model.elements.nodes, model.nodes.count());
     in_contact_search_.assign(model.elements.count(), 0);
     for (std::int32_t e : model.contact_active) in_contact_search_[static_cast<std::size_t>(e)] = 1;
     facetStrengthsChanged(model);
@@ -185,19 +185,16 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
   const std::size_t old_count = nodes.count();
   std::size_t node_count = old_count;
   touched_.clear();
-  splitter_->cut(activated_, el.nodes, node_count, new_node_source_, touched_);
+  splitter_->cut(activated_, el.nodes, model.mesh_node, node_count, new_node_source_, touched_);
   if (node_count > old_count) {
     // The copies start where their sources are, moving as they move: mass, momentum and kinetic
     // energy are those of the source, shared by the re-lumped masses.
-    nodes.x0.resize(2 * node_count);
-    nodes.x.resize(2 * node_count);
-    nodes.v.resize(2 * node_count);
-    nodes.f.resize(2 * node_count);
-    nodes.fixed.resize(2 * node_count);
-    nodes.fixed_velocity.resize(2 * node_count);
-    nodes.mass.resize(node_count);
-    nodes.body.resize(node_count);
-    model.mesh_node.resize(node_count);
+    for (auto* v : {&nodes.x0, &nodes.x, &nodes.v, &nodes.f, &nodes.fixed_velocity})
+      resizeGrowing(*v, 2 * node_count);
+    resizeGrowing(nodes.fixed, 2 * node_count);
+    resizeGrowing(nodes.mass, node_count);
+    resizeGrowing(nodes.body, node_count);
+    resizeGrowing(model.mesh_node, node_count);
     for (std::size_t q = 0; q < new_node_source_.size(); ++q) {
       const std::size_t to = old_count + q;
       const auto from = static_cast<std::size_t>(new_node_source_[q]);

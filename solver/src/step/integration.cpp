@@ -31,8 +31,8 @@ NodeIntegrator::NodeIntegrator(const SolverModel& model) {
 
 void NodeIntegrator::addNodes(const SolverModel& model, std::span<const std::int32_t> source) {
   const std::size_t first = rigid_node_.size();
-  rigid_node_.resize(model.nodes.count(), 0);
-  x_prev_.resize(2 * model.nodes.count());
+  resizeGrowing(rigid_node_, model.nodes.count());
+  resizeGrowing(x_prev_, 2 * model.nodes.count());
   for (std::size_t k = 0; k < source.size(); ++k) {
     const auto from = static_cast<std::size_t>(source[k]);
     for (int d = 0; d < 2; ++d) x_prev_[2 * (first + k) + d] = x_prev_[2 * from + d];

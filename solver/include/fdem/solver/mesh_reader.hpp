@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,13 +20,13 @@ struct MeshModel {
   int nodes_per_cell = 3;
 
   // `dimension` coordinates per node (x, y in 2D; x, y, z in 3D), in m. Nodes are those of the
-  // cells only, numbered in ascending gmsh tag order.
+  // cells only; readMesh numbers them by first use in cell order (alongMortonCurve).
   std::vector<double> x;
-  std::vector<std::size_t> node_tags;  // gmsh tag of each node (ascending), for messages
+  std::vector<std::size_t> node_tags;  // gmsh tag of each node, for messages
 
   // `nodes_per_cell` node indices per cell, positively oriented: triangles counter-clockwise,
-  // tetrahedra with (x1-x0, x2-x0, x3-x0) right-handed. Cells are in ascending gmsh element tag
-  // order.
+  // tetrahedra with (x1-x0, x2-x0, x3-x0) right-handed. readMesh orders the cells along a Morton
+  // curve of their centroids (alongMortonCurve), not by gmsh tag.
   std::vector<std::int32_t> cell_nodes;
   std::vector<std::size_t> cell_tags;       // gmsh element tag of each cell, for messages
   std::vector<std::int32_t> cell_ply;       // index into ply_names; -1 outside the laminate
@@ -56,5 +57,18 @@ struct MeshModel {
 // cells in unknown or contradictory groups, or degenerate cells. Opens its own gmsh session: not
 // to be called while another gmsh session is active in the process, nor from several threads.
 MeshModel readMesh(const std::filesystem::path& msh);
+
+// The mesh with its cells sorted along a Morton (Z-order) curve of their centroids and, with
+// nodes_by_first_use, its nodes numbered by first use in that order (coordinates, tags and node
+// sets follow): neighbours in space become neighbours in memory, so the solver's gathers
+// (elements read their nodes, nodes their elements, contact couples both) stay in cache; gmsh's
+// own numbering puts a cell's nodes thousands apart. readMesh returns its mesh so ordered. Throws
+// std::invalid_argument for arrays that do not fit the mesh's dimension.
+MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use);
+
+// Renumbers the node ids (0..node_count-1) in cell_nodes by first use, 0, 1, ... in the order they
+// appear, and returns each old id's new one; nodes that no cell names go last, in their order.
+std::vector<std::int32_t> numberNodesByFirstUse(std::span<std::int32_t> cell_nodes,
+                                                std::size_t node_count);
 
 }  // namespace fdem::solver

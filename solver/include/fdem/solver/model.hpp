@@ -58,9 +58,12 @@ struct SolverModel {
   // On-demand fracture (on_demand true): the mesh starts conforming and JointState grows as
   // facets activate. The mesh's interior facets, per facet the joint material it would open into
   // (-1: it never cracks) and its Weibull strength factor (1 without), and the mass of each
-  // element (for re-lumping when nodes are duplicated).
+  // element (for re-lumping when nodes are duplicated); the fans of the mesh vertices (the
+  // incidence before any crack, 3 x element + corner ascending by element), which the splitting
+  // and the contact's pairing of a split fan read.
   bool on_demand = false;
   FacetTopology facets;
+  NodeIncidence vertex_fans;
   std::vector<std::int32_t> facet_material;  // [n_facets]
   std::vector<double> facet_strength;        // [n_facets]
   std::vector<std::int32_t> facet_joint;     // [n_facets], the joint it opened into, -1

@@ -10,6 +10,15 @@
 
 namespace fdem::solver {
 
+// Resizes an array that grows during a run (nodes as cracks split them, joints as facets open) to
+// n, with an eighth to spare when it must reallocate: std::vector's own growth doubles, so such an
+// array would hold up to twice what it uses.
+template <class T>
+void resizeGrowing(std::vector<T>& v, std::size_t n, const T& value = T{}) {
+  if (n > v.capacity()) v.reserve(n + n / 8 + 64);
+  v.resize(n, value);
+}
+
 // Vectors of `dim` components are interleaved per node: x[dim * i + k].
 struct NodeState {
   int dim = 2;

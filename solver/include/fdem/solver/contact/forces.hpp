@@ -72,9 +72,12 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
 void potentialForce(const double contactor[6], const double target[6], double penalty,
                     double f_contactor[6], double f_target[6]);
 
-// Carries each couple's history over to a new couple list (both sorted): couples that persist keep
-// their slip, new ones start at zero.
-void remapHistory(std::span<const Couple> old_couples, std::span<const CoupleHistory> old_history,
-                  std::span<const Couple> new_couples, std::vector<CoupleHistory>& new_history);
+// Carries each couple's history over to a new couple list (both sorted), in place: couples that
+// persist keep their slip, new ones start at zero. `history` holds old_couples' histories on entry
+// and new_couples' on return; old_couples is left as the couples that persist (so no second
+// history array is needed: the histories of the dropped couples are squeezed out first, then the
+// survivors move up to their new places, each to an index no lower than the one it held).
+void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory>& history,
+                  std::span<const Couple> new_couples);
 
 }  // namespace fdem::solver

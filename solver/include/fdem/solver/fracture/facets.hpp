@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fdem/solver/kernels/element_traits.hpp"
+#include "fdem/solver/state.hpp"
 
 namespace fdem::solver {
 
@@ -17,8 +18,8 @@ namespace fdem::solver {
 struct FacetTopology {
   std::vector<std::int32_t> element_a;  // the lower element index of the two [n]
   std::vector<std::int32_t> element_b;  // the higher one [n]
-  std::vector<std::int32_t> local_a;    // the facet's local index in element_a, 0..kFacets-1 [n]
-  std::vector<std::int32_t> local_b;    // the facet's local index in element_b, 0..kFacets-1 [n]
+  std::vector<std::uint8_t> local_a;    // the facet's local index in element_a, 0..kFacets-1 [n]
+  std::vector<std::uint8_t> local_b;    // the facet's local index in element_b, 0..kFacets-1 [n]
   // Interior facet index of local facet f of element e at [kFacets * e + f], -1 where that facet
   // lies on the mesh boundary [kFacets * n_elements].
   std::vector<std::int32_t> of_element;
@@ -42,17 +43,20 @@ FacetTopology buildFacets(std::size_t vertex_count, std::span<const std::int32_t
 // whose fan is already disconnected in the mesh (a pinch, which a manifold mesh has none of) is
 // split at the first cut that reaches it.
 //
-// It keeps the initial connectivity (mesh vertex ids), the facets and a vertex -> (element, local
-// node) list of the fans; the current node ids live in the caller's element_nodes, which only
-// cut() may change.
+// It reads the caller's facets and the fans of the mesh vertices (vertex -> kNodes * element +
+// local node, ascending by element: buildNodeIncidence of the initial connectivity), which must
+// outlive it unchanged (their buffers: moving the vectors that hold them is fine); the current
+// node ids live in the caller's element_nodes, which only cut() may change, and each node's mesh
+// vertex in the caller's node_vertex.
 template <class Traits>
 class CrackSplitter {
  public:
   // `element_vertices`: the connectivity buildFacets saw (Traits::kNodes mesh vertex ids per
-  // element), also the initial element_nodes (node i = mesh vertex i). Throws
-  // std::invalid_argument where the connectivity is invalid or the facets' sizes do not fit it.
-  CrackSplitter(FacetTopology facets, std::span<const std::int32_t> element_vertices,
-                std::size_t vertex_count);
+  // element), also the initial element_nodes (node i = mesh vertex i); `fans` its incidence.
+  // Throws std::invalid_argument where the connectivity is invalid or the facets' or fans' sizes
+  // do not fit it.
+  CrackSplitter(const FacetTopology& facets, const NodeIncidence& fans,
+                std::span<const std::int32_t> element_vertices, std::size_t vertex_count);
 
   // Marks `facets` (interior facet indices, any order, repeats allowed) cut; cutting one already
   // cut does nothing. Then, at every mesh vertex of the newly cut facets, in increasing vertex id:
@@ -70,19 +74,18 @@ class CrackSplitter {
   // element_nodes of the wrong size (both before changing anything), std::logic_error where
   // element_nodes was changed outside cut() so that a group's elements disagree on their node, or
   // the facets are not this mesh's.
+  // node_vertex: the mesh vertex of each of the node_count current nodes.
   void cut(std::span<const std::int32_t> facets, std::span<std::int32_t> element_nodes,
-           std::size_t& node_count, std::vector<std::int32_t>& new_node_source,
-           std::vector<std::int32_t>& touched_nodes);
+           std::span<const std::int32_t> node_vertex, std::size_t& node_count,
+           std::vector<std::int32_t>& new_node_source, std::vector<std::int32_t>& touched_nodes);
 
   bool isCut(std::size_t facet) const { return cut_[facet] != 0; }
   std::size_t cutCount() const { return cut_count_; }
-  // Bytes held (capacities), for the memory-per-element figure.
+  // Bytes held (capacities; not the caller's facets and fans), for the memory-per-element figure.
   std::size_t memoryBytes() const {
     std::size_t b = 0;
     for (const auto* v :
-         {&facets_.element_a, &facets_.element_b, &facets_.local_a, &facets_.local_b,
-          &facets_.of_element, &element_vertices_, &fan_offsets_, &fan_entries_, &vertices_,
-          &group_parent_, &group_old_node_, &group_new_node_, &kept_nodes_})
+         {&vertices_, &group_parent_, &group_old_node_, &group_new_node_, &kept_nodes_})
       b += v->capacity() * sizeof(std::int32_t);
     return b + cut_.capacity();
   }
@@ -93,12 +96,12 @@ class CrackSplitter {
                std::vector<std::int32_t>& touched_nodes);
   std::int32_t findGroup(std::int32_t fan_index);
 
-  FacetTopology facets_;
-  std::vector<std::int32_t> element_vertices_;  // initial connectivity [kNodes * n_elements]
-  std::vector<std::int32_t> fan_offsets_;       // [vertex_count + 1]
-  std::vector<std::int32_t> fan_entries_;       // kNodes * element + local node, ascending by
-                                                // element within each vertex's fan
-  std::vector<std::uint8_t> cut_;               // 1 where a facet is cut [n_facets]
+  // Views of the caller's facets and fans.
+  std::span<const std::int32_t> element_a_, element_b_, of_element_;
+  std::span<const std::uint8_t> local_a_;
+  std::span<const std::int32_t> fan_offsets_, fan_entries_;
+  std::size_t element_node_count_ = 0;  // kNodes * n_elements
+  std::vector<std::uint8_t> cut_;       // 1 where a facet is cut [n_facets]
   std::size_t cut_count_ = 0;
   // Scratch reused by every cut(): vertices to visit, and per fan index (sized to the largest
   // fan) the union-find parent, the group's node before and after the split.

@@ -79,6 +79,8 @@ struct JointState {
   // Appends one intact joint (nodes, elements, material, length0 and the on-demand arrays set by
   // the caller afterwards); keeps viscous_force's size in step when it is in use.
   void append();
+  // Room for n joints in every per-joint array.
+  void reserve(std::size_t n);
 };
 
 struct JointForceParams {

@@ -114,10 +114,8 @@ class ContactPhase {
     double moment0 = 0, moment2 = 0;
   } impact_window_;
 
-  // On demand: the elements around each mesh vertex (the fans before any crack), the neighbour
-  // couples seen to become possible (each is considered once),
-  // and those held out while they overlap (sorted; the detector's couples leave them out).
-  NodeIncidence vertex_fans_;
+  // On demand: the neighbour couples seen to become possible (each is considered once), and those
+  // held out while they overlap (sorted; the detector's couples leave them out).
   std::unordered_set<std::uint64_t> neighbours_seen_;
   std::vector<Couple> pending_neighbours_;
   std::vector<Couple> admitted_, found_;              // scratch of pairNeighbours
@@ -125,7 +123,7 @@ class ContactPhase {
 
   NbsDetector detector_;
   std::vector<Couple> couples_, new_couples_;
-  std::vector<CoupleHistory> history_, new_history_;
+  std::vector<CoupleHistory> history_;
   ActingCouples acting_;  // of the last force pass
   double motion_since_detection_ = 0.0;
   double total_motion_ = 0.0;  // m, the same since the start
