@@ -286,7 +286,9 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
   ScopedPhase phase(timers, "contact_forces");
   const auto n = static_cast<std::ptrdiff_t>(couples.size());
   constexpr auto kBlocks = static_cast<std::ptrdiff_t>(ActingCouples::kBlocks);
-#pragma omp parallel for schedule(static) if (couples.size() >= kParallelThreshold)
+  // Blocks to whichever thread is free: the couples that touch cluster (the crushed zone) and a
+  // block's list depends on its index only.
+#pragma omp parallel for schedule(dynamic, 1) if (couples.size() >= kParallelThreshold)
   for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
     std::vector<std::int32_t>& listed = acting.couple[static_cast<std::size_t>(b)];
     std::vector<CoupleForces>& forces = acting.forces[static_cast<std::size_t>(b)];

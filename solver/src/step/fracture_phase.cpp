@@ -124,7 +124,9 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
     const double* s = &stress[4 * e];
     stressed[e] = s[0] * s[0] + s[1] * s[1] + 2.0 * s[2] * s[2] >= least_squared ? 1 : 0;
   }
-#pragma omp parallel for schedule(static) if (facets.count() >= kParallelThreshold)
+  // Blocks to whichever thread is free: the stressed facets cluster, and a block's list depends
+  // on its index only.
+#pragma omp parallel for schedule(dynamic, 1) if (facets.count() >= kParallelThreshold)
   for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
     std::vector<std::int32_t>& list = block_facets_[static_cast<std::size_t>(b)];
     std::vector<double>& tractions = block_tractions_[static_cast<std::size_t>(b)];

@@ -69,13 +69,15 @@ void parallelFor(PhaseTimers* timers, const char* label, std::size_t n, Body&& b
 }
 
 // Sum of term(i) for i in [0, n) in a fixed association (64 blocks, each summed in order, then
-// the blocks in order): the same bits whatever the thread count, and no allocation.
+// the blocks in order): the same bits whatever the thread count, and no allocation. Blocks go to
+// whichever thread is free (a block's sum depends on its index only): the costly elements of a
+// scene sit together in memory (readMesh's order), so equal shares of blocks are not equal work.
 template <class Term>
 double parallelSum(std::size_t n, Term&& term) {
   constexpr std::ptrdiff_t kBlocks = 64;
   std::array<double, kBlocks> partial{};
   const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+#pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelThreshold)
   for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
     const std::ptrdiff_t lo = count * b / kBlocks, hi = count * (b + 1) / kBlocks;
     double s = 0.0;
