@@ -178,6 +178,8 @@ struct OpenedMesh {
   std::vector<double> mass;
   std::vector<double> velocity;  // [dim * node_count]
   std::vector<std::int32_t> new_node_source, touched;
+  NodeIncidence incidence;  // kept up to date by updateNodeIncidence, as the solver does
+  std::vector<std::int32_t> moved;
 
   explicit OpenedMesh(const Mesh& m)
       : mesh(m),
@@ -186,7 +188,8 @@ struct OpenedMesh {
         splitter(facets, fans, m.elements, m.vertexCount()),
         element_nodes(m.elements),
         node_count(m.vertexCount()),
-        vertex_of(node_count) {
+        vertex_of(node_count),
+        incidence(buildNodeIncidence(node_count, element_nodes, Traits::kNodes)) {
     std::iota(vertex_of.begin(), vertex_of.end(), 0);
     const std::size_t elements = m.elements.size() / Traits::kNodes;
     // Densities that differ per element and are not round numbers, so the sums round.
@@ -203,8 +206,8 @@ struct OpenedMesh {
   }
 
   void relump(const std::vector<std::int32_t>& nodes) {
-    const NodeIncidence incidence = buildNodeIncidence(node_count, element_nodes, Traits::kNodes);
-    lumpedNodeMass<Traits>(incidence.offsets, incidence.entries, element_mass, nodes, mass);
+    const NodeIncidence full = buildNodeIncidence(node_count, element_nodes, Traits::kNodes);
+    lumpedNodeMass<Traits>(full.offsets, full.entries, element_mass, nodes, mass);
   }
 
   void cut(const std::vector<std::int32_t>& cut_facets) {
@@ -219,6 +222,11 @@ struct OpenedMesh {
     }
     mass.resize(node_count, 0.0);
     relump(touched);
+    // The incremental incidence is the full rebuild's, entry for entry.
+    updateNodeIncidence(incidence, element_nodes, touched, new_node_source, moved);
+    const NodeIncidence rebuilt = buildNodeIncidence(node_count, element_nodes, Traits::kNodes);
+    EXPECT_EQ(incidence.offsets, rebuilt.offsets);
+    EXPECT_EQ(incidence.entries, rebuilt.entries);
   }
 
   double totalMass() const { return std::accumulate(mass.begin(), mass.end(), 0.0); }
@@ -524,6 +532,13 @@ TEST(CrackSplitter, RejectsBadInput) {
                               sources, touched),
                std::invalid_argument);
   EXPECT_FALSE(o.splitter.isCut(0));
+  // An incremental incidence whose new node copies a node that did not exist before.
+  NodeIncidence incidence = o.incidence;
+  std::vector<std::int32_t> moved;
+  const std::vector<std::int32_t> bad_source{static_cast<std::int32_t>(o.node_count)};
+  EXPECT_THROW(updateNodeIncidence(incidence, o.element_nodes, {}, bad_source, moved),
+               std::invalid_argument);
+  EXPECT_EQ(incidence.offsets, o.incidence.offsets);  // unchanged by the refusal
   // Fans that are not the mesh's.
   NodeIncidence other_fans = o.fans;
   other_fans.entries.pop_back();

@@ -78,7 +78,8 @@ std::size_t FracturePhase::memoryBytes() const {
   for (const auto& v : block_facets_) b += v.capacity() * sizeof(std::int32_t);
   for (const auto& v : block_tractions_) b += v.capacity() * sizeof(double);
   return b +
-         (activated_.capacity() + new_node_source_.capacity() + touched_.capacity()) *
+         (activated_.capacity() + new_node_source_.capacity() + touched_.capacity() +
+          moved_incidence_.capacity()) *
              sizeof(std::int32_t) +
          tractions_.capacity() * sizeof(double) + in_contact_search_.capacity() +
          stressed_.capacity();
@@ -214,7 +215,7 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
       model.mesh_node[to] = model.mesh_node[from];
       split_vertices_.push_back(model.mesh_node[from]);
     }
-    model.incidence = buildNodeIncidence(node_count, el.nodes, TriangleTraits::kNodes);
+    updateNodeIncidence(model.incidence, el.nodes, touched_, new_node_source_, moved_incidence_);
     lumpedNodeMass<TriangleTraits>(model.incidence.offsets, model.incidence.entries,
                                    model.element_mass, touched_, nodes.mass);
   }

@@ -83,4 +83,16 @@ NodeIncidence buildNodeIncidence(std::size_t node_count,
                                  const std::vector<std::int32_t>& element_nodes,
                                  int nodes_per_element);
 
+// The incidence after a split, updated in place from the one before it (old_count nodes): since
+// then only the `touched` nodes (ascending) lost elements, and each node old_count + q (q <
+// new_node_source.size()) took some of its source's. Leaves what buildNodeIncidence(old_count +
+// new_node_source.size(), element_nodes, ...) would, moving the untouched nodes' lists as they
+// are: sequential work instead of a counting sort's scattered writes; `moved` is scratch for the
+// new nodes' entries. Throws std::invalid_argument where the sizes disagree or a source is not an
+// old node (before changing anything).
+void updateNodeIncidence(NodeIncidence& incidence, std::span<const std::int32_t> element_nodes,
+                         std::span<const std::int32_t> touched,
+                         std::span<const std::int32_t> new_node_source,
+                         std::vector<std::int32_t>& moved);
+
 }  // namespace fdem::solver

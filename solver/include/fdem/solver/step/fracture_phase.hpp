@@ -70,6 +70,7 @@ class FracturePhase {
   std::vector<std::int32_t> activated_;
   std::vector<double> tractions_;
   std::vector<std::int32_t> new_node_source_, touched_;
+  std::vector<std::int32_t> moved_incidence_;    // scratch of updateNodeIncidence
   std::vector<std::uint8_t> in_contact_search_;  // per element, on demand
   // The least strength any facet needs a stress norm of to open (min over the facets of their
   // min(f_t, c)), and per element whether its own stress reaches it: a facet between two
