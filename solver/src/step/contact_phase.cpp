@@ -319,18 +319,31 @@ void ContactPhase::computeForces(const SolverModel& model, const ContactPhasePar
   computeContactForces(params, model.nodes.x, model.nodes.v, model.elements.nodes, couples_,
                        history_, acting_, timers);
   ScopedPhase phase(timers, "contact_scatter");
-  bookWork(model, x_prev, ledger);
-  // Scatter in couple order: a fixed order, so the sums do not depend on the thread count.
-  std::fill(f_contact_.begin(), f_contact_.end(), 0.0);
+  // The work's sums and the scatter into the slots each run in couple order (a fixed order, so
+  // the sums do not depend on the thread count), and each writes only its own: with two threads
+  // they run side by side.
   const std::int32_t* en = model.elements.nodes.data();
-  acting_.forEach([&](std::int32_t c, const CoupleForces& f) {
-    forCoupleCorners(en, couples_[static_cast<std::size_t>(c)], [&](std::size_t node, int at) {
-      double* slot = &f_contact_[2 * static_cast<std::size_t>(contact_slot_[node])];
-      slot[0] += f.normal[at] + f.tangential[at];
-      slot[1] += f.normal[at + 1] + f.tangential[at + 1];
+  auto scatter = [&] {
+    std::fill(f_contact_.begin(), f_contact_.end(), 0.0);
+    acting_.forEach([&](std::int32_t c, const CoupleForces& f) {
+      forCoupleCorners(en, couples_[static_cast<std::size_t>(c)], [&](std::size_t node, int at) {
+        double* slot = &f_contact_[2 * static_cast<std::size_t>(contact_slot_[node])];
+        slot[0] += f.normal[at] + f.tangential[at];
+        slot[1] += f.normal[at + 1] + f.tangential[at + 1];
+      });
     });
-  });
-  if (!model.impactor_nodes.empty()) scatterImpactContact(model);
+  };
+  auto work = [&] {
+    bookWork(model, x_prev, ledger);
+    if (!model.impactor_nodes.empty()) scatterImpactContact(model);
+  };
+#pragma omp parallel sections if (acting_.count() >= kParallelThreshold)
+  {
+#pragma omp section
+    work();
+#pragma omp section
+    scatter();
+  }
 }
 
 void ContactPhase::scatterImpactContact(const SolverModel& model) {
