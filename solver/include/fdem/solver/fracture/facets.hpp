@@ -117,7 +117,8 @@ class CrackSplitter {
 // elements incident to node i, in ascending element order. The incidence is the caller's node ->
 // (element, local node) CSR for the current element_nodes (NodeIncidence, buildNodeIncidence with
 // Traits::kNodes nodes per element; entries kNodes * element + local node), which the solver
-// rebuilds after a cut for its gathers anyway; so the cost is the listed nodes' incidence only.
+// updates after a cut for its gathers anyway (updateNodeIncidence); so the cost is the listed
+// nodes' incidence only.
 // Since each element's share goes to exactly one node per corner, the total mass is conserved to
 // round-off. Throws std::out_of_range for a node outside the incidence or node_mass, or an
 // incident element outside element_mass.
