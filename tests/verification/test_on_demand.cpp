@@ -380,8 +380,13 @@ TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
   // Those that opened with the first, while the bar's stress still rose 1 % in 30 steps, within
   // 1 % of their strength.
   ASSERT_GT(a.opened_with_first, 0u);
-  for (std::size_t j = 0; j < a.opened_with_first; ++j)
+  double first_step_worst = 0.0;
+  for (std::size_t j = 0; j < a.opened_with_first; ++j) {
     EXPECT_LT(a.ratio[j], 1.01) << "joint " << j;
+    first_step_worst = std::max(first_step_worst, a.ratio[j]);
+  }
+  std::printf("Weibull: %zu opened in the first step, at up to %.5f of their strength\n",
+              a.opened_with_first, first_step_worst);
   EXPECT_NEAR(first, weakest, 1e-12);  // the weakest facet opens first
   EXPECT_NEAR(a.stress_at_first, weakest * kStrength, 0.01 * weakest * kStrength);
   // The drawn strengths follow P(x) = 1 - exp(-x^m) (Kolmogorov-Smirnov at 1 %).
