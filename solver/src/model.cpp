@@ -356,9 +356,11 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
       cell_fracture[c] = known_ply && scene.cellMayFracture(input.cell_ply[c], centroid) ? 1 : 0;
     }
   }
-  // With pre-inserted joints the cells are reordered again for locality: readMesh's order is lost
-  // to the split (alongMortonCurve; the split nodes are renumbered below). Without joints, or on
-  // demand, the mesh stays as it is, so that below the strength the run is the elastic one.
+  // With pre-inserted joints the cells are sorted for locality here too (alongMortonCurve; the
+  // split nodes are renumbered below): buildModel takes any MeshModel, and meshes built by hand
+  // come in their own order (readMesh's come sorted already, and keep that order). Without
+  // joints, or on demand, the mesh stays as it is, so that below the strength the run is the
+  // elastic one.
   const bool any_zone =
       scene.solver.fracture &&
       std::any_of(cell_fracture.begin(), cell_fracture.end(), [](auto f) { return f; });

@@ -284,23 +284,18 @@ void computeContactForces(const ContactParams& p, std::span<const double> x,
     return first_on_second == EdgeContact::kInside || second_on_first == EdgeContact::kInside;
   };
   ScopedPhase phase(timers, "contact_forces");
-  const auto n = static_cast<std::ptrdiff_t>(couples.size());
-  constexpr auto kBlocks = static_cast<std::ptrdiff_t>(ActingCouples::kBlocks);
-  // Blocks to whichever thread is free: the couples that touch cluster (the crushed zone) and a
-  // block's list depends on its index only.
-#pragma omp parallel for schedule(dynamic, 1) if (couples.size() >= kParallelThreshold)
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    std::vector<std::int32_t>& listed = acting.couple[static_cast<std::size_t>(b)];
-    std::vector<CoupleForces>& forces = acting.forces[static_cast<std::size_t>(b)];
+  forEachBlock(couples.size(), [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+    std::vector<std::int32_t>& listed = acting.couple[b];
+    std::vector<CoupleForces>& forces = acting.forces[b];
     listed.clear();
     forces.clear();
     CoupleForces f;
-    for (std::ptrdiff_t c = n * b / kBlocks; c < n * (b + 1) / kBlocks; ++c) {
+    for (std::ptrdiff_t c = lo; c < hi; ++c) {
       if (!evaluate(static_cast<std::size_t>(c), f)) continue;
       listed.push_back(static_cast<std::int32_t>(c));
       forces.push_back(f);
     }
-  }
+  });
 }
 
 std::size_t ActingCouples::count() const {

@@ -45,6 +45,12 @@ void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
     }
   }
 }
+
+// The least traction, on any plane, that can open a facet of this material and strength factor:
+// min(f_t, c) (tension needs t_n^2 + (t_s f_t / c)^2 >= f_t^2, compression |t_s| >= c + mu |t_n|).
+double leastOpeningTraction(const JointMaterial& jm, double factor) {
+  return factor * std::min(jm.strength.tensile, jm.strength.cohesion);
+}
 }  // namespace
 
 FracturePhase::FracturePhase(const SolverModel& model) {
@@ -67,9 +73,7 @@ void FracturePhase::facetStrengthsChanged(const SolverModel& model) {
     if (model.facet_material[k] < 0) continue;
     const JointMaterial& jm =
         model.joint_materials[static_cast<std::size_t>(model.facet_material[k])];
-    least_strength_ =
-        std::min(least_strength_,
-                 model.facet_strength[k] * std::min(jm.strength.tensile, jm.strength.cohesion));
+    least_strength_ = std::min(least_strength_, leastOpeningTraction(jm, model.facet_strength[k]));
   }
 }
 
@@ -104,10 +108,8 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   const double share = 0.0625 * (1.0 - safety * safety);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
-  const auto n = static_cast<std::ptrdiff_t>(facets.count());
-  constexpr std::ptrdiff_t kBlocks = 64;
-  block_facets_.resize(kBlocks);
-  block_tractions_.resize(kBlocks);
+  block_facets_.resize(kFixedBlocks);
+  block_tractions_.resize(kFixedBlocks);
   const double* x = model.nodes.x.data();
   const std::int32_t* element_nodes = model.elements.nodes.data();
   const double* stress = model.elements.stress.data();
@@ -125,15 +127,12 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
     const double* s = &stress[4 * e];
     stressed[e] = s[0] * s[0] + s[1] * s[1] + 2.0 * s[2] * s[2] >= least_squared ? 1 : 0;
   }
-  // Blocks to whichever thread is free: the stressed facets cluster, and a block's list depends
-  // on its index only.
-#pragma omp parallel for schedule(dynamic, 1) if (facets.count() >= kParallelThreshold)
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    std::vector<std::int32_t>& list = block_facets_[static_cast<std::size_t>(b)];
-    std::vector<double>& tractions = block_tractions_[static_cast<std::size_t>(b)];
+  forEachBlock(facets.count(), [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+    std::vector<std::int32_t>& list = block_facets_[b];
+    std::vector<double>& tractions = block_tractions_[b];
     list.clear();
     tractions.clear();
-    for (std::ptrdiff_t q = n * b / kBlocks; q < n * (b + 1) / kBlocks; ++q) {
+    for (std::ptrdiff_t q = lo; q < hi; ++q) {
       const auto k = static_cast<std::size_t>(q);
       if (material[k] < 0 || joint[k] >= 0) continue;
       const auto a = static_cast<std::size_t>(facets.element_a[k]);
@@ -148,7 +147,7 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
       // No traction on any plane exceeds the stress's Frobenius norm, and the criterion needs
       // one of at least min(f_t, c) (tension: t_n^2 + (t_s f_t / c)^2 >= f_t^2; compression:
       // |t_s| >= c + mu |t_n|): most facets are left there, before their nodes are read.
-      const double least = factor * std::min(jm.strength.tensile, jm.strength.cohesion);
+      const double least = leastOpeningTraction(jm, factor);
       if (sxx * sxx + syy * syy + 2.0 * sxy * sxy < (1.0 - 1e-9) * least * least) continue;
       const auto& local =
           TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
@@ -168,12 +167,12 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
       tractions.push_back(normal);
       tractions.push_back(shear);
     }
-  }
+  });
   activated_.clear();
   tractions_.clear();
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    const auto& list = block_facets_[static_cast<std::size_t>(b)];
-    const auto& tractions = block_tractions_[static_cast<std::size_t>(b)];
+  for (std::size_t b = 0; b < block_facets_.size(); ++b) {
+    const auto& list = block_facets_[b];
+    const auto& tractions = block_tractions_[b];
     activated_.insert(activated_.end(), list.begin(), list.end());
     tractions_.insert(tractions_.end(), tractions.begin(), tractions.end());
   }

@@ -68,22 +68,32 @@ void parallelFor(PhaseTimers* timers, const char* label, std::size_t n, Body&& b
   for (std::ptrdiff_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
 }
 
-// Sum of term(i) for i in [0, n) in a fixed association (64 blocks, each summed in order, then
-// the blocks in order): the same bits whatever the thread count, and no allocation. Blocks go to
-// whichever thread is free (a block's sum depends on its index only): the costly elements of a
-// scene sit together in memory (readMesh's order), so equal shares of blocks are not equal work.
-template <class Term>
-double parallelSum(std::size_t n, Term&& term) {
-  constexpr std::ptrdiff_t kBlocks = 64;
-  std::array<double, kBlocks> partial{};
+// The fixed blocks the kernels cut an index range [0, n) into, block b being
+// [n b / kFixedBlocks, n (b + 1) / kFixedBlocks): sums and lists made per block, then joined in
+// block order, are the same bits whatever the thread count. Blocks go to whichever thread is free
+// (a block's work depends on its index only): the costly entries of a scene (touching couples,
+// stressed facets, viscoelastic elements) sit together in readMesh's order, so equal shares of
+// blocks are not equal work. body(b, lo, hi) for each block.
+inline constexpr std::ptrdiff_t kFixedBlocks = 64;
+
+template <class Body>
+void forEachBlock(std::size_t n, Body&& body) {
   const auto count = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelThreshold)
-  for (std::ptrdiff_t b = 0; b < kBlocks; ++b) {
-    const std::ptrdiff_t lo = count * b / kBlocks, hi = count * (b + 1) / kBlocks;
+  for (std::ptrdiff_t b = 0; b < kFixedBlocks; ++b)
+    body(static_cast<std::size_t>(b), count * b / kFixedBlocks, count * (b + 1) / kFixedBlocks);
+}
+
+// Sum of term(i) for i in [0, n) in a fixed association (each block summed in order, then the
+// blocks in order: forEachBlock), and no allocation.
+template <class Term>
+double parallelSum(std::size_t n, Term&& term) {
+  std::array<double, kFixedBlocks> partial{};
+  forEachBlock(n, [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
     double s = 0.0;
     for (std::ptrdiff_t i = lo; i < hi; ++i) s += term(static_cast<std::size_t>(i));
-    partial[static_cast<std::size_t>(b)] = s;
-  }
+    partial[b] = s;
+  });
   double total = 0.0;
   for (double s : partial) total += s;
   return total;

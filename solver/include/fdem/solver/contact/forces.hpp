@@ -44,7 +44,7 @@ struct CoupleForces {
 // that act, not with all of them, and the passes after (work, scatter, the impactor) walk only
 // these.
 struct ActingCouples {
-  static constexpr std::size_t kBlocks = 64;
+  static constexpr auto kBlocks = static_cast<std::size_t>(kFixedBlocks);
   std::array<std::vector<std::int32_t>, kBlocks> couple;  // index into the pass's couples
   std::array<std::vector<CoupleForces>, kBlocks> forces;
 
