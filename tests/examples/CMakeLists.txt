@@ -226,3 +226,9 @@ add_test(NAME example_verification_run
                  "s/\\[\"0.18 mm\", \"0.09 mm\", \"0.045 mm\"\\]/[\"0.8 mm\", \"0.4 mm\"]/"
                  "s/solver.end_time: 8 us/solver.end_time: 2 us/")
 set_tests_properties(example_verification_run PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+
+# Reliability cases (bad and hostile input, output folders, stale output, physics guards): one
+# file per area, each a list of command lines with their exit code and message.
+include(${CMAKE_CURRENT_SOURCE_DIR}/input_reliability.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/output_reliability.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/guard_reliability.cmake)

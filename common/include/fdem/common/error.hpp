@@ -1,5 +1,6 @@
-// The two kinds of failure every fdem stage reports: bad input (exit 2), naming the file, the key
-// path, the value and what was expected; and internal failure (exit 1).
+// The kinds of failure every fdem stage reports: bad input (exit 2), naming the file, the key
+// path, the value and what was expected; a run stopped by a named physical cause (exit 3); and
+// internal failure (exit 1).
 #pragma once
 
 #include <stdexcept>
@@ -10,6 +11,10 @@ namespace fdem {
 inline constexpr int kExitSuccess = 0;
 inline constexpr int kExitInternalFailure = 1;
 inline constexpr int kExitBadInput = 2;
+// `fdem solve`: the run stopped early with a named physical cause (instability, energy created,
+// a node or the impactor travelling too far in a step); the frames so far are kept, run.json says
+// why. (`fdem run` uses 3 for "some case failed", of which this is one.)
+inline constexpr int kExitRunStopped = 3;
 
 // Where in an input file a value sits; line and column are 1-based, 0 when unknown.
 struct InputLocation {
