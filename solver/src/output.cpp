@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <string_view>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
@@ -128,10 +129,36 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
   return grid;
 }
 
+// Whether a file name is one a run writes (or a temporary of one): a run into a folder of an
+// earlier one removes them, or that run's later frames and cracks would pass for this one's.
+bool isRunOutput(std::string name) {
+  if (name.rfind(".tmp-", 0) == 0) {
+    name.erase(0, 5);
+    // writeFileAtomically's ".tmp-<pid>.name"
+    const std::size_t digits = name.find_first_not_of("0123456789");
+    if (digits != std::string::npos && digits > 0 && name[digits] == '.') name.erase(0, digits + 1);
+  }
+  const auto numbered = [&](std::string_view prefix) {
+    return name.size() > prefix.size() + 4 && name.rfind(prefix, 0) == 0 &&
+           name.ends_with(".vtu") &&
+           std::all_of(name.begin() + static_cast<std::ptrdiff_t>(prefix.size()), name.end() - 4,
+                       [](char c) { return c >= '0' && c <= '9'; });
+  };
+  return name == "run.json" || name == "frames.pvd" || name == "cracks.pvd" ||
+         name == "cracks.vtu" || name == "energy.csv" || name == "impactor.csv" ||
+         numbered("frame_") || numbered("cracks_");
+}
+
 }  // namespace
 
 ResultsWriter::ResultsWriter(fs::path dir) : dir_(std::move(dir)) {
   fs::create_directories(dir_);
+  // run.json first: from here on the folder is recognisably not a finished run's.
+  fs::remove(dir_ / "run.json");
+  std::vector<fs::path> stale;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_))
+    if (e.is_regular_file() && isRunOutput(e.path().filename().string())) stale.push_back(e.path());
+  for (const fs::path& p : stale) fs::remove(p);
 }
 
 void ResultsWriter::writeFrame(double time, const SolverModel& model,

@@ -36,6 +36,17 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   const SimulationSettings settings = settingsFor(scene, model, &limit);
   Simulation sim(std::move(model), settings);
   ResultsWriter writer(options.out_dir);
+  const nlohmann::json provenance = {
+      {"fdem_version", FDEM_VERSION},
+      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}}};
+  {
+    nlohmann::json started = provenance;
+    started["status"] = "running";
+    started["dt"] = settings.dt;
+    started["end_time"] = settings.end_time;
+    writer.writeRunJson(started);
+  }
   std::vector<EnergySample> energy;
   std::vector<ImpactorSample> impactor;
   spdlog::info("{} elements, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}",
@@ -132,9 +143,9 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   nlohmann::json phases = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
-  nlohmann::json run = {{"fdem_version", FDEM_VERSION},
-                        {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
-                        {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}},
+  nlohmann::json run = {{"fdem_version", provenance["fdem_version"]},
+                        {"scene", provenance["scene"]},
+                        {"mesh", provenance["mesh"]},
                         {"status", summary.stopped ? "stopped" : "completed"},
                         {"stop_reason", summary.stopped ? summary.stopped->message : ""},
                         {"dt", settings.dt},

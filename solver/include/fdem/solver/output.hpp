@@ -35,6 +35,8 @@ struct EnergySample {
 
 class ResultsWriter {
  public:
+  // Creates dir, and removes what an earlier run wrote there (run.json first, then its frames,
+  // cracks and logs; other files stay), so that a shorter run leaves none of a longer one's.
   explicit ResultsWriter(std::filesystem::path dir);
   // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten; with
   // joints also the cell data damage and fragment, cracks_NNNNN.vtu (damaged and broken joints
@@ -44,6 +46,8 @@ class ResultsWriter {
                   std::span<const double> contact_force = {});
   void writeEnergy(const std::vector<EnergySample>& samples);
   void writeImpactor(const std::vector<ImpactorSample>& samples);
+  // Written with status `running` when a run starts and replaced when it ends: a folder whose
+  // run.json is missing or says `running` is that of a killed run (or of one still going).
   void writeRunJson(const nlohmann::json& run);
   std::size_t frameCount() const { return frames_.size(); }
   const std::filesystem::path& dir() const { return dir_; }
