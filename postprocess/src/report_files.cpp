@@ -110,6 +110,8 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
   report["formulation"] = a.formulation.empty() ? json(nullptr) : json(a.formulation);
   report["frames"] = {
       {"count", a.frame_count}, {"first_time", a.first_time}, {"last_time", a.last_time}};
+  report["solve"] = {{"status", a.run_status}, {"stop_reason", a.stop_reason}};
+  report["warnings"] = a.run_warnings;
   report["scene_used"] = a.scene_used;
   report["impact"] = {{"x_impact", a.impact.x_impact},
                       {"y_top", a.y_top},
@@ -296,6 +298,7 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
     for (const auto& p : pictures)
       if (p.file == file) md += fmt::format("![{}]({})\n\n*{}*\n\n", p.caption, p.file, p.caption);
   };
+  for (const std::string& warning : a.run_warnings) md += "**Warning**: " + warning + "\n\n";
   if (!pictures_note.empty()) md += pictures_note + "\n\n";
 
   md += "## Impact\n\n";

@@ -624,14 +624,35 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   a.first_time = entries.front().time;
   a.last_time = entries.back().time;
 
+  // run.json is written last by a solve that ends (replacing the one of status `running` it
+  // wrote first): without it, or still `running`, the frames are those of a killed solve, or of
+  // one still writing, and no report of them would say so.
   json run = json::object();
-  if (const fs::path run_file = results / "run.json"; fs::exists(run_file)) {
-    try {
-      run = json::parse(readFileBytes(run_file));
-    } catch (const json::exception& e) {
-      throw InputError(run_file.string(), fmt::format("is not valid JSON: {}", e.what()));
-    }
+  const fs::path run_file = results / "run.json";
+  if (!fs::exists(run_file, ec))
+    throw InputError(results.string(),
+                     "no run.json: the solve did not finish (killed, or still running); run "
+                     "`fdem solve` again");
+  try {
+    run = json::parse(readFileBytes(run_file));
+  } catch (const json::exception& e) {
+    throw InputError(run_file.string(), fmt::format("is not valid JSON: {}", e.what()));
   }
+  if (!run.is_object() || !run.contains("status") || !run["status"].is_string())
+    throw InputError(run_file.string(), "has no `status`: not the run.json of `fdem solve`");
+  a.run_status = run["status"].get<std::string>();
+  if (run.contains("stop_reason") && run["stop_reason"].is_string())
+    a.stop_reason = run["stop_reason"].get<std::string>();
+  if (a.run_status == "running")
+    throw InputError(run_file.string(),
+                     "says status `running`: the solve did not finish (killed, or still "
+                     "running); run `fdem solve` again");
+  if (a.run_status != "completed")
+    a.run_warnings.push_back(fmt::format(
+        "the solve did not complete (run.json status `{}`{}): this report covers its {} frames "
+        "to t = {:.6g} s only",
+        a.run_status, a.stop_reason.empty() ? "" : ": " + a.stop_reason, a.frame_count,
+        a.last_time));
   const std::optional<Scene> scene = sceneOfRun(run, results);
   std::optional<DensityFallback> fallback;
   if (scene) fallback = densitiesOfScene(*scene);

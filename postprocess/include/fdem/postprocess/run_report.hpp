@@ -157,6 +157,11 @@ struct ContactPeak {
 
 struct RunAnalysis {
   std::filesystem::path results;
+  // run.json's status ("completed", "stopped") and stop_reason; a report of a run that did not
+  // complete says so (run_warnings, report.json `solve`, report.md).
+  std::string run_status;
+  std::string stop_reason;
+  std::vector<std::string> run_warnings;
   std::size_t frame_count = 0;
   double first_time = 0, last_time = 0;
   bool scene_used = false;
@@ -232,9 +237,10 @@ struct BackFaceDeflection {
 BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame,
                                            std::span<const double> ply_bottoms, double tolerance);
 
-// Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, and
-// run.json with its scene when present). Throws InputError naming the file (and array or
-// column) for a directory that is empty, incomplete or malformed.
+// Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, run.json
+// and its scene when present). Throws InputError naming the file (and array or column) for a
+// directory that is empty, incomplete or malformed, and for one of a solve that did not finish
+// (no run.json, or its status `running`: killed, or still running).
 RunAnalysis analyseRun(const std::filesystem::path& results, const RunAnalysisParams& params = {});
 
 // A picture the report shows: file name relative to the report directory, and its caption.
