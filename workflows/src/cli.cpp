@@ -1,7 +1,14 @@
 // Argument parsing (CLI11) and the mapping from failures to exit codes.
 #include "fdem/workflows/cli.hpp"
 
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "fdem/common/error.hpp"
@@ -10,6 +17,55 @@
 #include "fdem/workflows/workflow.hpp"
 
 namespace fdem::workflows {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Whether a new file can be made in an existing directory, by making one: permission bits do not
+// tell (root ignores them; read-only and virtual file systems refuse root too).
+void probeWritable(const std::string& out, const fs::path& dir) {
+  const fs::path probe = dir / fmt::format(".fdem-write-probe-{}", static_cast<long>(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    const std::string why = std::strerror(errno);
+    throw InputError(out,
+                     dir == fs::path(out)
+                         ? fmt::format("--out: the directory is not writable ({})", why)
+                         : fmt::format("--out: cannot be created in {} ({})", dir.string(), why));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
+}  // namespace
+
+void requireWritableOutput(const std::string& out) {
+  if (out.empty()) throw InputError("--out", "got '', expected a directory");
+  std::error_code ec;
+  const fs::file_status status = fs::status(out, ec);
+  if (fs::exists(status)) {
+    if (!fs::is_directory(status))
+      throw InputError(out,
+                       "--out: is a file, not a directory (--out names a directory, created "
+                       "when missing)");
+    probeWritable(out, out);
+    return;
+  }
+  // The nearest existing ancestor is where the directories would be created.
+  fs::path dir = fs::absolute(out, ec).lexically_normal();
+  if (ec) throw InputError(out, "--out: cannot resolve the path (" + ec.message() + ")");
+  if (!dir.has_filename()) dir = dir.parent_path();  // a trailing '/'
+  while (dir.has_relative_path()) {
+    dir = dir.parent_path();
+    const fs::file_status s = fs::status(dir, ec);
+    if (!fs::exists(s)) continue;
+    if (!fs::is_directory(s))
+      throw InputError(out, fmt::format("--out: cannot be created: {} is a file, not a directory",
+                                        dir.string()));
+    break;
+  }
+  probeWritable(out, dir);
+}
 
 int runCli(int argc, char** argv) {
   CLI::App app{
@@ -34,6 +90,9 @@ int runCli(int argc, char** argv) {
   mesh_cmd->add_flag(
       "--keep-failed", mesh.keep_failed,
       "Write the outputs even when a mesh check fails (for inspection); exit code stays 2");
+  mesh_cmd->footer(
+      "Exit codes: 0 done, 2 bad input or a failed mesh check (nothing written), 1 internal "
+      "failure.");
 
   SolveOptions solve;
   auto* solve_cmd =
@@ -46,6 +105,9 @@ int runCli(int argc, char** argv) {
       ->required();
   solve_cmd->add_option("--threads", solve.threads,
                         "OpenMP threads (default: solver.threads, or all cores)");
+  solve_cmd->footer(
+      "Exit codes: 0 completed, 2 bad input (nothing written), 3 the run stopped early (the "
+      "frames so far are kept, run.json says why), 1 internal failure.");
 
   PostOptions post;
   auto* post_cmd = app.add_subcommand(
@@ -58,6 +120,9 @@ int runCli(int argc, char** argv) {
       ->required();
   post_cmd->add_flag("--no-pictures", post.no_pictures,
                      "Write the report without pictures (no X display or Xvfb needed)");
+  post_cmd->footer(
+      "Exit codes: 0 done, 2 bad input (a results directory unreadable or of a solve that did not "
+      "finish; nothing written), 1 internal failure.");
 
   RunCommandOptions run;
   auto* run_cmd = app.add_subcommand(
@@ -78,7 +143,8 @@ int runCli(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   run_cmd->footer(
       "Exit codes: 0 every case done, 2 bad workflow input (nothing run), 3 some case failed "
-      "(the others ran; DIR/manifest.json says why), 1 internal failure.");
+      "(the others ran; DIR/manifest.json says why), 1 internal failure, 128 + N when stopped by "
+      "signal N (DIR/manifest.json says interrupted).");
 
   CheckCommandOptions check;
   bool print_schema = false;

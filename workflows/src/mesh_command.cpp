@@ -19,6 +19,7 @@ int meshCommand(const MeshOptions& options) {
   using namespace fdem::preprocess;
   const Scene scene = loadScene(options.scene);
   const std::string scene_hash = sha256Hex(readFileBytes(options.scene));
+  requireWritableOutput(options.out);
   spdlog::info("meshing scene '{}' from {}", scene.name, options.scene);
 
   StagedOutputs outputs(options.out);

@@ -24,17 +24,40 @@ std::string num(double v) {
   return fmt::format("{:.6g}", v);
 }
 
+// The staging directory of a report, removed unless moved into place: every way out of
+// postCommand (a bad frame found late, a failed render or write) leaves nothing half-written.
+class Staging {
+ public:
+  explicit Staging(fs::path dir) : dir_(std::move(dir)) {}
+  ~Staging() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path dir_;
+};
+
 }  // namespace
 
 int postCommand(const PostOptions& options) {
+  const fs::path out = options.out;
+  fs::path staging_dir = out;
+  staging_dir += ".tmp-post";
+  // Both where the report goes and where it is staged (beside it), before the frames are read.
+  requireWritableOutput(options.out);
+  requireWritableOutput(staging_dir.string());
   pp::RunAnalysis analysis = pp::analyseRun(options.results);
+  for (const std::string& warning : analysis.run_warnings) spdlog::warn("post: {}", warning);
 
   // Everything is written to a temporary directory beside REPORT_DIR, then moved into place, so
   // a failure leaves nothing half-written.
-  const fs::path out = options.out;
-  fs::path staging = out;
-  staging += ".tmp-post";
-  fs::remove_all(staging);
+  fs::remove_all(staging_dir);
+  const Staging guard(staging_dir);
+  const fs::path& staging = guard.dir();
   fs::create_directories(staging);
 
   // Pictures are part of the report, but the numbers stand without them: a machine without X or
@@ -65,7 +88,6 @@ int postCommand(const PostOptions& options) {
   for (const auto& p : pictures) files.push_back(p.file);
   if (fs::exists(out)) {
     for (const auto& name : files) fs::rename(staging / name, out / name);
-    fs::remove_all(staging);
   } else {
     if (out.has_parent_path()) fs::create_directories(out.parent_path());
     fs::rename(staging, out);

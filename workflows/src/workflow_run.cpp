@@ -452,9 +452,19 @@ void Runner::fail(CaseState& c, Stage s, const std::string& error, int exit_code
       e.contains("failed_outputs")
           ? fmt::format(" (its outputs are kept in {})", e["failed_outputs"].get<std::string>())
           : std::string();
-  for (std::size_t k = static_cast<std::size_t>(s) + 1; k < stageCount(); ++k) {
-    c.entry["stages"][std::string(stageName(kAllStages[k]))] = {
-        {"status", "not_run"}, {"error", "the " + name + " stage failed"}};
+  // The later stages' outputs were made from what this stage no longer has (its final outputs
+  // went when it started): a report beside results.failed/ would describe results that are gone.
+  for (std::size_t k = static_cast<std::size_t>(s) + 1; k < std::size(kAllStages); ++k) {
+    const Stage later = kAllStages[k];
+    removeAll(finalDir(c, later));
+    removeAll(c.dir / (std::string(stageDirectory(later)) + ".failed"));
+    removeAll(partialDir(c, later));
+    json& stages = c.entry["stages"];
+    const std::string later_name(stageName(later));
+    if (k < stageCount() || stages.contains(later_name))
+      stages[later_name] = {
+          {"status", "not_run"},
+          {"error", "the " + name + " stage failed; outputs made before removed"}};
   }
   c.failed = c.finished = true;
   c.entry["status"] = "failed";
@@ -558,9 +568,10 @@ void Runner::writeManifest() {
       {"stop_after", std::string(stageName(w_.stop_after))},
       {"started", started_at_},
       {"updated", utcNow()},
-      {"status", !all_finished ? "running"
-                 : failed > 0  ? "failed"
-                               : "done"},
+      {"status", interrupted_    ? "interrupted"
+                 : !all_finished ? "running"
+                 : failed > 0    ? "failed"
+                                 : "done"},
       {"cases_done", done},
       {"cases_failed", failed},
       {"cases", cases}};
@@ -603,21 +614,22 @@ int Runner::run() {
                      "is in use by another `fdem run` (wait for it, or use "
                      "another --out)");
   }
+  // From here a signal only sets a flag: the loop below stops the stages, writes the manifest
+  // (status `interrupted`) and releases the lock, so the next run knows what was cut short.
+  struct sigaction action {};
+  action.sa_handler = onStopSignal;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {
+  }, old_term{};
+  g_stop_signal = 0;
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
   prepare();
   const std::size_t jobs = std::max<std::size_t>(1, std::min<std::size_t>(o_.jobs, cases_.size()));
   threads_ = w_.solve_threads > 0 ? w_.solve_threads
                                   : std::max(1, availableCores() / static_cast<int>(jobs));
   spdlog::info("workflow '{}': {} case(s), stages mesh..{}, {} job(s), {} thread(s) each, in {}",
                w_.name, cases_.size(), stageName(w_.stop_after), jobs, threads_, out_.string());
-
-  struct sigaction action {};
-  action.sa_handler = onStopSignal;
-  sigemptyset(&action.sa_mask);
-  struct sigaction old_int {
-  }, old_term{};
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
-  g_stop_signal = 0;
 
   writeManifest();
   std::size_t next_case = 0;

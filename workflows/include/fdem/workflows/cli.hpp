@@ -1,5 +1,6 @@
 // The `fdem` command line: parses arguments, runs a subcommand, maps failures to exit codes
-// (0 success, 1 internal failure, 2 bad input, 3 some case of a workflow failed).
+// (0 success, 1 internal failure, 2 bad input, 3 a solve stopped early or some case of a workflow
+// failed).
 #pragma once
 
 #include <string>
@@ -8,6 +9,12 @@
 namespace fdem::workflows {
 
 int runCli(int argc, char** argv);
+
+// Throws InputError naming `out` when the directory cannot be written: it is a file, a file stands
+// where a directory must be created, or the directory (or the existing one it would be created
+// in) refuses a new file. Creates nothing; called before any work, so that a command does not
+// mesh or solve for minutes to find then that it cannot write.
+void requireWritableOutput(const std::string& out);
 
 // Subcommands, callable from tests without a process.
 struct MeshOptions {
