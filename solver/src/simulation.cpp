@@ -62,11 +62,40 @@ std::optional<StopReason> Simulation::step() {
                                   integrator_.undoNonFiniteStep(model_, settings_.dt),
                                   formatQuantity(time_, dim::kTime))};
   if (auto stop = energyRunaway()) return stop;
+  if (auto stop = motionBeyondSearch()) return stop;
   contact_.addMotion(2.0 * settings_.dt * integrator_.maxSpeed());
   first_step_ = false;
   time_ += settings_.dt;
   ++steps_;
   return std::nullopt;
+}
+
+std::optional<StopReason> Simulation::motionBeyondSearch() const {
+  // Two nodes approaching at v close a gap by 2 v dt in a step; past the buffer the search
+  // misses couples and a body passes through what it strikes (run_guards.hpp).
+  const double buffer = settings_.contact_buffer;
+  const double moved = 2.0 * settings_.dt * integrator_.maxSpeed();
+  if (!(buffer > 0.0) || model_.contact_active.empty() || moved <= buffer) return std::nullopt;
+  std::size_t fastest = 0;
+  double fastest_v2 = -1.0;
+  for (std::size_t k = 0; k < model_.nodes.count(); ++k) {
+    const double v2 = model_.nodes.v[2 * k] * model_.nodes.v[2 * k] +
+                      model_.nodes.v[2 * k + 1] * model_.nodes.v[2 * k + 1];
+    if (v2 > fastest_v2) {
+      fastest_v2 = v2;
+      fastest = k;
+    }
+  }
+  return StopReason{fmt::format(
+      "node {} (body '{}', at x = {}, y = {}) moves at {:.4g} m/s at t = {}: 2 v dt = {} a step, "
+      "more than the contact buffer {}, so the contact search cannot keep up (a body would pass "
+      "through what it strikes); at a physical speed raise solver.contact.buffer, otherwise the "
+      "run became unstable before this",
+      model_.nodeTag(fastest), model_.bodies[model_.nodes.body[fastest]].name,
+      formatQuantity(model_.nodes.x[2 * fastest], dim::kLength),
+      formatQuantity(model_.nodes.x[2 * fastest + 1], dim::kLength), integrator_.maxSpeed(),
+      formatQuantity(time_, dim::kTime), formatQuantity(moved, dim::kLength),
+      formatQuantity(buffer, dim::kLength))};
 }
 
 std::optional<StopReason> Simulation::energyRunaway() const {

@@ -106,7 +106,7 @@ set_tests_properties(bad_input_solve_other_scene_mesh bad_input_solve_time_step_
 
 # A run that goes unstable stops with a message naming the cause and keeps its frames.
 add_test(NAME solve_unstable_run_stops
-         COMMAND ${CASE} 1 "stopped early.*(non-finite|energy balance|inverted)" ${OUT}/unstable -- ${FDEM} solve
+         COMMAND ${CASE} 3 "stopped early.*(non-finite|energy balance|inverted)" ${OUT}/unstable -- ${FDEM} solve
                  ${CMAKE_SOURCE_DIR}/tests/data/unstable_forced_dt.yaml --mesh ${OUT}/solve_bad_mesh/mesh.msh --out ${OUT}/unstable)
 add_test(NAME solve_unstable_run_keeps_frames
          COMMAND sh -c "grep -q '\"status\": \"stopped\"' ${OUT}/unstable/run.json && grep -q '<DataSet' ${OUT}/unstable/frames.pvd")

@@ -50,9 +50,9 @@ class Simulation {
   Simulation(SolverModel model, SimulationSettings settings);
 
   // Advances one step of dt. Returns a stop reason when the state went bad (NaN, inverted
-  // element, runaway energy). After an inverted element nothing has moved; after a non-finite
-  // force or velocity the step is undone (positions exactly, velocities to round-off); after a
-  // runaway energy the state is that of the step.
+  // element, runaway energy, a node faster than the contact search resolves). After an inverted
+  // element nothing has moved; after a non-finite force or velocity the step is undone (positions
+  // exactly, velocities to round-off); after a runaway energy the state is that of the step.
   std::optional<StopReason> step();
 
   double time() const { return time_; }
@@ -81,6 +81,8 @@ class Simulation {
 
  private:
   std::optional<StopReason> energyRunaway() const;
+  // The fastest node outran the contact search this step (run_guards.hpp).
+  std::optional<StopReason> motionBeyondSearch() const;
 
   SolverModel model_;
   SimulationSettings settings_;
