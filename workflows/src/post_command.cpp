@@ -44,7 +44,9 @@ class Staging {
 }  // namespace
 
 int postCommand(const PostOptions& options) {
-  const fs::path out = options.out;
+  // Without a trailing '/', or the staging directory would be REPORT_DIR/.tmp-post.
+  fs::path out = fs::path(options.out).lexically_normal();
+  if (!out.has_filename() && out.has_parent_path()) out = out.parent_path();
   fs::path staging_dir = out;
   staging_dir += ".tmp-post";
   // Both where the report goes and where it is staged (beside it), before the frames are read.
