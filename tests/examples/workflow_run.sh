@@ -165,13 +165,13 @@ c = next(c for c in m["cases"] if c["name"] == sys.argv[2])
 e = c["stages"]["solve"]
 assert m["status"] == "failed" and m["cases_failed"] == 1, m["status"]
 assert c["status"] == "failed", c["status"]
-assert e["exit_code"] == 1 and e["error"].startswith("exit code 1: scene.yaml: the run stopped early"), e
+assert e["exit_code"] == 3 and e["error"].startswith("exit code 3: scene.yaml: the run stopped early"), e
 assert e["failed_outputs"].endswith("results.failed"), e
 print("failed case reported:", e["error"])
 PY
     [[ -s "$dir/$bad/results.failed/frames.pvd" ]] || fail "the stopped run's frames are not kept"
     [[ ! -e "$dir/$bad/results" ]] || fail "a failed solve left a results directory"
-    grep -q "case $bad failed at solve: exit code 1" "$log" || fail "the failure is not reported"
+    grep -q "case $bad failed at solve: exit code 3" "$log" || fail "the failure is not reported"
     check_comparison $good=done $bad=failed
     run second
     [[ $code -eq 3 ]] || fail "second run exit code $code, expected 3"
