@@ -15,6 +15,9 @@ namespace fdem::solver {
 
 namespace {
 
+// The longest a run without a terminal goes without a progress line.
+constexpr double kProgressLineSeconds = 30.0;
+
 void drawProgress(double t, double end, std::int64_t steps, double wall, double rate,
                   double error) {
   const double fraction = std::clamp(t / end, 0.0, 1.0);
@@ -98,11 +101,17 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
                    sim.ledger().balanceError());
       last_progress = now;
     } else if (!terminal && options.progress) {
+      // A line at each tenth of the run, and at least every kProgressLineSeconds of wall time, so
+      // that a log (fdem run's, a batch job's) shows a long run is alive and what it will take.
       const int decile = static_cast<int>(10.0 * sim.time() / settings.end_time);
-      if (decile > logged_decile) {
-        logged_decile = decile;
-        spdlog::info("{}% t = {} step {} balance {:.2e}", 10 * decile,
+      if (decile > logged_decile ||
+          std::chrono::duration<double>(now - last_progress).count() > kProgressLineSeconds) {
+        logged_decile = std::max(logged_decile, decile);
+        last_progress = now;
+        const double fraction = std::clamp(sim.time() / settings.end_time, 0.0, 1.0);
+        spdlog::info("{:.1f}% t = {} step {} ETA {:.0f} s balance {:.2e}", 100.0 * fraction,
                      formatQuantity(sim.time(), dim::kTime), sim.steps(),
+                     fraction > 0 ? wall * (1.0 - fraction) / fraction : 0.0,
                      sim.ledger().balanceError());
       }
     }
