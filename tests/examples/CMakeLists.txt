@@ -232,3 +232,4 @@ set_tests_properties(example_verification_run PROPERTIES TIMEOUT 600 ENVIRONMENT
 include(${CMAKE_CURRENT_SOURCE_DIR}/input_reliability.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/output_reliability.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/guard_reliability.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/checkpoint.cmake)

@@ -1,0 +1,1 @@
+# Reliability CLI cases: checkpoint and restart (included from CMakeLists.txt; FDEM, CASE, OUT are set there).
