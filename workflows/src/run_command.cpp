@@ -1,8 +1,9 @@
-// `fdem run WORKFLOW.yaml --out DIR` and `fdem check WORKFLOW.yaml`: a workflow validated case
-// by case, then run (or only checked).
+// `fdem run WORKFLOW.yaml --out DIR`: a workflow validated case by case, then run (`fdem check`
+// of a workflow is in check_command.cpp).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/common/units.hpp"
 #include "fdem/postprocess/comparison.hpp"
 #include "fdem/postprocess/pictures.hpp"
 #include "fdem/postprocess/verification.hpp"
@@ -170,6 +172,14 @@ int runCommand(const RunCommandOptions& options) {
   run.force = options.force;
   run.from = from;
   run.jobs = options.jobs;
+  try {
+    const double every = parseQuantityAs(options.checkpoint_every, dim::kTime);
+    if (!(every > 0.0) || !std::isfinite(every)) throw UnitError("not a positive duration");
+  } catch (const UnitError& e) {
+    throw InputError(InputLocation{"--checkpoint-every", "", 0, 0}, options.checkpoint_every,
+                     "a wall-clock duration with its unit, e.g. 5 min or 30 s", e.what());
+  }
+  run.checkpoint_every = options.checkpoint_every;
   // Every case is validated before anything is written: bad input leaves DIR untouched.
   if (isStudiesFile(options.workflow)) {
     const StudiesFile file = loadStudies(options.workflow);
@@ -188,73 +198,6 @@ int runCommand(const RunCommandOptions& options) {
   if (workflow.stop_after == Stage::Post && (code == kExitSuccess || code == kExitSomeCasesFailed))
     return writeReport(code, "the comparison", [&] { writeComparison(workflow, options.out); });
   return code;
-}
-
-namespace {
-
-// The cases of one workflow, validated: their lines of `fdem check`'s output and check.json.
-nlohmann::json checkCases(const Workflow& workflow, std::string& text) {
-  nlohmann::json cases = nlohmann::json::array();
-  for (const Case& c : workflow.cases) {
-    const Scene scene = validateCase(workflow, c);
-    nlohmann::json values = nlohmann::json::object();
-    for (const Assignment& a : c.assignments) values[a.path.text] = a.text;
-    cases.push_back({{"name", c.name}, {"scene", scene.name}, {"parameters", values}});
-    text += fmt::format("  case {}: scene '{}' is valid\n", c.name, scene.name);
-  }
-  return cases;
-}
-
-// Prints the check's text and, with --out, writes check.json.
-int finishCheck(const CheckCommandOptions& options, const std::string& text,
-                const nlohmann::json& summary) {
-  std::fputs(text.c_str(), stderr);
-  if (!options.out.empty()) {
-    std::filesystem::create_directories(options.out);
-    writeFileAtomically(std::filesystem::path(options.out) / "check.json", summary.dump(2) + "\n");
-  }
-  return kExitSuccess;
-}
-
-int checkStudies(const CheckCommandOptions& options) {
-  const StudiesFile file = loadStudies(options.scene);
-  std::size_t total = 0;
-  for (const Study& s : file.studies) total += s.workflow.cases.size();
-  std::string text = fmt::format("{}: studies '{}' are valid: {} studies, {} case(s)\n", file.file,
-                                 file.name, file.studies.size(), total);
-  nlohmann::json studies = nlohmann::json::array();
-  for (const Study& s : file.studies) {
-    text += fmt::format(" study {}: {} case(s), stages mesh..{}, {} error figure(s)\n", s.name,
-                        s.workflow.cases.size(), stageName(s.workflow.stop_after), s.errors.size());
-    nlohmann::json errors = nlohmann::json::array();
-    for (const auto& e : s.errors) errors.push_back(e.figure);
-    studies.push_back(
-        {{"name", s.name}, {"cases", checkCases(s.workflow, text)}, {"errors", errors}});
-  }
-  return finishCheck(
-      options, text,
-      {{"workflow", file.name}, {"file", file.file}, {"valid", true}, {"studies", studies}});
-}
-
-}  // namespace
-
-int checkWorkflowCommand(const CheckCommandOptions& options) {
-  if (isStudiesFile(options.scene)) return checkStudies(options);
-  const Workflow workflow = loadWorkflow(options.scene);
-  std::string text =
-      fmt::format("{}: workflow '{}' is valid: {} case(s), stages mesh..{}\n", workflow.file,
-                  workflow.name, workflow.cases.size(), stageName(workflow.stop_after));
-  nlohmann::json cases = nlohmann::json::array();
-  for (const Case& c : workflow.cases) {
-    const Scene scene = validateCase(workflow, c);
-    nlohmann::json values = nlohmann::json::object();
-    for (const Assignment& a : c.assignments) values[a.path.text] = a.text;
-    cases.push_back({{"name", c.name}, {"scene", scene.name}, {"parameters", values}});
-    text += fmt::format("  case {}: scene '{}' is valid\n", c.name, scene.name);
-  }
-  return finishCheck(
-      options, text,
-      {{"workflow", workflow.name}, {"file", workflow.file}, {"valid", true}, {"cases", cases}});
 }
 
 }  // namespace fdem::workflows
