@@ -16,10 +16,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <string_view>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/solver/checkpoint.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
 
 namespace fdem::solver {
@@ -145,8 +147,8 @@ bool isRunOutput(std::string name) {
                        [](char c) { return c >= '0' && c <= '9'; });
   };
   return name == "run.json" || name == "frames.pvd" || name == "cracks.pvd" ||
-         name == "cracks.vtu" || name == "energy.csv" || name == "impactor.csv" ||
-         numbered("frame_") || numbered("cracks_");
+         name == kCheckpointFileName || name == "cracks.vtu" || name == "energy.csv" ||
+         name == "impactor.csv" || numbered("frame_") || numbered("cracks_");
 }
 
 }  // namespace
@@ -159,6 +161,37 @@ ResultsWriter::ResultsWriter(fs::path dir) : dir_(std::move(dir)) {
   for (const fs::directory_entry& e : fs::directory_iterator(dir_))
     if (e.is_regular_file() && isRunOutput(e.path().filename().string())) stale.push_back(e.path());
   for (const fs::path& p : stale) fs::remove(p);
+}
+
+ResultsWriter::ResultsWriter(fs::path dir, FileList frames, FileList cracks)
+    : dir_(std::move(dir)), frames_(std::move(frames)), cracks_(std::move(cracks)) {
+  // Everything the checkpoint lists must still be there, checked before anything is removed.
+  for (const FileList* list : {&frames_, &cracks_})
+    for (const auto& f : *list)
+      if (!fs::is_regular_file(dir_ / f.second))
+        throw InputError((dir_ / f.second).string(),
+                         "is missing: the checkpoint lists it among the outputs of the run to "
+                         "continue; solve again without --restart");
+  fs::remove(dir_ / "run.json");
+  std::set<std::string> kept{"frames.pvd", "cracks.pvd", kCheckpointFileName, "energy.csv",
+                             "impactor.csv"};
+  for (const FileList* list : {&frames_, &cracks_})
+    for (const auto& f : *list) kept.insert(f.second);
+  std::vector<fs::path> stale;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && isRunOutput(name) &&
+        (name.rfind(".tmp-", 0) == 0 || !kept.contains(name)))
+      stale.push_back(e.path());
+  }
+  for (const fs::path& p : stale) fs::remove(p);
+  writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
+  if (!cracks_.empty()) {
+    writeFileAtomically(dir_ / "cracks.pvd", collection(cracks_));
+    fs::copy_file(dir_ / cracks_.back().second, dir_ / ".tmp-cracks.vtu",
+                  fs::copy_options::overwrite_existing);
+    fs::rename(dir_ / ".tmp-cracks.vtu", dir_ / "cracks.vtu");
+  }
 }
 
 void ResultsWriter::writeFrame(double time, const SolverModel& model,

@@ -74,6 +74,24 @@ struct SolverModel {
   std::vector<std::int32_t> impactor_nodes;  // empty without an impactor
   std::size_t history_terms = 0;             // Prony terms of the widest viscoelastic law
 
+  // What a step changes (checkpoint.hpp): nodes and elements (cracks split nodes and renumber
+  // elements' corners), the incidences, the contact search's elements and partners, the joints
+  // and the facets they opened on, the nodes' mesh vertices. The rest (materials, bodies, the
+  // mesh's facets and fans, element masses, tags, the Weibull strengths' draws are in
+  // facet_strength, which a test may change and so is saved) comes from the scene and the mesh,
+  // which the checkpoint's hashes pin, and is rebuilt by buildModel; its sizes are checked.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.check(elements.count(), "the elements");
+    ar.check(facets.count(), "the mesh's interior facets");
+    ar.check(bodies.size(), "the bodies");
+    ar.check(on_demand, "on-demand fracture");
+    ar.check(static_cast<std::int32_t>(plane), "the plane (strain 0, stress 1)");
+    ar.io(nodes, elements, incidence, contact_active, contact_group, self_contact, contact_penalty,
+          joints, joint_incidence, released_offsets, released_partners, mesh_node, facet_strength,
+          facet_joint, impactor_nodes);
+  }
+
   // The gmsh tag of a node, for messages: split copies share their mesh node's. The node's index
   // when the model was built without a mesh's tags.
   std::size_t nodeTag(std::size_t node) const {

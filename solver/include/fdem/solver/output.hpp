@@ -1,6 +1,7 @@
 // What a run writes for ParaView and for postprocess: frames (frame_NNNNN.vtu listed in
 // frames.pvd with their times), cracks, energy.csv, impactor.csv and run.json, each written under a
-// temporary name and renamed, so a killed run leaves only whole files.
+// temporary name and renamed, so a killed run leaves only whole files; and how a restarted run
+// takes over the folder of the run it continues.
 #pragma once
 
 #include <filesystem>
@@ -38,6 +39,12 @@ class ResultsWriter {
   // Creates dir, and removes what an earlier run wrote there (run.json first, then its frames,
   // cracks and logs; other files stay), so that a shorter run leaves none of a longer one's.
   explicit ResultsWriter(std::filesystem::path dir);
+  // Continues the run in dir from a checkpoint that listed `frames` and `cracks`: removes run.json
+  // first, then every frame and cracks file (and temporary) that the killed run wrote after the
+  // checkpoint, and rewrites frames.pvd, cracks.pvd and cracks.vtu as they were then. The
+  // checkpoint itself stays (it is the restart point until the next one replaces it).
+  using FileList = std::vector<std::pair<double, std::string>>;
+  ResultsWriter(std::filesystem::path dir, FileList frames, FileList cracks);
   // frame_NNNNN.vtu of the model's current state at `time`, and frames.pvd rewritten; with
   // joints also the cell data damage and fragment, cracks_NNNNN.vtu (damaged and broken joints
   // as lines) listed in cracks.pvd, and cracks.vtu, the latest of them.
@@ -50,12 +57,15 @@ class ResultsWriter {
   // run.json is missing or says `running` is that of a killed run (or of one still going).
   void writeRunJson(const nlohmann::json& run);
   std::size_t frameCount() const { return frames_.size(); }
+  // The frames and cracks files written so far, with their times (a checkpoint keeps them).
+  const FileList& frames() const { return frames_; }
+  const FileList& cracks() const { return cracks_; }
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
   std::filesystem::path dir_;
-  std::vector<std::pair<double, std::string>> frames_;
-  std::vector<std::pair<double, std::string>> cracks_;  // cracks_NNNNN.vtu with joints
+  FileList frames_;
+  FileList cracks_;  // cracks_NNNNN.vtu with joints
 };
 
 }  // namespace fdem::solver

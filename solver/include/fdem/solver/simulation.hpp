@@ -79,6 +79,25 @@ class Simulation {
   std::size_t memoryBytes() const;
   std::vector<std::pair<std::string, std::size_t>> memoryParts() const;
 
+  // The whole state a later step reads, in sections (checkpoint.hpp; the same code saves and
+  // loads). The settings are the scene's and the mesh's: checked, not loaded, but for the end
+  // time, which a restart may extend. The phase timers are wall-clock figures, not state: a
+  // restarted run's run.json times its own segment.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.section("model", [&](auto& a) { model_.serializeState(a); });
+    ar.section("contact", [&](auto& a) { contact_.serializeState(a); });
+    ar.section("fracture", [&](auto& a) { fracture_.serializeState(a, model_); });
+    ar.section("integrator", [&](auto& a) { integrator_.serializeState(a); });
+    ar.section("simulation", [&](auto& a) {
+      a.check(settings_.dt, "the time step (s)");
+      a.check(settings_.stable_dt, "the stable time step (s)");
+      a.check(settings_.output_interval, "solver.output_interval (s)");
+      a.check(settings_.contact_buffer, "the contact buffer (m)");
+      a.io(time_, steps_, ledger_, last_means_, redetect_, first_step_);
+    });
+  }
+
  private:
   std::optional<StopReason> energyRunaway() const;
   // The fastest node outran the contact search this step (run_guards.hpp).
@@ -104,19 +123,28 @@ struct RunOptions {
   std::filesystem::path out_dir;
   std::string scene_file, scene_hash, mesh_file, mesh_hash;
   bool progress = true;
+  // s of wall time between checkpoints (out_dir/checkpoint.fdem), and one at the end of a run that
+  // completes; 0: none (a restart keeps its checkpoint's interval).
+  double checkpoint_every = 0.0;
+  // Continue the run whose folder out_dir is from its checkpoint (same scene and mesh files, by
+  // their hashes) to the scene's end time, instead of starting at t = 0.
+  bool restart = false;
 };
 
 struct RunSummary {
-  std::int64_t steps = 0;
+  std::int64_t steps = 0;           // in all, from t = 0
+  std::int64_t restart_steps = -1;  // the checkpoint's step count a restart began at, -1: none
   double dt = 0.0;
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;  // this run's (a restart's segment only)
   double element_steps_per_second = 0.0;
   double energy_balance_error = 0.0;
   std::size_t frames = 0;
   std::optional<StopReason> stopped;
 };
 
-// Runs a scene's simulation to its end time, writing frames, energy.csv, impactor.csv, run.json.
+// Runs a scene's simulation to its end time, writing frames, energy.csv, impactor.csv, run.json
+// (and checkpoints, options.checkpoint_every). A restart's bad checkpoint is an InputError before
+// anything in out_dir is changed.
 RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions& options);
 
 }  // namespace fdem::solver

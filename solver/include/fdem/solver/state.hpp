@@ -32,6 +32,11 @@ struct NodeState {
   std::vector<std::int32_t> body;      // body index [n]
 
   std::size_t count() const { return mass.size(); }
+  // Every field (checkpoint.hpp): the arrays grow as cracks split nodes.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(dim, x0, x, v, f, mass, fixed, fixed_velocity, body);
+  }
 };
 
 // Constant-strain triangles. Nodes are counter-clockwise in the reference configuration.
@@ -54,6 +59,13 @@ struct ElementState {
   std::vector<std::int32_t> history_slot;  // [n]
 
   std::size_t count() const { return area0.size(); }
+  // Every field (checkpoint.hpp), the reference ones too: a few bytes an element, and a split
+  // renumbers `nodes`.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(nodes, material, body, ply, inv_ref, area0, stress, strain_energy, nodal_force,
+          history_stride, history, history_slot);
+  }
   // A zero history of `stride` values for each element e with keeps(e), none for the others.
   template <class Keeps>
   void assignHistory(int stride, Keeps&& keeps) {
@@ -77,6 +89,10 @@ struct ElementState {
 struct NodeIncidence {
   std::vector<std::int32_t> offsets;  // [n_nodes + 1]
   std::vector<std::int32_t> entries;  // 3 * element + local node, grouped by node
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(offsets, entries);
+  }
 };
 
 NodeIncidence buildNodeIncidence(std::size_t node_count,

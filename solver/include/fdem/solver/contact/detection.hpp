@@ -98,6 +98,12 @@ class NbsDetector {
                     std::vector<Couple>& found) const;
 
   std::size_t cellCount() const { return cell_count_; }  // grid cells of the last detection
+  // What detectAround() reads of the last detection (checkpoint.hpp): its grid, its cells'
+  // starts and the circles it binned. The other arrays are scratch that detect() fills.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(grid_, grid_r_max_, grid_valid_, cell_count_, cell_start_, slots_, large_slots_);
+  }
   // Bytes held by its work arrays (capacities), for the solver's memory figure.
   std::size_t memoryBytes() const;
 

@@ -56,6 +56,11 @@ struct ActingCouples {
   }
   std::size_t count() const;
   void clear();
+  // The next step books the work of these forces over its motion (checkpoint.hpp).
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(couple, forces);
+  }
   std::size_t memoryBytes() const;
 };
 

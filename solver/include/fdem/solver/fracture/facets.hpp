@@ -80,6 +80,13 @@ class CrackSplitter {
            std::vector<std::int32_t>& new_node_source, std::vector<std::int32_t>& touched_nodes);
 
   bool isCut(std::size_t facet) const { return cut_[facet] != 0; }
+  // What a later cut() reads (checkpoint.hpp): the facets cut so far. The views are the
+  // caller's; the rest is scratch that every cut() fills before reading.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.check(cut_.size(), "the mesh's interior facets");
+    ar.io(cut_, cut_count_);
+  }
   std::size_t cutCount() const { return cut_count_; }
   // Bytes held (capacities; not the caller's facets and fans), for the memory-per-element figure.
   std::size_t memoryBytes() const {

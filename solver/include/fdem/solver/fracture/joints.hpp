@@ -73,6 +73,13 @@ struct JointState {
   std::vector<ActivatedJoint> activation;
 
   std::size_t count() const { return length0.size(); }
+  // Every field (checkpoint.hpp): on demand the joints are the cracks opened so far.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(nodes, elements, material, length0, strength, damage, last_separation, stick,
+          viscous_force, stored, dissipated, friction, work_in, input, nodal_force, broken, mode,
+          break_time, facet, activation);
+  }
   // Sizes every per-joint array for n joints (nodes, elements, material, length0 set by the
   // caller afterwards) and sets the rest to the intact state.
   void resize(std::size_t n);

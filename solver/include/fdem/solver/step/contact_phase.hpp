@@ -80,6 +80,20 @@ class ContactPhase {
   };
   Memory memory() const;
 
+  // What a later step reads (checkpoint.hpp): the couples and their history, the last pass's
+  // acting forces (the next step books their work) and slot forces (samples and frames read
+  // them), the slots, the impactor's running window, the buffer used since the last detection
+  // and the detector's grid (detectAround reads it until the next detection), and on demand the
+  // neighbour pairs seen, held out, and joined since. impactor_element_ and impactor_mass_ come
+  // from the model's constants in the constructor; new_couples_, admitted_ and found_ are
+  // scratch filled before each read.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.io(contact_slot_, contact_nodes_, f_contact_, f_on_target_, target_slots_, target_listed_,
+          impact_window_, neighbours_seen_, pending_neighbours_, joined_since_detection_, detector_,
+          couples_, history_, acting_, motion_since_detection_, total_motion_, detections_);
+  }
+
  private:
   void assignSlots(const SolverModel& model);
   void scatterImpactContact(const SolverModel& model);

@@ -57,6 +57,20 @@ class FracturePhase {
   // Bytes held by the splitter and the activation scratch (capacities).
   std::size_t memoryBytes() const;
 
+  // What a later step reads (checkpoint.hpp): the broken count, the facets cut so far and which
+  // elements are in the contact search. least_strength_ is rebuilt from the model's
+  // facet_strength after loading; stressed_, the activation's lists, the split's outputs and
+  // the per-step lists for contact (split vertices, joined, released) are scratch that
+  // activate() clears or fills before they are read.
+  template <class Archive>
+  void serializeState(Archive& ar, const SolverModel& model) {
+    ar.check(splitter_ != nullptr, "on-demand fracture");
+    ar.io(broken_joints_, in_contact_search_);
+    if (splitter_) splitter_->serializeState(ar);
+    if constexpr (Archive::kLoading)
+      if (splitter_) facetStrengthsChanged(model);
+  }
+
  private:
   // The joints it opens take the slope `share` (2/dt)^2 m / (L t) (docs/theory.md).
   void openFacets(SolverModel& model, double share, double dt, EnergyLedger& ledger);

@@ -42,6 +42,16 @@ class NodeIntegrator {
   std::string undoNonFiniteStep(SolverModel& model, double dt) const;
   std::size_t memoryBytes() const;
 
+  // What a later step reads (checkpoint.hpp): the previous positions (the kernels book work
+  // over the step from them), the rigid impactor's previous velocities and motion, which nodes
+  // are rigid (it grows with the nodes), the last pass's largest speed and non-finite count.
+  template <class Archive>
+  void serializeState(Archive& ar) {
+    ar.check(rigid_impactor_, "a rigid impactor");
+    ar.io(x_prev_, impactor_v_prev_, non_finite_dofs_, rigid_node_, max_speed_, rigid_velocity_,
+          rigid_spin_);
+  }
+
  private:
   void moveRigidImpactor(SolverModel& model, double dt, bool initial);
 
