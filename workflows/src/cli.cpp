@@ -99,15 +99,25 @@ int runCli(int argc, char** argv) {
       app.add_subcommand("solve", "Run the explicit FEM-DEM simulation of a scene on its mesh");
   solve_cmd->add_option("scene", solve.scene, "Scene file (YAML)")->required();
   solve_cmd->add_option("--mesh", solve.mesh, "Mesh from `fdem mesh` (DIR/mesh.msh)")->required();
-  solve_cmd
-      ->add_option("--out", solve.out,
-                   "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json)")
-      ->required();
+  solve_cmd->add_option(
+      "--out", solve.out,
+      "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json); required "
+      "unless --restart");
   solve_cmd->add_option("--threads", solve.threads,
                         "OpenMP threads (default: solver.threads, or all cores)");
+  solve_cmd->add_option("--checkpoint-every", solve.checkpoint_every,
+                        "Write OUT/checkpoint.fdem every DURATION of wall-clock time (e.g. 10min, "
+                        "\"30 s\") and at the end of the run");
+  solve_cmd->add_option("--restart", solve.restart,
+                        "Continue the run in this results folder from its checkpoint (same scene "
+                        "and mesh); it is the output folder too");
+  solve_cmd->add_option("--end-time", solve.end_time,
+                        "With --restart: run to this simulated time instead of the scene's "
+                        "solver.end_time (e.g. \"40 us\"), extending a finished run");
   solve_cmd->footer(
-      "Exit codes: 0 completed, 2 bad input (nothing written), 3 the run stopped early (the "
-      "frames so far are kept, run.json says why), 1 internal failure.");
+      "Exit codes: 0 completed, 2 bad input (nothing written; a missing, corrupt or foreign "
+      "checkpoint), 3 the run stopped early (the frames so far are kept, run.json says why), 1 "
+      "internal failure.");
 
   PostOptions post;
   auto* post_cmd = app.add_subcommand(
@@ -141,6 +151,9 @@ int runCli(int argc, char** argv) {
       ->add_option("--jobs", run.jobs,
                    "Cases run at once (processes); the cores are divided among them")
       ->check(CLI::Range(1, 1024));
+  run_cmd->add_option("--checkpoint-every", run.checkpoint_every,
+                      "Wall-clock time between each solve's checkpoints (default 5 min): a solve "
+                      "cut short resumes from its checkpoint at the next run");
   run_cmd->footer(
       "Exit codes: 0 every case done, 2 bad workflow input (nothing run), 3 some case failed "
       "(the others ran; DIR/manifest.json says why), 1 internal failure, 128 + N when stopped by "

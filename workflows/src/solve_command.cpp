@@ -8,9 +8,11 @@
 #include <filesystem>
 #include <limits>
 
+#include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/common/units.hpp"
+#include "fdem/solver/checkpoint.hpp"
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
@@ -18,6 +20,8 @@
 
 namespace fdem::workflows {
 namespace {
+
+namespace fs = std::filesystem;
 
 // Geometry read from a mesh may differ from the scene's by rounding only: 0.1 % of the length
 // compared (0.76 um on a 0.76 mm interlayer) is far above that and far below any change of a
@@ -124,11 +128,68 @@ void requireSceneGeometry(const Scene& scene, const solver::MeshModel& mesh) {
   }
 }
 
+// A duration option's value in seconds: positive and finite, with a unit of time.
+double durationOption(const std::string& option, const std::string& text,
+                      const std::string& expected) {
+  double seconds = 0.0;
+  try {
+    seconds = parseQuantityAs(text, dim::kTime);
+  } catch (const UnitError& e) {
+    throw InputError(InputLocation{option, "", 0, 0}, text, expected, e.what());
+  }
+  if (!std::isfinite(seconds) || !(seconds > 0.0))
+    throw InputError(InputLocation{option, "", 0, 0}, text, expected);
+  return seconds;
+}
+
 }  // namespace
 
-int solveCommand(const SolveOptions& options) {
-  const Scene scene = loadScene(options.scene);
+int solveCommand(const SolveOptions& given) {
+  SolveOptions options = given;
+  if (!options.restart.empty()) {
+    std::error_code ec;
+    if (!options.out.empty() &&
+        fs::weakly_canonical(options.out, ec) != fs::weakly_canonical(options.restart, ec))
+      throw InputError("--out", fmt::format("'{}' is not the --restart folder '{}': a restarted "
+                                            "run continues in its own folder (leave --out out)",
+                                            options.out, options.restart));
+    options.out = options.restart;
+    if (!fs::is_directory(options.restart))
+      throw InputError(options.restart, "--restart: not a results folder (no such directory)");
+  } else if (options.out.empty()) {
+    throw InputError("--out", "required (the output directory), unless --restart names one");
+  } else if (!options.end_time.empty()) {
+    throw InputError("--end-time",
+                     "extends a run from its checkpoint: give it with --restart "
+                     "(a new run's end time is the scene's solver.end_time)");
+  }
+  const double checkpoint_every =
+      options.checkpoint_every.empty()
+          ? 0.0
+          : durationOption("--checkpoint-every", options.checkpoint_every,
+                           "a wall-clock duration with its unit, e.g. 10 min or 30 s");
+  Scene scene = loadScene(options.scene);
+  if (!options.end_time.empty())
+    scene.solver.end_time = durationOption("--end-time", options.end_time,
+                                           "a simulated time with its unit, e.g. 40 us");
   requireWritableOutput(options.out);
+  const std::string scene_hash = sha256Hex(readFileBytes(options.scene));
+  const std::string mesh_hash = sha256Hex(readFileBytes(options.mesh));
+  if (!options.restart.empty()) {
+    // Before the mesh is read and the model built: a foreign checkpoint is refused at once.
+    const fs::path file = fs::path(options.restart) / solver::kCheckpointFileName;
+    const solver::CheckpointInfo info = solver::readCheckpointInfo(file);
+    if (info.identity.scene_sha256 != scene_hash)
+      throw InputError(file.string(),
+                       fmt::format("was written for another scene than {} (sha256 {}, the "
+                                   "checkpoint's {}): restart with the scene the run started with",
+                                   options.scene, scene_hash, info.identity.scene_sha256));
+    if (info.identity.mesh_sha256 != mesh_hash)
+      throw InputError(file.string(),
+                       fmt::format("was written for another mesh than {} (sha256 {}, the "
+                                   "checkpoint's {}): restart with the mesh the run started with",
+                                   options.mesh, mesh_hash, info.identity.mesh_sha256));
+  }
   const solver::MeshModel mesh = solver::readMesh(options.mesh);
   // buildModel first: its messages about the plies' and groups' names come before geometry.
   solver::SolverModel model = solver::buildModel(scene, mesh);
@@ -142,10 +203,12 @@ int solveCommand(const SolveOptions& options) {
   run.out_dir = options.out;
   // Absolute, so that `fdem post` finds the scene from any working directory.
   run.scene_file = std::filesystem::absolute(options.scene).lexically_normal().string();
-  run.scene_hash = sha256Hex(readFileBytes(options.scene));
+  run.scene_hash = scene_hash;
   run.mesh_file = options.mesh;
-  run.mesh_hash = sha256Hex(readFileBytes(options.mesh));
+  run.mesh_hash = mesh_hash;
   run.progress = true;
+  run.checkpoint_every = checkpoint_every;
+  run.restart = !options.restart.empty();
   spdlog::info("solving scene '{}' on {} with {} threads", scene.name, options.mesh,
                omp_get_max_threads());
   const solver::RunSummary summary = solver::runSimulation(scene, std::move(model), run);

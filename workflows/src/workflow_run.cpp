@@ -23,6 +23,8 @@
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "fdem/common/units.hpp"
+#include "fdem/solver/checkpoint.hpp"
 
 extern char** environ;
 
@@ -209,6 +211,9 @@ class Runner {
   void advance(CaseState& c);
   std::string inputHash(const CaseState& c, Stage s) const;
   void launch(CaseState& c, Stage s, const std::string& hash);
+  // The resume point ({time, steps}) of the case's solve that was cut short, with its outputs
+  // moved to the partial directory; null when there is none to resume (then it is redone).
+  json prepareResume(CaseState& c, const std::string& hash);
   void onExit(CaseState& c, int wait_status);
   void fail(CaseState& c, Stage s, const std::string& error, int exit_code);
   void interruptAll(int signal_number);
@@ -367,7 +372,9 @@ void Runner::launch(CaseState& c, Stage s, const std::string& hash) {
     }
   }
   const fs::path partial = partialDir(c, s);
-  removeAll(partial);
+  const bool forced = o_.force || (o_.from && s >= *o_.from);
+  const json resumed = s == Stage::Solve && !forced ? prepareResume(c, hash) : json();
+  if (resumed.is_null()) removeAll(partial);
   removeAll(finalDir(c, s));  // outputs of other inputs: the manifest no longer vouches for them
   removeAll(c.dir / (std::string(stageDirectory(s)) + ".failed"));
 
@@ -376,8 +383,9 @@ void Runner::launch(CaseState& c, Stage s, const std::string& hash) {
   if (s == Stage::Mesh) {
     args.insert(args.end(), {"mesh", "scene.yaml", "--out", partial_name});
   } else if (s == Stage::Solve) {
-    args.insert(args.end(), {"solve", "scene.yaml", "--mesh", "mesh/mesh.msh", "--out",
-                             partial_name, "--threads", std::to_string(threads_)});
+    args.insert(args.end(), {"solve", "scene.yaml", "--mesh", "mesh/mesh.msh",
+                             resumed.is_null() ? "--out" : "--restart", partial_name, "--threads",
+                             std::to_string(threads_), "--checkpoint-every", o_.checkpoint_every});
   } else {
     args.insert(args.end(), {"post", "results", "--out", partial_name});
   }
@@ -428,8 +436,53 @@ void Runner::launch(CaseState& c, Stage s, const std::string& hash) {
                              {"started", utcNow()},
                              {"fdem_version", FDEM_VERSION},
                              {"log", (fs::path(c.spec->name) / "logs" / (name + ".log")).string()}};
+  if (!resumed.is_null()) c.entry["stages"][name]["resumed_from"] = resumed;
   spdlog::info("{} {}: running", tag(c), name);
   writeManifest();
+}
+
+json Runner::prepareResume(CaseState& c, const std::string& hash) {
+  // Where a solve cut short left its outputs: in .results.partial when its runner was killed
+  // (the entry still says running, or interrupted), in results.failed when a signal stopped the
+  // runner (failed, "interrupted (signal N)"). A solve that failed of itself is redone: its
+  // checkpoint would lead to the same failure.
+  const json previous = c.entry["stages"].value("solve", json::object());
+  const std::string status = textField(previous, "status");
+  const fs::path partial = partialDir(c, Stage::Solve);
+  const fs::path failed = c.dir / (std::string(stageDirectory(Stage::Solve)) + ".failed");
+  std::error_code ec;
+  fs::path source;
+  if ((status == "running" || status == "interrupted") && fs::is_directory(partial, ec))
+    source = partial;
+  else if (status == "failed" && textField(previous, "error").rfind("interrupted", 0) == 0 &&
+           fs::is_directory(failed, ec))
+    source = failed;
+  if (source.empty() || textField(previous, "input_hash") != hash) return json();
+  const fs::path file = source / solver::kCheckpointFileName;
+  if (!fs::is_regular_file(file, ec)) return json();
+  try {
+    // The same scene and mesh files by their hashes, and the same fdem: otherwise the run would
+    // not be bitwise the one it continues, and it is redone.
+    const solver::CheckpointInfo info = solver::readCheckpointInfo(file);
+    if (info.identity.fdem_version != FDEM_VERSION ||
+        info.identity.scene_sha256 != sha256Hex(readFileBytes(c.dir / "scene.yaml")) ||
+        info.identity.mesh_sha256 !=
+            sha256Hex(readFileBytes(finalDir(c, Stage::Mesh) / "mesh.msh"))) {
+      spdlog::info("{} solve: its checkpoint is of another scene, mesh or fdem: solving again",
+                   tag(c));
+      return json();
+    }
+    if (source != partial) {
+      removeAll(partial);
+      fs::rename(source, partial);
+    }
+    spdlog::info("{} solve: resuming from its checkpoint at t = {} (step {})", tag(c),
+                 formatQuantity(info.time, dim::kTime), info.steps);
+    return json{{"time", info.time}, {"steps", info.steps}};
+  } catch (const InputError& e) {
+    spdlog::info("{} solve: its checkpoint cannot be used ({}): solving again", tag(c), e.what());
+    return json();
+  }
 }
 
 void Runner::fail(CaseState& c, Stage s, const std::string& error, int exit_code) {

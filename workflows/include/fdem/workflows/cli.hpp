@@ -35,8 +35,15 @@ int checkWorkflowCommand(const CheckCommandOptions& options);
 struct SolveOptions {
   std::string scene;
   std::string mesh;
-  std::string out;
+  std::string out;  // may be left empty with restart (then restart's folder)
   int threads = 0;  // 0: the scene's solver.threads, or all cores
+  // Wall-clock time between checkpoints, with its unit ("10 min", "30 s"); empty: none (a
+  // restart keeps its checkpoint's).
+  std::string checkpoint_every;
+  // The results folder of the run to continue from its checkpoint (the output folder too).
+  std::string restart;
+  // With restart: the end time to run to instead of the scene's (extends a finished run).
+  std::string end_time;
 };
 int solveCommand(const SolveOptions& options);
 
@@ -53,6 +60,7 @@ struct RunCommandOptions {
   bool force = false;
   std::string from;  // empty, or the first stage to re-run: mesh, solve, post
   int jobs = 1;
+  std::string checkpoint_every = "5 min";  // the solves' checkpoint interval (wall-clock)
 };
 int runCommand(const RunCommandOptions& options);
 

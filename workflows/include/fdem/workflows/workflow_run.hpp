@@ -21,6 +21,9 @@ struct WorkflowRunOptions {
   std::optional<Stage> from;  // re-run this stage and the later ones
   int jobs = 1;               // cases at once
   std::string fdem_binary;    // the executable for the stages; empty: this one (/proc/self/exe)
+  // Wall-clock time between the solves' checkpoints (fdem solve --checkpoint-every): a solve cut
+  // short (its runner killed or interrupted) resumes from its checkpoint at the next run.
+  std::string checkpoint_every = "5 min";
 };
 
 // Runs every case; returns 0 when all succeeded, kExitSomeCasesFailed otherwise.
