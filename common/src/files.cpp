@@ -1,7 +1,9 @@
 // Staged outputs (temporary name, then rename) and the SHA-256 of input files.
 #include "fdem/common/files.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -9,8 +11,10 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <system_error>
+#include <utility>
 
 #include "fdem/common/error.hpp"
 
@@ -199,12 +203,104 @@ std::string sha256Hex(const std::string& bytes) {
   return hex;
 }
 
+namespace {
+
+// What a file that is not regular is, for "cannot read the file: it is a FIFO".
+std::string_view fileKind(mode_t mode) {
+  if (S_ISDIR(mode)) return "it is a directory";
+  if (S_ISFIFO(mode)) return "it is a FIFO (named pipe), not a regular file";
+  if (S_ISCHR(mode)) return "it is a character device, not a regular file";
+  if (S_ISBLK(mode)) return "it is a block device, not a regular file";
+  if (S_ISSOCK(mode)) return "it is a socket, not a regular file";
+  return "it is not a regular file";
+}
+
+[[noreturn]] void cannotRead(const fs::path& path, std::string_view what, const std::string& why) {
+  throw InputError(path.string(), fmt::format("cannot read {}: {}", what, why));
+}
+
+void checkStat(const fs::path& path, const struct stat& st, std::uint64_t max_bytes,
+               std::string_view what) {
+  if (!S_ISREG(st.st_mode)) cannotRead(path, what, std::string(fileKind(st.st_mode)));
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > max_bytes) {
+    cannotRead(
+        path, what,
+        fmt::format("it has {} bytes, more than the limit of {}", size, formatByteSize(max_bytes)));
+  }
+}
+
+std::string errnoText(int error) {
+  return error == ENOENT ? "no such file" : std::strerror(error);
+}
+
+// An owned descriptor, closed on every path out.
+class FileDescriptor {
+ public:
+  explicit FileDescriptor(int fd) : fd_(fd) {}
+  ~FileDescriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  FileDescriptor(const FileDescriptor&) = delete;
+  FileDescriptor& operator=(const FileDescriptor&) = delete;
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
+std::string readRegular(const fs::path& path, std::uint64_t max_bytes, std::string_view what) {
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer before fstat could
+  // tell what it is.
+  const FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+  if (fd.get() < 0) cannotRead(path, what, errnoText(errno));
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0) cannotRead(path, what, errnoText(errno));
+  checkStat(path, st, max_bytes, what);
+  std::string bytes;
+  bytes.reserve(static_cast<std::size_t>(st.st_size));
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      cannotRead(path, what, errnoText(errno));
+    }
+    if (n == 0) break;
+    bytes.append(buffer, static_cast<std::size_t>(n));
+    if (bytes.size() > max_bytes)
+      cannotRead(path, what,
+                 fmt::format("it grew past the limit of {} while read", formatByteSize(max_bytes)));
+  }
+  return bytes;
+}
+
+}  // namespace
+
+std::string formatByteSize(std::uint64_t bytes) {
+  constexpr std::uint64_t kKi = 1024;
+  for (const auto& [unit, factor] : {std::pair<const char*, std::uint64_t>{"GiB", kKi * kKi * kKi},
+                                     {"MiB", kKi * kKi},
+                                     {"KiB", kKi}}) {
+    if (bytes >= factor && bytes % factor == 0) return fmt::format("{} {}", bytes / factor, unit);
+  }
+  return fmt::format("{} bytes", bytes);
+}
+
+std::uint64_t requireRegularFile(const fs::path& path, std::uint64_t max_bytes,
+                                 std::string_view what) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) cannotRead(path, what, errnoText(errno));
+  checkStat(path, st, max_bytes, what);
+  return static_cast<std::uint64_t>(st.st_size);
+}
+
+std::string readInputFile(const fs::path& path, std::uint64_t max_bytes, std::string_view what) {
+  return readRegular(path, max_bytes, what);
+}
+
 std::string readFileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "cannot read the file");
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
+  return readRegular(path, std::numeric_limits<std::uint64_t>::max(), "the file");
 }
 
 }  // namespace fdem

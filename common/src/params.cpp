@@ -5,15 +5,13 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <functional>
-#include <sstream>
+#include <iterator>
 #include <system_error>
+
+#include "fdem/common/files.hpp"
 
 namespace fdem {
 namespace {
@@ -89,6 +87,8 @@ std::string exampleOf(const Dimension& d) {
 }
 
 std::string boundValue(const ParamSpec& p, double v) {
+  // Integer bounds in full: "<= 4294967295", not "<= 4.29497e+09".
+  if (p.kind == ParamKind::Integer) return fmt::format("{}", static_cast<long long>(v));
   if (v == 0.0 || !isQuantityKind(p.kind)) return fmt::format("{:g}", v);
   return formatQuantity(v, p.dimension);
 }
@@ -171,6 +171,27 @@ std::optional<double> strictNumber(std::string_view text) {
   return v;
 }
 
+// The whole text as a 64-bit integer: digits read exactly ("9007199254740993" is not rounded to a
+// double), or a real number of integral value such as "1e3". Nothing when it is no integer or
+// lies outside the 64-bit range.
+std::optional<std::int64_t> strictInteger(std::string_view text) {
+  std::string_view s = trimmed(text);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  const std::string_view digits = (!s.empty() && s.front() == '-') ? s.substr(1) : s;
+  if (!digits.empty() &&
+      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    std::int64_t v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || ptr != s.data() + s.size()) return std::nullopt;
+    return v;
+  }
+  // Beyond 2^53 a double no longer holds every integer: such a value must be written in digits.
+  constexpr double kExact = 9007199254740992.0;
+  const std::optional<double> v = strictNumber(text);
+  if (!v || std::floor(*v) != *v || std::fabs(*v) > kExact) return std::nullopt;
+  return static_cast<std::int64_t>(*v);
+}
+
 std::optional<bool> strictBoolean(std::string_view text) {
   std::string s(trimmed(text));
   std::transform(s.begin(), s.end(), s.begin(),
@@ -211,12 +232,9 @@ Entry findEntry(const YAML::Node& map, std::string_view name) {
   return {};
 }
 
-// A node as one line of text for messages, cut to a readable length.
+// A node as one line of text for messages; InputError cuts it to a readable length.
 std::string nodeText(const YAML::Node& n) {
-  std::string s = yamlFlowText(n);
-  constexpr std::size_t kMax = 80;
-  if (s.size() > kMax) s = s.substr(0, kMax - 3) + "...";
-  return s;
+  return yamlFlowText(n);
 }
 
 double quantityFromText(const std::string& raw, const ParamSpec& p, const InputLocation& loc) {
@@ -273,6 +291,12 @@ void checkParam(const ParamSpec& p, const SectionSpec& s,
   if (p.kind == ParamKind::Choice && p.choices.empty()) {
     throw InternalError(where + " is a choice without choices");
   }
+  // An unbounded integer would be cut when stored in an int or passed to a library: each one
+  // states the range the program takes, and the docs show it.
+  if (p.kind == ParamKind::Integer && !(std::isfinite(p.lower) && std::isfinite(p.upper) &&
+                                        p.upper <= 9.0e18 && p.lower >= -9.0e18)) {
+    throw InternalError(where + " is an integer without a finite lower and upper bound");
+  }
   if (p.default_text.empty()) return;
   const auto bad_default = [&](const std::string& why) {
     throw InternalError(fmt::format("the default '{}' of {} {}", p.default_text, where, why));
@@ -283,12 +307,16 @@ void checkParam(const ParamSpec& p, const SectionSpec& s,
       if (!withinBounds(p, v)) bad_default("is not " + boundsText(p));
       break;
     }
-    case ParamKind::Number:
-    case ParamKind::Integer: {
+    case ParamKind::Number: {
       const auto v = strictNumber(p.default_text);
       if (!v) bad_default("is not a number");
-      if (p.kind == ParamKind::Integer && std::floor(*v) != *v) bad_default("is not an integer");
       if (!withinBounds(p, *v)) bad_default("is not " + boundsText(p));
+      break;
+    }
+    case ParamKind::Integer: {
+      const auto v = strictInteger(p.default_text);
+      if (!v) bad_default("is not an integer");
+      if (!withinBounds(p, static_cast<double>(*v))) bad_default("is not " + boundsText(p));
       break;
     }
     case ParamKind::Boolean:
@@ -561,6 +589,11 @@ std::string Schema::markdown() const {
 // InputDocument.
 
 namespace {
+
+std::string describeTopLevel(const YAML::Node& root) {
+  return root.IsSequence() ? "a list" : "the single value '" + echoedValue(nodeText(root)) + "'";
+}
+
 YAML::Node requireTopLevelMapping(YAML::Node root, const std::string& path) {
   if (!present(root)) {
     throw InputError(path, "the file is empty; expected a mapping of keys at the top level");
@@ -568,19 +601,104 @@ YAML::Node requireTopLevelMapping(YAML::Node root, const std::string& path) {
   if (!root.IsMap()) {
     throw InputError(
         locationAt(path, {}, root.Mark()), {},
-        std::string("expected a mapping of keys at the top level, found ") +
-            (root.IsSequence() ? "a list" : "the single value '" + nodeText(root) + "'"));
+        "expected a mapping of keys at the top level, found " + describeTopLevel(root));
   }
   return root;
 }
 
+// "plies[1]" after "geometry" -> "geometry.plies[1]".
+std::string joinPath(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+[[noreturn]] void notUtf8(const std::string& file, const std::string& key_path,
+                          const YAML::Node& node, const std::string& text, bool is_key) {
+  const std::size_t at = firstInvalidUtf8(text);
+  const auto byte = static_cast<unsigned char>(text[at]);
+  throw InputError(
+      locationAt(file, key_path, node.Mark()), text, is_key ? "a key of UTF-8 text" : "UTF-8 text",
+      fmt::format("byte {} of the {} is 0x{:02X}, which is not UTF-8; the file may be saved as "
+                  "Latin-1 or Windows-1252: save it as UTF-8",
+                  at + 1, is_key ? "key" : "value", byte));
+}
+
+// Every key and scalar of a document is UTF-8 text, checked once here so that no later stage (the
+// JSON of reports and manifests, file names, terminals) meets bytes it cannot write. Walked with
+// an explicit stack: a deeply nested file must not overflow the call stack here.
+void requireUtf8(const YAML::Node& root, const std::string& file) {
+  struct Pending {
+    YAML::Node node;
+    std::string path;
+  };
+  std::vector<Pending> stack{{root, {}}};
+  std::size_t visited = 0;
+  while (!stack.empty()) {
+    Pending item = std::move(stack.back());
+    stack.pop_back();
+    if (++visited > kMaxInputNodes) {
+      throw InputError(locationAt(file, item.path, item.node.Mark()), {},
+                       fmt::format("a file of at most {} keys and values; this one holds more, "
+                                   "or expands to more through YAML aliases ('*name' repeats a "
+                                   "whole subtree)",
+                                   kMaxInputNodes));
+    }
+    const YAML::Node& n = item.node;
+    if (n.IsScalar()) {
+      if (firstInvalidUtf8(n.Scalar()) != std::string_view::npos)
+        notUtf8(file, item.path, n, n.Scalar(), false);
+    } else if (n.IsSequence()) {
+      for (std::size_t i = n.size(); i-- > 0;)
+        stack.push_back({n[i], fmt::format("{}[{}]", item.path, i)});
+    } else if (n.IsMap()) {
+      // Pushed in reverse, so that the first bad value in file order is the one reported.
+      std::vector<Pending> entries;
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const YAML::Node key = it->first;  // a copy: `it->` is a temporary proxy
+        if (key.IsScalar()) {
+          if (firstInvalidUtf8(key.Scalar()) != std::string_view::npos)
+            notUtf8(file, joinPath(item.path, key.Scalar()), key, key.Scalar(), true);
+          entries.push_back({it->second, joinPath(item.path, key.Scalar())});
+        } else {
+          // A collection as a key is refused later as "a plain key name"; its text is checked
+          // here all the same.
+          entries.push_back({key, item.path});
+          entries.push_back({it->second, item.path});
+        }
+      }
+      stack.insert(stack.end(), std::make_move_iterator(entries.rbegin()),
+                   std::make_move_iterator(entries.rend()));
+    }
+  }
+}
+
 YAML::Node parseDocument(const std::string& text, const std::string& path) {
-  YAML::Node root;
+  std::vector<YAML::Node> documents;
   try {
-    root = YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw InputError(locationAt(path, {}, e.mark), {}, "malformed YAML: " + e.msg);
   }
+  // Empty documents after the first one ("a: 1\n---\n") hide nothing; a second one with content,
+  // or content after an empty first one, would be silently ignored by a reader of one document.
+  std::size_t with_content = 0;
+  const YAML::Node* second = nullptr;
+  for (std::size_t i = 0; i < documents.size(); ++i) {
+    if (!present(documents[i])) continue;
+    ++with_content;
+    if (i > 0 && second == nullptr) second = &documents[i];
+  }
+  if (second != nullptr) {
+    const bool first_empty = !present(documents.front());
+    throw InputError(
+        locationAt(path, {}, second->Mark()), {},
+        fmt::format("expected one YAML document, but the file holds {} separated by '---' "
+                    "lines{}; a reader of one document would ignore the rest",
+                    documents.size(), first_empty ? ", and the first one is empty" : ""),
+        first_empty ? "remove the extra '---' lines before the keys"
+                    : "put everything in one document: remove the '---' lines between them");
+  }
+  YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
+  requireUtf8(root, path);
   return requireTopLevelMapping(std::move(root), path);
 }
 }  // namespace
@@ -589,24 +707,13 @@ InputDocument::InputDocument(YAML::Node root, std::string path)
     : root_(std::move(root)), path_(std::make_shared<const std::string>(std::move(path))) {}
 
 InputDocument InputDocument::load(const std::string& path) {
-  std::error_code ec;
-  const std::filesystem::file_status status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) {
-    throw InputError(path, "cannot read the file: no such file");
-  }
-  if (std::filesystem::is_directory(status)) {
-    throw InputError(path, "cannot read the file: it is a directory");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, std::string("cannot read the file: ") + std::strerror(errno));
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  if (in.bad())
-    throw InputError(path, std::string("cannot read the file: ") + std::strerror(errno));
-  return InputDocument(parseDocument(contents.str(), path), path);
+  return InputDocument(parseDocument(readInputFile(path, kMaxInputFileBytes), path), path);
 }
 
 InputDocument InputDocument::fromNode(YAML::Node root, std::string path) {
+  // A tree edited in memory may hold values from elsewhere (a workflow's overrides): the same
+  // rule as for a file.
+  requireUtf8(root, path);
   YAML::Node checked = requireTopLevelMapping(std::move(root), path);
   return InputDocument(std::move(checked), std::move(path));
 }
@@ -638,6 +745,7 @@ SectionReader::SectionReader(YAML::Node node, const Schema& schema, const Sectio
     names.reserve(spec_->params.size());
     for (const ParamSpec& p : spec_->params) names.push_back(p.name);
     std::map<std::string, int, std::less<>> seen_at;  // key -> line
+    std::optional<std::pair<YAML::Node, YAML::Node>> previous;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const YAML::Node key = it->first;  // a copy: `it->` is a temporary proxy
       if (!key.IsScalar()) {
@@ -647,6 +755,7 @@ SectionReader::SectionReader(YAML::Node node, const Schema& schema, const Sectio
       const std::string& name = key.Scalar();
       const InputLocation at_key = locationAt(*file_, keyPath(name), key.Mark());
       if (spec_->find(name) == nullptr) {
+        if (previous) failOnSplitDecimal(*previous, key, it->second);
         const std::string owner = key_path_.empty() ? "the top level" : key_path_;
         std::string hint;
         if (const auto near = nearestName(name, names)) hint = "did you mean '" + *near + "'?";
@@ -658,6 +767,7 @@ SectionReader::SectionReader(YAML::Node node, const Schema& schema, const Sectio
             fmt::format("each key once (it is already given at line {})", first->second));
       }
       seen_at.emplace(name, at_key.line);
+      previous.emplace(key, it->second);
     }
   }
   for (const ParamSpec& p : spec_->params) {
@@ -665,6 +775,32 @@ SectionReader::SectionReader(YAML::Node node, const Schema& schema, const Sectio
       throw InputError(locate(p.name), {}, expectedText(p), p.meaning);
     }
   }
+}
+
+void SectionReader::failOnSplitDecimal(const std::pair<YAML::Node, YAML::Node>& previous,
+                                       const YAML::Node& stray_key,
+                                       const YAML::Node& stray_value) const {
+  // In a flow mapping `{thickness: 1,52 mm}` YAML ends the value at the comma: `thickness: 1` and
+  // a key `52 mm` without a value. A decimal comma is the likely cause when a known key holds
+  // bare digits and the next key starts with a digit and has no value.
+  const YAML::Node& key = previous.first;
+  const YAML::Node& value = previous.second;
+  if (!key.IsScalar() || !value.IsScalar() || present(stray_value) || !stray_key.IsScalar()) return;
+  const std::string& whole = value.Scalar();
+  const std::string& fraction = stray_key.Scalar();
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  const std::string_view digits = !whole.empty() && (whole.front() == '-' || whole.front() == '+')
+                                      ? std::string_view(whole).substr(1)
+                                      : std::string_view(whole);
+  if (digits.empty() || !std::all_of(digits.begin(), digits.end(), digit) || fraction.empty() ||
+      !digit(fraction.front()) || spec_->find(key.Scalar()) == nullptr)
+    return;
+  const std::string written = whole + "," + fraction;
+  throw InputError(locationAt(*file_, keyPath(key.Scalar()), value.Mark()), written,
+                   "a number with a decimal point",
+                   fmt::format("use a decimal point: {}.{} (YAML splits '{}' at the comma in a "
+                               "{{...}} mapping, into '{}' and a key '{}')",
+                               whole, fraction, written, whole, fraction));
 }
 
 const ParamSpec& SectionReader::spec(std::string_view name) const {
@@ -800,28 +936,42 @@ double SectionReader::number(std::string_view name) const {
   noDefault(keyPath(name), "optionalNumber");
 }
 
-std::optional<long> SectionReader::optionalInteger(std::string_view name) const {
+std::optional<std::int64_t> SectionReader::optionalInteger(std::string_view name) const {
   const ParamSpec& p = spec(name);
   requireKind(p, ParamKind::Integer, "integer", keyPath(name));
   const YAML::Node n = child(name);
-  std::optional<double> v;
-  if (present(n)) {
-    v = n.IsScalar() ? strictNumber(n.Scalar()) : std::nullopt;
-    constexpr double kLimit = 9.0e18;  // well inside long
-    if (!v || std::floor(*v) != *v || std::fabs(*v) > kLimit) fail(name, expectedText(p));
-    checkBounds(p, *v, name);
-  } else if (!p.default_text.empty()) {
-    v = strictNumber(p.default_text);
-  } else {
+  if (!present(n)) {
+    if (!p.default_text.empty()) return *strictInteger(p.default_text);
     return std::nullopt;
   }
-  return static_cast<long>(*v);
+  const std::optional<std::int64_t> v = n.IsScalar() ? strictInteger(n.Scalar()) : std::nullopt;
+  // Integral bounds of at most 9e18 compare exactly with any int64 converted to double.
+  if (!v || !withinBounds(p, static_cast<double>(*v))) fail(name, expectedText(p));
+  return v;
 }
 
-long SectionReader::integer(std::string_view name) const {
+std::int64_t SectionReader::integer(std::string_view name) const {
   if (const auto v = optionalInteger(name)) return *v;
   if (spec(name).required) fail(name, expectedText(spec(name)), spec(name).meaning);
   noDefault(keyPath(name), "optionalInteger");
+}
+
+std::optional<int> SectionReader::optionalInteger32(std::string_view name) const {
+  const ParamSpec& p = spec(name);
+  if (p.lower < std::numeric_limits<int>::min() || p.upper > std::numeric_limits<int>::max()) {
+    throw InternalError(
+        fmt::format("input key '{}' allows {}, more than an int holds: read it with integer()",
+                    keyPath(name), boundsText(p)));
+  }
+  const std::optional<std::int64_t> v = optionalInteger(name);
+  if (!v) return std::nullopt;
+  return static_cast<int>(*v);
+}
+
+int SectionReader::integer32(std::string_view name) const {
+  if (const auto v = optionalInteger32(name)) return *v;
+  if (spec(name).required) fail(name, expectedText(spec(name)), spec(name).meaning);
+  noDefault(keyPath(name), "optionalInteger32");
 }
 
 bool SectionReader::boolean(std::string_view name) const {

@@ -13,6 +13,7 @@
 #include <system_error>
 #include <vector>
 
+#include "fdem/common/error.hpp"   // echoedValue: messages quote the text bounded
 #include "fdem/common/params.hpp"  // editDistance, nearestName for the unknown-unit hint
 
 namespace fdem {
@@ -240,7 +241,7 @@ class QuantityParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw UnitError(what + " in '" + std::string(text_) + "'");
+    throw UnitError(what + " in '" + echoedValue(text_) + "'");
   }
 
   void skipSpace() {
@@ -257,7 +258,7 @@ class QuantityParser {
     const bool dot_first =
         pos_ + 1 < text_.size() && text_[pos_] == '.' && isDigit(text_[pos_ + 1]);
     if (!digit_first && !dot_first) {
-      throw UnitError("'" + std::string(text_) +
+      throw UnitError("'" + echoedValue(text_) +
                       "' does not start with a number; expected e.g. '4.76 mm' or '72 GPa'");
     }
     double value = 0.0;
@@ -267,6 +268,13 @@ class QuantityParser {
     if (ec == std::errc::result_out_of_range) fail("the number is out of range");
     if (ec != std::errc()) fail("malformed number");
     pos_ += static_cast<std::size_t>(ptr - begin);
+    // "1,52 mm": a decimal comma, which would otherwise read as an unknown unit ','.
+    if (pos_ + 1 < text_.size() && text_[pos_] == ',' && isDigit(text_[pos_ + 1])) {
+      std::string pointed(text_);
+      pointed[pos_] = '.';
+      throw UnitError("a decimal comma in '" + echoedValue(text_) +
+                      "': use a decimal point: " + echoedValue(pointed));
+    }
     return negative ? -value : value;
   }
 
@@ -301,9 +309,9 @@ class QuantityParser {
       const std::size_t separator = separatorLength();
       if (separator > 0) {
         if (expect_unit && first) {
-          fail("unexpected '" + std::string(text_.substr(pos_)) + "' after the number");
+          fail("unexpected '" + echoedValue(text_.substr(pos_)) + "' after the number");
         }
-        if (expect_unit) fail("unexpected '" + std::string(text_.substr(pos_, separator)) + "'");
+        if (expect_unit) fail("unexpected '" + echoedValue(text_.substr(pos_, separator)) + "'");
         pos_ += separator;
         expect_unit = true;
         after_operator = true;
@@ -312,7 +320,7 @@ class QuantityParser {
       if (isUnitStart()) {
         // Units follow one another only through an operator or a space ("N m").
         if (!expect_unit && !spaced) {
-          fail("unexpected '" + std::string(text_.substr(pos_)) + "'");
+          fail("unexpected '" + echoedValue(text_.substr(pos_)) + "'");
         }
         parseFactor(in_denominator);
         expect_unit = false;
@@ -320,8 +328,8 @@ class QuantityParser {
         first = false;
         continue;
       }
-      if (first) fail("unexpected '" + std::string(text_.substr(pos_)) + "' after the number");
-      fail("unexpected '" + std::string(text_.substr(pos_)) + "'");
+      if (first) fail("unexpected '" + echoedValue(text_.substr(pos_)) + "' after the number");
+      fail("unexpected '" + echoedValue(text_.substr(pos_)) + "'");
     }
     if (expect_unit) fail("a unit is missing after the last operator");
   }
@@ -359,7 +367,7 @@ class QuantityParser {
     const std::string_view name = text_.substr(start, pos_ - start);
     const Unit* unit = findUnit(name);
     if (unit == nullptr) {
-      throw UnitError("unknown unit '" + std::string(name) + "' in '" + std::string(text_) + "'" +
+      throw UnitError("unknown unit '" + echoedValue(name) + "' in '" + echoedValue(text_) + "'" +
                       closeUnits(name));
     }
     int exponent = parseExponent();
@@ -425,13 +433,13 @@ double parseQuantityAs(std::string_view text, const Dimension& expected) {
     if (expected.angle != 0 && p.value != 0.0) {
       if (expected == dim::kAngle)
         throw UnitError("an angle needs a unit ('30 deg' or '0.52 rad')");
-      throw UnitError("'" + std::string(trim(text)) + "' needs a unit: expected " +
+      throw UnitError("'" + echoedValue(trim(text)) + "' needs a unit: expected " +
                       withArticle(expected));
     }
     return p.value;  // a bare number is SI
   }
   if (p.dimension != expected) {
-    throw UnitError("'" + std::string(trim(text)) + "' is " + withArticle(p.dimension) +
+    throw UnitError("'" + echoedValue(trim(text)) + "' is " + withArticle(p.dimension) +
                     ", expected " + withArticle(expected));
   }
   return p.value;

@@ -1,9 +1,12 @@
 // Staged outputs leave nothing half-written: files appear under their final names only on commit,
-// and an abandoned stage removes its temporaries (and the directory it created). SHA-256 is
-// checked against the FIPS 180-2 vectors and padding-boundary lengths.
+// and an abandoned stage removes its temporaries (and the directory it created). Input files are
+// read only when regular and within a size limit. SHA-256 is checked against the FIPS 180-2
+// vectors and padding-boundary lengths.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -162,6 +165,61 @@ TEST_F(FilesTest, WriteFileAtomically) {
   EXPECT_EQ(entriesIn(root_), 1u);  // no temporary left
   EXPECT_THROW(writeFileAtomically(root_ / "missing" / "x.json", "x"), InternalError);
   EXPECT_EQ(entriesIn(root_), 1u);
+}
+
+// The message of the InputError that `read` throws, or "(no error)".
+template <class Read>
+std::string inputErrorOf(Read read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A FIFO blocked the reader forever and /dev/zero filled the memory: both are refused from
+// their file type, before a byte is read (this test would hang on the FIFO otherwise).
+TEST_F(FilesTest, InputFilesMustBeRegular) {
+  const fs::path fifo = root_ / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(
+      inputErrorOf([&] { readInputFile(fifo, 100); }),
+      fifo.string() + ": cannot read the file: it is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(
+      inputErrorOf([&] { readFileBytes(fifo); }),
+      fifo.string() + ": cannot read the file: it is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(
+      inputErrorOf([&] { requireRegularFile(fifo, 100, "the mesh"); }),
+      fifo.string() + ": cannot read the mesh: it is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(inputErrorOf([] { readInputFile("/dev/zero", 100); }),
+            "/dev/zero: cannot read the file: it is a character device, not a regular file");
+  EXPECT_EQ(inputErrorOf([&] { readInputFile(root_, 100); }),
+            root_.string() + ": cannot read the file: it is a directory");
+  EXPECT_EQ(inputErrorOf([&] { readInputFile(root_ / "none", 100); }),
+            (root_ / "none").string() + ": cannot read the file: no such file");
+  EXPECT_EQ(inputErrorOf([&] { requireRegularFile(root_ / "none", 100); }),
+            (root_ / "none").string() + ": cannot read the file: no such file");
+}
+
+TEST_F(FilesTest, InputFilesHaveASizeLimit) {
+  const fs::path file = root_ / "scene.yaml";
+  writeFile(file, std::string(100, 'x'));
+  EXPECT_EQ(readInputFile(file, 100), std::string(100, 'x'));
+  EXPECT_EQ(requireRegularFile(file, 100), 100u);
+  EXPECT_EQ(inputErrorOf([&] { readInputFile(file, 99); }),
+            file.string() +
+                ": cannot read the file: it has 100 bytes, more than the limit of 99 "
+                "bytes");
+  // A sparse file of 4 GiB + 1 costs no disk and is refused from its size alone.
+  fs::resize_file(file, (std::uint64_t{4} << 30) + 1);
+  EXPECT_EQ(inputErrorOf([&] { requireRegularFile(file, std::uint64_t{4} << 30, "the mesh"); }),
+            file.string() +
+                ": cannot read the mesh: it has 4294967297 bytes, more than the limit "
+                "of 4 GiB");
+  EXPECT_EQ(formatByteSize(16u << 20), "16 MiB");
+  EXPECT_EQ(formatByteSize(1536), "1536 bytes");
+  EXPECT_EQ(formatByteSize(2048), "2 KiB");
 }
 
 TEST(Sha256, KnownVectors) {

@@ -1,15 +1,22 @@
 // Input tables and the validating reader: values, defaults and bounds come out right, and every
 // kind of bad input gives an InputError that names the file, line, key path, value and what was
 // expected; misuse of the tables by fdem's own code is an InternalError.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 // <signal.h> (pulled in by gtest) defines si_value as a macro, which breaks the parameter name
 // of formatQuantity in units.hpp (until the header renames it).
 
+#include <sys/stat.h>
+
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "fdem/common/error.hpp"
@@ -40,15 +47,17 @@ Schema testSchema() {
            choice("formulation", {"plane_strain", "plane_stress"}, "2D model").def("plane_strain"),
            list("plies", "ply", "Layers from the top").req(),
        }});
-  sections.push_back(
-      {"ply",
-       "One layer.",
-       {
-           text("name", "Ply name").req(),
-           text("material", "Material name").req(),
-           quantity("thickness", dim::kLength, "Ply thickness").req().positive(),
-           integer("min_elements", "Elements through the thickness").def("0").nonNegative(),
-       }});
+  sections.push_back({"ply",
+                      "One layer.",
+                      {
+                          text("name", "Ply name").req(),
+                          text("material", "Material name").req(),
+                          quantity("thickness", dim::kLength, "Ply thickness").req().positive(),
+                          integer("min_elements", "Elements through the thickness")
+                              .def("0")
+                              .nonNegative()
+                              .atMost(1000),
+                      }});
   sections.push_back({"material",
                       "A material.",
                       {
@@ -81,9 +90,10 @@ Schema testSchema() {
                           quantity("end_time", dim::kTime, "Simulated time").req().positive(),
                           quantity("time_step", dim::kTime, "User dt").positive(),
                           number("safety", "dt factor").def("0.9").positive().atMost(1.0),
-                          integer("threads", "0: all").def("0").nonNegative(),
+                          integer("threads", "0: all").def("0").nonNegative().atMost(1024),
                           number("gain", "A factor"),
-                          integer("seed", "Random seed"),
+                          integer("seed", "Random seed").atLeast(0).atMost(4294967295.0),
+                          integer("cells", "A count above 2^53").atLeast(1).atMost(9.0e18),
                           choice("mode", {"fast", "exact"}, "Without a default"),
                       }});
   return Schema("scene", std::move(sections));
@@ -210,6 +220,46 @@ TEST(InputErrorFormat, OptionalParts) {
                "s.yaml:3:1: a.b: missing; expected a length (m)");
   EXPECT_STREQ(InputError("s.yaml", "cannot read the file: no such file").what(),
                "s.yaml: cannot read the file: no such file");
+}
+
+// A value of any length is quoted in 80 characters and its size: a 31 MB value once made a 31 MB
+// stderr line. Bytes that are not UTF-8 are written as \xNN, so the message itself is UTF-8.
+TEST(InputErrorFormat, EchoedValuesAreCutAndEscaped) {
+  const std::string huge(1000000, 'm');
+  const InputError e({"s.yaml", "a.b", 3, 1}, huge, "a length", "unknown unit '" + huge + "'");
+  const std::string what = e.what();
+  EXPECT_LT(what.size(), 2300u);  // the hint's far larger bound, 2000 characters
+  EXPECT_NE(what.find("got '" + std::string(80, 'm') + "\xE2\x80\xA6 (1000000 bytes)'"),
+            std::string::npos)
+      << what.substr(0, 200);
+  EXPECT_EQ(e.value(), huge);  // kept whole for callers that rethrow it
+  EXPECT_STREQ(InputError({"s.yaml", "a", 0, 0}, "out\xE9r", "UTF-8 text").what(),
+               "s.yaml: a: got 'out\\xE9r', expected UTF-8 text");
+  EXPECT_EQ(firstInvalidUtf8(InputError({"s.yaml", "a", 0, 0}, "\xFF\xFE", "x").what()),
+            std::string_view::npos);
+  // Short values and UTF-8 text are left as they are; the cut counts characters, not bytes.
+  EXPECT_EQ(echoedValue("4.76 mm"), "4.76 mm");
+  EXPECT_EQ(echoedValue("\xC2\xB5m \xCE\xBC"), "\xC2\xB5m \xCE\xBC");
+  EXPECT_EQ(echoedValue("\xC2\xB5\xC2\xB5\xC2\xB5", 2), "\xC2\xB5\xC2\xB5\xE2\x80\xA6 (6 bytes)");
+}
+
+TEST(InputErrorFormat, Utf8Validation) {
+  EXPECT_EQ(firstInvalidUtf8(""), std::string_view::npos);
+  EXPECT_EQ(firstInvalidUtf8("plain ascii"), std::string_view::npos);
+  EXPECT_EQ(firstInvalidUtf8("d\xC3\xA9"
+                             "bonding \xE2\x80\x94 \xF0\x9F\x94\xA8"),
+            std::string_view::npos);
+  EXPECT_EQ(firstInvalidUtf8("d\xE9"
+                             "bonding"),
+            1u);                                        // Latin-1 e acute
+  EXPECT_EQ(firstInvalidUtf8("ab\x80"), 2u);            // a lone continuation byte
+  EXPECT_EQ(firstInvalidUtf8("\xC0\xAF"), 0u);          // overlong '/'
+  EXPECT_EQ(firstInvalidUtf8("\xE0\x80\xAF"), 0u);      // overlong, 3 bytes
+  EXPECT_EQ(firstInvalidUtf8("x\xED\xA0\x80"), 1u);     // a UTF-16 surrogate
+  EXPECT_EQ(firstInvalidUtf8("\xF4\x90\x80\x80"), 0u);  // above U+10FFFF
+  EXPECT_EQ(firstInvalidUtf8("\xF5\x80\x80\x80"), 0u);
+  EXPECT_EQ(firstInvalidUtf8("ok\xE2\x82"), 2u);                            // cut short at the end
+  EXPECT_EQ(firstInvalidUtf8("\xF4\x8F\xBF\xBF"), std::string_view::npos);  // U+10FFFF itself
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -400,6 +450,61 @@ TEST(SectionReader, PlainIntegersAndExponents) {
   EXPECT_EQ(rootOf(doc).section("solver").integer("threads"), 100);
 }
 
+// Integers are read in 64 bits and checked against the table before anything narrows them:
+// 4294967297 was read as 1 by a 32-bit int after validation.
+TEST(SectionReader, IntegersAreCheckedInSixtyFourBits) {
+  const auto solver = [](const std::string& line) {
+    return InputDocument::fromString(edited("  threads: 2", "  threads: 2\n" + line), "s.yaml");
+  };
+  expectInputError(edited("  threads: 2", "  threads: 4294967296"),
+                   {"solver.threads: got '4294967296', expected an integer >= 0 and <= 1024"});
+  expectInputError(edited("  threads: 2", "  threads: 99999999999999999999"),
+                   {"solver.threads: got '99999999999999999999', expected an integer >= 0 and "
+                    "<= 1024"});
+  expectInputError(edited("  threads: 2", "  threads: -9223372036854775809"),
+                   {"solver.threads: got '-9223372036854775809'"});
+  expectInputError(edited("  threads: 2", "  threads: 1e300"), {"solver.threads: got '1e300'"});
+  // Bounds print as integers, not as 4.29497e+09.
+  try {
+    rootOf(solver("  seed: 4294967296")).section("solver").optionalInteger("seed");
+    FAIL() << "2^32 passed a bound of 2^32 - 1";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected an integer >= 0 and <= 4294967295"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(*rootOf(solver("  seed: 4294967295")).section("solver").optionalInteger("seed"),
+            4294967295);
+  // Digits are read exactly: 2^53 + 1 is no double, and a double would round it to 2^53.
+  EXPECT_EQ(*rootOf(solver("  cells: 9007199254740993")).section("solver").optionalInteger("cells"),
+            std::int64_t{9007199254740993});
+  // integer32() for a key whose bounds fit an int; a table allowing more is fdem's own bug.
+  EXPECT_EQ(rootOf(solver("")).section("solver").integer32("threads"), 2);
+  EXPECT_THROW(rootOf(solver("  seed: 3")).section("solver").optionalInteger32("seed"),
+               InternalError);
+}
+
+// `{speed: 39,6 m/s}` is `speed: 39` and a key `6 m/s` to YAML: the message names the key the
+// user meant and says to write a decimal point.
+TEST(SectionReader, DecimalCommaGetsAHint) {
+  const InputError e = expectInputError(
+      edited("impactor:\n  angle: 30 deg\n  speed: 39.6 m/s\n  impact_point: [1 mm, 2 mm]\n  tags: "
+             "[a, b]\n",
+             "impactor: {angle: 30 deg, speed: 39,6 m/s}\n"),
+      {"scene.yaml:25:34: ",
+       "impactor.speed: got '39,6 m/s', expected a number with a decimal point",
+       "hint: use a decimal point: 39.6 m/s"});
+  EXPECT_EQ(e.where().key_path, "impactor.speed");
+  // In block style the value stays whole and the unit parser says the same.
+  expectInputError(edited("  speed: 39.6 m/s", "  speed: 39,6 m/s"),
+                   {"impactor.speed: got '39,6 m/s'", "use a decimal point: 39.6 m/s"});
+  // An unknown key after a value that is no bare integer is only an unknown key.
+  const InputError other =
+      expectInputError(edited("  speed: 39.6 m/s", "  speed: 39.6 m/s\n  6 m/s: 1"),
+                       {"impactor.6 m/s: got '6 m/s', expected one of the keys of impactor"});
+  EXPECT_EQ(other.hint().find("decimal point"), std::string::npos);
+}
+
 TEST(SectionReader, BareAngleNeedsAUnit) {
   const InputError e = expectInputError(edited("  angle: 30 deg", "  angle: 30"),
                                         {"impactor.angle: got '30', expected an angle (rad)",
@@ -525,6 +630,117 @@ TEST(InputDocument, RootMustBeAMapping) {
   }
 }
 
+// Every key and scalar is UTF-8, checked once when the document is read: a Latin-1 ply name used
+// to pass validation and fail later in the JSON writer (exit 1).
+TEST(InputDocument, RefusesTextThatIsNotUtf8) {
+  const auto errorOf = [](const std::string& yaml) {
+    try {
+      InputDocument::fromString(yaml, "s.yaml");
+    } catch (const InputError& e) {
+      return std::pair<std::string, InputLocation>(e.what(), e.where());
+    }
+    ADD_FAILURE() << "no error for " << yaml;
+    return std::pair<std::string, InputLocation>();
+  };
+  auto [what, where] = errorOf("name: x\ngeometry:\n  plies:\n    - {name: \"out\xE9r\"}\n");
+  EXPECT_EQ(what,
+            "s.yaml:4:14: geometry.plies[0].name: got 'out\\xE9r', expected UTF-8 text\n  hint: "
+            "byte 4 of the value is 0xE9, which is not UTF-8; the file may be saved as Latin-1 or "
+            "Windows-1252: save it as UTF-8");
+  EXPECT_EQ(where.key_path, "geometry.plies[0].name");
+  std::tie(what, where) = errorOf("materials:\n  gl\xE4ss: {density: 1}\n");
+  EXPECT_EQ(where.key_path, "materials.gl\xE4ss");
+  EXPECT_EQ(where.line, 2);
+  EXPECT_NE(what.find("expected a key of UTF-8 text"), std::string::npos) << what;
+  std::tie(what, where) = errorOf("tags: [a, \"b\xFF\"]\n");
+  EXPECT_EQ(where.key_path, "tags[1]");
+  // The first bad value in file order is the one named.
+  std::tie(what, where) = errorOf("a: \"\xE9\"\nb: \"\xE9\"\n");
+  EXPECT_EQ(where.key_path, "a");
+  // A YAML escape is UTF-8 once parsed: "\\xe9" is U+00E9.
+  EXPECT_NO_THROW(InputDocument::fromString("name: \"d\\xe9\"\n", "s.yaml"));
+  EXPECT_NO_THROW(InputDocument::fromString("name: d\xC3\xA9\n", "s.yaml"));
+  // A tree edited in memory (a workflow case) is held to the same rule.
+  YAML::Node tree = YAML::Load("name: x\n");
+  tree["name"] = "out\xE9r";
+  EXPECT_THROW(InputDocument::fromNode(tree, "case.yaml"), InputError);
+}
+
+// A file is one YAML document: `---\n---\nname: x` was called empty, and a second document
+// was silently ignored.
+TEST(InputDocument, HoldsOneYamlDocument) {
+  try {
+    InputDocument::fromString("---\n---\nname: x\n", "s.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.yaml:3:1: expected one YAML document, but the file holds 2 separated by '---' "
+              "lines, and the first one is empty; a reader of one document would ignore the "
+              "rest\n  hint: remove the extra '---' lines before the keys");
+  }
+  try {
+    InputDocument::fromString("name: x\n---\nname: y\n---\n", "s.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.yaml:3:1: expected one YAML document, but the file "
+                                         "holds 3"),
+              std::string::npos)
+        << e.what();
+  }
+  // A leading '---' and empty documents after the only one hide nothing.
+  EXPECT_NO_THROW(InputDocument::fromString("---\nname: x\n", "s.yaml"));
+  EXPECT_NO_THROW(InputDocument::fromString("name: x\n---\n", "s.yaml"));
+}
+
+// Aliases can make a small file expand to billions of values; the reader stops at a bound.
+TEST(InputDocument, AliasExpansionIsBounded) {
+  std::string yaml = "l0: &l0 [x, x, x, x, x, x, x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 6; ++level) {  // 16^7 = 268 million values
+    yaml += fmt::format("l{}: &l{} [", level, level);
+    for (int k = 0; k < 16; ++k) yaml += fmt::format("{}*l{}", k ? ", " : "", level - 1);
+    yaml += "]\n";
+  }
+  try {
+    InputDocument::fromString(yaml, "bomb.yaml");
+    FAIL() << "an alias bomb was read whole";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("YAML aliases"), std::string::npos) << e.what();
+  }
+}
+
+// Only regular files of at most 16 MiB are read: /dev/zero read until memory ran out, and a FIFO
+// blocked forever.
+TEST(InputDocument, RefusesFilesThatAreNotRegularOrTooLarge) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("fdem_test_params_files_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto message = [](const std::string& path) {
+    try {
+      InputDocument::load(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(message("/dev/zero"),
+            "/dev/zero: cannot read the file: it is a character device, not a regular file");
+  const std::string fifo = (dir / "fifo.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(message(fifo), fifo +
+                               ": cannot read the file: it is a FIFO (named pipe), not a regular "
+                               "file");
+  EXPECT_EQ(message(dir.string()), dir.string() + ": cannot read the file: it is a directory");
+  const std::filesystem::path big = dir / "big.yaml";
+  { std::ofstream(big) << "name: x\n"; }
+  std::filesystem::resize_file(big, kMaxInputFileBytes + 1);  // sparse: no disk used
+  EXPECT_EQ(message(big.string()), big.string() +
+                                       ": cannot read the file: it has 16777217 bytes, "
+                                       "more than the limit of 16 MiB");
+  std::filesystem::resize_file(big, 8);
+  EXPECT_EQ(message(big.string()), "(no error)");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(InputDocument, LoadsFilesAndNamesMissingOnes) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fdem_test_params";
   std::filesystem::create_directories(dir);
@@ -574,7 +790,11 @@ TEST(Schema, RefusesBadTables) {
       Schema("a", one({"a", "", {quantity("x", dim::kLength, "").def("-1 m").positive()}})),
       InternalError);
   EXPECT_THROW(Schema("a", one({"a", "", {choice("c", {"p", "q"}, "").def("r")}})), InternalError);
-  EXPECT_THROW(Schema("a", one({"a", "", {integer("i", "").def("1.5")}})), InternalError);
+  EXPECT_THROW(Schema("a", one({"a", "", {integer("i", "").def("1.5").atMost(2)}})), InternalError);
+  // An integer without an upper bound could be cut when narrowed: the table must give one.
+  EXPECT_THROW(Schema("a", one({"a", "", {integer("i", "").atLeast(0)}})), InternalError);
+  EXPECT_THROW(Schema("a", one({"a", "", {integer("i", "").atMost(10)}})), InternalError);
+  EXPECT_NO_THROW(Schema("a", one({"a", "", {integer("i", "").atLeast(0).atMost(10)}})));
   const Schema ok("a", one({"a", "", {number("x", "")}}));
   EXPECT_EQ(ok.root().id, "a");
   EXPECT_THROW(ok.section("b"), InternalError);

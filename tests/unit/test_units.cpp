@@ -172,6 +172,25 @@ TEST(ParseQuantity, UnknownUnitNamesItAndSuggests) {
   expectUnitError("3 Mm", "unknown unit 'Mm'");
 }
 
+// "1,52 mm" read as 1 and an unknown unit ",52": the message says to write a decimal point.
+TEST(ParseQuantity, DecimalCommaGetsAHint) {
+  expectUnitError("1,52 mm", "a decimal comma in '1,52 mm': use a decimal point: 1.52 mm");
+  expectUnitError("-0,5 GPa", "use a decimal point: -0.5 GPa");
+  expectUnitError("3, mm", "unexpected ', mm' after the number");  // no digit: no decimal comma
+}
+
+// The text is quoted in at most 80 characters and its size, however long it is.
+TEST(ParseQuantity, LongTextIsQuotedShort) {
+  const std::string text = "3 " + std::string(100000, 'q');
+  try {
+    parseQuantity(text);
+    FAIL();
+  } catch (const UnitError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << std::string(e.what()).substr(0, 400);
+    EXPECT_NE(std::string(e.what()).find("(100002 bytes)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ParseQuantityAs, ConvertsWhenTheDimensionMatches) {
   EXPECT_DOUBLE_EQ(parseQuantityAs("4.76 mm", dim::kLength), 0.00476);
   EXPECT_DOUBLE_EQ(parseQuantityAs("72 GPa", dim::kStress), 7.2e10);

@@ -3,8 +3,10 @@
 // internal failure (exit 1).
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace fdem {
 
@@ -24,6 +26,19 @@ struct InputLocation {
   int column = 0;
 };
 
+// A value quoted in a message is cut after this many characters: a 31 MB scalar must not become a
+// 31 MB line on stderr.
+inline constexpr std::size_t kMaxEchoedChars = 80;
+
+// The offset of the first byte of `text` that does not belong to well-formed UTF-8 (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or npos when all of it is well-formed.
+std::size_t firstInvalidUtf8(std::string_view text);
+
+// `value` as messages quote it: bytes that are not UTF-8 written as \xNN (so that the message
+// itself is valid UTF-8 for terminals and JSON), and cut after `max_chars` characters with
+// "... (N bytes)" so that the reader sees how long it was.
+std::string echoedValue(std::string_view value, std::size_t max_chars = kMaxEchoedChars);
+
 // Bad input: the user can fix it. what() reads
 //   "scene.yaml:12:16: geometry.plies[1].thickness: got '-1 mm', expected a length > 0"
 // with an optional hint ("did you mean 'thickness'?") on its own line.
@@ -32,6 +47,9 @@ class InputError : public std::runtime_error {
   InputError(InputLocation where, std::string value, std::string expected, std::string hint = {});
   // For errors that are about a file as a whole (missing, unreadable, malformed).
   InputError(std::string file, std::string message);
+
+  // The value, expected text and hint are kept as given; what() quotes the value through
+  // echoedValue() and bounds the other parts, so that no input makes a message unbounded.
 
   const InputLocation& where() const { return where_; }
   const std::string& value() const { return value_; }

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
@@ -123,7 +124,17 @@ class Schema {
   std::map<std::string, SectionSpec, std::less<>> sections_;
 };
 
-// A YAML file loaded for reading; malformed YAML or a missing file is an InputError naming it.
+// Scene and workflow files above this size are refused before they are read: the largest real
+// one is a few kB, and a 16 MiB scene is a mistake (or /dev/zero) rather than a study.
+inline constexpr std::uint64_t kMaxInputFileBytes = std::uint64_t{16} << 20;
+// YAML aliases can make a small file a tree of billions of values; reading stops beyond this many
+// nodes (keys, values, lists), a thousand times more than the largest real scene or workflow.
+inline constexpr std::size_t kMaxInputNodes = std::size_t{1} << 20;
+
+// A YAML file loaded for reading. An InputError names the file when it is missing, not a regular
+// file, above kMaxInputFileBytes, malformed, empty, holds more than one YAML document or its top
+// level is not a mapping, or when any key or scalar value is not UTF-8 text (then also the line
+// and the key path): every later stage and every output (JSON) may rely on UTF-8.
 class InputDocument {
  public:
   static InputDocument load(const std::string& path);
@@ -156,8 +167,14 @@ class SectionReader {
   std::vector<double> quantityList(std::string_view name) const;
   double number(std::string_view name) const;
   std::optional<double> optionalNumber(std::string_view name) const;
-  long integer(std::string_view name) const;
-  std::optional<long> optionalInteger(std::string_view name) const;
+  // Integers are read as 64-bit and checked against the table's bounds before anything narrows
+  // them; the table gives every integer key an upper bound.
+  std::int64_t integer(std::string_view name) const;
+  std::optional<std::int64_t> optionalInteger(std::string_view name) const;
+  // The same, for a key whose table bounds fit an int (an InternalError otherwise), so that a
+  // value can never be cut to 32 bits.
+  int integer32(std::string_view name) const;
+  std::optional<int> optionalInteger32(std::string_view name) const;
   bool boolean(std::string_view name) const;
   std::string text(std::string_view name) const;
   std::optional<std::string> optionalText(std::string_view name) const;
@@ -180,6 +197,10 @@ class SectionReader {
  private:
   const ParamSpec& spec(std::string_view name) const;
   YAML::Node child(std::string_view name) const;
+  // Throws the "use a decimal point" error when an unknown key looks like the fraction of the
+  // previous entry's value split off at a comma (`{thickness: 1,52 mm}`).
+  void failOnSplitDecimal(const std::pair<YAML::Node, YAML::Node>& previous,
+                          const YAML::Node& stray_key, const YAML::Node& stray_value) const;
   double checkBounds(const ParamSpec& p, double v, std::string_view name) const;
 
   YAML::Node node_;
