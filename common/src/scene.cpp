@@ -217,7 +217,7 @@ Geometry readGeometry(const SectionReader& r) {
     if (!names.insert(ply.name).second) p.fail("name", "a ply name not used by another ply");
     ply.material = p.text("material");
     ply.thickness = p.quantity("thickness");
-    ply.min_elements = static_cast<int>(p.optionalInteger("min_elements").value_or(0));
+    ply.min_elements = p.optionalInteger32("min_elements").value_or(0);
     g.plies.push_back(ply);
   }
   return g;
@@ -336,7 +336,7 @@ MeshSpec readMesh(const SectionReader& r, const Geometry& g) {
                                  formatQuantity(m.element_size, dim::kLength) + ")");
     m.impact_zone = iz;
   }
-  m.min_elements_through_ply = static_cast<int>(r.integer("min_elements_through_ply"));
+  m.min_elements_through_ply = r.integer32("min_elements_through_ply");
   std::vector<std::string> ply_names;
   for (const Ply& p : g.plies) ply_names.push_back(p.name);
   for (const SectionReader& z : r.list("fracture")) {
@@ -348,7 +348,7 @@ MeshSpec readMesh(const SectionReader& r, const Geometry& g) {
   }
   const std::string algo = r.choice("algorithm");
   m.algorithm = algo;
-  m.threads = static_cast<int>(r.integer("threads"));
+  m.threads = r.integer32("threads");
   m.max_elements = r.integer("max_elements");
   const SectionReader c = r.section("checks");
   m.checks.min_angle_warning = c.quantity("min_angle_warning");
@@ -389,8 +389,57 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
     r.fail("gravity", nd == 3 ? "[gx, gy, gz] or 0" : "[gx, gy] or 0");
   for (std::size_t i = 0; i < grav.size() && i < 3; ++i) s.gravity[i] = grav[i];
   s.energy_tolerance = r.number("energy_tolerance");
-  s.threads = static_cast<int>(r.integer("threads"));
+  s.threads = r.integer32("threads");
+  s.max_steps = r.integer("max_steps");
+  s.max_frames = r.integer("max_frames");
   return s;
+}
+
+// The estimated element count in parts: area (volume) over element area (volume) for each ply
+// and the impact zone, each part tagged with what sets its size. Plies whose size is the global
+// one add up into one part, so that the global size is compared as a whole.
+struct ElementTerm {
+  enum class Source { GlobalSize, Ply, ImpactZone } source = Source::GlobalSize;
+  std::size_t ply = 0;  // Source::Ply
+  double elements = 0.0;
+};
+
+std::vector<ElementTerm> elementTerms(const Scene& sc) {
+  const Geometry& g = sc.geometry;
+  const double modelled_span = g.symmetry == Symmetry::None ? g.span : 0.5 * g.span;
+  const double modelled_width = g.symmetry == Symmetry::Quarter ? 0.5 * g.width : g.width;
+  const auto count = [&](double size, double extent_2d, double extent_3d) {
+    return g.dimension == SpatialDimension::Two ? extent_2d / (0.433 * size * size)
+                                                : extent_3d / (0.1178 * size * size * size);
+  };
+  std::vector<ElementTerm> terms;
+  ElementTerm global;
+  for (std::size_t i = 0; i < g.plies.size(); ++i) {
+    const Ply& p = g.plies[i];
+    const int n = p.min_elements > 0 ? p.min_elements : sc.mesh.min_elements_through_ply;
+    const double through = p.thickness / n;
+    const double h = std::min(sc.mesh.element_size, through);
+    const double elements =
+        count(h, modelled_span * p.thickness, modelled_span * modelled_width * p.thickness);
+    if (through < sc.mesh.element_size) {
+      terms.push_back({ElementTerm::Source::Ply, i, elements});
+    } else {
+      global.elements += elements;
+    }
+  }
+  if (global.elements > 0.0) terms.push_back(global);
+  if (sc.mesh.impact_zone) {
+    const ImpactZone& iz = *sc.mesh.impact_zone;
+    const double h = iz.element_size;
+    const double t = g.totalThickness();
+    const double symmetric = g.symmetry == Symmetry::None   ? 1.0
+                             : g.symmetry == Symmetry::Half ? 2.0
+                                                            : 4.0;
+    terms.push_back(
+        {ElementTerm::Source::ImpactZone, 0,
+         count(h, 2.0 * iz.radius * t, std::numbers::pi * iz.radius * iz.radius * t) / symmetric});
+  }
+  return terms;
 }
 
 // Cross-checks that need the whole scene.
@@ -476,38 +525,61 @@ void crossCheck(const Scene& sc, const SectionReader& root) {
       mesh.list("fracture")[k].fail("radius", "a radius no larger than the plate");
   }
   if (sc.mesh.element_size > g.span) mesh.fail("element_size", "a size smaller than the span");
-  // Estimated element count: area (volume) / element area (volume) over the plies.
-  const double modelled_span = g.symmetry == Symmetry::None ? g.span : half_span;
-  const double modelled_width = g.symmetry == Symmetry::Quarter ? 0.5 * g.width : g.width;
+  // The estimated element count, refused above max_elements naming the key that makes it large
+  // (a 1 nm ply, a fine impact zone), not always the global size.
+  const std::vector<ElementTerm> terms = elementTerms(sc);
   double estimate = 0.0;
-  for (const Ply& p : g.plies) {
-    const int n = p.min_elements > 0 ? p.min_elements : sc.mesh.min_elements_through_ply;
-    double h = std::min(sc.mesh.element_size, p.thickness / n);
-    if (g.dimension == SpatialDimension::Two) {
-      estimate += modelled_span * p.thickness / (0.433 * h * h);
-    } else {
-      estimate += modelled_span * modelled_width * p.thickness / (0.1178 * h * h * h);
+  const ElementTerm* largest = nullptr;
+  for (const ElementTerm& t : terms) {
+    estimate += t.elements;
+    if (largest == nullptr || t.elements > largest->elements) largest = &t;
+  }
+  if (largest == nullptr || !(estimate > static_cast<double>(sc.mesh.max_elements))) return;
+  const std::string need = fmt::format(
+      "sizes that need at most mesh.max_elements = {} elements (these need about "
+      "{:.3g}, {:.0f}% of them because ",
+      sc.mesh.max_elements, estimate, 100.0 * largest->elements / estimate);
+  switch (largest->source) {
+    case ElementTerm::Source::Ply: {
+      const Ply& p = g.plies[largest->ply];
+      const int n = p.min_elements > 0 ? p.min_elements : sc.mesh.min_elements_through_ply;
+      const std::string why = fmt::format(
+          "ply '{}' is {} thick with {} elements through it ({}), so its elements "
+          "are {})",
+          p.name, formatQuantity(p.thickness, dim::kLength), n,
+          p.min_elements > 0 ? "its min_elements" : "mesh.min_elements_through_ply",
+          formatQuantity(p.thickness / n, dim::kLength));
+      // With one element through it the ply alone would still be too many: its thickness is the
+      // cause (a 1 nm ply). Otherwise the number of elements through it is.
+      Scene one_through = sc;
+      one_through.geometry.plies = {p};
+      one_through.geometry.plies.front().min_elements = 1;
+      one_through.mesh.impact_zone.reset();
+      if (estimatedElementCount(one_through) > static_cast<double>(sc.mesh.max_elements)) {
+        plies[largest->ply].fail("thickness",
+                                 need + why + ": a thicker ply or a larger max_elements");
+      }
+      const std::string through_key =
+          p.min_elements > 0 ? "min_elements" : "min_elements_through_ply";
+      (p.min_elements > 0 ? plies[largest->ply] : mesh)
+          .fail(through_key,
+                need + why + ": fewer elements through the ply or a larger max_elements");
     }
+    case ElementTerm::Source::ImpactZone:
+      mesh.section("impact_zone")
+          .fail("element_size",
+                need + fmt::format("of the impact zone's {} elements over a radius of {}): a "
+                                   "coarser impact zone, a smaller radius, or a larger "
+                                   "max_elements",
+                                   formatQuantity(sc.mesh.impact_zone->element_size, dim::kLength),
+                                   formatQuantity(sc.mesh.impact_zone->radius, dim::kLength)));
+    case ElementTerm::Source::GlobalSize:
+      break;
   }
-  if (sc.mesh.impact_zone) {
-    const ImpactZone& iz = *sc.mesh.impact_zone;
-    const double h = iz.element_size;
-    const double t = g.totalThickness();
-    const double zone = g.dimension == SpatialDimension::Two
-                            ? 2.0 * iz.radius * t / (0.433 * h * h)
-                            : std::numbers::pi * iz.radius * iz.radius * t / (0.1178 * h * h * h);
-    estimate += zone / (g.symmetry == Symmetry::None   ? 1.0
-                        : g.symmetry == Symmetry::Half ? 2.0
-                                                       : 4.0);
-  }
-  if (estimate > static_cast<double>(sc.mesh.max_elements)) {
-    mesh.fail(
-        "element_size",
-        fmt::format(
-            "sizes that need at most mesh.max_elements = {} elements (these need about {:.3g}); "
-            "coarsen the mesh or raise max_elements",
-            sc.mesh.max_elements, estimate));
-  }
+  mesh.fail("element_size",
+            need + fmt::format("of mesh.element_size = {} over the plies): a coarser mesh or a "
+                               "larger max_elements",
+                               formatQuantity(sc.mesh.element_size, dim::kLength)));
 }
 
 }  // namespace
@@ -546,10 +618,16 @@ Scene parseScene(const InputDocument& doc) {
   sc.solver = readSolver(root.section("solver"), sc.geometry);
   const SectionReader post = root.section("post");
   sc.post.cone_reference_angle = post.quantity("cone_reference_angle");
-  sc.post.histogram_bins = static_cast<int>(post.integer("histogram_bins"));
+  sc.post.histogram_bins = post.integer32("histogram_bins");
   sc.post.render = post.boolean("render");
   crossCheck(sc, root);
   return sc;
+}
+
+double estimatedElementCount(const Scene& scene) {
+  double total = 0.0;
+  for (const ElementTerm& t : elementTerms(scene)) total += t.elements;
+  return total;
 }
 
 Scene loadScene(const std::string& path) {

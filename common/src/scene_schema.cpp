@@ -50,7 +50,8 @@ std::vector<SectionSpec> sceneSections() {
            text("material", "Name of a material in `materials`.").req(),
            quantity("thickness", kLength, "Ply thickness.").req().positive(),
            integer("min_elements", "Elements through this ply (overrides the mesh default).")
-               .atLeast(1),
+               .atLeast(1)
+               .atMost(kMaxElementsThroughPly),
        }});
   s.push_back(
       {"support",
@@ -109,7 +110,8 @@ std::vector<SectionSpec> sceneSections() {
            section("impact_zone", "impact_zone", "A refined zone around the impact point."),
            integer("min_elements_through_ply", "Minimum elements through each ply's thickness.")
                .def("4")
-               .atLeast(1),
+               .atLeast(1)
+               .atMost(kMaxElementsThroughPly),
            list("fracture", "fracture_zone",
                 "Zones whose elements may fracture. Absent: every ply whose material has a "
                 "fracture section, everywhere; `[]`: none."),
@@ -119,10 +121,14 @@ std::vector<SectionSpec> sceneSections() {
                .def("frontal_delaunay"),
            integer("threads", "Threads gmsh may use (1 keeps meshes reproducible).")
                .def("1")
-               .atLeast(1),
-           integer("max_elements", "Refuse to mesh when the estimated count exceeds this.")
+               .atLeast(1)
+               .atMost(kMaxThreads),
+           integer("max_elements",
+                   "Refuse to mesh when the estimated count exceeds this (the solver's indices "
+                   "are 32-bit).")
                .def("20000000")
-               .atLeast(1),
+               .atLeast(1)
+               .atMost(kMaxElementsLimit),
            section("checks", "mesh_checks", "Thresholds of the geometric checks."),
        }});
   s.push_back(
@@ -224,9 +230,12 @@ std::vector<SectionSpec> sceneSections() {
                     "Joint length at which tensile_strength is the Weibull scale: longer joints "
                     "are weaker (absent: no size effect).")
                .positive(),
-           integer("weibull_seed", "Seed of the per-joint strengths (same seed, same run).")
+           integer("weibull_seed",
+                   "Seed of the per-joint strengths (same seed, same run; 32 bits, as the random "
+                   "generator's seed sequence takes them).")
                .def("1")
-               .atLeast(0),
+               .atLeast(0)
+               .atMost(4294967295.0),
            quantity("viscous_opening_rate", kVelocity,
                     "Rate-dependent cohesion (velocity toughening): while a joint softens and "
                     "opens at the rate v_o, a viscous stress f_t v_o / viscous_opening_rate adds "
@@ -272,7 +281,22 @@ std::vector<SectionSpec> sceneSections() {
            number("energy_tolerance", "Stop when the ledger's balance error exceeds this fraction.")
                .def("0.05")
                .positive(),
-           integer("threads", "OpenMP threads (0: all cores).").def("0").atLeast(0),
+           integer("threads",
+                   "OpenMP threads (0: all cores; more threads than cores only wait on each "
+                   "other).")
+               .def("0")
+               .atLeast(0)
+               .atMost(kMaxThreads),
+           integer("max_steps",
+                   "Refuse a run of more time steps than this (fdem check on its estimate, "
+                   "fdem solve on the exact step).")
+               .def("100000000")
+               .atLeast(1)
+               .atMost(1e15),
+           integer("max_frames", "Refuse a run that would write more frames than this.")
+               .def("100000")
+               .atLeast(1)
+               .atMost(1e9),
        }});
   s.push_back(
       {"contact",
@@ -287,17 +311,19 @@ std::vector<SectionSpec> sceneSections() {
            quantity("buffer", kLength, "NBS buffer b (default: a tenth of the smallest element).")
                .positive(),
        }});
-  s.push_back(
-      {"post",
-       "What postprocess measures (read by `fdem post`).",
-       {
-           quantity("cone_reference_angle", kAngle,
-                    "Hertzian cone angle to the surface to compare with.")
-               .def("22 deg")
-               .positive(),
-           integer("histogram_bins", "Bins of the fragment-size histogram.").def("20").atLeast(1),
-           boolean("render", "Render pictures (needs an X server or Xvfb).").def("true"),
-       }});
+  s.push_back({"post",
+               "What postprocess measures (read by `fdem post`).",
+               {
+                   quantity("cone_reference_angle", kAngle,
+                            "Hertzian cone angle to the surface to compare with.")
+                       .def("22 deg")
+                       .positive(),
+                   integer("histogram_bins", "Bins of the fragment-size histogram.")
+                       .def("20")
+                       .atLeast(1)
+                       .atMost(kMaxHistogramBins),
+                   boolean("render", "Render pictures (needs an X server or Xvfb).").def("true"),
+               }});
   return s;
 }
 

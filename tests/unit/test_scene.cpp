@@ -156,9 +156,66 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"zone_outside_plate",
                 edit("impact_zone: {radius: 10 mm", "impact_zone: {radius: 60 mm"),
                 {"mesh.impact_zone.radius", "inside the plate"}},
+        // The element-count refusal names the size that makes the count too large.
         BadCase{"impossible_mesh",
                 edit("element_size: 0.1 mm}", "element_size: 0.1 um}"),
-                {"mesh.element_size", "max_elements"}},
+                {"mesh.impact_zone.element_size: got '0.1 um'", "max_elements",
+                 "because of the impact zone's 0.1 um elements"}},
+        BadCase{"impossible_mesh_global_size",
+                edit("  element_size: 2 mm\n  impact_zone: {radius: 10 mm, element_size: 0.1 mm}\n",
+                     "  element_size: 1 um\n"),
+                {"mesh.element_size: got '1 um'", "100% of them because of mesh.element_size"}},
+        BadCase{"impossible_mesh_thin_ply",
+                edit("thickness: 1.52 mm", "thickness: 1 nm"),
+                {"geometry.plies[1].thickness: got '1 nm'", "ply 'interlayer' is 0.001 um thick",
+                 "a thicker ply or a larger max_elements"}},
+        BadCase{"impossible_mesh_many_elements_through_ply",
+                edit("thickness: 1.52 mm}", "thickness: 1.52 mm, min_elements: 1000}"),
+                {"geometry.plies[1].min_elements: got '1000'",
+                 "with 1000 elements through it (its min_elements)", "fewer elements through"}},
+        BadCase{"impossible_mesh_many_elements_through_every_ply",
+                edit("element_size: 2 mm", "element_size: 2 mm\n  min_elements_through_ply: 1000"),
+                {"mesh.min_elements_through_ply: got '1000'", "1000 elements through it"}},
+        // Integers are checked in 64 bits against the documented limits before they are narrowed.
+        BadCase{"elements_through_ply_cut_to_32_bits",
+                edit("element_size: 2 mm",
+                     "element_size: 2 mm\n  min_elements_through_ply: 4294967297"),
+                {"mesh.min_elements_through_ply: got '4294967297', expected an integer >= 1 and <= "
+                 "1000"}},
+        BadCase{"threads_cut_to_32_bits",
+                std::string(kBase) + "solver: {threads: 4294967296}\n",
+                {"solver.threads: got '4294967296', expected an integer >= 0 and <= 1024"}},
+        BadCase{"too_many_threads",
+                std::string(kBase) + "solver: {threads: 100000}\n",
+                {"solver.threads: got '100000'", "<= 1024"}},
+        BadCase{"mesh_threads",
+                edit("element_size: 2 mm", "element_size: 2 mm\n  threads: 2000"),
+                {"mesh.threads: got '2000', expected an integer >= 1 and <= 1024"}},
+        BadCase{"histogram_bins",
+                std::string(kBase) + "post: {histogram_bins: 2000000000}\n",
+                {"post.histogram_bins: got '2000000000', expected an integer >= 1 and <= 10000"}},
+        BadCase{"weibull_seed_above_32_bits",
+                edit("fracture_energy_I: 8 J/m2}",
+                     "fracture_energy_I: 8 J/m2, weibull_seed: "
+                     "4294967296}"),
+                {"materials.glass.fracture.weibull_seed: got '4294967296', expected an integer "
+                 ">= 0 and <= 4294967295"}},
+        BadCase{"max_elements_above_32_bits",
+                edit("element_size: 2 mm", "element_size: 2 mm\n  max_elements: 3000000000"),
+                {"mesh.max_elements: got '3000000000'", "<= 2000000000"}},
+        // Text that is not UTF-8 is refused where it is read.
+        BadCase{"latin1_ply_name",
+                edit("{name: outer,", "{name: \"out\xE9r\","),
+                {"scene.yaml:6:14: geometry.plies[0].name: got 'out\\xE9r', expected UTF-8 text"}},
+        BadCase{"latin1_material_name",
+                edit("  steel: {",
+                     "  st\xE9"
+                     "el: {"),
+                {"materials.st\\xE9el", "expected a key of UTF-8 text"}},
+        // A decimal comma in a flow mapping, split by YAML into a value and a stray key.
+        BadCase{"decimal_comma",
+                edit("thickness: 1.52 mm}", "thickness: 1,52 mm}"),
+                {"geometry.plies[1].thickness: got '1,52 mm'", "use a decimal point: 1.52 mm"}},
         BadCase{"fine_coarser_than_global",
                 edit("element_size: 0.1 mm}", "element_size: 3 mm}"),
                 {"mesh.impact_zone.element_size"}},
@@ -210,6 +267,29 @@ TEST(Scene, SymmetricSceneNeedsCentredImpact) {
   EXPECT_NE(msg.find("impactor.impact_point"), std::string::npos) << msg;
   s = edit("span: 100 mm", "span: 100 mm\n  symmetry: quarter");
   EXPECT_NE(errorOf(s).find("geometry.symmetry"), std::string::npos);
+}
+
+TEST(Scene, LimitsAreAccepted) {
+  // The documented limits themselves are valid values.
+  const Scene sc = parse(edit("element_size: 2 mm", "element_size: 2 mm\n  threads: 1024") +
+                         "solver: {threads: 1024}\npost: {histogram_bins: 10000}\n");
+  EXPECT_EQ(sc.solver.threads, kMaxThreads);
+  EXPECT_EQ(sc.mesh.threads, kMaxThreads);
+  EXPECT_EQ(sc.post.histogram_bins, kMaxHistogramBins);
+  EXPECT_EQ(sc.mesh.max_elements, 20000000);
+  EXPECT_EQ(sc.solver.max_steps, 100000000);
+  EXPECT_EQ(sc.solver.max_frames, 100000);
+}
+
+// The estimate the refusal uses: the base scene's 2D count by hand (equilateral triangles of
+// area 0.433 h^2): each ply at a quarter of its thickness (4 elements through it, all below the
+// global 2 mm), the impact zone at 0.1 mm.
+TEST(Scene, EstimatedElementCount) {
+  const Scene sc = parse(kBase);
+  const auto ply = [](double t) { return 0.1 * t / (0.433 * (t / 4) * (t / 4)); };
+  const double plies = 2 * ply(4.76e-3) + ply(1.52e-3);
+  const double zone = 2 * 10e-3 * 11.04e-3 / (0.433 * 0.1e-3 * 0.1e-3);
+  EXPECT_NEAR(estimatedElementCount(sc), plies + zone, 1e-9 * (plies + zone));
 }
 
 TEST(Scene, MissingFileIsAnInputError) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -11,6 +12,17 @@
 #include "fdem/common/params.hpp"
 
 namespace fdem {
+
+// Limits of the scene's integer keys (docs/input.md shows them with each key). Threads: beyond a
+// thousand an OpenMP team costs seconds and gigabytes to start and no machine fdem runs on has
+// that many cores; the same limit serves `fdem solve --threads` and a workflow's solve threads.
+inline constexpr int kMaxThreads = 1024;
+// Elements through one ply: a thousand already needs ~1e6 elements per ply and mm of span.
+inline constexpr int kMaxElementsThroughPly = 1000;
+// The solver numbers nodes and cells with 32-bit indices.
+inline constexpr double kMaxElementsLimit = 2.0e9;
+// Bins of the fragment-size histogram: each is a row of the report.
+inline constexpr int kMaxHistogramBins = 10000;
 
 enum class SpatialDimension { Two = 2, Three = 3 };
 enum class Formulation { PlaneStrain, PlaneStress, Solid };
@@ -105,7 +117,7 @@ struct MeshSpec {
                                              // section, everywhere
   std::string algorithm;                     // gmsh algorithm name
   int threads = 1;
-  long max_elements = 0;  // refuse scenes that would need more (an impossible mesh size)
+  std::int64_t max_elements = 0;  // refuse scenes that would need more (an impossible mesh size)
   MeshChecks checks;
 };
 
@@ -127,7 +139,7 @@ struct FractureProperties {
   Softening softening = Softening::Munjiza;
   std::optional<double> weibull_modulus;           // random strength per joint when given
   std::optional<double> weibull_reference_length;  // m; absent: no size effect
-  long weibull_seed = 1;
+  std::int64_t weibull_seed = 1;                   // 0 .. 2^32-1
   // m/s; rate-dependent cohesion when given: the opening rate at which a softening joint's
   // viscous stress equals f_t (velocity toughening). Absent: rate-independent.
   std::optional<double> viscous_opening_rate;
@@ -194,6 +206,8 @@ struct SolverSpec {
   std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
   double energy_tolerance = 0.0;                 // relative ledger balance that stops the run
   int threads = 0;                               // 0: all
+  std::int64_t max_steps = 0;   // refuse runs of more steps (run_guards.hpp applies it)
+  std::int64_t max_frames = 0;  // refuse runs that would write more frames
 };
 
 struct PostSpec {
@@ -230,5 +244,9 @@ const Schema& sceneSchema();
 // expectation.
 Scene loadScene(const std::string& path);
 Scene parseScene(const InputDocument& doc);
+
+// The element count the scene's mesh will have, estimated from its sizes (plies, impact zone,
+// symmetry) as the mesh.max_elements check does: equilateral elements of the local size.
+double estimatedElementCount(const Scene& scene);
 
 }  // namespace fdem
