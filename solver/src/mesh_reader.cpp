@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "fdem/common/error.hpp"
+#include "fdem/common/files.hpp"
 
 namespace fdem::solver {
 namespace {
@@ -349,6 +350,16 @@ class Reader {
     for (std::size_t i = 0; i < tags.size(); ++i) {
       const int n = toIndex(used, tags[i]);
       if (n < 0) continue;
+      // A NaN coordinate would pass every later test (comparisons with NaN are false) and be
+      // reported as a cell with no area; name the node instead.
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (!std::isfinite(coords[3 * i + k])) {
+          std::ostringstream os;
+          os << "cannot use the mesh: node " << tags[i] << " has the coordinate "
+             << "xyz"[k] << " = " << coords[3 * i + k] << "; expected finite coordinates (in m)";
+          fail(os.str());
+        }
+      }
       for (std::size_t k = 0; k < d; ++k) mesh.x[d * n + k] = coords[3 * i + k];
       if (dim_ == 2) z[n] = coords[3 * i + 2];
       seen[n] = 1;
@@ -549,11 +560,8 @@ MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use) {
 
 MeshModel readMesh(const std::filesystem::path& msh) {
   const std::string file = msh.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(msh, ec))
-    throw InputError(file, "cannot read the mesh: no such file");
-  if (std::filesystem::is_directory(msh, ec))
-    throw InputError(file, "cannot read the mesh: it is a directory");
+  // gmsh reads the path itself: a FIFO would block it, /dev/zero fill the memory.
+  requireRegularFile(msh, kMaxMeshFileBytes, "the mesh");
   if (!std::ifstream(msh).good()) throw InputError(file, "cannot read the mesh: cannot open it");
 
   GmshSession session;

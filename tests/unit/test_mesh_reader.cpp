@@ -1,9 +1,11 @@
 // The solver's .msh reader: meshes written here with the gmsh API (as the mesher writes them) come
 // back with the right cells, plies, bodies, fracture flags and node sets, positively oriented;
-// bad files (missing, garbage, quadrilaterals, mixed 2D/3D, unknown groups) are refused by name.
+// bad files (missing, garbage, not regular, too large, non-finite coordinates, quadrilaterals,
+// mixed 2D/3D, unknown groups) are refused by name.
 #include <gmsh.h>
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -632,6 +634,74 @@ TEST_F(MeshReader, MeshesWithoutUsableCellsAreRefused) {
   }
   e = readError(tilted);
   EXPECT_NE(e.find("lies at z = 0.5"), std::string::npos) << e;
+}
+
+// A NaN coordinate passed every test (comparisons with NaN are false) and surfaced as "cell 572
+// has no area"; the node, its tag and the coordinate are named instead.
+TEST_F(MeshReader, NonFiniteCoordinateNamesTheNode) {
+  const std::string text = R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+2 1 "ply_top"
+2 2 "laminate"
+$EndPhysicalNames
+$Entities
+0 0 1 0
+1 0 0 0 1 1 0 2 1 2 0
+$EndEntities
+$Nodes
+1 3 1 3
+2 1 0 3
+1
+2
+3
+0 0 0
+1 0 0
+0 COORD 0
+$EndNodes
+$Elements
+1 1 1 1
+2 1 2 1
+572 1 2 3
+$EndElements
+)";
+  for (const auto& [value, shown] :
+       {std::pair<std::string, std::string>{"nan", "nan"}, {"inf", "inf"}, {"-inf", "-inf"}}) {
+    std::string file = text;
+    file.replace(file.find("COORD"), 5, value);
+    const fs::path msh = dir_ / ("coordinate_" + shown + ".msh");
+    writeText(msh, file);
+    const std::string e = readError(msh);
+    EXPECT_NE(e.find(msh.string() + ": cannot use the mesh: node 3 has the coordinate y = " +
+                     shown + "; expected finite coordinates (in m)"),
+              std::string::npos)
+        << e;
+    EXPECT_EQ(e.find("no area"), std::string::npos) << e;
+  }
+  std::string finite = text;
+  finite.replace(finite.find("COORD"), 5, "1");
+  writeText(dir_ / "finite.msh", finite);
+  EXPECT_EQ(readMesh(dir_ / "finite.msh").cellCount(), 1u);
+}
+
+// gmsh reads the path itself: a FIFO would block it and /dev/zero fill the memory, so both are
+// refused from their file type, and a file above 4 GiB from its size, before gmsh opens them.
+TEST_F(MeshReader, OnlyRegularFilesWithinTheSizeLimitAreRead) {
+  EXPECT_EQ(readError("/dev/zero"),
+            "/dev/zero: cannot read the mesh: it is a character device, not a regular file");
+  const fs::path fifo = dir_ / "fifo.msh";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(
+      readError(fifo),
+      fifo.string() + ": cannot read the mesh: it is a FIFO (named pipe), not a regular file");
+  const fs::path big = dir_ / "big.msh";
+  writeText(big, "$MeshFormat\n");
+  fs::resize_file(big, kMaxMeshFileBytes + 1);  // sparse: no disk used
+  EXPECT_EQ(readError(big), big.string() +
+                                ": cannot read the mesh: it has 4294967297 bytes, more "
+                                "than the limit of 4 GiB");
 }
 
 TEST_F(MeshReader, DegenerateCellIsRefused) {

@@ -168,6 +168,10 @@ TEST(WorkflowSweep, BadRanges) {
       {range("name", "{from: 1, to: 2, steps: 2}"), "numeric key"},
       {range("impactor.velocity", "[]"), "at least one value"},
       {range("impactor.velocity", "5 m/s"), "a list of values"},
+      {range("impactor.velocity", "{from: 1 m/s, to: 2 m/s, steps: 1001}"),
+       "steps: got '1001', expected an integer >= 2 and <= 1000"},
+      {range("impactor.velocity", "{from: 1 m/s, to: 2 m/s, steps: 4294967298}"),
+       "steps: got '4294967298', expected an integer >= 2 and <= 1000"},
   };
   for (const Bad& b : cases) {
     const std::string e = errorOf(b.text);
@@ -245,6 +249,74 @@ TEST(WorkflowOverrides, UnknownPathsAreErrorsNamingThem) {
       errorOf("scene: small_2d.yaml\nsweep:\n  parameters:\n    impactor.velocty: [1 m/s]\n");
   EXPECT_NE(e.find("impactor.velocty"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'velocity'"), std::string::npos) << e;
+}
+
+// An index of 20 digits made std::stoul throw out of the reader ("internal failure: stoul", exit
+// 1, no file or line): every index is an InputError at the line of its key path.
+TEST(WorkflowOverrides, HugeIndicesAreInputErrors) {
+  for (const std::string index :
+       {"99999999999999999999", "18446744073709551616", "18446744073709551615", "3"}) {
+    const std::string path = "geometry.plies[" + index + "].thickness";
+    const std::string o = errorOf("scene: small_2d.yaml\noverrides:\n  " + path + ": 2 mm\n");
+    EXPECT_NE(o.find("test_workflow.yaml:3:3: overrides." + path + ": got '" + path +
+                     "', expected an index below 3 (the scene's 'geometry.plies' has 3 elements)"),
+              std::string::npos)
+        << o;
+    const std::string s =
+        errorOf("scene: small_2d.yaml\nsweep:\n  parameters:\n    " + path + ": [2 mm, 3 mm]\n");
+    EXPECT_NE(s.find("test_workflow.yaml:4:5: sweep.parameters." + path), std::string::npos) << s;
+    EXPECT_NE(s.find("an index below 3"), std::string::npos) << s;
+  }
+  // Leading zeros are still the index they spell.
+  const Workflow w =
+      parse("scene: small_2d.yaml\noverrides:\n  geometry.plies[0002].thickness: 2 mm\n");
+  EXPECT_DOUBLE_EQ(validateCase(w, w.cases[0]).geometry.plies[2].thickness, 2e-3);
+}
+
+// Integers of a workflow are read in 64 bits and checked before they are narrowed; text that is
+// not UTF-8 is refused when the file is read, before `fdem run` writes anything.
+TEST(WorkflowFile, IntegersAndTextAreCheckedWhenRead) {
+  std::string e = errorOf("scene: small_2d.yaml\nstages:\n  solve: {threads: 4294967296}\n");
+  EXPECT_NE(e.find("test_workflow.yaml:3:20: stages.solve.threads: got '4294967296', expected an "
+                   "integer >= 0 and <= 1024"),
+            std::string::npos)
+      << e;
+  e = errorOf(
+      "name: \"d\xE9"
+      "bonding\"\nscene: small_2d.yaml\n");
+  EXPECT_NE(e.find("test_workflow.yaml:1:7: name: got 'd\\xE9"
+                   "bonding', expected UTF-8 text"),
+            std::string::npos)
+      << e;
+  e = errorOf(
+      "scene: \"sm\xE9"
+      "ll_2d.yaml\"\n");
+  EXPECT_NE(e.find("test_workflow.yaml:1:8: scene: got 'sm\\xE9"
+                   "ll_2d.yaml', expected UTF-8 text"),
+            std::string::npos)
+      << e;
+  // A value the workflow gives a scene key is checked as the scene's own would be.
+  e = errorOf("scene: small_2d.yaml\noverrides:\n  geometry.plies[0].name: \"out\xE9r\"\n");
+  EXPECT_NE(e.find("test_workflow.yaml:3:27: overrides.geometry.plies[0].name"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("expected UTF-8 text"), std::string::npos) << e;
+  e = errorOf("scene: small_2d.yaml\noverrides:\n  solver.threads: 4294967296\n");
+  EXPECT_NE(e.find("solver.threads: got '4294967296', expected an integer >= 0 and <= 1024"),
+            std::string::npos)
+      << e;
+}
+
+// A workflow or scene file that is not a regular file is refused before it is read.
+TEST(WorkflowFile, OnlyRegularFilesAreRead) {
+  try {
+    loadWorkflow("/dev/zero");
+    FAIL() << "read /dev/zero";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "/dev/zero: cannot read the file: it is a character device, not a regular file");
+  }
+  const std::string e = errorOf("scene: /dev/zero\n");
+  EXPECT_NE(e.find("scene"), std::string::npos) << e;
 }
 
 TEST(WorkflowOverrides, BadValuesArePointedAtInTheWorkflow) {

@@ -54,6 +54,8 @@ namespace {
 constexpr std::size_t kMaxCases = 10000;
 // Case names become directory names; longer ones are shortened with a hash to stay unique.
 constexpr std::size_t kMaxCaseNameLength = 200;
+// Values of one range: beyond this a range is surely a typo for a smaller one.
+constexpr int kMaxRangeSteps = 1000;
 
 std::vector<SectionSpec> workflowSections() {
   std::vector<SectionSpec> s;
@@ -130,7 +132,7 @@ std::vector<SectionSpec> workflowSections() {
                {
                    text("from", "First value, with a unit where the key has one.").req(),
                    text("to", "Last value.").req(),
-                   integer("steps", "Number of values (at least 2).").req().atLeast(2),
+                   integer("steps", "Number of values.").req().atLeast(2).atMost(kMaxRangeSteps),
                    choice("scale", {"linear", "log"}, "Even steps (linear) or even ratios (log).")
                        .def("linear"),
                }});
@@ -148,7 +150,8 @@ std::vector<SectionSpec> workflowSections() {
        {
            integer("threads", "OpenMP threads per solve (0: the cores divided among --jobs).")
                .def("0")
-               .atLeast(0),
+               .atLeast(0)
+               .atMost(kMaxThreads),
        }});
   // The post options are the scene's own post keys: one table, so they cannot drift.
   s.push_back(sceneSchema().section("post"));
@@ -316,7 +319,13 @@ ScenePath resolvePath(const std::string& text, const YAML::Node& scene,
         std::optional<std::size_t> index;
         const std::string& sel = *t.selector;
         if (std::all_of(sel.begin(), sel.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-          const std::size_t value = std::stoul(sel);
+          // Digits compared with the list's size as they are read, so that no index (however
+          // many digits) can overflow.
+          std::size_t value = 0;
+          for (const char c : sel) {
+            value = value * 10 + static_cast<std::size_t>(c - '0');
+            if (value >= size) break;
+          }
           if (value < size) index = value;
           if (!index)
             fail(fmt::format("an index below {} (the scene's '{}' has {} element{})", size,
@@ -449,15 +458,13 @@ std::vector<Assignment> rangeValues(const SectionReader& range, const SweepParam
   }
   const double from = parseRangeEnd(range, "from", *leaf);
   const double to = parseRangeEnd(range, "to", *leaf);
-  const long steps = range.integer("steps");
+  const int steps = range.integer32("steps");
   const bool log_scale = range.choice("scale") == "log";
   if (from == to) range.fail("to", "a value different from 'from'");
   if (log_scale && (from <= 0.0 || to <= 0.0))
     range.fail(from <= 0.0 ? "from" : "to", "a value > 0 for scale: log");
-  constexpr long kMaxSteps = 1000;
-  if (steps > kMaxSteps) range.fail("steps", fmt::format("at most {} steps", kMaxSteps));
   std::vector<Assignment> values;
-  for (long k = 0; k < steps; ++k) {
+  for (int k = 0; k < steps; ++k) {
     const double f = static_cast<double>(k) / static_cast<double>(steps - 1);
     double v = log_scale ? from * std::pow(to / from, f) : from + (to - from) * f;
     if (k == steps - 1) v = to;  // no round-off at the far end
@@ -720,8 +727,9 @@ bool isWorkflowFile(const std::string& path) {
 }
 
 Workflow loadWorkflow(const std::string& path) {
-  const InputDocument doc = InputDocument::load(path);  // names a missing or malformed file
-  return parseWorkflow(readFileBytes(path), path);
+  // Read once, with the size and file-type limits of every input file; parseWorkflow checks the
+  // text as InputDocument::load would.
+  return parseWorkflow(readInputFile(path, kMaxInputFileBytes), path);
 }
 
 namespace {
@@ -747,8 +755,9 @@ Workflow parseBody(const SectionReader& body, const YAML::Node& raw, const std::
     std::error_code ec;
     if (!fs::is_regular_file(w.scene_file, ec))
       body.fail("scene", "a scene file (looked for " + w.scene_file + ") or an inline mapping");
-    InputDocument::load(w.scene_file);  // malformed YAML or no mapping: named here
-    w.base_scene_text = readFileBytes(w.scene_file);
+    w.base_scene_text = readInputFile(w.scene_file, kMaxInputFileBytes);
+    // Malformed YAML, no mapping, text that is not UTF-8: named here, in the scene file.
+    InputDocument::fromString(w.base_scene_text, w.scene_file);
   } else if (scene_node.IsMap()) {
     w.base_scene_text = yaml_text;
   } else {
@@ -762,7 +771,7 @@ Workflow parseBody(const SectionReader& body, const YAML::Node& raw, const std::
 
   const SectionReader stages = body.section("stages");
   w.stop_after = *stageFromName(stages.choice("stop_after"));
-  w.solve_threads = static_cast<int>(stages.section("solve").integer("threads"));
+  w.solve_threads = stages.section("solve").integer32("threads");
   // The post options are the scene's post keys, checked by the scene's table here and applied
   // after the overrides.
   const SectionReader post = stages.section("post");
@@ -918,8 +927,7 @@ bool isStudiesFile(const std::string& path) {
 }
 
 StudiesFile loadStudies(const std::string& path) {
-  const InputDocument doc = InputDocument::load(path);
-  return parseStudies(readFileBytes(path), path);
+  return parseStudies(readInputFile(path, kMaxInputFileBytes), path);
 }
 
 StudiesFile parseStudies(const std::string& yaml_text, const std::string& path) {

@@ -51,11 +51,18 @@ struct MeshModel {
   int bodyIndex(std::string_view name) const;
 };
 
+// .msh files above this size are refused before gmsh reads them. The mesher's .msh 4.1 text takes
+// about 48 bytes per triangle (1.21 MB for the 25288 of examples/laminate_2d_ball.yaml), so the
+// default mesh.max_elements, 20 million elements, makes about 1 GB: 4 GiB leaves room.
+inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t{4} << 30;
+
 // Reads a gmsh .msh file (any version gmsh reads; the mesher writes 4.1). Throws InputError
-// naming the file when it is missing or unreadable, holds no triangles or tetrahedra in physical
-// groups, has other element types in its top-dimensional groups, mixes 2D and 3D bodies, has
-// cells in unknown or contradictory groups, or degenerate cells. Opens its own gmsh session: not
-// to be called while another gmsh session is active in the process, nor from several threads.
+// naming the file when it is missing, unreadable, not a regular file (a FIFO, a device) or above
+// kMaxMeshFileBytes, has a node with a coordinate that is not finite, holds no triangles or
+// tetrahedra in physical groups, has other element types in its top-dimensional groups, mixes 2D
+// and 3D bodies, has cells in unknown or contradictory groups, or degenerate cells. Opens its own
+// gmsh session: not to be called while another gmsh session is active in the process, nor from
+// several threads.
 MeshModel readMesh(const std::filesystem::path& msh);
 
 // The mesh with its cells sorted along a Morton (Z-order) curve of their centroids and, with
