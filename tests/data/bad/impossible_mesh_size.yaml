@@ -1,4 +1,4 @@
-# Bad input for the CLI tests: expects exit 2 and a message naming mesh.element_size
+# Bad input for the CLI tests: expects exit 2 and a message naming mesh.impact_zone.element_size, the size that makes the count impossible
 # A small, fast 2D laminate for CLI tests (meshes in well under a second).
 name: small_2d
 geometry:
