@@ -9,6 +9,8 @@
 #include <numbers>
 #include <set>
 
+#include "fdem/common/mesh_estimate.hpp"
+
 namespace fdem {
 
 double Geometry::totalThickness() const {
@@ -395,9 +397,9 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   return s;
 }
 
-// The estimated element count in parts: area (volume) over element area (volume) for each ply
-// and the impact zone, each part tagged with what sets its size. Plies whose size is the global
-// one add up into one part, so that the global size is compared as a whole.
+// The estimated element count (mesh_estimate.hpp) in parts, each tagged with what sets its size:
+// the global size (with the impactor), a ply's thickness over its elements through it, the
+// impact zone.
 struct ElementTerm {
   enum class Source { GlobalSize, Ply, ImpactZone } source = Source::GlobalSize;
   std::size_t ply = 0;  // Source::Ply
@@ -405,40 +407,13 @@ struct ElementTerm {
 };
 
 std::vector<ElementTerm> elementTerms(const Scene& sc) {
-  const Geometry& g = sc.geometry;
-  const double modelled_span = g.symmetry == Symmetry::None ? g.span : 0.5 * g.span;
-  const double modelled_width = g.symmetry == Symmetry::Quarter ? 0.5 * g.width : g.width;
-  const auto count = [&](double size, double extent_2d, double extent_3d) {
-    return g.dimension == SpatialDimension::Two ? extent_2d / (0.433 * size * size)
-                                                : extent_3d / (0.1178 * size * size * size);
-  };
+  const ElementCountEstimate e = estimateMeshedElements(sc);
   std::vector<ElementTerm> terms;
-  ElementTerm global;
-  for (std::size_t i = 0; i < g.plies.size(); ++i) {
-    const Ply& p = g.plies[i];
-    const int n = p.min_elements > 0 ? p.min_elements : sc.mesh.min_elements_through_ply;
-    const double through = p.thickness / n;
-    const double h = std::min(sc.mesh.element_size, through);
-    const double elements =
-        count(h, modelled_span * p.thickness, modelled_span * modelled_width * p.thickness);
-    if (through < sc.mesh.element_size) {
-      terms.push_back({ElementTerm::Source::Ply, i, elements});
-    } else {
-      global.elements += elements;
-    }
-  }
-  if (global.elements > 0.0) terms.push_back(global);
-  if (sc.mesh.impact_zone) {
-    const ImpactZone& iz = *sc.mesh.impact_zone;
-    const double h = iz.element_size;
-    const double t = g.totalThickness();
-    const double symmetric = g.symmetry == Symmetry::None   ? 1.0
-                             : g.symmetry == Symmetry::Half ? 2.0
-                                                            : 4.0;
-    terms.push_back(
-        {ElementTerm::Source::ImpactZone, 0,
-         count(h, 2.0 * iz.radius * t, std::numbers::pi * iz.radius * iz.radius * t) / symmetric});
-  }
+  terms.push_back({ElementTerm::Source::GlobalSize, 0, e.at_global_size + e.impactor});
+  for (std::size_t i = 0; i < e.at_ply_size.size(); ++i)
+    if (e.at_ply_size[i] > 0.0) terms.push_back({ElementTerm::Source::Ply, i, e.at_ply_size[i]});
+  if (e.in_impact_zone > 0.0)
+    terms.push_back({ElementTerm::Source::ImpactZone, 0, e.in_impact_zone});
   return terms;
 }
 

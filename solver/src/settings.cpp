@@ -106,7 +106,7 @@ SimulationSettings settingsFor(const Scene& scene, const SolverModel& model,
   plan.contact_buffer = s.contact_buffer;
   plan.impactor_speed = model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
   describeStepCause(scene, model, limit, plan);
-  refuseUnrunnable(scene.file, plan, RunLimits{});
+  refuseUnrunnable(scene.file, plan, {scene.solver.max_steps, scene.solver.max_frames});
   return s;
 }
 

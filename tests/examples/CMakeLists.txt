@@ -16,7 +16,7 @@ endforeach()
 file(STRINGS ${CMAKE_SOURCE_DIR}/tests/data/bad/EXPECTED bad_cases)
 foreach(line ${bad_cases})
   string(REGEX MATCH "^[^ ]+" name "${line}")
-  string(REGEX REPLACE "^[^ ]+ " "" pattern "${line}")
+  string(REGEX REPLACE "^[^ ]+ (.*)$" "\\1" pattern "${line}")
   add_test(NAME bad_input_mesh_${name}
            COMMAND ${CASE} 2 "${pattern}" ${OUT}/bad_${name} -- ${FDEM} mesh
                    ${CMAKE_SOURCE_DIR}/tests/data/bad/${name}.yaml --out ${OUT}/bad_${name})

@@ -281,16 +281,8 @@ TEST(Scene, LimitsAreAccepted) {
   EXPECT_EQ(sc.solver.max_frames, 100000);
 }
 
-// The estimate the refusal uses: the base scene's 2D count by hand (equilateral triangles of
-// area 0.433 h^2): each ply at a quarter of its thickness (4 elements through it, all below the
-// global 2 mm), the impact zone at 0.1 mm.
-TEST(Scene, EstimatedElementCount) {
-  const Scene sc = parse(kBase);
-  const auto ply = [](double t) { return 0.1 * t / (0.433 * (t / 4) * (t / 4)); };
-  const double plies = 2 * ply(4.76e-3) + ply(1.52e-3);
-  const double zone = 2 * 10e-3 * 11.04e-3 / (0.433 * 0.1e-3 * 0.1e-3);
-  EXPECT_NEAR(estimatedElementCount(sc), plies + zone, 1e-9 * (plies + zone));
-}
+// The estimate the refusal uses is the size field's integral, tested against closed forms in
+// tests/unit/test_run_cost.cpp (MeshEstimate.*) and against meshes of the examples there.
 
 TEST(Scene, MissingFileIsAnInputError) {
   EXPECT_THROW(loadScene("/nonexistent/scene.yaml"), InputError);

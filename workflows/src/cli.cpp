@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -103,8 +104,10 @@ int runCli(int argc, char** argv) {
       "--out", solve.out,
       "Output directory (frames.pvd, frame_*.vtu, energy.csv, impactor.csv, run.json); required "
       "unless --restart");
-  solve_cmd->add_option("--threads", solve.threads,
-                        "OpenMP threads (default: solver.threads, or all cores)");
+  solve_cmd
+      ->add_option("--threads", solve.threads,
+                   "OpenMP threads (default: solver.threads, or all cores)")
+      ->check(CLI::Range(0, kMaxThreads));
   solve_cmd->add_option("--checkpoint-every", solve.checkpoint_every,
                         "Write OUT/checkpoint.fdem every DURATION of wall-clock time (e.g. 10min, "
                         "\"30 s\") and at the end of the run");
@@ -178,6 +181,12 @@ int runCli(int argc, char** argv) {
             : verbose >= 2 ? log::Verbosity::Debug
             : verbose == 1 ? log::Verbosity::Verbose
                            : log::Verbosity::Normal);
+  // main.cpp sets a passive wait policy unless the user chose one (docs/performance.md).
+  const char* policy = std::getenv("OMP_WAIT_POLICY");
+  spdlog::debug("OpenMP wait policy: {}", policy == nullptr ? std::string("the runtime's default")
+                                          : std::getenv("FDEM_WAIT_POLICY_SET")
+                                              ? std::string(policy) + " (set by fdem)"
+                                              : std::string(policy) + " (from the environment)");
   try {
     if (*mesh_cmd) return meshCommand(mesh);
     if (*solve_cmd) return solveCommand(solve);

@@ -1,0 +1,219 @@
+// The element count of a scene's mesh from its size field (mesh_estimate.hpp). The fields below
+// are the mesher's (preprocess/src/mesher.cpp, "size fields"): when those change, these must too,
+// and tests/unit/test_run_cost.cpp compares the two on the examples' meshes.
+#include "fdem/common/mesh_estimate.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace fdem {
+
+namespace {
+
+using Point = std::array<double, 3>;
+// The size at a point (+inf outside the body) and which field sets it (an index the caller
+// gives meaning to).
+struct Size {
+  double h = 0.0;
+  int source = 0;
+};
+using SizeField = std::function<Size(const Point&)>;
+
+// A regular triangle of side h has area (sqrt 3 / 4) h^2, a regular tetrahedron volume
+// (sqrt 2 / 12) h^3: the mesher's elements of size h fill the body at about that density.
+constexpr double kTriangleArea = 0.4330127;
+constexpr double kTetrahedronVolume = 0.1178511;
+constexpr int kDeepest = 24;
+constexpr long kCellBudget = 200'000;
+// gmsh's 2D Frontal-Delaunay makes about 12 % more triangles than that ideal density: the
+// estimate over the mesh was 0.84, 0.95 and 0.84 on laminate_2d_ball, hertz_cylinder_2d and
+// tests/data/small_2d.yaml without it (tests/unit/test_run_cost.cpp). In 3D gmsh makes fewer:
+// 0.69 of the ideal on examples/laminate_3d_plate.yaml (172 482 tetrahedra; one mesh only).
+constexpr double kTrianglesPerIdeal = 1.12;
+constexpr double kTetrahedraPerIdeal = 0.69;
+
+// gmsh's Threshold field: SizeMin within DistMin, SizeMax beyond DistMax, linear between.
+double threshold(double d, double size_min, double size_max, double dist_min, double dist_max) {
+  if (d <= dist_min) return size_min;
+  if (d >= dist_max) return size_max;
+  return size_min + (size_max - size_min) * (d - dist_min) / (dist_max - dist_min);
+}
+
+struct Box {
+  Point lo{}, hi{};
+};
+
+// The integral of 1 / (element measure) over a box, refined where the size varies by more than
+// a tenth across a cell or the body's boundary crosses it, down to half an element; added to
+// `by_source` at the source of the cell's centre.
+void integrate(const SizeField& size, const Box& box, int dim, int depth,
+               std::vector<double>& by_source, long& budget) {
+  const double unit = dim == 2 ? kTriangleArea : kTetrahedronVolume;
+  Point centre{};
+  double measure = 1.0, extent = 0.0;
+  for (int d = 0; d < dim; ++d) {
+    centre[d] = 0.5 * (box.lo[d] + box.hi[d]);
+    measure *= box.hi[d] - box.lo[d];
+    extent = std::max(extent, box.hi[d] - box.lo[d]);
+  }
+  double smallest = std::numeric_limits<double>::infinity(), largest = 0.0, density = 0.0;
+  int inside = 0, samples = 0, source = 0;
+  const int corners = 1 << dim;
+  for (int c = -1; c < corners; ++c) {
+    Point p = centre;
+    if (c >= 0)
+      for (int d = 0; d < dim; ++d) p[d] = (c >> d) & 1 ? box.hi[d] : box.lo[d];
+    const Size at = size(p);
+    const double h = at.h;
+    if (c < 0) source = at.source;
+    ++samples;
+    if (!std::isfinite(h)) continue;
+    ++inside;
+    smallest = std::min(smallest, h);
+    largest = std::max(largest, h);
+    density += 1.0 / (unit * std::pow(h, dim));
+  }
+  if (inside == 0 && depth > 0) return;
+  const bool mixed = inside > 0 && inside < samples;
+  const bool even = inside > 0 && largest <= 1.1 * smallest;
+  const bool element_scale = inside > 0 && extent <= 0.5 * smallest;
+  // Out of budget (a hostile scene: a nanometre zone in a 100 m plate), cells stop refining: the
+  // count stays the right magnitude for a refusal, and the estimate ends in bounded time.
+  if (depth >= kDeepest || element_scale || (even && !mixed) || --budget < 0) {
+    if (inside > 0) {
+      if (static_cast<std::size_t>(source) >= by_source.size()) by_source.resize(source + 1, 0.0);
+      by_source[static_cast<std::size_t>(source)] += measure * density / samples;
+    }
+    return;
+  }
+  for (int c = 0; c < corners; ++c) {
+    Box child;
+    for (int d = 0; d < dim; ++d) {
+      const bool upper = (c >> d) & 1;
+      child.lo[d] = upper ? centre[d] : box.lo[d];
+      child.hi[d] = upper ? box.hi[d] : centre[d];
+    }
+    integrate(size, child, dim, depth + 1, by_source, budget);
+  }
+}
+
+// Splits a box into cells no larger than `cell` along each axis, so that no feature smaller than
+// a cell (a zone around a point, a thin ply) falls between the samples of the first level.
+std::vector<double> integrateInCells(const SizeField& size, const Box& box, int dim, double cell) {
+  std::array<int, 3> n{1, 1, 1};
+  for (int d = 0; d < dim; ++d)
+    n[d] = std::clamp(static_cast<int>(std::ceil((box.hi[d] - box.lo[d]) / cell)), 1,
+                      dim == 2 ? 256 : 96);
+  std::vector<double> by_source;
+  long budget = kCellBudget;
+  for (int i = 0; i < n[0]; ++i)
+    for (int j = 0; j < n[1]; ++j)
+      for (int k = 0; k < n[2]; ++k) {
+        const std::array<int, 3> at{i, j, k};
+        Box b;
+        for (int d = 0; d < dim; ++d) {
+          const double step = (box.hi[d] - box.lo[d]) / n[d];
+          b.lo[d] = box.lo[d] + at[d] * step;
+          b.hi[d] = b.lo[d] + step;
+        }
+        integrate(size, b, dim, 1, by_source, budget);
+      }
+  return by_source;
+}
+
+}  // namespace
+
+ElementCountEstimate estimateMeshedElements(const Scene& scene) {
+  const Geometry& g = scene.geometry;
+  const bool three = g.dimension == SpatialDimension::Three;
+  const int dim = three ? 3 : 2;
+  const int up = three ? 2 : 1;
+  // The mesher asks gmsh for 0.7 x the sizes in 3D (its tetrahedra come out larger than asked).
+  const double scale = three ? 0.7 : 1.0;
+  const double global = scale * scene.mesh.element_size;
+  const double calibration = three ? kTetrahedraPerIdeal : kTrianglesPerIdeal;
+  const double height = g.totalThickness();
+  const double x0 = scene.impactor.impact_point[0], y0 = scene.impactor.impact_point[1];
+  Box plate;
+  plate.lo[0] = g.symmetry == Symmetry::None ? -0.5 * g.span : 0.0;
+  plate.hi[0] = 0.5 * g.span;
+  if (three) {
+    plate.lo[1] = g.symmetry == Symmetry::Quarter ? 0.0 : -0.5 * g.width;
+    plate.hi[1] = 0.5 * g.width;
+  }
+  const ImpactZone* zone = scene.mesh.impact_zone ? &*scene.mesh.impact_zone : nullptr;
+  const double fine = zone ? zone->element_size : scene.mesh.element_size;
+  // The smallest feature the first cells must resolve.
+  double feature = g.span;
+  if (zone) feature = std::min(feature, 0.5 * zone->radius);
+
+  ElementCountEstimate out;
+  for (std::size_t i = 0; i < g.plies.size(); ++i) {
+    const Ply& p = g.plies[i];
+    const int n = p.min_elements > 0 ? p.min_elements : scene.mesh.min_elements_through_ply;
+    const double ply_size = scale * std::min(scene.mesh.element_size, 0.9 * p.thickness / n);
+    enum : int { kGlobal, kPly, kZone };
+    const SizeField size = [&](const Point& q) {
+      Size at{global, kGlobal};
+      if (ply_size < at.h) at = {ply_size, kPly};
+      if (zone) {
+        double d = 0.0;
+        if (zone->around_point) {
+          d = three ? std::hypot(q[0] - x0, q[1] - y0, q[2] - height)
+                    : std::hypot(q[0] - x0, q[1] - height);
+        } else {
+          d = three ? std::hypot(q[0] - x0, q[1] - y0) : std::abs(q[0] - x0);
+        }
+        const double h = threshold(d, scale * zone->element_size, global, zone->radius,
+                                   zone->radius + zone->transition);
+        if (h < at.h) at = {h, kZone};
+      }
+      return at;
+    };
+    Box b = plate;
+    b.lo[up] = g.plyBottom(i);
+    b.hi[up] = g.plyTop(i);
+    std::vector<double> parts = integrateInCells(size, b, dim, std::min(feature, p.thickness));
+    parts.resize(3, 0.0);
+    for (double& part : parts) part *= calibration;
+    out.at_global_size += parts[kGlobal];
+    out.at_ply_size.push_back(parts[kPly]);
+    out.in_impact_zone += parts[kZone];
+    out.laminate += parts[kGlobal] + parts[kPly] + parts[kZone];
+  }
+  if (scene.impactor.present) {
+    const double r = scene.impactor.radius;
+    const double body = scale * scene.impactor.element_size.value_or(
+                                    std::min(scene.mesh.element_size, std::max(fine, r / 8.0)));
+    const double tip = std::min(scale * fine, body);
+    const double near = std::min(0.25 * r, zone ? zone->radius : r);
+    Point centre{x0, three ? y0 : height + scene.impactor.gap + r,
+                 three ? height + scene.impactor.gap + r : 0.0};
+    Point contact = centre;
+    contact[up] = height;
+    const SizeField size = [&](const Point& q) {
+      double d2 = 0.0;
+      for (int d = 0; d < dim; ++d) d2 += (q[d] - centre[d]) * (q[d] - centre[d]);
+      constexpr Size outside{std::numeric_limits<double>::infinity(), 0};
+      if (d2 > r * r) return outside;
+      for (int d = 0; d < dim - 1; ++d)
+        if (q[d] < plate.lo[d]) return outside;
+      double c2 = 0.0;
+      for (int d = 0; d < dim; ++d) c2 += (q[d] - contact[d]) * (q[d] - contact[d]);
+      return Size{std::min(global, threshold(std::sqrt(c2), tip, body, near, r)), 0};
+    };
+    Box b;
+    for (int d = 0; d < dim; ++d) {
+      b.lo[d] = centre[d] - r;
+      b.hi[d] = centre[d] + r;
+    }
+    for (double part : integrateInCells(size, b, dim, 0.25 * near))
+      out.impactor += part * calibration;
+  }
+  return out;
+}
+
+}  // namespace fdem

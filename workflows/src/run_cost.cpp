@@ -1,0 +1,265 @@
+// The run-cost estimate of `fdem check` (run_cost.hpp), from the scene's sizes and materials and
+// the solver's own step bounds (docs/theory.md, "Stable time step"), with constants measured on
+// the examples' meshes and rates from the benchmarks (docs/performance.md).
+#include "fdem/workflows/run_cost.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "fdem/common/mesh_estimate.hpp"
+#include "fdem/common/units.hpp"
+#include "fdem/solver/run_guards.hpp"
+
+namespace fdem::workflows {
+
+namespace {
+
+// The solver's elastic limit over h / c_p for a mesh whose smallest nominal size is h: 0.62 for
+// the conforming mesh (hertz_cylinder_2d: 1.73 ns at 0.015 mm; the ball example with fracture
+// off: 15.7 ns at 0.15 mm), 0.39 on demand, whose bound includes a freed triangle's own
+// frequency (the ball example: 10.24 ns at 0.15 mm). Their smallest altitude is about 0.6 h
+// (the contact bound of hertz_cylinder_2d: 0.141 ns), and the square root of their smallest
+// area about 0.47 h (the default contact buffer of tests/data/small_2d.yaml: 11.65 um at 0.25 mm).
+constexpr double kConformingStepPerTransit = 0.62;
+constexpr double kOnDemandStepPerTransit = 0.39;
+constexpr double kSmallestAltitudePerSize = 0.6;
+constexpr double kSmallestRootAreaPerSize = 0.47;
+// Pre-inserted joints' bound over h / sqrt(p / rho): 0.25 (the ball example with a 5 mm zone of
+// joints at p = 50 E: 1.02 ns at 0.15 mm).
+constexpr double kJointStepPerTransit = 0.25;
+// sqrt(6): the contact bound's constant (docs/theory.md, "Stable time step").
+constexpr double kContactOmegaFactor = 2.449489742783178;
+// Triangle-steps per second of bench_solver on the project's 2-core machine (docs/performance.md):
+// the elastic step at 107 k triangles and the on-demand fracturing step at 119 k, on 1 and 2
+// threads. More threads are counted as 2: no machine with more cores has been measured.
+constexpr double kElasticRate[2] = {13.5e6, 19.2e6};
+constexpr double kFracturingRate[2] = {2.88e6, 4.55e6};
+// Bytes of a frame per element: the ball example's 20 us frame, 3.18 MB for 25 288 triangles.
+constexpr double kFrameBytesPerElement = 126.0;
+// Facets (edges) per triangle of a 2D mesh, faces per tetrahedron in 3D: each inner one shared.
+constexpr double kFacetsPerTriangle = 1.5;
+constexpr double kFacetsPerTetrahedron = 2.0;
+
+struct Body {
+  std::string name;
+  const Material* material = nullptr;
+  double size = 0.0;  // m, its smallest nominal element size
+  bool fractures = false;
+};
+
+std::vector<Body> bodiesOf(const Scene& scene) {
+  std::vector<Body> out;
+  const Geometry& g = scene.geometry;
+  const double zone = scene.mesh.impact_zone ? scene.mesh.impact_zone->element_size
+                                             : std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < g.plies.size(); ++i) {
+    const Ply& p = g.plies[i];
+    const int n = p.min_elements > 0 ? p.min_elements : scene.mesh.min_elements_through_ply;
+    Body b;
+    b.name = "ply " + p.name;
+    b.material = &scene.material(p.material);
+    b.size = std::min({scene.mesh.element_size, p.thickness / std::max(n, 1), zone});
+    b.fractures = scene.solver.fracture && scene.plyMayFracture(i) && b.material->fracture;
+    out.push_back(b);
+  }
+  if (scene.impactor.present && !scene.impactor.rigid) {
+    Body b;
+    b.name = "the impactor";
+    b.material = &scene.material(scene.impactor.material);
+    b.size = scene.impactor.element_size.value_or(std::min(zone, scene.mesh.element_size));
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string formatSeconds(double s) {
+  if (!std::isfinite(s)) return "forever";
+  if (s < 60) return fmt::format("{:.0f} s", std::max(s, 1.0));
+  if (s < 3600) return fmt::format("{:.0f} min", s / 60);
+  if (s < 86400 * 3) return fmt::format("{:.1f} h", s / 3600);
+  return fmt::format("{:.3g} days", s / 86400);
+}
+
+std::string formatStep(double dt) {
+  // Three figures: the estimate is good to about 10 %.
+  return formatQuantity(std::stod(fmt::format("{:.3g}", dt)), dim::kTime);
+}
+
+std::string formatWallRange(double low, double high) {
+  const std::string a = formatSeconds(low), b = formatSeconds(high);
+  return a == b ? b : a + " to " + b;
+}
+
+std::string formatBytes(double b) {
+  if (b < 1e6) return fmt::format("{:.0f} kB", b / 1e3);
+  if (b < 1e9) return fmt::format("{:.0f} MB", b / 1e6);
+  return fmt::format("{:.3g} GB", b / 1e9);
+}
+
+std::string formatCount(double n) {
+  if (!std::isfinite(n)) return "infinitely many";
+  if (n < 1e4) return fmt::format("{:.0f}", n);
+  if (n < 1e6) return fmt::format("{:.3g} k", n / 1e3);
+  if (n < 1e9) return fmt::format("{:.3g} M", n / 1e6);
+  return fmt::format("{:.3g}", n);
+}
+
+RunCost estimateRunCost(const Scene& scene) {
+  RunCost cost;
+  const SolverSpec& solver = scene.solver;
+  const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
+  cost.three_d = three_d;
+  cost.elements = estimateMeshedElements(scene).total();
+  if (three_d) return cost;  // not solved yet: nothing more to estimate or refuse
+  const std::vector<Body> bodies = bodiesOf(scene);
+  const bool on_demand = solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
+  cost.pre_inserted = !on_demand;
+  bool any_fracture = false;
+  for (const Body& b : bodies) any_fracture = any_fracture || b.fractures;
+
+  // The elements' bound (and the pre-inserted joints'), and the contact's at a factor of 1.
+  double elastic = std::numeric_limits<double>::infinity();
+  double unit_contact = std::numeric_limits<double>::infinity();
+  std::string elastic_cause;
+  for (const Body& b : bodies) {
+    const Material& m = *b.material;
+    if (m.model == MaterialModel::Rigid) continue;
+    const double transit = b.size / m.pWaveSpeed(scene.geometry.formulation);
+    const double k =
+        on_demand && any_fracture ? kOnDemandStepPerTransit : kConformingStepPerTransit;
+    if (!(k * transit >= elastic)) {
+      elastic = k * transit;
+      elastic_cause = fmt::format("the elements of {} ({}, {}{})", b.name, m.name,
+                                  formatQuantity(b.size, dim::kLength),
+                                  on_demand && any_fracture ? ", a freed triangle's bound" : "");
+      cost.dt_key = "materials." + m.name;
+    }
+    if (!on_demand && b.fractures && m.fracture) {
+      const double joint = kJointStepPerTransit * b.size /
+                           std::sqrt(m.fracture->penalty_factor * m.stiffness() / m.density);
+      if (!(joint >= elastic)) {
+        elastic = joint;
+        elastic_cause = fmt::format("the pre-inserted joints of {} (penalty factor {:.3g})", b.name,
+                                    m.fracture->penalty_factor);
+        cost.dt_key = "materials." + m.name + ".fracture.penalty_factor";
+      }
+    }
+    unit_contact =
+        std::min(unit_contact, kSmallestAltitudePerSize * b.size /
+                                   (kContactOmegaFactor * std::sqrt(m.stiffness() / m.density)));
+  }
+  double limit = elastic;
+  std::string cause = elastic_cause;
+  if (scene.impactor.present || any_fracture) {
+    double factor = solver.contact.penalty_factor;
+    const bool automatic = !(factor > 0.0);
+    if (automatic) {
+      const double ratio = unit_contact / elastic;
+      factor = std::isfinite(ratio) ? std::min(1.0, ratio * ratio) : 1.0;
+    }
+    const double contact = unit_contact / std::sqrt(factor);
+    if (std::isfinite(contact)) {
+      limit = 1.0 / std::sqrt(1.0 / (elastic * elastic) + 1.0 / (contact * contact));
+      if (contact < elastic) {
+        cause = fmt::format("the contact penalty (factor {:.3g})", factor);
+        cost.dt_key = "solver.contact.penalty_factor";
+      } else {
+        cause += fmt::format(", with the contact penalty (factor {:.3g}{})", factor,
+                             automatic ? ", automatic" : "");
+      }
+    }
+  }
+  if (solver.time_step) {
+    cost.dt = *solver.time_step;
+    cost.dt_cause = "the scene's solver.time_step";
+    cost.dt_key = "solver.time_step";
+  } else {
+    cost.dt = solver.time_step_safety * limit;
+    cost.dt_cause = fmt::format("{} x the limit of {}", solver.time_step_safety, cause);
+  }
+  solver::StepPlan length;
+  length.dt = cost.dt;
+  length.end_time = solver.end_time;
+  cost.steps = solver::stepCount(length);
+  cost.frames = solver.output_interval > 0.0
+                    ? std::floor(solver.end_time / solver.output_interval) + 1.0
+                    : 1.0;
+  cost.disk_bytes = cost.frames * cost.elements * kFrameBytesPerElement;
+  if (any_fracture) {
+    double eligible = 0.0;
+    // The facets of the plies that may crack, in proportion to their share of the thickness.
+    const double total = scene.geometry.totalThickness();
+    for (std::size_t i = 0; i < bodies.size() && i < scene.geometry.plies.size(); ++i)
+      if (bodies[i].fractures) eligible += scene.geometry.plies[i].thickness / total;
+    cost.facets = eligible * cost.elements * (three_d ? kFacetsPerTetrahedron : kFacetsPerTriangle);
+  }
+
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  cost.threads = solver.threads > 0 ? solver.threads : static_cast<int>(cores);
+  const int rate_index = cost.threads >= 2 ? 1 : 0;
+  const double work = cost.elements * cost.steps;
+  cost.wall_seconds_low = work / kElasticRate[rate_index];
+  cost.wall_seconds_high = work / (any_fracture ? kFracturingRate : kElasticRate)[rate_index];
+
+  solver::StepPlan plan;
+  plan.dt = cost.dt;
+  plan.end_time = solver.end_time;
+  plan.output_interval = solver.output_interval;
+  plan.contact_buffer = solver.contact.buffer > 0.0 ? solver.contact.buffer : 0.0;
+  if (!(plan.contact_buffer > 0.0)) {
+    double smallest = std::numeric_limits<double>::infinity();
+    for (const Body& b : bodies) smallest = std::min(smallest, b.size);
+    plan.contact_buffer = std::isfinite(smallest) ? 0.1 * kSmallestRootAreaPerSize * smallest : 0;
+  }
+  plan.impactor_speed = scene.impactor.present ? scene.impactor.speed : 0.0;
+  plan.step_key = cost.dt_key;
+  plan.step_cause = "estimated: " + cost.dt_cause;
+  solver::refuseUnrunnable(scene.file, plan,
+                           {.max_steps = solver.max_steps, .max_frames = solver.max_frames}, 2.0);
+  if (auto w = solver::motionWarning(plan)) cost.warnings.push_back(*w);
+  if (cost.wall_seconds_high > kWarnWallSeconds)
+    cost.warnings.push_back(fmt::format(
+        "the run may take up to {} on {} thread{} (over {}): check solver.end_time and the mesh "
+        "sizes",
+        formatSeconds(cost.wall_seconds_high), cost.threads, cost.threads == 1 ? "" : "s",
+        formatSeconds(kWarnWallSeconds)));
+  if (cost.disk_bytes > kWarnDiskBytes)
+    cost.warnings.push_back(fmt::format("its frames may take {} of disk (over {})",
+                                        formatBytes(cost.disk_bytes), formatBytes(kWarnDiskBytes)));
+  if (cost.frames > kWarnFrames)
+    cost.warnings.push_back(fmt::format(
+        "it writes {} frames (over {}): lengthen solver.output_interval unless each is needed",
+        formatCount(cost.frames), formatCount(kWarnFrames)));
+  return cost;
+}
+
+std::string formatRunCost(const RunCost& c) {
+  std::string s;
+  s += fmt::format("  {:<10} about {}\n", "elements", formatCount(c.elements));
+  if (c.three_d) {
+    s += "  (3D scenes are meshed, not yet solved: the mesh is the whole cost)\n";
+    return s;
+  }
+  if (c.facets > 0.0)
+    s += fmt::format(
+        "  {:<10} about {} {}\n", c.pre_inserted ? "joints" : "facets", formatCount(c.facets),
+        c.pre_inserted ? "pre-inserted" : "checked on demand (no joint until one opens)");
+  s += fmt::format("  {:<10} about {}, {}\n", "step", formatStep(c.dt), c.dt_cause);
+  s += fmt::format("  {:<10} about {}\n", "steps", formatCount(c.steps));
+  s += fmt::format("  {:<10} {}, about {}\n", "frames", formatCount(c.frames),
+                   formatBytes(c.disk_bytes));
+  s += fmt::format(
+      "  {:<10} {} on {} thread{} (at the benchmarks' elastic{} rate, docs/performance.md)\n",
+      "wall time", formatWallRange(c.wall_seconds_low, c.wall_seconds_high), c.threads,
+      c.threads == 1 ? "" : "s", c.wall_seconds_high > c.wall_seconds_low ? " and fracturing" : "");
+  for (const std::string& w : c.warnings) s += "  warning: " + w + "\n";
+  return s;
+}
+
+}  // namespace fdem::workflows
