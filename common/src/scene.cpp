@@ -578,8 +578,12 @@ Scene parseScene(const InputDocument& doc) {
     // []` turns fracture off, a list of zones restricts it.
     sc.mesh.fracture_by_default = true;
     FractureZone everywhere;
-    for (const Ply& p : sc.geometry.plies)
-      if (sc.material(p.material).fracture) everywhere.plies.push_back(p.name);
+    // A ply's material name is checked in crossCheck, after this: an unknown one is skipped
+    // here so that crossCheck names it (Scene::material would throw an InternalError).
+    for (const Ply& p : sc.geometry.plies) {
+      const auto m = sc.materials.find(p.material);
+      if (m != sc.materials.end() && m->second.fracture) everywhere.plies.push_back(p.name);
+    }
     if (!everywhere.plies.empty()) sc.mesh.fracture_zones.push_back(everywhere);
   }
   for (const SectionReader& i : root.list("interfaces")) {
