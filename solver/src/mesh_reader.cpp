@@ -520,14 +520,20 @@ MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use) {
     }
   }
   // 21 bits per coordinate, interleaved (x in bit 0, y in bit 1, z in bit 2 of each group).
-  double extent = std::numeric_limits<double>::min();
+  constexpr double kLargest = static_cast<double>((1 << 21) - 1);
+  double extent = 0.0;
   for (std::size_t d = 0; d < dim; ++d) extent = std::max(extent, hi[d] - lo[d]);
-  const double scale = static_cast<double>((1 << 21) - 1) / extent;
+  const double scale = extent > 0.0 ? kLargest / extent : 0.0;
   std::vector<std::pair<std::uint64_t, std::size_t>> key(nc);
   for (std::size_t c = 0; c < nc; ++c) {
     std::uint64_t code = 0;
     for (std::size_t d = 0; d < dim; ++d) {
-      const auto q = static_cast<std::uint64_t>((centre[dim * c + d] - lo[d]) * scale);
+      // Clamped to [0, kLargest]: one cell (extent 0) made 0 * inf = NaN, and coordinates near
+      // the double range an infinite product; converting either to an integer is undefined
+      // behaviour (found by fuzzing: tests/fuzz/regressions/msh). NaN compares false: 0.
+      double position = (centre[dim * c + d] - lo[d]) * scale;
+      position = position >= 0.0 ? std::min(position, kLargest) : 0.0;
+      const auto q = static_cast<std::uint64_t>(position);
       for (std::size_t bit = 0; bit < 21; ++bit) code |= ((q >> bit) & 1U) << (dim * bit + d);
     }
     key[c] = {code, c};
