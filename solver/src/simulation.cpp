@@ -70,22 +70,31 @@ std::optional<StopReason> Simulation::step() {
   return std::nullopt;
 }
 
+namespace {
+
+// The node of the largest speed, for the stop messages (the first of equals).
+std::size_t fastestNode(const NodeState& nodes) {
+  std::size_t fastest = 0;
+  double fastest_v2 = -1.0;
+  for (std::size_t k = 0; k < nodes.count(); ++k) {
+    const double v2 = nodes.v[2 * k] * nodes.v[2 * k] + nodes.v[2 * k + 1] * nodes.v[2 * k + 1];
+    if (v2 > fastest_v2) {
+      fastest_v2 = v2;
+      fastest = k;
+    }
+  }
+  return fastest;
+}
+
+}  // namespace
+
 std::optional<StopReason> Simulation::motionBeyondSearch() const {
   // Two nodes approaching at v close a gap by 2 v dt in a step; past the buffer the search
   // misses couples and a body passes through what it strikes (run_guards.hpp).
   const double buffer = settings_.contact_buffer;
   const double moved = 2.0 * settings_.dt * integrator_.maxSpeed();
   if (!(buffer > 0.0) || model_.contact_active.empty() || moved <= buffer) return std::nullopt;
-  std::size_t fastest = 0;
-  double fastest_v2 = -1.0;
-  for (std::size_t k = 0; k < model_.nodes.count(); ++k) {
-    const double v2 = model_.nodes.v[2 * k] * model_.nodes.v[2 * k] +
-                      model_.nodes.v[2 * k + 1] * model_.nodes.v[2 * k + 1];
-    if (v2 > fastest_v2) {
-      fastest_v2 = v2;
-      fastest = k;
-    }
-  }
+  const std::size_t fastest = fastestNode(model_.nodes);
   return StopReason{fmt::format(
       "node {} (body '{}', at x = {}, y = {}) moves at {:.4g} m/s at t = {}: 2 v dt = {} a step, "
       "more than the contact buffer {}, so the contact search cannot keep up (a body would pass "
@@ -102,16 +111,9 @@ std::optional<StopReason> Simulation::energyRunaway() const {
   const double error = ledger_.balanceError();
   if (!(error > settings_.energy_tolerance)) return std::nullopt;
   // Where it runs away: the fastest node is where the unstable mode lives.
-  std::size_t fastest = 0;
-  double fastest_v2 = -1.0;
-  for (std::size_t k = 0; k < model_.nodes.count(); ++k) {
-    const double v2 = model_.nodes.v[2 * k] * model_.nodes.v[2 * k] +
-                      model_.nodes.v[2 * k + 1] * model_.nodes.v[2 * k + 1];
-    if (v2 > fastest_v2) {
-      fastest_v2 = v2;
-      fastest = k;
-    }
-  }
+  const std::size_t fastest = fastestNode(model_.nodes);
+  const double fastest_v2 = model_.nodes.v[2 * fastest] * model_.nodes.v[2 * fastest] +
+                            model_.nodes.v[2 * fastest + 1] * model_.nodes.v[2 * fastest + 1];
   // What is around it: the most compressed of its elements (the step was chosen for the
   // undeformed mesh), and whether joints or contact act on it.
   const NodeState& n = model_.nodes;
