@@ -564,11 +564,33 @@ MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use) {
   return sorted;
 }
 
+namespace {
+
+// gmsh picks a file's format from its first line, not its name: a file that does not start with
+// "$MeshFormat" is run as a .geo script, and a script can run shell commands (`System "..."`),
+// read other files and, on a syntax error, leak in gmsh's parser (found by fuzzing:
+// tests/fuzz/regressions/msh). So only .msh text or binary, format 2 or 4, goes to gmsh.
+void requireMshHeader(const std::string& file) {
+  constexpr std::string_view kHeader = "$MeshFormat";
+  std::ifstream in(file, std::ios::binary);
+  std::array<char, kHeader.size()> head{};
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  const auto got = static_cast<std::size_t>(in.gcount());
+  if (got == 0) return;  // empty: nothing for gmsh to run; the reader finds no elements
+  if (std::string_view(head.data(), got) != kHeader)
+    throw InputError(file,
+                     "cannot read the mesh: it is not a gmsh .msh file (format 2 or 4: its first "
+                     "line must be $MeshFormat)");
+}
+
+}  // namespace
+
 MeshModel readMesh(const std::filesystem::path& msh) {
   const std::string file = msh.string();
   // gmsh reads the path itself: a FIFO would block it, /dev/zero fill the memory.
   requireRegularFile(msh, kMaxMeshFileBytes, "the mesh");
   if (!std::ifstream(msh).good()) throw InputError(file, "cannot read the mesh: cannot open it");
+  requireMshHeader(file);
 
   GmshSession session;
   try {

@@ -545,6 +545,16 @@ TEST_F(MeshReader, GarbageAndEmptyFiles) {
   EXPECT_NE(e.find("holds no elements"), std::string::npos) << e;
 }
 
+// gmsh runs any file that does not start as a mesh as a .geo script, whose `System` runs a shell
+// command: readMesh must refuse it before gmsh sees it (found by fuzzing).
+TEST_F(MeshReader, ScriptsAreNotRun) {
+  const fs::path ran = dir_ / "script_ran";
+  writeText(dir_ / "script.msh", "System \"touch " + ran.string() + "\";\n");
+  const std::string e = readError(dir_ / "script.msh");
+  EXPECT_NE(e.find("not a gmsh .msh file"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(ran));
+}
+
 TEST_F(MeshReader, QuadrilateralsAreRefused) {
   const fs::path msh = dir_ / "quads.msh";
   writeTwoPlies(msh, true);

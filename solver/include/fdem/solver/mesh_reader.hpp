@@ -56,9 +56,9 @@ struct MeshModel {
 // default mesh.max_elements, 20 million elements, makes about 1 GB: 4 GiB leaves room.
 inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t{4} << 30;
 
-// Reads a gmsh .msh file (any version gmsh reads; the mesher writes 4.1). Throws InputError
-// naming the file when it is missing, unreadable, not a regular file (a FIFO, a device) or above
-// kMaxMeshFileBytes, has a node with a coordinate that is not finite, holds no triangles or
+// Reads a gmsh .msh file (format 2 or 4, text or binary; the mesher writes 4.1). Throws InputError
+// naming the file when it is missing, unreadable, not a regular file (a FIFO, a device), above
+// kMaxMeshFileBytes or does not start with $MeshFormat (gmsh would run it as a script), has a node with a coordinate that is not finite, holds no triangles or
 // tetrahedra in physical groups, has other element types in its top-dimensional groups, mixes 2D
 // and 3D bodies, has cells in unknown or contradictory groups, or degenerate cells. Opens its own
 // gmsh session: not to be called while another gmsh session is active in the process, nor from
