@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/figures.hpp"
 #include "fdem/solver/kernels/extrinsic_law.hpp"
 
 namespace {
@@ -415,6 +416,7 @@ TEST(ExtrinsicLaw, FullSeparationDoesExactlyG) {
     }
   }
   RecordProperty("worst_work_error_over_G", sci(worst_work));
+  fdem::testing::recordFigure("extrinsic_law.worst_work_error", worst_work, "fraction of G");
   RecordProperty("worst_dissipation_error_over_G", sci(worst_dissipation));
   EXPECT_LT(worst_work, 1e-4);
 }
@@ -491,6 +493,7 @@ TEST(ExtrinsicLaw, UnloadReloadIsElasticAtFixedDamage) {
     }
   }
   RecordProperty("worst_cycle_work_over_G", sci(worst_cycle));
+  fdem::testing::recordFigure("extrinsic_law.worst_cycle_work", worst_cycle, "fraction of G");
   RecordProperty("worst_unloading_work_minus_stored_drop_over_G", sci(worst_unload));
 }
 

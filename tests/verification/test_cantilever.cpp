@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "../common/figures.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "structured.hpp"
@@ -66,6 +67,9 @@ TEST(V2Cantilever, FirstFrequencyPlaneStress) {
                     std::sqrt(e * h * h / (12 * rho)) / (length * length);
   std::printf("plane stress, 8 through the thickness: f1 %.2f Hz, beam theory %.2f Hz (%.2f %%)\n",
               f, f1, 100 * (f / f1 - 1));
+  testing::recordFigure("v2.plane_stress.frequency", f, "Hz");
+  testing::recordFigure("v2.plane_stress.beam_theory", f1, "Hz");
+  testing::recordFigure("v2.plane_stress.error", f / f1 - 1.0, "fraction of beam theory");
   EXPECT_NEAR(f, f1, 0.02 * f1);
 }
 
@@ -76,6 +80,9 @@ TEST(V2Cantilever, FirstFrequencyPlaneStrain) {
                     std::sqrt(e * h * h / (12 * rho)) / (length * length);
   std::printf("plane strain, 8 through the thickness: f1 %.2f Hz, beam theory %.2f Hz (%.2f %%)\n",
               f, f1, 100 * (f / f1 - 1));
+  testing::recordFigure("v2.plane_strain.frequency", f, "Hz");
+  testing::recordFigure("v2.plane_strain.beam_theory", f1, "Hz");
+  testing::recordFigure("v2.plane_strain.error", f / f1 - 1.0, "fraction of beam theory");
   EXPECT_NEAR(f, f1, 0.02 * f1);
 }
 

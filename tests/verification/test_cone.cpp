@@ -61,6 +61,7 @@
 #include <utility>
 #include <vector>
 
+#include "../common/figures.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/mesh_reader.hpp"
@@ -480,6 +481,27 @@ TEST(P1HertzianCone, PlaneStrainImpactOpensASymmetricConePair) {
         f.joints.size(), f.crack_joints, f.length * 1e3, f.depth * 1e3, f.angle_to_surface,
         outward > 0 ? "running outward: a cone" : "running inward", f.residual * 1e3,
         100 * f.residual / f.length);
+    const std::string figure = std::string("cone.") + names[side];
+    testing::recordFigure(figure + ".nucleation_time", f.nucleation_time, "s");
+    testing::recordFigure(figure + ".nucleation_radius", f.nucleation_radius, "m");
+    testing::recordFigure(figure + ".nucleation_radius_over_a", f.nucleation_radius / a_nucleation,
+                          "radius / contact half-width");
+    testing::recordFigure(figure + ".nucleation_depth_elements",
+                          (kBlockThickness - f.start[1]) / kFineSize, "elements below the surface");
+    testing::recordFigure(figure + ".half_width_at_nucleation", a_nucleation, "m");
+    testing::recordFigure(figure + ".hertz_half_width_at_nucleation", a_hertz, "m");
+    if (has_mouth) {
+      testing::recordFigure(figure + ".mouth_delay", f.mouth_time - f.nucleation_time, "s");
+      testing::recordFigure(figure + ".mouth_radius", std::abs(f.mouth[0]), "m");
+      testing::recordFigure(figure + ".mouth_radius_over_a", std::abs(f.mouth[0]) / a_mouth,
+                            "start radius / contact half-width");
+      testing::recordFigure(figure + ".half_width_at_mouth", a_mouth, "m");
+    }
+    testing::recordFigure(figure + ".angle", f.angle_to_surface, "deg to the surface");
+    testing::recordFigure(figure + ".length", f.length, "m");
+    testing::recordFigure(figure + ".depth", f.depth, "m");
+    testing::recordFigure(figure + ".residual", f.residual, "m");
+    testing::recordFigure(figure + ".residual_over_length", f.residual / f.length, "fraction");
 
     // A cone flank: the main crack reaches the surface outside the contact, ...
     EXPECT_TRUE(has_mouth) << names[side] << ": the main crack does not reach the surface";
@@ -505,6 +527,8 @@ TEST(P1HertzianCone, PlaneStrainImpactOpensASymmetricConePair) {
       std::abs(left.angle_to_surface - right.angle_to_surface), -left.mouth[0] * 1e3,
       right.mouth[0] * 1e3, left.depth * 1e3, right.depth * 1e3, broken, worst_balance,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+  testing::recordFigure("cone.broken", static_cast<double>(broken), "joints");
+  testing::recordFigure("cone.balance", worst_balance, "worst ledger balance error");
   EXPECT_NEAR(left.angle_to_surface, right.angle_to_surface, 3.0);
   EXPECT_NEAR(-left.mouth[0], right.mouth[0], kFineSize);
   EXPECT_NEAR(-left.start[0], right.start[0], kFineSize);

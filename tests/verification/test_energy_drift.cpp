@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "../common/figures.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "structured.hpp"
@@ -50,6 +51,9 @@ TEST(V5EnergyDrift, FreeVibrationOfAStrip) {
   }
   std::printf("energy balance: worst %.2e (first quarter %.2e, last quarter %.2e) over %d steps\n",
               worst, worst_early, worst_late, steps);
+  testing::recordFigure("v5.balance_worst", worst, "ledger balance error");
+  testing::recordFigure("v5.balance_first_quarter", worst_early, "ledger balance error");
+  testing::recordFigure("v5.balance_last_quarter", worst_late, "ledger balance error");
   EXPECT_LT(worst, 1e-4);
   // No drift: the error late in the run is of the size it had early.
   EXPECT_LT(worst_late, 3.0 * worst_early + 1e-7);

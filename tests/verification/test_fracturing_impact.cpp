@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../common/figures.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
@@ -78,6 +79,11 @@ TEST(FracturingImpact, CracksTheOuterPlyAndKeepsTheLedgerAndTheMass) {
       "fracturing impact: %zu joints broken (%zu in the outer ply), %zu fragments, "
       "fracture energy %.4g J/m, balance %.2e, %zu couples\n",
       o.broken, o.broken_outer, o.fragments, o.fracture, o.balance, o.couples);
+  testing::recordFigure("small_2d.broken", static_cast<double>(o.broken), "joints");
+  testing::recordFigure("small_2d.broken_outer", static_cast<double>(o.broken_outer), "joints");
+  testing::recordFigure("small_2d.fragments", static_cast<double>(o.fragments), "fragments");
+  testing::recordFigure("small_2d.fracture", o.fracture, "J/m");
+  testing::recordFigure("small_2d.balance", o.balance, "ledger balance error");
   EXPECT_GT(o.broken_outer, 10u);
   EXPECT_GT(o.fragments, 2u);  // the impactor, the laminate, and pieces broken off
   EXPECT_GT(o.fracture, 0.0);

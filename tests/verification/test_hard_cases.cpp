@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../common/figures.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
@@ -80,6 +81,10 @@ Outcome runScene(const std::string& name, const std::string& text, double end_ti
       "hard case %s: %s at t = %.3g us; balance %.2e; %zu broken joints, %zu fragments%s%s\n",
       name.c_str(), o.completed ? "completed" : "stopped", o.time * 1e6, o.balance, o.broken,
       o.fragments, o.completed ? "" : "; ", o.stop.c_str());
+  testing::recordFigure("hard." + name + ".balance", o.balance, "ledger balance error");
+  testing::recordFigure("hard." + name + ".broken", static_cast<double>(o.broken), "joints");
+  testing::recordFigure("hard." + name + ".fragments", static_cast<double>(o.fragments),
+                        "fragments");
   return o;
 }
 
@@ -181,6 +186,9 @@ TEST(HardCases, SoftInterlayerStretchedPastDouble) {
   std::printf("hard case soft_interlayer: %s, stretch %.2f, balance %.2e%s%s\n",
               stop ? "stopped" : "completed", right / length, sim.ledger().balanceError(),
               stop ? "; " : "", stop ? stop->message.c_str() : "");
+  testing::recordFigure("hard.soft_interlayer.stretch", right / length, "length / initial");
+  testing::recordFigure("hard.soft_interlayer.balance", sim.ledger().balanceError(),
+                        "ledger balance error");
   EXPECT_FALSE(stop.has_value()) << stop->message;
   EXPECT_GT(right / length, 2.0);
   EXPECT_LT(sim.ledger().balanceError(), 0.01);

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "../common/figures.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/mesh_reader.hpp"
@@ -107,6 +108,15 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
       "%.4f; "
       "worst energy balance %.2e\n",
       peak, half_width_at_peak * 1e3, a * 1e3, p0_at_peak / 1e6, p0 / 1e6, v_end / v0, e_worst);
+  testing::recordFigure("v3.peak_force", peak, "N/m");
+  testing::recordFigure("v3.half_width", half_width_at_peak, "m");
+  testing::recordFigure("v3.half_width_hertz", a, "m");
+  testing::recordFigure("v3.half_width_error", half_width_at_peak / a - 1.0, "fraction of Hertz");
+  testing::recordFigure("v3.p0", p0_at_peak, "Pa");
+  testing::recordFigure("v3.p0_hertz", p0, "Pa");
+  testing::recordFigure("v3.p0_error", p0_at_peak / p0 - 1.0, "fraction of Hertz");
+  testing::recordFigure("v4.restitution", v_end / v0, "rebound / impact speed");
+  testing::recordFigure("hertz.balance_error", e_worst, "worst ledger balance error");
   EXPECT_GT(v_end / v0, 0.98);  // V4
   EXPECT_LT(e_worst, 1e-2);     // V5b: runs with contact, < 1 %
   // VERIFICATION.md V3: 5 %.
@@ -117,6 +127,9 @@ TEST(V3V4Hertz, CylinderOnGlassBlock) {
   // magnitudes at their current positions, is the one measured here.
   std::printf("solver's window mean: F' %.4g N/m, half-width %.4g mm\n",
               2 * solver_at_peak.mean_force[1], solver_at_peak.contact_half_width * 1e3);
+  testing::recordFigure("v3.solver_half_width", solver_at_peak.contact_half_width, "m");
+  testing::recordFigure("v3.solver_half_width_error", solver_at_peak.contact_half_width / a - 1.0,
+                        "fraction of Hertz");
   EXPECT_NEAR(2 * solver_at_peak.mean_force[1], peak, 1e-3 * peak);
   EXPECT_NEAR(solver_at_peak.contact_half_width, half_width_at_peak, 0.01 * half_width_at_peak);
   EXPECT_NEAR(solver_at_peak.contact_half_width, a, 0.05 * a);
@@ -145,6 +158,7 @@ TEST(V7StableTimeStep, ContactControlledStepIsStableAtNineTenthsOfTheLimit) {
   std::printf(
       "dt %.4g s = 0.9 x %.4g s (elastic %.4g s); worst balance %.2e; force up to %.3g N/m\n",
       settings.dt, limit.dt, limit.elastic_dt, e_worst, force_max);
+  testing::recordFigure("v7.contact.balance_error", e_worst, "worst ledger balance error");
   EXPECT_GT(force_max, 1e4);  // in contact, loading
   EXPECT_LT(e_worst, 1e-3);
 }

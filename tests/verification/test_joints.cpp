@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "../common/figures.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
 #include "fdem/solver/kernels/element_traits.hpp"
@@ -191,6 +192,9 @@ TEST(JointPatch, StretchAcrossUnbrokenJointsIsExactUpToEOverP) {
   const double e10 = stretchError(10), e100 = stretchError(100), e1000 = stretchError(1000);
   std::printf("patch test across joints: error/delta = %.3g (p = 10E), %.3g (100E), %.3g (1000E)\n",
               e10, e100, e1000);
+  testing::recordFigure("joint_patch.error_p10", e10, "largest nodal error / end displacement");
+  testing::recordFigure("joint_patch.error_p100", e100, "largest nodal error / end displacement");
+  testing::recordFigure("joint_patch.error_p1000", e1000, "largest nodal error / end displacement");
   // The joints add compliance ~ h / p per joint layer: an error of order E/p...
   EXPECT_LT(e10, 1.0 / 10);
   EXPECT_LT(e100, 1.0 / 100);
@@ -285,6 +289,13 @@ TEST(V8FractureEnergy, BrokenJointsDissipateGTimesTheirArea) {
       "fragments\n",
       r.fracture, r.expected, 100 * (r.fracture / r.expected - 1), 100 * r.worst_joint, r.unbroken,
       r.balance, r.broken, r.fragments);
+  testing::recordFigure("v8.fracture", r.fracture, "J/m");
+  testing::recordFigure("v8.expected", r.expected, "J/m, G x broken area");
+  testing::recordFigure("v8.fracture_error", r.fracture / r.expected - 1.0, "fraction of G x area");
+  testing::recordFigure("v8.worst_joint_error", r.worst_joint, "fraction of G h");
+  testing::recordFigure("v8.balance", r.balance, "ledger balance error");
+  testing::recordFigure("v8.broken", static_cast<double>(r.broken), "joints");
+  testing::recordFigure("v8.fragments", static_cast<double>(r.fragments), "fragments");
   ASSERT_GE(r.broken, 2u);      // at least the middle section (two joints, one per row of cells)
   EXPECT_EQ(r.broken % 2, 0u);  // whole sections
   EXPECT_EQ(r.fragments, r.broken / 2 + 1);
@@ -308,6 +319,11 @@ TEST(V8FractureEnergy, ViscousJointsAreStableNearTheirStepLimit) {
       "fracture %.4g J/m against G x area %.4g J/m\n",
       viscous.dt * 1e9, plain.dt * 1e9, viscous.balance, viscous.broken, viscous.fracture,
       viscous.expected);
+  testing::recordFigure("hard.viscous_joints.dt", viscous.dt, "s");
+  testing::recordFigure("hard.viscous_joints.dt_rate_independent", plain.dt, "s");
+  testing::recordFigure("hard.viscous_joints.balance", viscous.balance, "ledger balance error");
+  testing::recordFigure("hard.viscous_joints.fracture_per_g", viscous.fracture / viscous.expected,
+                        "fracture / (G x broken area)");
   EXPECT_EQ(plain.stop, "");
   EXPECT_EQ(viscous.stop, "");
   EXPECT_LT(viscous.dt, plain.dt);
@@ -724,7 +740,8 @@ CrackRun runNotchedStrip(StripMesh kind = StripMesh::Structured, double cell = 0
   return r;
 }
 
-void printRun(const char* label, const CrackRun& r) {
+// Prints a run and records its figures under `figure` (docs/verification.md, V9).
+void printRun(const char* label, const CrackRun& r, const std::string& figure) {
   std::printf(
       "V9 %s: G = %.2f J/m2 = %.2f G_c (continuum %.2f G_c), at rest: kinetic/stored %.1e; %zu "
       "mid-height joints broken, %zu elsewhere, path %.2f x the advance; crack speed %.0f m/s = "
@@ -734,6 +751,18 @@ void printRun(const char* label, const CrackRun& r) {
       r.kinetic_at_notch / r.stored_at_notch, r.on_line, r.off_line, r.path_per_advance, r.speed,
       r.speed / r.c_r, r.c_r, r.fracture_per_advance, r.fracture_per_advance / r.g_available,
       r.broken_per_advance, r.cpu_seconds);
+  testing::recordFigure(figure + ".g_over_gc", r.g_available / 8.0, "G / G_c");
+  testing::recordFigure(figure + ".continuum_g_over_gc", r.g_closed_form / 8.0, "G / G_c");
+  testing::recordFigure(figure + ".kinetic_over_stored", r.kinetic_at_notch / r.stored_at_notch,
+                        "at the notch");
+  testing::recordFigure(figure + ".on_line", static_cast<double>(r.on_line), "joints");
+  testing::recordFigure(figure + ".off_line", static_cast<double>(r.off_line), "joints");
+  testing::recordFigure(figure + ".path_per_advance", r.path_per_advance, "length / advance");
+  testing::recordFigure(figure + ".speed", r.speed, "m/s");
+  testing::recordFigure(figure + ".speed_over_cr", r.speed / r.c_r, "c_R");
+  testing::recordFigure(figure + ".rayleigh_speed", r.c_r, "m/s");
+  testing::recordFigure(figure + ".fracture_per_g", r.fracture_per_advance / r.g_available,
+                        "fracture per advance / G");
 }
 
 // The loading left the strip nearly at rest (stopping the grips at once would leave ~5 % of the
@@ -750,7 +779,7 @@ void expectLoadedAtRest(const CrackRun& r) {
 // 0.84 c_R, straight along the mid-height.
 TEST(V9CrackSpeed, ModeICrackRunsBelowTheRayleighSpeed) {
   const CrackRun r = runNotchedStrip(StripMesh::Structured, 0.4e-3 / 3);
-  printRun("structured", r);
+  printRun("structured", r, "v9.structured");
   expectLoadedAtRest(r);
   ASSERT_GT(r.on_line, 20u) << "the crack did not run";
   EXPECT_LT(r.speed, r.c_r);
@@ -767,7 +796,7 @@ TEST(V9CrackSpeed, ModeICrackRunsBelowTheRayleighSpeed) {
 // 0.1 mm cells), still below c_R.
 TEST(V9CrackSpeed, CrackOffTheMeshLinesRoughensAndRunsBelowTheRayleighSpeed) {
   const CrackRun r = runNotchedStrip(StripMesh::Delaunay, 0.4e-3 / 3);
-  printRun("Delaunay", r);
+  printRun("Delaunay", r, "v9.delaunay");
   expectLoadedAtRest(r);
   ASSERT_GT(r.tip.size(), 20u) << "the crack did not run";
   EXPECT_LT(r.speed, r.c_r);
@@ -782,7 +811,7 @@ TEST(V9CrackSpeed, CrackOffTheMeshLinesRoughensAndRunsBelowTheRayleighSpeed) {
 // 0.43 c_R (in the range, not converged).
 TEST(V9CrackSpeed, TerminalSpeedInTheMeasuredRange) {
   const CrackRun r = runNotchedStrip(StripMesh::Delaunay, 0.133e-3, 0.6, 10.0);
-  printRun("Delaunay, rate-dependent", r);
+  printRun("Delaunay, rate-dependent", r, "v9.rate_dependent");
   expectLoadedAtRest(r);
   ASSERT_GT(r.tip.size(), 15u) << "the crack did not run";
   EXPECT_GT(r.speed, 0.4 * r.c_r);
@@ -798,7 +827,8 @@ TEST(V9CrackSpeed, OnDemandCrackRunsBelowTheRayleighSpeedAtThreeMeshSizes) {
   std::vector<double> speeds;
   for (double cell : {0.2e-3, 0.4e-3 / 3, 0.1e-3}) {
     const CrackRun r = runNotchedStrip(StripMesh::Delaunay, cell, 0.6, 0.0, true);
-    printRun(fmt::format("on demand, Delaunay {:.3f} mm", cell * 1e3).c_str(), r);
+    printRun(fmt::format("on demand, Delaunay {:.3f} mm", cell * 1e3).c_str(), r,
+             fmt::format("v9.on_demand.h{:.0f}um", cell * 1e6));
     // At rest, with the continuum's G: no joint's compliance takes any of it.
     EXPECT_LT(r.kinetic_at_notch, 1e-2 * r.stored_at_notch);
     EXPECT_NEAR(r.g_available / r.g_closed_form, 1.0, 0.02);
@@ -811,6 +841,10 @@ TEST(V9CrackSpeed, OnDemandCrackRunsBelowTheRayleighSpeedAtThreeMeshSizes) {
       "V9 on demand: %.3f, %.3f, %.3f c_R on 0.2, 0.133, 0.1 mm cells (change %.1f %%, %.1f %%)\n",
       speeds[0], speeds[1], speeds[2], 100.0 * (speeds[1] / speeds[0] - 1.0),
       100.0 * (speeds[2] / speeds[1] - 1.0));
+  testing::recordFigure("v9.on_demand.change_h133um", speeds[1] / speeds[0] - 1.0,
+                        "speed change from 0.2 mm");
+  testing::recordFigure("v9.on_demand.change_h100um", speeds[2] / speeds[1] - 1.0,
+                        "speed change from 0.133 mm");
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/figures.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/fracture/fragments.hpp"
 #include "fdem/solver/kernels/element_traits.hpp"
@@ -173,13 +174,22 @@ Outcome separateMidLine(double vx, double vy, bool hold_y, double expected_g,
 // (extrinsicDissipatedEnergy). The balance error is the central difference's, second order in
 // the step (balanceFallsAsTheStepSquared): at this step the opened joints' slope is soft (their
 // activation state stores up to half of G, docs/theory.md).
-void expectExactG(const Outcome& o, const char* label) {
+// Records under `figure` (docs/verification.md, "On-demand fracture").
+void expectExactG(const Outcome& o, const char* label, const std::string& figure) {
   std::printf(
       "%s: %zu facets opened, %zu broken; fracture %.6g J/m, G x broken area "
       "%.6g J/m (%+.3f %%, worst facet's G %.4f %%; activation state up to %.2f %% of G), balance "
       "%.2e, mass %.3e\n",
       label, o.activated, o.broken, o.fracture, o.expected, 100 * (o.fracture / o.expected - 1),
       100 * o.worst_facet, 100 * o.activation_share, o.balance, o.mass_nodes / o.mass_elements - 1);
+  testing::recordFigure(figure + ".opened", static_cast<double>(o.activated), "facets");
+  testing::recordFigure(figure + ".broken", static_cast<double>(o.broken), "facets");
+  testing::recordFigure(figure + ".fracture_error", std::abs(o.fracture / o.expected - 1.0),
+                        "|fraction of G x broken area|");
+  testing::recordFigure(figure + ".worst_facet_error", o.worst_facet, "fraction of G");
+  testing::recordFigure(figure + ".balance", o.balance, "ledger balance error");
+  testing::recordFigure(figure + ".mass_error", std::abs(o.mass_nodes / o.mass_elements - 1),
+                        "nodal mass / element mass - 1");
   EXPECT_EQ(o.stop, "");
   ASSERT_GT(o.broken, 0u);
   EXPECT_EQ(o.broken, o.activated);  // the whole line
@@ -192,13 +202,16 @@ void expectExactG(const Outcome& o, const char* label) {
 
 // The same separation at half and a quarter of the solver's step: G stays exact, and the balance
 // error falls as dt^2 (a bookkeeping leak would not fall).
-void balanceFallsAsTheStepSquared(double vx, double vy, bool hold_y, double g, const char* label) {
+void balanceFallsAsTheStepSquared(double vx, double vy, bool hold_y, double g, const char* label,
+                                  const std::string& figure) {
   const Outcome half = separateMidLine(vx, vy, hold_y, g, 0.5);
   const Outcome quarter = separateMidLine(vx, vy, hold_y, g, 0.25);
   std::printf("%s: balance %.2e at dt/2, %.2e at dt/4 (ratio %.2f); G %+.4f %%, %+.4f %%\n", label,
               half.balance, quarter.balance, half.balance / quarter.balance,
               100 * (half.fracture / half.expected - 1),
               100 * (quarter.fracture / quarter.expected - 1));
+  testing::recordFigure(figure + ".balance_half_step", half.balance, "ledger balance error");
+  testing::recordFigure(figure + ".balance_quarter_step", quarter.balance, "ledger balance error");
   EXPECT_EQ(half.stop, "");
   EXPECT_EQ(quarter.stop, "");
   EXPECT_NEAR(half.fracture, half.expected, 0.001 * half.expected);
@@ -218,17 +231,17 @@ double pWaveSpeed() {
 TEST(V8OnDemand, ModeIDissipatesGIPerFacet) {
   const double v = 0.75 * kStrength / (kRho * pWaveSpeed());
   const Outcome o = separateMidLine(0.0, v, false, kGI);
-  expectExactG(o, "V8 on demand, mode I");
+  expectExactG(o, "V8 on demand, mode I", "v8.on_demand.mode_i");
   EXPECT_EQ(o.broken, 40u);  // the whole mid-line
   for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::I);
   EXPECT_LT(o.worst_record_g, 1e-12);  // mode I's facets keep G_I
-  balanceFallsAsTheStepSquared(0.0, v, false, kGI, "V8 on demand, mode I");
+  balanceFallsAsTheStepSquared(0.0, v, false, kGI, "V8 on demand, mode I", "v8.on_demand.mode_i");
 }
 
 TEST(V8OnDemand, ModeIIDissipatesGIIPerFacet) {
   const double v = 0.75 * kStrength / (kRho * shearWaveSpeed());
   const Outcome o = separateMidLine(v, 0.0, true, kGII);
-  expectExactG(o, "V8 on demand, mode II");
+  expectExactG(o, "V8 on demand, mode II", "v8.on_demand.mode_ii");
   EXPECT_EQ(o.broken, 40u);
   for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::II);
   EXPECT_LT(o.worst_record_g, 1e-12);  // mode II's facets keep G_II
@@ -238,12 +251,13 @@ TEST(V8OnDemand, MixedModeDissipatesTheMixityWeightedG) {
   const double vy = 0.5 * kStrength / (kRho * pWaveSpeed());
   const double vx = 0.5 * kStrength / (kRho * shearWaveSpeed());
   const Outcome o = separateMidLine(vx, vy, false, kGI);
-  expectExactG(o, "V8 on demand, mixed mode");
+  expectExactG(o, "V8 on demand, mixed mode", "v8.on_demand.mixed");
   // Between G_I and G_II, each facet as its activation's mixity says (checked per facet above).
   EXPECT_GT(o.worst_record_g, 0.05);
   EXPECT_LT(o.worst_record_g, kGII / kGI - 1 - 0.05);
   for (JointMode m : o.modes) EXPECT_EQ(m, JointMode::Mixed);
-  balanceFallsAsTheStepSquared(vx, vy, false, kGI, "V8 on demand, mixed mode");
+  balanceFallsAsTheStepSquared(vx, vy, false, kGI, "V8 on demand, mixed mode",
+                               "v8.on_demand.mixed");
 }
 
 // A laterally restrained bar with a uniform strain rate (ends driven, the initial velocity linear
@@ -352,6 +366,11 @@ TEST(OnDemandActivation, UniformTensionOpensFacetsAtTheStrength) {
   std::printf(
       "activation: %zu facets opened at %.5f..%.5f f_t, %zu broke; bar stress then %.5f f_t\n",
       a.ratio.size(), *lo, *hi, a.broken, a.stress_at_first / kStrength);
+  testing::recordFigure("activation.opened", static_cast<double>(a.ratio.size()), "facets");
+  testing::recordFigure("activation.lowest", *lo, "activation traction / f_t");
+  testing::recordFigure("activation.highest", *hi, "activation traction / f_t");
+  testing::recordFigure("activation.bar_stress", a.stress_at_first / kStrength,
+                        "mean stress / f_t when the first opened");
   EXPECT_GE(*lo, 1.0);
   EXPECT_LT(*hi, 1.01);
   EXPECT_LT(*std::max_element(a.load_before.begin(), a.load_before.end()), 1.0);
@@ -370,12 +389,18 @@ TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
       "Weibull: %zu facets, weakest %.4f f_t; %zu opened at %.5f..%.5f of their own strength, the "
       "first at %.4f f_t; bar stress then %.4f f_t\n",
       a.all_factor.size(), weakest, a.ratio.size(), *lo, *hi, first, a.stress_at_first / kStrength);
+  testing::recordFigure("weibull.facets", static_cast<double>(a.all_factor.size()), "eligible");
+  testing::recordFigure("weibull.weakest", weakest, "strength / f_t");
+  testing::recordFigure("weibull.opened", static_cast<double>(a.ratio.size()), "facets");
+  testing::recordFigure("weibull.lowest", *lo, "activation traction / own strength");
+  testing::recordFigure("weibull.highest", *hi, "activation traction / own strength");
   // Each facet opens in the first step its load reaches 1, at the traction it then carries: never
   // under its strength, and one step earlier it was under it (a facet that opens after others
   // have, in their waves, can overshoot by what one step of those waves adds: up to 2 % here).
   EXPECT_GE(*lo, 1.0);
   const double latest_before = *std::max_element(a.load_before.begin(), a.load_before.end());
   std::printf("Weibull: the largest load one step before a facet opened %.6f\n", latest_before);
+  testing::recordFigure("weibull.load_before", latest_before, "largest load one step before");
   EXPECT_LT(latest_before, 1.0);
   // Those that opened with the first, while the bar's stress still rose 1 % in 30 steps, within
   // 1 % of their strength.
@@ -387,6 +412,8 @@ TEST(OnDemandActivation, WeibullFacetsOpenAtTheirOwnStrength) {
   }
   std::printf("Weibull: %zu opened in the first step, at up to %.5f of their strength\n",
               a.opened_with_first, first_step_worst);
+  testing::recordFigure("weibull.first_step_worst", first_step_worst,
+                        "activation traction / own strength");
   EXPECT_NEAR(first, weakest, 1e-12);  // the weakest facet opens first
   EXPECT_NEAR(a.stress_at_first, weakest * kStrength, 0.01 * weakest * kStrength);
   // The drawn strengths follow P(x) = 1 - exp(-x^m) (Kolmogorov-Smirnov at 1 %).
@@ -541,6 +568,9 @@ TEST(OnDemandActivation, OneAndTwoThreadsGiveTheSameBits) {
   std::printf(
       "on demand, 1 and 2 threads: %zu facets opened, %zu broken, %zu nodes, balance %.2e\n",
       one.joints, one.broken, one.x.size() / 2, one.balance);
+  testing::recordFigure("threads.opened", static_cast<double>(one.joints), "facets");
+  testing::recordFigure("threads.broken", static_cast<double>(one.broken), "facets");
+  testing::recordFigure("threads.balance", one.balance, "ledger balance error");
   ASSERT_GT(one.broken, 0u) << "the run must open and break facets";
   expectSameBits(one, two);
   EXPECT_LT(one.balance, 0.01);
@@ -642,6 +672,12 @@ TEST(OnDemandZones, ZoneRadiusChangesNothingOnceTheZoneHoldsTheCracks) {
         1e6 * f.first_by_ply[2]);
     out.push_back(std::move(f));
   }
+  testing::recordFigure("zones.opened", static_cast<double>(out[0].joints), "facets");
+  testing::recordFigure("zones.fracture", out[0].fracture, "J/m");
+  testing::recordFigure("zones.broken_length_outer", out[0].length_by_ply[0], "m");
+  testing::recordFigure("zones.broken_length_inner", out[0].length_by_ply[2], "m");
+  testing::recordFigure("zones.first_crack_outer", out[0].first_by_ply[0], "s");
+  testing::recordFigure("zones.first_crack_inner", out[0].first_by_ply[2], "s");
   ASSERT_GT(out[0].joints, 0u) << "the run must crack";
   EXPECT_LT(out[0].eligible, out[1].eligible);
   EXPECT_LT(out[1].eligible, out[2].eligible);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "../common/figures.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "structured.hpp"
@@ -25,6 +26,8 @@ TEST(V7StableTimeStep, ComputedLimitMatchesPowerIteration) {
   const double exact = 2.0 / omega;
   std::printf("computed dt limit %.4g s, 2/omega_max %.4g s, ratio %.4f\n", limit.dt, exact,
               limit.dt / exact);
+  testing::recordFigure("v7.dt_limit", limit.dt, "s");
+  testing::recordFigure("v7.dt_ratio", limit.dt / exact, "computed limit / (2 / omega_max)");
   EXPECT_LE(limit.dt, exact * 1.0 + 1e-15);  // the element bound is safe
   EXPECT_GT(limit.dt, 0.95 * exact);
 }
@@ -53,6 +56,7 @@ TEST(V7StableTimeStep, StableBelowUnstableAbove) {
   const double below = energyGrowth(0.9);
   const double above = energyGrowth(1.05);
   std::printf("energy growth: %.3g at 0.9 x dt limit, %.3g at 1.05 x\n", below, above);
+  testing::recordFigure("v7.energy_growth_at_0.9", below, "largest energy / initial");
   EXPECT_LT(below, 2.0);
   EXPECT_GT(above, 1e6);
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "../common/figures.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "structured.hpp"
@@ -80,6 +81,11 @@ TEST(V1WaveSpeed, PlaneStrain) {
   std::printf(
       "plane strain: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n",
       r.speed, c, r.stress_jump, rho * c);
+  testing::recordFigure("v1.plane_strain.speed", r.speed, "m/s");
+  testing::recordFigure("v1.plane_strain.speed_error", r.speed / c - 1.0, "fraction of c_P");
+  testing::recordFigure("v1.plane_strain.stress_jump", r.stress_jump, "Pa");
+  testing::recordFigure("v1.plane_strain.stress_jump_error", r.stress_jump / (rho * c) - 1.0,
+                        "fraction of rho c_P v0");
   EXPECT_NEAR(r.speed, c, 0.01 * c);
   EXPECT_NEAR(r.stress_jump, rho * c * 1.0, 0.02 * rho * c);
 }
@@ -90,6 +96,11 @@ TEST(V1WaveSpeed, PlaneStress) {
   std::printf(
       "plane stress: front speed %.1f m/s (c_P %.1f), stress jump %.4g Pa (rho c v0 %.4g)\n",
       r.speed, c, r.stress_jump, rho * c);
+  testing::recordFigure("v1.plane_stress.speed", r.speed, "m/s");
+  testing::recordFigure("v1.plane_stress.speed_error", r.speed / c - 1.0, "fraction of c_P");
+  testing::recordFigure("v1.plane_stress.stress_jump", r.stress_jump, "Pa");
+  testing::recordFigure("v1.plane_stress.stress_jump_error", r.stress_jump / (rho * c) - 1.0,
+                        "fraction of rho c_P v0");
   EXPECT_NEAR(r.speed, c, 0.01 * c);
   EXPECT_NEAR(r.stress_jump, rho * c * 1.0, 0.02 * rho * c);
 }
