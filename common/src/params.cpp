@@ -2,6 +2,7 @@
 #include "fdem/common/params.hpp"
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
 #include <cctype>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <functional>
 #include <iterator>
+#include <sstream>
 #include <system_error>
 
 #include "fdem/common/files.hpp"
@@ -671,9 +673,53 @@ void requireUtf8(const YAML::Node& root, const std::string& file) {
   }
 }
 
+// yaml-cpp 0.7's LoadAll never returns on a ',' outside any [list] or {map} ("," or
+// "a: 1\n---\n,"): there its parser yields an empty document without consuming the ',', again
+// and again, and LoadAll collects them until memory runs out (found by fuzzing:
+// tests/fuzz/regressions/scene). A first pass over the events, which builds nothing, refuses a
+// document that starts where the one before it started.
+class StuckDocumentFinder : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    stuck_ = documents_ > 0 && mark.pos == last_start_.pos;
+    last_start_ = mark;
+    ++documents_;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  bool stuck() const { return stuck_; }
+  const YAML::Mark& lastStart() const { return last_start_; }
+
+ private:
+  std::size_t documents_ = 0;
+  YAML::Mark last_start_ = YAML::Mark::null_mark();
+  bool stuck_ = false;
+};
+
+void requireParserProgress(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  StuckDocumentFinder finder;
+  while (parser.HandleNextDocument(finder))
+    if (finder.stuck())
+      throw InputError(locationAt(path, {}, finder.lastStart()), {},
+                       "malformed YAML: a ',' outside any [list] or {map}");
+}
+
 YAML::Node parseDocument(const std::string& text, const std::string& path) {
   std::vector<YAML::Node> documents;
   try {
+    requireParserProgress(text, path);
     documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw InputError(locationAt(path, {}, e.mark), {}, "malformed YAML: " + e.msg);

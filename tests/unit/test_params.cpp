@@ -619,6 +619,21 @@ TEST(InputDocument, MalformedYamlNamesThePlace) {
   }
 }
 
+// yaml-cpp's LoadAll loops for ever on a ',' outside any collection (found by fuzzing): refused,
+// with the line of the ','. A ctest timeout is what catches a return of the hang.
+TEST(InputDocument, StrayCommaIsMalformedNotAHang) {
+  for (const char* text : {",", "  ,\n", "a: 1\n---\n,\n"}) {
+    try {
+      InputDocument::fromString(text, "comma.yaml");
+      ADD_FAILURE() << "no InputError for: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("malformed YAML: a ',' outside any"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(InputDocument::fromString("a: [1, 2]\n", "fine.yaml").root()["a"].size(), 2U);
+}
+
 TEST(InputDocument, RootMustBeAMapping) {
   EXPECT_THROW(InputDocument::fromString("- a\n- b\n", "list.yaml"), InputError);
   EXPECT_THROW(InputDocument::fromString("just text\n", "scalar.yaml"), InputError);
