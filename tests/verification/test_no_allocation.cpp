@@ -44,6 +44,23 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+// The nothrow forms too (a library's new (std::nothrow): FreeImage's, loaded with gmsh), or they
+// come from the runtime and the deletes above free what malloc did not allocate (ASan:
+// alloc-dealloc-mismatch, found by .ci/sanitize.sh).
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
 
 namespace fdem::solver {
 namespace {
