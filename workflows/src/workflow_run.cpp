@@ -274,7 +274,10 @@ void Runner::loadPreviousManifest() {
     previous_[c["name"].get<std::string>()] = entry;
   }
   std::size_t dropped = 0;
-  for (const auto& [name, entry] : previous_) {
+  for (const auto& kept : previous_) {
+    // kept.first, not a structured binding: clang before 16 cannot capture one in a lambda, and
+    // the fuzz build (tests/fuzz) compiles this file with Debian's clang 14.
+    const std::string& name = kept.first;
     const bool current = std::any_of(w_.cases.begin(), w_.cases.end(),
                                      [&](const Case& c) { return c.name == name; });
     if (!current) ++dropped;
