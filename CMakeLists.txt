@@ -17,6 +17,32 @@ option(FDEM_BUILD_BENCHMARKS "Build the benchmarks in tests/perf" ON)
 
 include(FdemWarnings)
 
+# Reliability builds (docs/reliability.md). Both flags go on every target, the libraries included,
+# so that a bad access inside a reader is caught where it happens, not only in the test driver.
+option(FDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (.ci/sanitize.sh)" OFF)
+option(FDEM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; tests/fuzz/run_fuzzers.sh)" OFF)
+if(FDEM_SANITIZE AND FDEM_FUZZ)
+  message(FATAL_ERROR "FDEM_SANITIZE and FDEM_FUZZ are separate builds: the fuzz build sanitizes itself")
+endif()
+if(FDEM_SANITIZE)
+  # No recovery: a UBSan report must fail the test that triggered it, not scroll past in its log.
+  set(_fdem_sanitize -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${_fdem_sanitize})
+  add_link_options(${_fdem_sanitize})
+endif()
+if(FDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FDEM_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # The libraries get the coverage instrumentation without libFuzzer's main; the fuzz targets
+  # add -fsanitize=fuzzer themselves (tests/fuzz/CMakeLists.txt).
+  # No recovery, as above: libFuzzer counts a UBSan report as a finding only if it aborts.
+  set(_fdem_fuzz -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                 -fno-sanitize-recover=undefined)
+  add_compile_options(${_fdem_fuzz})
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Gmsh REQUIRED)
 # The rendering modules are for the report's pictures (postprocess/src/pictures.cpp); Debian's
 # VTK renders through X only, hence X11 for HeadlessDisplay's check that a display answers.

@@ -18,6 +18,7 @@ foreach(source ${FDEM_TEST_SOURCES})
 endforeach()
 
 add_subdirectory(examples)
+add_subdirectory(fuzz)  # replays of the fuzz targets' corpus and crashers (tests/fuzz/CMakeLists.txt)
 if(FDEM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(perf)
