@@ -8,9 +8,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -583,6 +585,72 @@ void requireMshHeader(const std::string& file) {
                      "line must be $MeshFormat)");
 }
 
+// gmsh 4.8's .msh 4 reader files each $PhysicalNames entry under its dimension without checking
+// it: a dimension outside 0..3 writes out of bounds (a segfault, or a corrupted heap that aborts
+// at gmsh::finalize; found by fuzzing: tests/fuzz/regressions/msh). So each section is read here
+// as gmsh reads it, fscanf-like: the count, then per entry "%d %d" (dimension, tag; whitespace
+// and line breaks skipped) and the rest of the line, at most 127 characters (gmsh's fgets), as
+// the name; and every dimension must be 0, 1, 2 or 3.
+class PhysicalNamesScanner {
+ public:
+  explicit PhysicalNamesScanner(std::istream& in) : in_(in) {}
+
+  // The next integer as %d reads it (sign, digits; saturated far beyond int's range), or nothing
+  // where %d would fail and gmsh stop reading the section.
+  std::optional<long long> integer() {
+    in_ >> std::ws;
+    int c = in_.peek();
+    bool negative = false;
+    if (c == '+' || c == '-') {
+      negative = c == '-';
+      in_.get();
+      c = in_.peek();
+    }
+    if (c == EOF || !std::isdigit(c)) return std::nullopt;
+    long long value = 0;
+    while (c != EOF && std::isdigit(c)) {
+      value = std::min(value * 10 + (c - '0'), kSaturated);
+      in_.get();
+      c = in_.peek();
+    }
+    return negative ? -value : value;
+  }
+
+  void skipName() {
+    for (int n = 0; n < 127; ++n) {
+      const int c = in_.get();
+      if (c == EOF || c == '\n') return;
+    }
+  }
+
+ private:
+  static constexpr long long kSaturated = 1LL << 40;
+  std::istream& in_;
+};
+
+void requirePhysicalNameDimensions(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("$PhysicalNames", 0) != 0) continue;
+    PhysicalNamesScanner scan(in);
+    const std::optional<long long> count = scan.integer();
+    for (long long i = 0; count && i < *count; ++i) {
+      // The dimension is checked as soon as it is read: gmsh uses it even when the tag after it
+      // is not a number (the regression's "2 12 \"impa...": count 2, dimension 12, no tag).
+      const std::optional<long long> dim = scan.integer();
+      if (!dim) break;  // gmsh stops here too, and says the file is bad
+      if (*dim < 0 || *dim > 3)
+        throw InputError(file, "cannot read the mesh: $PhysicalNames entry " +
+                                   std::to_string(i + 1) + " has dimension " +
+                                   std::to_string(*dim) + "; expected 0 to 3");
+      if (!scan.integer()) break;
+      scan.skipName();
+    }
+    in.clear();
+  }
+}
+
 }  // namespace
 
 MeshModel readMesh(const std::filesystem::path& msh) {
@@ -591,6 +659,7 @@ MeshModel readMesh(const std::filesystem::path& msh) {
   requireRegularFile(msh, kMaxMeshFileBytes, "the mesh");
   if (!std::ifstream(msh).good()) throw InputError(file, "cannot read the mesh: cannot open it");
   requireMshHeader(file);
+  requirePhysicalNameDimensions(file);
 
   GmshSession session;
   try {

@@ -555,6 +555,19 @@ TEST_F(MeshReader, ScriptsAreNotRun) {
   EXPECT_FALSE(fs::exists(ran));
 }
 
+// gmsh 4.8 writes out of bounds for a physical name whose dimension is not 0..3 (found by
+// fuzzing): refused before gmsh reads it, naming the entry; a valid section still reads.
+TEST_F(MeshReader, PhysicalNameDimensionsAreChecked) {
+  const std::string head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n2\n";
+  for (const char* bad : {"12 7 \"a\"", "-1 7 \"a\"", "4 7 \"a\""}) {
+    writeText(dir_ / "names.msh", head + "2 1 \"ply_glass\"\n" + bad + "\n$EndPhysicalNames\n");
+    const std::string e = readError(dir_ / "names.msh");
+    EXPECT_NE(e.find("$PhysicalNames entry 2 has dimension"), std::string::npos) << e;
+  }
+  writeText(dir_ / "names.msh", head + "2 1 \"ply_glass\"\n3 4 \"laminate\"\n$EndPhysicalNames\n");
+  EXPECT_NE(readError(dir_ / "names.msh").find("holds no elements"), std::string::npos);
+}
+
 TEST_F(MeshReader, QuadrilateralsAreRefused) {
   const fs::path msh = dir_ / "quads.msh";
   writeTwoPlies(msh, true);
