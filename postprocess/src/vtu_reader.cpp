@@ -25,6 +25,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <system_error>
 #include <utility>
 
@@ -213,8 +214,48 @@ struct VtuFile::Impl {
   vtkSmartPointer<vtkUnstructuredGrid> grid;
 };
 
+namespace {
+
+// VTK 9.1's unstructured-grid reader dereferences a null array when a <CellData> holds two
+// <DataArray>s of one Name (the second replaces the first in the grid, and the reader then reads
+// into the array that is gone: SIGSEGV; found by fuzzing, tests/fuzz/regressions/vtu). So the
+// XML is parsed first and a name repeated in a piece's <CellData> or <PointData> refused; what
+// the parser cannot read is left to the reader, whose message names the cause.
+void requireUniqueArrayNames(const std::string& file) {
+  auto parser = vtkSmartPointer<vtkXMLDataParser>::New();
+  auto errors = vtkSmartPointer<ErrorCollector>::New();
+  errors->observe(parser);
+  parser->SetFileName(file.c_str());
+  if (parser->Parse() == 0 || errors->failed()) return;
+  vtkXMLDataElement* root = parser->GetRootElement();
+  vtkXMLDataElement* grid = root ? root->FindNestedElementWithName("UnstructuredGrid") : nullptr;
+  if (grid == nullptr) return;
+  const auto named = [](vtkXMLDataElement* e, const char* name) {
+    return e->GetName() != nullptr && std::string_view(e->GetName()) == name;
+  };
+  for (int p = 0; p < grid->GetNumberOfNestedElements(); ++p) {
+    vtkXMLDataElement* piece = grid->GetNestedElement(p);
+    if (!named(piece, "Piece")) continue;
+    for (int s = 0; s < piece->GetNumberOfNestedElements(); ++s) {
+      vtkXMLDataElement* data = piece->GetNestedElement(s);
+      if (!named(data, "CellData") && !named(data, "PointData")) continue;
+      std::set<std::string> names;
+      for (int a = 0; a < data->GetNumberOfNestedElements(); ++a) {
+        const char* name = data->GetNestedElement(a)->GetAttribute("Name");
+        if (name != nullptr && !names.insert(name).second)
+          throw InputError(file, "cannot read the VTK file: the <" + std::string(data->GetName()) +
+                                     "> of piece " + std::to_string(p + 1) +
+                                     " holds two arrays named '" + echoedValue(name) + "'");
+      }
+    }
+  }
+}
+
+}  // namespace
+
 VtuFile::VtuFile(const std::filesystem::path& path) : path_(path), impl_(std::make_unique<Impl>()) {
   requireReadableFile(path, "VTK file");
+  requireUniqueArrayNames(path.string());
   auto reader = vtkSmartPointer<FlaggedReader>::New();
   auto errors = vtkSmartPointer<ErrorCollector>::New();
   errors->observe(reader);
