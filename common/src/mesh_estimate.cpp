@@ -27,7 +27,7 @@ using SizeField = std::function<Size(const Point&)>;
 constexpr double kTriangleArea = 0.4330127;
 constexpr double kTetrahedronVolume = 0.1178511;
 constexpr int kDeepest = 24;
-constexpr long kCellBudget = 200'000;
+constexpr long kCellBudget = 20'000;
 // gmsh's 2D Frontal-Delaunay makes about 12 % more triangles than that ideal density: the
 // estimate over the mesh was 0.84, 0.95 and 0.84 on laminate_2d_ball, hertz_cylinder_2d and
 // tests/data/small_2d.yaml without it (tests/unit/test_run_cost.cpp). In 3D gmsh makes fewer:
