@@ -32,8 +32,16 @@ export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 cd "$build"
 # -R picks the GoogleTest cases (named Suite.Case, with a dot, which no CLI case of tests/examples
 # has) and the fuzz regression replays (replay_*).
+tests='\.|^replay_'
+# The cases that render pictures go through Xvfb and Mesa's GL driver, which leaks 240 bytes per
+# process (LeakSanitizer: realloc/calloc in the driver, unloaded by exit, so its stack names no
+# module a suppression could match). They run in a second pass with the leak check off; ASan's
+# and UBSan's other checks stay on.
+rendering='^(Pictures|HeadlessDisplay)\.'
 start=$(date +%s)
 status=0
-ctest --output-on-failure -j "$jobs" --timeout 1800 -R '\.|^replay_' "$@" || status=$?
+ctest --output-on-failure -j "$jobs" --timeout 1800 -R "$tests" -E "$rendering" "$@" || status=$?
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+  ctest --output-on-failure -j "$jobs" --timeout 1800 -R "$rendering" "$@" || status=$?
 echo "ctest: $(( $(date +%s) - start )) s, exit $status"
 exit $status
