@@ -20,9 +20,9 @@ cc=${CC_FUZZ:-clang}
 command -v "$cxx" > /dev/null || { echo "run_fuzzers.sh needs clang++ (Debian: clang)" >&2; exit 1; }
 
 # A hang is an input that runs longer than this. 30 s rather than 10: the scene reader's element
-# count estimate is bounded by design (200000 cells) but took 1-3 s (with its first budget of 200000 cells, since cut to 20000) in a Release build on this
-# loaded 2-core machine and over 10 s with ASan and coverage on the same input
-# (tests/data/bad/impossible_mesh_size.yaml), which is slow, not endless.
+# count estimate is bounded by design, but with its first budget (200000 cells, since cut to
+# 20000) it took 1-3 s in a Release build on this loaded 2-core machine and over 10 s with ASan and
+# coverage (tests/data/bad/impossible_mesh_size.yaml): slow, not endless.
 timeout=${FUZZ_TIMEOUT:-30}
 
 mkdir -p "$build"
