@@ -126,6 +126,16 @@ std::vector<double> integrateInCells(const SizeField& size, const Box& box, int 
 
 }  // namespace
 
+ImpactorSizes impactorSizes(const Scene& scene) {
+  const double fine =
+      scene.mesh.impact_zone ? scene.mesh.impact_zone->element_size : scene.mesh.element_size;
+  ImpactorSizes s;
+  s.body = scene.impactor.element_size.value_or(
+      std::min(scene.mesh.element_size, std::max(fine, scene.impactor.radius / 8.0)));
+  s.tip = std::min(fine, s.body);
+  return s;
+}
+
 ElementCountEstimate estimateMeshedElements(const Scene& scene) {
   const Geometry& g = scene.geometry;
   const bool three = g.dimension == SpatialDimension::Three;
@@ -145,7 +155,6 @@ ElementCountEstimate estimateMeshedElements(const Scene& scene) {
     plate.hi[1] = 0.5 * g.width;
   }
   const ImpactZone* zone = scene.mesh.impact_zone ? &*scene.mesh.impact_zone : nullptr;
-  const double fine = zone ? zone->element_size : scene.mesh.element_size;
   // The smallest feature the first cells must resolve.
   double feature = g.span;
   if (zone) feature = std::min(feature, 0.5 * zone->radius);
@@ -186,9 +195,9 @@ ElementCountEstimate estimateMeshedElements(const Scene& scene) {
   }
   if (scene.impactor.present) {
     const double r = scene.impactor.radius;
-    const double body = scale * scene.impactor.element_size.value_or(
-                                    std::min(scene.mesh.element_size, std::max(fine, r / 8.0)));
-    const double tip = std::min(scale * fine, body);
+    const ImpactorSizes sizes = impactorSizes(scene);
+    const double body = scale * sizes.body;
+    const double tip = scale * sizes.tip;
     const double near = std::min(0.25 * r, zone ? zone->radius : r);
     Point centre{x0, three ? y0 : height + scene.impactor.gap + r,
                  three ? height + scene.impactor.gap + r : 0.0};

@@ -17,6 +17,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "fdem/common/mesh_estimate.hpp"
 #include "fdem/preprocess/checks.hpp"
 
 namespace fdem::preprocess {
@@ -572,7 +573,6 @@ class LaminateBuilder {
       field::setNumber(f, "ZMax", is3d_ ? hi : 1.0);
       fields.push_back(f);
     }
-    const double fine = scene_.mesh.impact_zone ? scene_.mesh.impact_zone->element_size : global;
     if (scene_.mesh.impact_zone) {
       // The zone is a band (2D) or cylinder (3D) through the whole laminate, like the fracture
       // zones and the checks: the fine size reaches the back face, where flexural cracks start.
@@ -603,14 +603,14 @@ class LaminateBuilder {
       // The impactor keeps a round shape (at least ~50 elements around) and matches the
       // laminate's size at its tip, growing away from the impact point over one radius.
       const double r = scene_.impactor.radius;
-      const double body_size =
-          scene_.impactor.element_size.value_or(std::min(global, std::max(fine, r / 8.0)));
+      const ImpactorSizes sizes = impactorSizes(scene_);
+      const double body_size = sizes.body;
       const int d = field::add("Distance");
       field::setNumbers(d, "PointsList",
                         {static_cast<double>(groups_.at("impact_point").second.front())});
       const int t = field::add("Threshold");
       field::setNumber(t, "InField", d);
-      field::setNumber(t, "SizeMin", sizeScale() * std::min(fine, body_size));
+      field::setNumber(t, "SizeMin", sizeScale() * sizes.tip);
       field::setNumber(t, "SizeMax", sizeScale() * body_size);
       field::setNumber(
           t, "DistMin",

@@ -10,18 +10,12 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "fdem/common/stable_step.hpp"
+
 namespace fdem::preprocess {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-// K of the contact bound omega = K (2 / h) sqrt(p_c / rho): sqrt(6), the solver's
-// (solver/src/time_step.cpp; docs/theory.md, "Stable time step"): two flat faces in full contact
-// push each other both ways, and two bodies of equal mass double the relative omega^2. K = 1, the
-// one-node bound of PHYSICS.md section 1, put the report's limit sqrt(6) above the solver's, and
-// the contact-controlled Hertz example ran away from 0.6 x that one. The solver's digits, so that
-// the two agree to round-off.
-constexpr double kContactOmegaFactor = 2.449489742783178;
 
 struct Stats {
   double min = INFINITY, max = -INFINITY, sum = 0.0;

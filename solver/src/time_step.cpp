@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "fdem/common/stable_step.hpp"
+
 namespace fdem::solver {
 namespace {
 
@@ -194,9 +196,6 @@ double freeElementOmegaSquared(const SolverModel& model) {
 double elementsOmegaSquared(const SolverModel& model) {
   return std::max(elasticOmegaSquared(model), freeElementOmegaSquared(model));
 }
-
-// K of the contact bound above: sqrt(6).
-constexpr double kContactOmegaFactor = 2.449489742783178;
 
 // The largest c / m of the rate-dependent joints' dashpots: at each Gauss point eta w (w = h/2
 // times the depth) between the two faces, which move with the masses of their nodes; counted

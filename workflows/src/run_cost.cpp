@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "fdem/common/mesh_estimate.hpp"
+#include "fdem/common/stable_step.hpp"
 #include "fdem/common/units.hpp"
 #include "fdem/solver/run_guards.hpp"
 
@@ -31,8 +32,6 @@ constexpr double kSmallestRootAreaPerSize = 0.47;
 // Pre-inserted joints' bound over h / sqrt(p / rho): 0.25 (the ball example with a 5 mm zone of
 // joints at p = 50 E: 1.02 ns at 0.15 mm).
 constexpr double kJointStepPerTransit = 0.25;
-// sqrt(6): the contact bound's constant (docs/theory.md, "Stable time step").
-constexpr double kContactOmegaFactor = 2.449489742783178;
 // Triangle-steps per second of bench_solver on the project's 2-core machine (docs/performance.md):
 // the elastic step at 107 k triangles and the on-demand fracturing step at 119 k, on 1 and 2
 // threads. More threads are counted as 2: no machine with more cores has been measured.
@@ -70,7 +69,7 @@ std::vector<Body> bodiesOf(const Scene& scene) {
     Body b;
     b.name = "the impactor";
     b.material = &scene.material(scene.impactor.material);
-    b.size = scene.impactor.element_size.value_or(std::min(zone, scene.mesh.element_size));
+    b.size = impactorSizes(scene).tip;
     out.push_back(b);
   }
   return out;

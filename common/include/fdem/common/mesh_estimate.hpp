@@ -23,4 +23,12 @@ struct ElementCountEstimate {
 
 ElementCountEstimate estimateMeshedElements(const Scene& scene);
 
+// The impactor's element sizes as the mesher asks for them (before its 3D scale): its body's,
+// and the laminate's size at its tip, where it touches.
+struct ImpactorSizes {
+  double body = 0.0;  // m
+  double tip = 0.0;   // m
+};
+ImpactorSizes impactorSizes(const Scene& scene);
+
 }  // namespace fdem
