@@ -1,10 +1,7 @@
-// Reading the mesher's .msh through the gmsh API: the physical groups are the contract between the
-// two stages (see preprocess/src/mesher.cpp for the names), so every group is either understood
-// or refused with a message, never silently ignored.
+// Interpreting a .msh file's content (msh_parser.cpp) as the solver's mesh: the physical groups are
+// the contract between the two stages (see preprocess/src/mesher.cpp for the names), so every group
+// is either understood or refused with a message, never silently ignored.
 #include "fdem/solver/mesh_reader.hpp"
-
-#include <gmsh.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -20,6 +17,7 @@
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
+#include "msh_parser.hpp"
 
 namespace fdem::solver {
 namespace {
@@ -30,104 +28,19 @@ constexpr const char* kExpectedCells = "3-node triangles (2D) or 4-node tetrahed
 constexpr const char* kTopGroups =
     "'ply_<name>', 'laminate', 'fracture_zone', 'impactor' or 'support_<name>'";
 
-// gmsh holds one global state per process and resets OpenMP to one thread on initialize(): this
-// scope owns that state and gives the thread count back, also when reading throws.
-class GmshSession {
- public:
-  GmshSession() : saved_threads_(omp_get_max_threads()) {
-    gmsh::initialize(0, nullptr, false);
-    gmsh::option::setNumber("General.Terminal", 0);
-  }
-  ~GmshSession() {
-    try {
-      gmsh::finalize();
-    } catch (...) {  // NOLINT(bugprone-empty-catch): a destructor must not throw
-    }
-    omp_set_num_threads(saved_threads_);
-  }
-  GmshSession(const GmshSession&) = delete;
-  GmshSession& operator=(const GmshSession&) = delete;
-
- private:
-  int saved_threads_;
-};
-
 std::string describeElementType(int type) {
-  switch (type) {
-    case 1:
-      return "2-node lines";
-    case 2:
-      return "3-node triangles";
-    case 3:
-      return "quadrilaterals";
-    case 4:
-      return "4-node tetrahedra";
-    case 5:
-      return "hexahedra";
-    case 6:
-      return "prisms";
-    case 7:
-      return "pyramids";
-    case 8:
-      return "3-node lines";
-    case 9:
-      return "6-node triangles";
-    case 10:
-      return "9-node quadrilaterals";
-    case 11:
-      return "10-node tetrahedra";
-    case 15:
-      return "points";
-    case 16:
-      return "8-node quadrilaterals";
-    default:
-      break;
-  }
-  std::string name;
-  int dim = 0, order = 0, nodes = 0, primary = 0;
-  std::vector<double> local;
-  try {
-    gmsh::model::mesh::getElementProperties(type, name, dim, order, nodes, local, primary);
-  } catch (const std::string&) {
-    return "elements of gmsh type " + std::to_string(type);
-  }
-  return "elements of gmsh type " + std::to_string(type) + " (" + name + ")";
+  const msh::ElementType* kind = msh::elementType(type);
+  return kind != nullptr ? kind->name : "elements of gmsh type " + std::to_string(type);
 }
 
-int elementDimension(int type) {
-  std::string name;
-  int dim = 0, order = 0, nodes = 0, primary = 0;
-  std::vector<double> local;
-  gmsh::model::mesh::getElementProperties(type, name, dim, order, nodes, local, primary);
-  return dim;
-}
-
-struct PhysicalGroup {
-  int dim = 0;
-  int tag = 0;
-  std::string name;
-  std::vector<int> entities;
-};
-
-std::vector<PhysicalGroup> physicalGroups() {
-  gmsh::vectorpair dim_tags;
-  gmsh::model::getPhysicalGroups(dim_tags);
-  std::sort(dim_tags.begin(), dim_tags.end());
-  std::vector<PhysicalGroup> groups;
-  for (const auto& [dim, tag] : dim_tags) {
-    PhysicalGroup g{dim, tag, {}, {}};
-    gmsh::model::getPhysicalName(dim, tag, g.name);
-    if (g.name.empty()) g.name = "physical_" + std::to_string(dim) + "_" + std::to_string(tag);
-    gmsh::model::getEntitiesForPhysicalGroup(dim, tag, g.entities);
-    groups.push_back(std::move(g));
+// The file's groups with the names messages and node sets use: an unnamed group is
+// "physical_<dim>_<tag>".
+std::vector<msh::PhysicalGroup> namedGroups(const msh::Content& content) {
+  std::vector<msh::PhysicalGroup> groups = content.groups;
+  for (msh::PhysicalGroup& g : groups) {
+    if (g.name.empty()) g.name = "physical_" + std::to_string(g.dim) + "_" + std::to_string(g.tag);
   }
   return groups;
-}
-
-bool hasElements(int dim, int entity) {
-  std::vector<int> types;
-  gmsh::model::mesh::getElementTypes(types, dim, entity);
-  return !types.empty();
 }
 
 bool startsWith(const std::string& s, std::string_view prefix) {
@@ -171,10 +84,16 @@ int toIndex(const std::vector<std::size_t>& sorted_tags, std::size_t tag) {
 
 class Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  Reader(std::string file, msh::Content content)
+      : file_(std::move(file)), content_(std::move(content)) {
+    for (std::size_t b = 0; b < content_.blocks.size(); ++b) {
+      const msh::ElementBlock& block = content_.blocks[b];
+      blocks_of_[{block.dim, block.entity}].push_back(b);
+    }
+  }
 
   MeshModel read() {
-    groups_ = physicalGroups();
+    groups_ = namedGroups(content_);
     findDimension();
     classifyBodies();
     std::vector<RawCell> cells = collectCells();
@@ -195,7 +114,7 @@ class Reader {
 
   void findDimension() {
     dim_ = -1;
-    for (const PhysicalGroup& g : groups_) {
+    for (const msh::PhysicalGroup& g : groups_) {
       if (g.dim <= dim_) continue;
       for (int e : g.entities) {
         if (hasElements(g.dim, e)) {
@@ -204,11 +123,10 @@ class Reader {
         }
       }
     }
-    std::vector<int> all_types;
-    gmsh::model::mesh::getElementTypes(all_types);
     int element_dim = -1;
-    for (int t : all_types) element_dim = std::max(element_dim, elementDimension(t));
-    if (all_types.empty()) fail("cannot use the mesh: it holds no elements");
+    for (const msh::ElementBlock& block : content_.blocks)
+      element_dim = std::max(element_dim, block.dim);
+    if (content_.blocks.empty()) fail("cannot use the mesh: it holds no elements");
     if (groups_.empty())
       fail(
           "cannot use the mesh: it has no physical groups; the solver takes its cells from groups "
@@ -221,7 +139,7 @@ class Reader {
       fail(
           "cannot use the mesh: it mixes 2D and 3D: its physical groups hold 2D cells but it also "
           "has 3D elements outside any group");
-    for (const PhysicalGroup& g : groups_) {
+    for (const msh::PhysicalGroup& g : groups_) {
       if (g.dim < dim_ && isBodyOnlyName(g.name))
         fail("cannot use the mesh: it mixes 2D and 3D: physical group '" + g.name + "' is " +
              std::to_string(g.dim) + "D while the mesh's cells are " + std::to_string(dim_) +
@@ -234,7 +152,7 @@ class Reader {
     // groups were created in.
     std::vector<std::string> supports;
     bool laminate = false, impactor = false;
-    for (const PhysicalGroup& g : groups_) {
+    for (const msh::PhysicalGroup& g : groups_) {
       if (g.dim != dim_) continue;
       if (startsWith(g.name, "ply_")) {
         const std::string ply = g.name.substr(4);
@@ -256,7 +174,7 @@ class Reader {
     body_names_.insert(body_names_.end(), supports.begin(), supports.end());
     if (impactor) body_names_.push_back("impactor");
 
-    for (const PhysicalGroup& g : groups_) {
+    for (const msh::PhysicalGroup& g : groups_) {
       if (g.dim != dim_) continue;
       const auto body = std::find(body_names_.begin(), body_names_.end(), g.name);
       const auto ply = startsWith(g.name, "ply_")
@@ -303,24 +221,21 @@ class Reader {
     const std::size_t npc = static_cast<std::size_t>(dim_) + 1;
     std::vector<RawCell> cells;
     for (const auto& [entity, m] : members_) {
-      std::vector<int> types;
-      gmsh::model::mesh::getElementTypes(types, dim_, entity);
-      for (int t : types) {
-        if (t != wanted)
-          fail("physical group '" + m.groups.front() + "' holds " + describeElementType(t) +
-               "; expected " + kExpectedCells);
+      for (const msh::ElementBlock* block : blocksOf(dim_, entity)) {
+        if (block->type != wanted)
+          fail("physical group '" + m.groups.front() + "' holds " +
+               describeElementType(block->type) + "; expected " + kExpectedCells);
       }
-      if (types.empty()) continue;
-      std::vector<std::size_t> tags, nodes;
-      gmsh::model::mesh::getElementsByType(wanted, tags, nodes, entity);
-      for (std::size_t i = 0; i < tags.size(); ++i) {
-        RawCell c;
-        c.tag = tags[i];
-        for (std::size_t k = 0; k < npc; ++k) c.nodes[k] = nodes[npc * i + k];
-        c.ply = m.plies.empty() ? -1 : *m.plies.begin();
-        c.body = *m.bodies.begin();
-        c.fracture = m.fracture ? 1 : 0;
-        cells.push_back(c);
+      for (const msh::ElementBlock* block : blocksOf(dim_, entity)) {
+        for (std::size_t i = 0; i < block->tags.size(); ++i) {
+          RawCell c;
+          c.tag = block->tags[i];
+          for (std::size_t k = 0; k < npc; ++k) c.nodes[k] = block->nodes[npc * i + k];
+          c.ply = m.plies.empty() ? -1 : *m.plies.begin();
+          c.body = *m.bodies.begin();
+          c.fracture = m.fracture ? 1 : 0;
+          cells.push_back(c);
+        }
       }
     }
     if (cells.empty())
@@ -328,6 +243,12 @@ class Reader {
            "D physical groups hold no cells; expected " + kExpectedCells);
     std::sort(cells.begin(), cells.end(),
               [](const RawCell& a, const RawCell& b) { return a.tag < b.tag; });
+    // Cells are told apart by tag in messages, the Weibull strengths and the outputs.
+    for (std::size_t c = 1; c < cells.size(); ++c) {
+      if (cells[c].tag == cells[c - 1].tag)
+        fail("cannot use the mesh: cell " + std::to_string(cells[c].tag) +
+             " appears twice; expected unique element tags");
+    }
     return cells;
   }
 
@@ -342,9 +263,8 @@ class Reader {
       fail("cannot use the mesh: " + std::to_string(used.size()) +
            " nodes exceed the solver's 32-bit node indices");
 
-    std::vector<std::size_t> tags;
-    std::vector<double> coords, param;
-    gmsh::model::mesh::getNodes(tags, coords, param, -1, -1, false, false);
+    const std::vector<std::size_t>& tags = content_.node_tags;
+    const std::vector<double>& coords = content_.node_xyz;
     const std::size_t d = static_cast<std::size_t>(dim_);
     mesh.x.assign(used.size() * d, 0.0);
     std::vector<double> z(dim_ == 2 ? used.size() : 0, 0.0);
@@ -448,11 +368,16 @@ class Reader {
   }
 
   void fillNodeSets(MeshModel& mesh) const {
-    for (const PhysicalGroup& g : groups_) {
+    for (const msh::PhysicalGroup& g : groups_) {
       if (g.dim >= dim_) continue;
+      // The nodes of the group's elements (gmsh's getNodesForPhysicalGroup).
       std::vector<std::size_t> tags;
-      std::vector<double> coords;
-      gmsh::model::mesh::getNodesForPhysicalGroup(g.dim, g.tag, tags, coords);
+      for (int e : g.entities) {
+        for (const msh::ElementBlock* block : blocksOf(g.dim, e))
+          tags.insert(tags.end(), block->nodes.begin(), block->nodes.end());
+      }
+      std::sort(tags.begin(), tags.end());
+      tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
       std::vector<std::int32_t>& set = mesh.node_sets[g.name];
       for (std::size_t t : tags) {
         const int n = toIndex(mesh.node_tags, t);
@@ -466,8 +391,21 @@ class Reader {
     }
   }
 
+  std::vector<const msh::ElementBlock*> blocksOf(int dim, int entity) const {
+    std::vector<const msh::ElementBlock*> out;
+    const auto it = blocks_of_.find({dim, entity});
+    if (it != blocks_of_.end()) {
+      for (std::size_t b : it->second) out.push_back(&content_.blocks[b]);
+    }
+    return out;
+  }
+
+  bool hasElements(int dim, int entity) const { return blocks_of_.count({dim, entity}) != 0; }
+
   std::string file_;
-  std::vector<PhysicalGroup> groups_;
+  msh::Content content_;
+  std::map<std::pair<int, int>, std::vector<std::size_t>> blocks_of_;  // (dim, entity) -> blocks
+  std::vector<msh::PhysicalGroup> groups_;
   int dim_ = -1;
   std::vector<std::string> ply_names_;
   std::vector<std::string> body_names_;
@@ -566,112 +504,13 @@ MeshModel alongMortonCurve(const MeshModel& mesh, bool nodes_by_first_use) {
   return sorted;
 }
 
-namespace {
-
-// gmsh picks a file's format from its first line, not its name: a file that does not start with
-// "$MeshFormat" is run as a .geo script, and a script can run shell commands (`System "..."`),
-// read other files and, on a syntax error, leak in gmsh's parser (found by fuzzing:
-// tests/fuzz/regressions/msh). So only .msh text or binary, format 2 or 4, goes to gmsh.
-void requireMshHeader(const std::string& file) {
-  constexpr std::string_view kHeader = "$MeshFormat";
-  std::ifstream in(file, std::ios::binary);
-  std::array<char, kHeader.size()> head{};
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  const auto got = static_cast<std::size_t>(in.gcount());
-  if (got == 0) return;  // empty: nothing for gmsh to run; the reader finds no elements
-  if (std::string_view(head.data(), got) != kHeader)
-    throw InputError(file,
-                     "cannot read the mesh: it is not a gmsh .msh file (format 2 or 4: its first "
-                     "line must be $MeshFormat)");
+MeshModel readMeshBytes(std::string_view bytes, const std::string& file) {
+  return Reader(file, msh::parse(bytes, file)).read();
 }
-
-// gmsh 4.8's .msh 4 reader files each $PhysicalNames entry under its dimension without checking
-// it: a dimension outside 0..3 writes out of bounds (a segfault, or a corrupted heap that aborts
-// at gmsh::finalize; found by fuzzing: tests/fuzz/regressions/msh). So each section is read here
-// as gmsh reads it, fscanf-like: the count, then per entry "%d %d" (dimension, tag; whitespace
-// and line breaks skipped) and the rest of the line, at most 127 characters (gmsh's fgets), as
-// the name; and every dimension must be 0, 1, 2 or 3.
-class PhysicalNamesScanner {
- public:
-  explicit PhysicalNamesScanner(std::istream& in) : in_(in) {}
-
-  // The next integer as %d reads it (sign, digits; saturated far beyond int's range), or nothing
-  // where %d would fail and gmsh stop reading the section.
-  std::optional<long long> integer() {
-    in_ >> std::ws;
-    int c = in_.peek();
-    bool negative = false;
-    if (c == '+' || c == '-') {
-      negative = c == '-';
-      in_.get();
-      c = in_.peek();
-    }
-    if (c == EOF || !std::isdigit(c)) return std::nullopt;
-    long long value = 0;
-    while (c != EOF && std::isdigit(c)) {
-      value = std::min(value * 10 + (c - '0'), kSaturated);
-      in_.get();
-      c = in_.peek();
-    }
-    return negative ? -value : value;
-  }
-
-  void skipName() {
-    for (int n = 0; n < 127; ++n) {
-      const int c = in_.get();
-      if (c == EOF || c == '\n') return;
-    }
-  }
-
- private:
-  static constexpr long long kSaturated = 1LL << 40;
-  std::istream& in_;
-};
-
-void requirePhysicalNameDimensions(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("$PhysicalNames", 0) != 0) continue;
-    PhysicalNamesScanner scan(in);
-    const std::optional<long long> count = scan.integer();
-    for (long long i = 0; count && i < *count; ++i) {
-      // The dimension is checked as soon as it is read: gmsh uses it even when the tag after it
-      // is not a number (the regression's "2 12 \"impa...": count 2, dimension 12, no tag).
-      const std::optional<long long> dim = scan.integer();
-      if (!dim) break;  // gmsh stops here too, and says the file is bad
-      if (*dim < 0 || *dim > 3)
-        throw InputError(file, "cannot read the mesh: $PhysicalNames entry " +
-                                   std::to_string(i + 1) + " has dimension " +
-                                   std::to_string(*dim) + "; expected 0 to 3");
-      if (!scan.integer()) break;
-      scan.skipName();
-    }
-    in.clear();
-  }
-}
-
-}  // namespace
 
 MeshModel readMesh(const std::filesystem::path& msh) {
-  const std::string file = msh.string();
-  // gmsh reads the path itself: a FIFO would block it, /dev/zero fill the memory.
-  requireRegularFile(msh, kMaxMeshFileBytes, "the mesh");
-  if (!std::ifstream(msh).good()) throw InputError(file, "cannot read the mesh: cannot open it");
-  requireMshHeader(file);
-  requirePhysicalNameDimensions(file);
-
-  GmshSession session;
-  try {
-    gmsh::open(file);
-  } catch (const std::string& e) {
-    throw InputError(file, "cannot read the mesh: gmsh: " + e);
-  }
-  try {
-    return Reader(file).read();
-  } catch (const std::string& e) {
-    throw InternalError("gmsh failed while reading " + file + ": " + e);
-  }
+  // readInputFile refuses a FIFO (it would block) and /dev/zero (it would fill the memory).
+  return readMeshBytes(readInputFile(msh, kMaxMeshFileBytes, "the mesh"), msh.string());
 }
 
 }  // namespace fdem::solver

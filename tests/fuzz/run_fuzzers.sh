@@ -7,6 +7,7 @@
 # tests/fuzz/regressions/<target>/ (ctest replays it), and run again. Exit status: the number
 # of targets with a finding. See docs/reliability.md.
 # FUZZ_NO_BUILD=1 skips the configure and build (the targets are built already).
+# FUZZ_RUNS=N stops each target after N executions (libFuzzer's -runs) if that comes first.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build="$root/build-fuzz"
@@ -49,14 +50,10 @@ seeds() {
     vtu) echo "$root/tests/fuzz/corpus/vtu" ;;
   esac
 }
-# The longest input libFuzzer makes. The .msh seeds include a 21 kB mesh from the mesher, and gmsh
-# parses an input in time linear in its size: 4 kB keeps fuzz_msh's executions fast and still
-# holds every section of a mesh.
+# The longest input libFuzzer makes: its default, the largest seed (for msh, the mesher's 21 kB
+# mesh; fdem's .msh parser is linear in the input and takes microseconds for that).
 max_len() {
-  case "$1" in
-    msh) echo 4096 ;;
-    *) echo 0 ;;  # 0: libFuzzer's default (the largest seed)
-  esac
+  echo 0
 }
 dictionary() {
   case "$1" in
@@ -85,7 +82,7 @@ for t in "${targets[@]}"; do
   status=0
   # -close_fd_mask=1: the readers' stdout (gmsh's) is noise; stderr keeps the reports.
   "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 \
-    -detect_leaks=1 -max_len="$(max_len "$t")" -print_final_stats=1 -close_fd_mask=1 -dict="$(dictionary "$t")" \
+    -detect_leaks=1 -max_len="$(max_len "$t")" -runs="${FUZZ_RUNS:--1}" -print_final_stats=1 -close_fd_mask=1 -dict="$(dictionary "$t")" \
     -artifact_prefix="$findings/" "$corpus" "${seed_dirs[@]}" > "$build/fuzz_$t.log" 2>&1 \
     || status=$?
   elapsed=$(echo "$(date +%s.%N) - $start" | bc)

@@ -1,7 +1,7 @@
-// The solver's .msh reader: meshes written here with the gmsh API (as the mesher writes them) come
-// back with the right cells, plies, bodies, fracture flags and node sets, positively oriented;
-// bad files (missing, garbage, not regular, too large, non-finite coordinates, quadrilaterals,
-// mixed 2D/3D, unknown groups) are refused by name.
+// The solver's .msh reader: meshes written here with the gmsh API (as the mesher writes them, and
+// in gmsh's other encodings) come back with the right cells, plies, bodies, fracture flags and node
+// sets, positively oriented; bad files (missing, garbage, malformed, not regular, too large,
+// non-finite coordinates, quadrilaterals, mixed 2D/3D, unknown groups) are refused by name.
 #include <gmsh.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -75,9 +75,15 @@ std::size_t elementCount(int type, int entity) {
   return tags.size();
 }
 
-void writeMsh(const fs::path& path) {
-  gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
-  gmsh::option::setNumber("Mesh.Binary", 0);
+// The .msh formats readMesh takes (the mesher writes the default).
+struct MshFormat {
+  double version = 4.1;
+  bool binary = false;
+};
+
+void writeMsh(const fs::path& path, MshFormat format = {}) {
+  gmsh::option::setNumber("Mesh.MshFileVersion", format.version);
+  gmsh::option::setNumber("Mesh.Binary", format.binary ? 1 : 0);
   gmsh::option::setNumber("Mesh.SaveAll", 0);
   gmsh::write(path.string());
 }
@@ -90,7 +96,7 @@ struct TwoPlies {
 
 // Ply a over ply b (each 1 x 0.1, y up), fragmented so their interface is conforming, and a disc
 // impactor above; ply a is the fracture zone.
-TwoPlies writeTwoPlies(const fs::path& path, bool recombine = false) {
+TwoPlies writeTwoPlies(const fs::path& path, bool recombine = false, MshFormat format = {}) {
   GmshScope scope;
   gmsh::model::add("two_plies");
   const int a0 = occ::addRectangle(0.0, 0.1, 0.0, 1.0, 0.1);
@@ -114,7 +120,7 @@ TwoPlies writeTwoPlies(const fs::path& path, bool recombine = false) {
   gmsh::option::setNumber("Mesh.MeshSizeMax", 0.05);
   if (recombine) gmsh::option::setNumber("Mesh.RecombineAll", 1);
   gmsh::model::mesh::generate(2);
-  writeMsh(path);
+  writeMsh(path, format);
 
   TwoPlies t;
   t.cells_a = elementCount(2, a);
@@ -134,7 +140,8 @@ TwoPlies writeTwoPlies(const fs::path& path, bool recombine = false) {
 }
 
 // A 1 x 1 x 0.1 box of one ply, meshed with tetrahedra; `extra` adds groups before meshing.
-void writeBox(const fs::path& path, const std::function<void(int)>& extra = {}) {
+void writeBox(const fs::path& path, const std::function<void(int)>& extra = {},
+              MshFormat format = {}) {
   GmshScope scope;
   gmsh::model::add("box");
   const int box = occ::addBox(0.0, 0.0, 0.0, 1.0, 1.0, 0.1);
@@ -147,7 +154,7 @@ void writeBox(const fs::path& path, const std::function<void(int)>& extra = {}) 
   if (extra) extra(box);
   gmsh::option::setNumber("Mesh.MeshSizeMax", 0.25);
   gmsh::model::mesh::generate(3);
-  writeMsh(path);
+  writeMsh(path, format);
 }
 
 double signedMeasure(const MeshModel& m, std::size_t c) {
@@ -510,6 +517,149 @@ $EndElements
   ASSERT_EQ(m.cellCount(), 1u);
   EXPECT_GT(signedMeasure(m, 0), 0.0);
   EXPECT_EQ(m.cell_nodes[0], 0);  // the first node stays, the other two swap
+}
+
+// gmsh's .msh 2.2 writer numbers the cells anew, so `same_cell_tags` only holds across 4.1 files;
+// its text formats write 16 significant digits, so coordinates agree to `tolerance` (m) between
+// text and binary and exactly between files of one kind.
+void expectSameMesh(const MeshModel& a, const MeshModel& b, bool same_cell_tags, double tolerance) {
+  EXPECT_EQ(a.dimension, b.dimension);
+  ASSERT_EQ(a.x.size(), b.x.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) worst = std::max(worst, std::abs(a.x[i] - b.x[i]));
+  EXPECT_LE(worst, tolerance);
+  EXPECT_EQ(a.node_tags, b.node_tags);
+  EXPECT_EQ(a.cell_nodes, b.cell_nodes);
+  if (same_cell_tags) {
+    EXPECT_EQ(a.cell_tags, b.cell_tags);
+  }
+  EXPECT_EQ(a.cell_tags.size(), b.cell_tags.size());
+  EXPECT_EQ(a.cell_ply, b.cell_ply);
+  EXPECT_EQ(a.cell_body, b.cell_body);
+  EXPECT_EQ(a.cell_fracture, b.cell_fracture);
+  EXPECT_EQ(a.ply_names, b.ply_names);
+  EXPECT_EQ(a.body_names, b.body_names);
+  EXPECT_EQ(a.node_sets, b.node_sets);
+}
+
+// gmsh's four encodings of one model read to the same mesh: .msh 4.1 and 2.2, text and binary. In
+// 2.2 gmsh writes a cell once per physical group it is in (ply, laminate, fracture zone: three
+// times), each time under a new tag; those repeats are memberships, not cells.
+TEST_F(MeshReader, EveryMshEncodingReadsTheSameMesh) {
+  for (const bool three_d : {false, true}) {
+    SCOPED_TRACE(three_d ? "box" : "two plies");
+    const auto read = [&](const std::string& name, MshFormat format) {
+      const fs::path p = dir_ / (name + ".msh");
+      if (three_d) {
+        writeBox(p, {}, format);
+      } else {
+        writeTwoPlies(p, false, format);
+      }
+      return readMesh(p);
+    };
+    const MeshModel text41 = read("text41", {4.1, false});
+    const MeshModel binary41 = read("binary41", {4.1, true});
+    ASSERT_GT(text41.cellCount(), 50u);
+    expectSameMesh(binary41, text41, true, 1e-15);
+    expectSameMesh(read("text22", {2.2, false}), text41, false, 0.0);
+    expectSameMesh(read("binary22", {2.2, true}), binary41, false, 0.0);
+  }
+}
+
+// Malformed files are refused where they go wrong: line (text) or byte (binary), section, what
+// was expected; counts in headers drive no allocation.
+TEST_F(MeshReader, MalformedFilesNameWhereAndWhat) {
+  const std::string head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  const std::string entities =
+      "$Entities\n0 0 1 0\n1 0 0 0 1 1 0 2 1 2 0\n$EndEntities\n"
+      "$PhysicalNames\n2\n2 1 \"ply_top\"\n2 2 \"laminate\"\n$EndPhysicalNames\n";
+  const std::string nodes = "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n";
+  const std::string elements = "$Elements\n1 1 1 1\n2 1 2 1\n7 1 2 3\n$EndElements\n";
+  const auto error = [&](const std::string& text) {
+    writeText(dir_ / "bad.msh", text);
+    return readError(dir_ / "bad.msh");
+  };
+  writeText(dir_ / "good.msh", head + entities + nodes + elements);
+  EXPECT_EQ(readMesh(dir_ / "good.msh").cellCount(), 1u);
+
+  std::string e = error("$MeshFormat\n4.0 0 8\n$EndMeshFormat\n");
+  EXPECT_NE(e.find("line 2 (in $MeshFormat): format 4.0 is not read"), std::string::npos) << e;
+  e = error("$MeshFormat\n3 0 8\n$EndMeshFormat\n");
+  EXPECT_NE(e.find("expected the format version 4.1 or 2.2, found '3'"), std::string::npos) << e;
+  e = error(head + entities + "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\nx\n");
+  EXPECT_NE(e.find("line 18 (in $Nodes): expected a node tag (an integer from 1 to"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("found 'x'"), std::string::npos) << e;
+  e = error(head + entities + "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n");
+  EXPECT_NE(e.find("expected a node coordinate (a number), found the end of the file"),
+            std::string::npos)
+      << e;
+  // A header that promises a billion nodes and a block that holds three.
+  e = error(head + entities +
+            "$Nodes\n1 1000000000 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 "
+            "0\n$EndNodes\n");
+  EXPECT_NE(e.find("the section's header says 1000000000 nodes, its blocks hold 3"),
+            std::string::npos)
+      << e;
+  e = error(head + entities + "$Nodes\n1 1000000000000 1 3\n2 1 0 1000000000000\n1\n");
+  EXPECT_NE(e.find("expected a node tag"), std::string::npos) << e;
+  e = error(head + entities + nodes + "$Elements\n1 1 1 1\n2 1 77 1\n7 1 2 3\n$EndElements\n");
+  EXPECT_NE(e.find("element type 77 is not a gmsh element type fdem reads"), std::string::npos)
+      << e;
+  e = error(head + entities + nodes + "$Elements\n1 1 1 1\n3 1 2 1\n7 1 2 3\n$EndElements\n");
+  EXPECT_NE(e.find("a block of 3-node triangles (2D) is in an entity of dimension 3"),
+            std::string::npos)
+      << e;
+  e = error(head + entities + nodes + nodes + elements);
+  EXPECT_NE(e.find("the file has a second $Nodes section"), std::string::npos) << e;
+  e = error(head + entities +
+            "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n1\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n" + elements);
+  EXPECT_NE(e.find("node 1 is defined twice"), std::string::npos) << e;
+  e = error(head + entities + nodes + "$Elements\n1 1 1 1\n2 1 2 1\n7 1 2 3\n$EndNodes\n");
+  EXPECT_NE(e.find("expected $EndElements, found '$EndNodes'"), std::string::npos) << e;
+  e = error(head + "$Comments\nno end\n");
+  EXPECT_NE(e.find("the section has no $EndComments"), std::string::npos) << e;
+  // Unknown sections are skipped, as gmsh does.
+  writeText(dir_ / "comments.msh",
+            head + "$Comments\n$Nodes in a comment\n$EndComments\n" + entities + nodes + elements);
+  EXPECT_EQ(readMesh(dir_ / "comments.msh").cellCount(), 1u);
+  e = error(head + "$PhysicalNames\n1\n2 1 \"ply_\xe9\"\n$EndPhysicalNames\n");
+  EXPECT_NE(e.find("is not UTF-8 text"), std::string::npos) << e;
+  e = error(head + "$PhysicalNames\n1\n2 1 \"ply_top\n\"\n$EndPhysicalNames\n");
+  EXPECT_NE(e.find("has no closing '\"' on its line"), std::string::npos) << e;
+
+  // Format 2.2: an element repeated with other nodes is not a second membership.
+  const std::string head22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
+  const std::string nodes22 = "$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n";
+  const std::string names22 =
+      "$PhysicalNames\n2\n2 1 \"ply_top\"\n2 2 \"laminate\"\n$EndPhysicalNames\n";
+  writeText(dir_ / "v22.msh", head22 + names22 + nodes22 +
+                                  "$Elements\n2\n7 2 2 1 5 1 2 3\n7 2 2 2 5 1 2 3\n$EndElements\n");
+  EXPECT_EQ(readMesh(dir_ / "v22.msh").cellCount(), 1u);
+  e = error(head22 + names22 + nodes22 +
+            "$Elements\n2\n7 2 2 1 5 1 2 3\n7 2 2 2 5 1 3 2\n$EndElements\n");
+  EXPECT_NE(e.find("element 7 appears twice with different types, entities or nodes"),
+            std::string::npos)
+      << e;
+
+  // Binary: a truncated block is named by its byte offset.
+  writeTwoPlies(dir_ / "binary.msh", false, {4.1, true});
+  std::string bytes;
+  {
+    std::ifstream in(dir_ / "binary.msh", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t cut = bytes.find("$Elements") + 100;
+  e = error(bytes.substr(0, cut));
+  EXPECT_NE(e.find("cannot read the mesh: byte "), std::string::npos) << e;
+  EXPECT_NE(e.find("(in $Elements): expected"), std::string::npos) << e;
+  EXPECT_NE(e.find("found the end of the file"), std::string::npos) << e;
+  std::string swapped = bytes;
+  const std::size_t mark = swapped.find("4.1 1 8\n") + 8;
+  std::swap(swapped[mark], swapped[mark + 3]);
+  e = error(swapped);
+  EXPECT_NE(e.find("written with the other byte order"), std::string::npos) << e;
 }
 
 TEST_F(MeshReader, RestoresOpenMpThreads) {

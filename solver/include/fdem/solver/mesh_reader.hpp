@@ -51,19 +51,23 @@ struct MeshModel {
   int bodyIndex(std::string_view name) const;
 };
 
-// .msh files above this size are refused before gmsh reads them. The mesher's .msh 4.1 text takes
+// .msh files above this size are refused before they are read. The mesher's .msh 4.1 text takes
 // about 48 bytes per triangle (1.21 MB for the 25288 of examples/laminate_2d_ball.yaml), so the
 // default mesh.max_elements, 20 million elements, makes about 1 GB: 4 GiB leaves room.
 inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t{4} << 30;
 
-// Reads a gmsh .msh file (format 2 or 4, text or binary; the mesher writes 4.1). Throws InputError
+// Reads a gmsh .msh file (format 4.1 or 2.2, text or binary; the mesher writes 4.1 text) with
+// fdem's own parser (gmsh's crash on malformed files: docs/reliability.md). Throws InputError
 // naming the file when it is missing, unreadable, not a regular file (a FIFO, a device), above
-// kMaxMeshFileBytes or does not start with $MeshFormat (gmsh would run it as a script), has a node with a coordinate that is not finite, holds no triangles or
-// tetrahedra in physical groups, has other element types in its top-dimensional groups, mixes 2D
-// and 3D bodies, has cells in unknown or contradictory groups, or degenerate cells. Opens its own
-// gmsh session: not to be called while another gmsh session is active in the process, nor from
-// several threads.
+// kMaxMeshFileBytes, not a well-formed .msh 2.2 or 4.1 file (with the line or byte and what was
+// expected), has a node with a coordinate that is not finite or a tag defined twice, holds no
+// triangles or tetrahedra in physical groups, has other element types in its top-dimensional
+// groups, mixes 2D and 3D bodies, has cells in unknown or contradictory groups, or degenerate
+// cells. Thread-safe: it holds no global state.
 MeshModel readMesh(const std::filesystem::path& msh);
+
+// readMesh on a file's content already in memory; `file` names it in messages.
+MeshModel readMeshBytes(std::string_view bytes, const std::string& file);
 
 // The mesh with its cells sorted along a Morton (Z-order) curve of their centroids and, with
 // nodes_by_first_use, its nodes numbered by first use in that order (coordinates, tags and node
