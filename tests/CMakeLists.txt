@@ -16,6 +16,10 @@ foreach(source ${FDEM_TEST_SOURCES})
   target_compile_options(${name} PRIVATE -O1)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# The tests that count heap allocations replace the global operator new (tests/common).
+foreach(name test_contact_detection test_no_allocation)
+  target_sources(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common/allocation_counter.cpp)
+endforeach()
 
 add_subdirectory(examples)
 add_subdirectory(fuzz)  # replays of the fuzz targets' corpus and crashers (tests/fuzz/CMakeLists.txt)

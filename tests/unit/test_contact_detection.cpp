@@ -4,97 +4,16 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <numbers>
 #include <numeric>
 #include <random>
 #include <vector>
 
+#include "../common/allocation_counter.hpp"
 #include "fdem/solver/contact/detection.hpp"
-
-// Every allocation through operator new is counted, so a test can say "none happened here"; out of
-// line, so that GCC does not pair the inlined malloc and free against new and delete and warn.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void* operator new(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (std::max<std::size_t>(size, 1) + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return operator new(size, align);
-}
-[[gnu::noinline]] void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-// The nothrow forms too (a library's new (std::nothrow): FreeImage's, loaded with gmsh), or they
-// come from the runtime and the deletes above free what malloc did not allocate (ASan:
-// alloc-dealloc-mismatch, found by .ci/sanitize.sh).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(size);
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(size);
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(size, align);
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(size, align);
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
-}
-[[gnu::noinline]] void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
 
 namespace fdem::solver {
 namespace {
@@ -296,7 +215,7 @@ TEST(ContactDetection, KeepsPairsJustInsideTheBufferAndDropsThoseJustOutside) {
       layout.addCorners({dx, dy, dx + 3, dy, dx, dy + 3}, 1);
       const std::vector<Couple> expected =
           sign < 0 ? std::vector<Couple>{{0, 1}} : std::vector<Couple>{};
-      SCOPED_TRACE(testing::Message() << "angle " << angle << " sign " << sign);
+      SCOPED_TRACE(::testing::Message() << "angle " << angle << " sign " << sign);
       EXPECT_EQ(nbs(layout), expected);
       EXPECT_EQ(bruteForceCouples(layout.input()), expected);
     }
@@ -459,9 +378,9 @@ TEST(ContactDetection, AllocatesNothingAfterWarmUp) {
     detector.detect(layout.input(), couples, &timers);  // warm-up
     const std::vector<Couple> first = couples;
     const Couple* data = couples.data();
-    const long before = g_allocations.load();
+    const long before = fdem::testing::allocationCount();
     for (int call = 0; call < 3; ++call) detector.detect(layout.input(), couples, &timers);
-    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_EQ(fdem::testing::allocationCount() - before, 0);
     EXPECT_EQ(couples.data(), data);
     EXPECT_EQ(couples, first);
     EXPECT_EQ(timers.entries().at("detect.search").launches, 4u);
