@@ -17,6 +17,21 @@ the docs' way (2.7e-3, not 2.7e-03), and a value that rounds to zero without a s
   figures.py --update  rewrites the marked values from the latest results (the docs' tables are
                        generated from the results this way); exit 1 if a marked figure has none.
 
+Benchmark figures. A marker whose name is bench.<bench>.<benchmark>.<field> quotes the committed
+results of a benchmark program (tests/perf, run on a Release build by tests/perf/run_benchmarks.sh,
+never by ctest): docs/results/<bench>.json, Google Benchmark's own JSON (--benchmark_out). <benchmark>
+is the benchmark's run name as the JSON writes it (BM_Step/fine_um:300/threads:1/mode:0/min_time:2.000/
+real_time) and <field> a number of its entry: a user counter (triangle_steps_per_s, elements, ...),
+items_per_second, real_time or cpu_time (in the entry's time_unit), or real_time_s / cpu_time_s
+(in seconds); a median aggregate's "iterations" is its number of repetitions. With repetitions
+the figure is the run's "median" aggregate (docs/performance.md quotes medians); a run without
+aggregates gives the median of its repetitions. The run's context is
+bench.<bench>.context.<field>: any key of the JSON's context (date, host_name, num_cpus, commit,
+uncommitted, library_build_type, load_avg_end, ...), load_avg_1 / load_avg_5 / load_avg_15 for the
+load average when the run started; a "%s" or "%.10s" spec writes a text (the date's day: %.10s).
+These figures need no producer test: the check reads the committed results files, and a benchmark
+that was not run has no result (fix: run tests/perf/run_benchmarks.sh, then --update).
+
 --producers "exe:Suite.Test ..." names the tests that record (the tests docs_figures_match waits
 for, tests/examples/figures.cmake); with --bin, an executable whose results file is missing or
 older than the executable is run first on its producers (a check run on its own after a build).
@@ -35,8 +50,11 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_DOCS = [os.path.join(ROOT, "docs", "verification.md"), os.path.join(ROOT, "docs", "performance.md")]
-MARKER = re.compile(r"<!-- fig (?P<name>[A-Za-z0-9._-]+)(?: (?P<spec>[^>]*?))? -->(?P<value>.*?)<!-- /fig -->")
-SPEC = re.compile(r"^(?:(?P<scale>[-+0-9.eE]+)\*)?(?P<format>%[-+ #0]*[0-9]*(?:\.[0-9]+)?[defgi])$")
+DEFAULT_BENCH_RESULTS = os.path.join(ROOT, "docs", "results")
+# Benchmark run names hold "/" and ":" (BM_Step/fine_um:300/threads:1), hence both in a name.
+MARKER = re.compile(r"<!-- fig (?P<name>[A-Za-z0-9._:/-]+)(?: (?P<spec>[^>]*?))? -->(?P<value>.*?)<!-- /fig -->")
+SPEC = re.compile(r"^(?:(?P<scale>[-+0-9.eE]+)\*)?(?P<format>%[-+ #0]*[0-9]*(?:\.[0-9]+)?[defgis])$")
+TIME_UNIT_SECONDS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
 def render(value, spec):
@@ -48,8 +66,15 @@ def render(value, spec):
     match = SPEC.match(spec)
     if not match:
         raise ValueError(f"format '{spec}': expected [SCALE*]%FORMAT, e.g. 100*%.3f or %.2e")
-    scaled = value * float(match.group("scale") or 1.0)
     fmt = match.group("format")
+    if fmt[-1] == "s":
+        # A text (a benchmark run's date, host or commit), written as it is.
+        if match.group("scale"):
+            raise ValueError(f"format '{spec}': a text has no scale")
+        return fmt % (value if isinstance(value, str) else repr(value))
+    if isinstance(value, str):
+        raise ValueError(f"format '{spec}': the figure is a text ('{value}'): write it with %s")
+    scaled = value * float(match.group("scale") or 1.0)
     if fmt[-1] in "di":
         text = fmt % int(round(scaled))
     else:
@@ -80,6 +105,79 @@ def load_results(results_dir):
             if name not in figures or figure.get("recorded", 0) > figures[name].get("recorded", 0):
                 figures[name] = figure
     return figures
+
+
+def _median(values):
+    values = sorted(values)
+    n = len(values)
+    return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
+
+
+def _entry_fields(entry):
+    """The numbers of one benchmark entry, with the times in seconds as *_s."""
+    fields = {k: v for k, v in entry.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    unit = TIME_UNIT_SECONDS.get(entry.get("time_unit", "ns"))
+    if unit is not None:
+        for key in ("real_time", "cpu_time"):
+            if key in fields:
+                fields[key + "_s"] = fields[key] * unit
+    return fields
+
+
+def load_bench_results(results_dir):
+    """(name -> figure, for the bench.<bench>.<run>.<field> names of every docs/results/<bench>.json;
+    "bench.<bench>.<run>." -> error message, for the runs that stopped with an error)."""
+    figures, errors = {}, {}
+    for path in sorted(glob.glob(os.path.join(results_dir, "*.json"))):
+        bench = os.path.basename(path)[:-5]
+        try:
+            with open(path, encoding="utf-8") as f:
+                data = json.load(f)
+        except (OSError, ValueError) as error:
+            print(f"{path}: unreadable benchmark results: {error}", file=sys.stderr)
+            continue
+        source = os.path.relpath(path, ROOT)
+
+        def add(name, value, what):
+            figures[f"bench.{bench}.{name}"] = {"value": value, "executable": bench, "test": what,
+                                                 "source": source}
+
+        context = data.get("context", {})
+        for key, value in context.items():
+            if isinstance(value, (str, int, float)) and not isinstance(value, bool):
+                add(f"context.{key}", value, "context")
+        for i, load in enumerate(context.get("load_avg", [])[:3]):
+            add(f"context.load_avg_{(1, 5, 15)[i]}", load, "context")
+
+        runs = {}
+        for entry in data.get("benchmarks", []):
+            run = entry.get("run_name", entry.get("name"))
+            runs.setdefault(run, {"iterations": [], "median": None, "errors": []})
+            if entry.get("error_occurred"):
+                runs[run]["errors"].append(entry.get("error_message", "error"))
+            elif entry.get("run_type") == "aggregate":
+                if entry.get("aggregate_name") == "median":
+                    runs[run]["median"] = entry
+            else:
+                runs[run]["iterations"].append(entry)
+        for run, found in runs.items():
+            if found["errors"]:
+                errors[f"bench.{bench}.{run}."] = f"{source}: the run stopped: " + "; ".join(found["errors"])
+                continue
+            if found["median"] is not None:
+                fields, what = _entry_fields(found["median"]), "median of %d repetitions" % len(found["iterations"] or [0])
+                if not found["iterations"]:
+                    what = "median aggregate"
+            elif found["iterations"]:
+                per_repetition = [_entry_fields(e) for e in found["iterations"]]
+                keys = set.intersection(*(set(f) for f in per_repetition))
+                fields = {k: _median([f[k] for f in per_repetition]) for k in keys}
+                what = "one run" if len(per_repetition) == 1 else f"median of {len(per_repetition)} runs"
+            else:
+                continue
+            for key, value in fields.items():
+                add(f"{run}.{key}", value, what)
+    return figures, errors
 
 
 def parse_producers(text):
@@ -120,6 +218,8 @@ def main():
     parser.add_argument("--bin", help="the folder of the test executables (build/bin)")
     parser.add_argument("--results", help="the results folder (default: $FDEM_FIGURES_DIR, else BIN/../figures)")
     parser.add_argument("--producers", default="", help="'exe:Suite.Test ...': the tests that record")
+    parser.add_argument("--bench-results", default=DEFAULT_BENCH_RESULTS,
+                        help="the benchmarks' results folder (default: docs/results, committed)")
     parser.add_argument("docs", nargs="*", default=DEFAULT_DOCS)
     args = parser.parse_args()
 
@@ -129,6 +229,7 @@ def main():
     if args.bin and producers:
         run_missing(producers, args.bin, results_dir)
     results = load_results(results_dir)
+    bench_results, bench_errors = load_bench_results(args.bench_results)
     listed = {(exe, test) for exe, tests in producers.items() for test in tests}
 
     problems, checked, changed = [], 0, 0
@@ -141,17 +242,26 @@ def main():
             nonlocal checked, changed
             name, spec, quoted = match.group("name"), match.group("spec"), match.group("value")
             line = line_of(match.start())
-            figure = results.get(name)
+            is_bench = name.startswith("bench.")
+            figure = (bench_results if is_bench else results).get(name)
             if figure is None:
-                problems.append(f"{where}:{line}: {name}: no result in {results_dir} (which test records it?)")
+                error = next((e for prefix, e in bench_errors.items() if name.startswith(prefix)), None)
+                if is_bench and error:
+                    problems.append(f"{where}:{line}: {name}: {error}")
+                elif is_bench:
+                    problems.append(f"{where}:{line}: {name}: no such benchmark figure in {args.bench_results} "
+                                    "(run tests/perf/run_benchmarks.sh; names are bench.<bench>.<run name>.<field>)")
+                else:
+                    problems.append(f"{where}:{line}: {name}: no result in {results_dir} (which test records it?)")
                 return match.group(0)
-            if producers and (figure["executable"], figure.get("test", "")) not in listed:
+            if not is_bench and producers and (figure["executable"], figure.get("test", "")) not in listed:
                 problems.append(f"{where}:{line}: {name} is recorded by {figure['executable']} "
                                 f"{figure.get('test')}, which docs_figures_match does not wait for: "
                                 "add it to tests/examples/figures.cmake")
             value = figure.get("value")
-            if value is None or not math.isfinite(value):
-                problems.append(f"{where}:{line}: {name}: the test recorded a non-finite value")
+            if value is None or (not isinstance(value, str) and not math.isfinite(value)):
+                problems.append(f"{where}:{line}: {name}: the test recorded a non-finite value"
+                                + (f" ({figure.get('test')})" if is_bench else ""))
                 return match.group(0)
             try:
                 rendered = render(value, spec)
@@ -162,8 +272,10 @@ def main():
             if rendered == quoted:
                 return match.group(0)
             if args.check:
+                origin = (f"{figure['source']}, {figure.get('test')}" if is_bench
+                          else f"{figure['executable']} {figure.get('test')}")
                 problems.append(f"{where}:{line}: {name}: the docs say {quoted}, the latest result is "
-                                f"{rendered} ({figure['executable']} {figure.get('test')}, {value!r})")
+                                f"{rendered} ({origin}, {value!r})")
                 return match.group(0)
             changed += 1
             print(f"{where}:{line}: {name}: {quoted} -> {rendered}")

@@ -1,9 +1,9 @@
 # The docs-figures check (tests/docs), when it cannot live in tests/CMakeLists.txt (included from CMakeLists.txt).
 #
 # docs_figures_match: every figure docs/verification.md marks (<!-- fig NAME FORMAT -->value<!-- /fig -->)
-# is the latest value the test that computes it recorded (fdem::testing::recordFigure,
-# tests/common/figures.hpp, into build/figures/<test executable>.json); tests/docs/figures.py --update
-# rewrites the marked values from the results.
+# (docs/performance.md's: below) is the latest value the test that computes it recorded
+# (fdem::testing::recordFigure, tests/common/figures.hpp, into build/figures/<test executable>.json);
+# tests/docs/figures.py --update rewrites the marked values from the results.
 #
 # Ordering. The recording tests are GoogleTest cases that gtest_discover_tests adds by name at build
 # time, so no configure-time set_tests_properties can make them FIXTURES_SETUP. DEPENDS, though, is a
@@ -13,6 +13,12 @@
 # runs first, on its listed tests, each test executable that has no results written since it was
 # built; otherwise it reads what the last run recorded. The script also fails when a marked figure
 # comes from a test missing from this list, so the list cannot fall behind the tests unnoticed.
+#
+# docs/performance.md's figures are the benchmarks' (<!-- fig bench.<bench>.<run>.<field> ... -->):
+# the check reads them from the committed docs/results/<bench>.json (Google Benchmark's JSON,
+# written by tests/perf/run_benchmarks.sh on a Release build) and runs no benchmark, so they need
+# no producer here: benchmarks are not timed tests. A doc that quotes a benchmark figure other than
+# the committed results' fails here, as a verification figure does.
 set(FDEM_FIGURE_PRODUCERS
     test_wave:V1WaveSpeed.PlaneStrain
     test_wave:V1WaveSpeed.PlaneStress
@@ -61,5 +67,6 @@ string(REPLACE ";" " " _fdem_figure_producers "${FDEM_FIGURE_PRODUCERS}")
 add_test(NAME docs_figures_match
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/docs/figures.py --check
                  --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --producers "${_fdem_figure_producers}"
+                 --bench-results ${CMAKE_SOURCE_DIR}/docs/results
                  ${CMAKE_SOURCE_DIR}/docs/verification.md ${CMAKE_SOURCE_DIR}/docs/performance.md)
 set_tests_properties(docs_figures_match PROPERTIES DEPENDS "${_fdem_figure_tests}" TIMEOUT 900)
