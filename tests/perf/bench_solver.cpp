@@ -35,10 +35,14 @@ std::string sceneText(double fine_mm, int mode) {
   const std::string fracture = mode == kPreInserted ? R"(
   fracture: [{plies: [outer, interlayer, inner], radius: 10 mm}])"
                                                     : "";
+  // Pre-inserted joints take a penalty of 100 E (the top of the documented 10-100): at the default
+  // 50 E, the 0.3 mm zone's longest glass joint (0.4 mm) would store 61 % of G_I in its elastic
+  // range, which the model refuses (at most half). The penalty's value costs nothing per step.
   const std::string glass_fracture =
-      fractures ? ", fracture: {tensile_strength: 45 MPa, shear_strength: 400 MPa, "
-                  "internal_friction: 0.5, fracture_energy_I: 8 J/m2, fracture_energy_II: 40 "
-                  "J/m2}"
+      fractures ? std::string(", fracture: {tensile_strength: 45 MPa, shear_strength: 400 MPa, "
+                              "internal_friction: 0.5, fracture_energy_I: 8 J/m2, "
+                              "fracture_energy_II: 40 J/m2") +
+                      (mode == kPreInserted ? ", penalty_factor: 100}" : "}")
                 : "";
   const std::string pvb_fracture =
       fractures ? "\n    fracture: {tensile_strength: 25 MPa, fracture_energy_I: 5000 J/m2}" : "";

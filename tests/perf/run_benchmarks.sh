@@ -71,14 +71,21 @@ uncommitted=$(git status --porcelain --untracked-files=no -- common preprocess s
 mkdir -p docs/results
 # The benchmarks ran with passive waiting, as fdem runs itself (docs/performance.md).
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+failed=()
 for b in "${benches[@]}"; do
   out=docs/results/$b.json
   temp=$out.tmp
   echo "== $b ($repetitions repetitions; load average $(cut -d' ' -f1-3 /proc/loadavg))" >&2
-  "$build/bin/$b" --benchmark_out="$temp" --benchmark_out_format=json \
-    --benchmark_repetitions="$repetitions" \
-    --benchmark_context="commit=$commit,uncommitted=$uncommitted,fdem_build_type=$build_type,repetitions=$repetitions,omp_wait_policy=$OMP_WAIT_POLICY" \
-    "${extra[@]}"
+  # A benchmark that fails keeps its last results file; the others still run.
+  if ! "$build/bin/$b" --benchmark_out="$temp" --benchmark_out_format=json \
+      --benchmark_repetitions="$repetitions" \
+      --benchmark_context="commit=$commit,uncommitted=$uncommitted,fdem_build_type=$build_type,repetitions=$repetitions,omp_wait_policy=$OMP_WAIT_POLICY" \
+      "${extra[@]}"; then
+    echo "== $b FAILED: $out left as it was" >&2
+    rm -f "$temp"
+    failed+=("$b")
+    continue
+  fi
   # The load when it ended, next to Google Benchmark's load when it started.
   python3 - "$temp" <<'EOF'
 import json, os, sys
@@ -94,4 +101,8 @@ EOF
   mv "$temp" "$out"
   echo "== $b: $out" >&2
 done
+if ((${#failed[@]})); then
+  echo "run_benchmarks.sh: failed: ${failed[*]}" >&2
+  exit 1
+fi
 echo "Now: python3 tests/docs/figures.py --update   (then review and commit docs/results and docs/performance.md)" >&2
