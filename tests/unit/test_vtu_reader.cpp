@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -109,6 +110,49 @@ std::string appendedVtu() {
    _)"
      << data << "\n  </AppendedData>\n</VTKFile>\n";
   return os.str();
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 3; ++k)
+      v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    for (std::size_t k = 0; k < 4; ++k) out += k <= n ? digits[(v >> (18 - 6 * k)) & 0x3F] : '=';
+  }
+  return out;
+}
+// A one-point grid whose points are compressed appended data (UInt32 headers, as the solver
+// writes them): `header` is the compression header (blocks, block size, last block size, the
+// compressed size of each block), followed by `payload` bytes standing for the blocks. Only the
+// header matters: VtuFile refuses a bad one before VTK reads any block.
+std::string compressedVtu(const std::vector<std::uint32_t>& header, std::size_t payload,
+                          const std::string& encoding = "raw") {
+  std::string data(reinterpret_cast<const char*>(header.data()), header.size() * 4);
+  data.append(payload, 'x');
+  if (encoding == "base64") {
+    // The header and the blocks are two base64 texts, as VTK's writer encodes them.
+    const std::string blocks = data.substr(header.size() * 4);
+    data = base64(data.substr(0, header.size() * 4)) + base64(blocks);
+  }
+  return std::string(R"(<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian" header_type="UInt32" compressor="vtkZLibDataCompressor">
+  <UnstructuredGrid>
+    <Piece NumberOfPoints="1" NumberOfCells="0">
+      <Points>
+        <DataArray type="Float64" NumberOfComponents="3" format="appended" offset="0"/>
+      </Points>
+      <Cells>
+        <DataArray type="Int64" Name="connectivity" format="ascii"></DataArray>
+        <DataArray type="Int64" Name="offsets" format="ascii"></DataArray>
+        <DataArray type="UInt8" Name="types" format="ascii"></DataArray>
+      </Cells>
+    </Piece>
+  </UnstructuredGrid>
+  <AppendedData encoding=")") +
+         encoding + "\">\n   _" + data + "\n  </AppendedData>\n</VTKFile>\n";
 }
 
 void writeText(const fs::path& path, const std::string& text) {
@@ -278,6 +322,178 @@ TEST_F(VtuReader, MissingGarbageAndTruncatedFilesAreRefused) {
 
   // A failed read leaves the reader usable.
   EXPECT_EQ(VtuFile(frame_).cellCount(), 3u);
+}
+
+// VTK 9.1 allocates what a compressed array's header claims before reading it: 4e9 blocks made
+// it allocate a 16 GB table for an 8.5 kB frame (found by fuzzing,
+// tests/fuzz/regressions/vtu/zlib_header_4e9_blocks.vtu). Each claim is checked against the
+// file first, in raw and base64 appended data and in inline binary data.
+TEST_F(VtuReader, CompressionHeadersMustFitTheFile) {
+  // A frame as the solver writes it (zlib, raw appended data) passes the checks.
+  const VtuFile solver(std::string(FDEM_SOURCE_DIR) +
+                       "/tests/fuzz/corpus/vtu/solver_frame_zlib.vtu");
+  EXPECT_EQ(solver.pointCount(), 231u);
+  EXPECT_EQ(solver.cellCount(), 404u);
+  EXPECT_EQ(solver.cellArrayDouble("stress", 9).size(), 9u * 404u);
+
+  const auto refusal = [&](const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    writeText(path, text);
+    const std::string e = errorOf([&] { VtuFile{path}; });
+    EXPECT_EQ(e.rfind(path.string() + ": cannot read the VTK file: the array 1 of <Points> in " +
+                          "piece 1 (appended data at offset 0): its compression header claims ",
+                      0),
+              0u)
+        << e;
+    return e;
+  };
+  std::string e = refusal("4e9_blocks.vtu", compressedVtu({4294967295u, 32768, 0}, 64));
+  EXPECT_NE(e.find("claims 4294967295 blocks, whose table of 4-byte sizes does not fit"),
+            std::string::npos)
+      << e;
+  e = refusal("4e9_blocks_base64.vtu", compressedVtu({4294967295u, 32768, 0}, 64, "base64"));
+  EXPECT_NE(e.find("claims 4294967295 blocks"), std::string::npos) << e;
+  e = refusal("big_block.vtu", compressedVtu({1, 32768, 0, 1000000}, 64));
+  EXPECT_NE(e.find("compressed blocks of 1000000 bytes (block 1)"), std::string::npos) << e;
+  e = refusal("inflates.vtu", compressedVtu({1, 2000000000u, 0, 60}, 64));
+  EXPECT_NE(e.find("block 1 of 60 compressed bytes inflates to 2000000000, expected at most 1032 "
+                   "times its size for vtkZLibDataCompressor"),
+            std::string::npos)
+      << e;
+  e = refusal("no_blocks.vtu", compressedVtu({0, 32768, 100}, 64));
+  EXPECT_NE(e.find("no blocks but a last block of 100 bytes"), std::string::npos) << e;
+  e = refusal("zero_block_size.vtu", compressedVtu({1, 0, 0, 10}, 64));
+  EXPECT_NE(e.find("blocks of 0 bytes"), std::string::npos) << e;
+  e = refusal("last_block.vtu", compressedVtu({2, 100, 200, 10, 10}, 64));
+  EXPECT_NE(e.find("a last block of 200 bytes, expected at most the block size, 100"),
+            std::string::npos)
+      << e;
+
+  // After an array whose base64 data run into the end of the file, the next is still checked
+  // (found by fuzzing, tests/fuzz/regressions/vtu/base64_appended_header_after_failed_read.vtu).
+  std::string after = compressedVtu({4294967295u, 32768, 0}, 64, "base64");
+  after.insert(after.find("      <Points>"),
+               "      <PointData>\n        <DataArray type=\"Float64\" Name=\"end\" "
+               "format=\"appended\" offset=\"########\"/>\n      </PointData>\n");
+  const std::size_t appended = after.find('_', after.find("<AppendedData")) + 1;
+  std::string last_two = std::to_string(after.size() - appended - 2);  // 2 characters before EOF
+  last_two.insert(0, 8 - last_two.size(), ' ');
+  after.replace(after.find("########"), 8, last_two);
+  e = refusal("after_end.vtu", after);
+  EXPECT_NE(e.find("claims 4294967295 blocks"), std::string::npos) << e;
+
+  // Inline binary (base64) data, header and blocks as two base64 texts.
+  std::string inline_vtu = compressedVtu({1, 24, 0, 10}, 0);
+  const std::string header =
+      std::string("\xff\xff\xff\xff", 4) + std::string("\0\x80\0\0", 4) + std::string(4, '\0');
+  const std::string::size_type at = inline_vtu.find("format=\"appended\" offset=\"0\"/>");
+  inline_vtu.replace(at, std::string("format=\"appended\" offset=\"0\"/>").size(),
+                     "format=\"binary\">" + base64(header) + base64("abc") + "</DataArray>");
+  const fs::path path = dir_ / "inline.vtu";
+  writeText(path, inline_vtu);
+  e = errorOf([&] { VtuFile{path}; });
+  EXPECT_NE(e.find("(inline binary data): its compression header claims 4294967295 blocks"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(VtuReader, SizesBeyondTheFileAreRefused) {
+  // An uncompressed array whose byte count runs past the end of the file.
+  std::string text = appendedVtu();
+  const std::string::size_type data = text.find('_', text.find("<AppendedData")) + 1;
+  const std::uint64_t huge = 1u << 30;
+  text.replace(data, 8, reinterpret_cast<const char*>(&huge), 8);
+  const fs::path prefix = dir_ / "prefix.vtu";
+  writeText(prefix, text);
+  std::string e = errorOf([&] { VtuFile{prefix}; });
+  EXPECT_NE(e.find("the array 'ply' of <CellData> in piece 1 (appended data at offset 0) claims "
+                   "1073741824 bytes of data, expected at most the "),
+            std::string::npos)
+      << e;
+
+  // Counts VTK would allocate arrays for before reading them.
+  std::string ascii = kAsciiVtu;
+  ascii.replace(ascii.find("NumberOfPoints=\"4\""), 18, "NumberOfPoints=\"4000000000\"");
+  const fs::path points = dir_ / "points.vtu";
+  writeText(points, ascii);
+  e = errorOf([&] { VtuFile{points}; });
+  EXPECT_NE(e.find("cannot read the VTK file: the NumberOfPoints of pieces 1 to 1 claims "
+                   "4000000000 values, expected at most "),
+            std::string::npos)
+      << e;
+  ascii = kAsciiVtu;
+  const std::string three = "Name=\"displacement\" NumberOfComponents=\"3\"";
+  ascii.replace(ascii.find(three), three.size(),
+                "Name=\"displacement\" NumberOfComponents=\"900000000\"");
+  const fs::path components = dir_ / "components.vtu";
+  writeText(components, ascii);
+  e = errorOf([&] { VtuFile{components}; });
+  EXPECT_NE(e.find("cannot read the VTK file: the array 'displacement' of <PointData> in piece 1 "
+                   "claims 4 × 900000000 values, expected at most "),
+            std::string::npos)
+      << e;
+}
+
+// VTK 9.1 leaks the points array when <Points> has not 3 components (found by fuzzing,
+// tests/fuzz/regressions/vtu/points_without_3_components.vtu).
+TEST_F(VtuReader, PointsNeedThreeComponents) {
+  std::string ascii = kAsciiVtu;
+  const std::string three = "Name=\"Points\" NumberOfComponents=\"3\"";
+  ascii.replace(ascii.find(three), three.size(), "Name=\"Points\"");
+  const fs::path path = dir_ / "points_1.vtu";
+  writeText(path, ascii);
+  EXPECT_EQ(errorOf([&] { VtuFile{path}; }),
+            path.string() +
+                ": cannot read the VTK file: the array 'Points' of <Points> in piece 1 has 1 "
+                "components, expected 3 (x, y, z)");
+}
+
+// VTK checks neither a cell's number of points against its type nor the offsets' last value
+// before allocating the connectivity from it, and needs the cell types (found by fuzzing:
+// tests/fuzz/regressions/vtu/triangles_of_6_and_0_points.vtu, cell_types_without_data.vtu,
+// cells_without_types.vtu).
+TEST_F(VtuReader, CellsMustMatchTheirTypesAndTheFile) {
+  std::string ascii = kAsciiVtu;
+  const std::string offsets = "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">3 6 8";
+  ascii.replace(ascii.find(offsets), offsets.size(),
+                "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">2 6 8");
+  const fs::path sizes = dir_ / "sizes.vtu";
+  writeText(sizes, ascii);
+  EXPECT_EQ(errorOf([&] { VtuFile{sizes}; }),
+            sizes.string() +
+                ": cannot read the VTK file: cell 0 is of VTK type 5 with 2 points, expected 3");
+
+  // Without its types, VTK 9.1 crashed (tests/fuzz/regressions/vtu/cells_without_types.vtu).
+  ascii = kAsciiVtu;
+  const std::string types =
+      "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">5 5 3</DataArray>";
+  ascii.erase(ascii.find(types), types.size());
+  const fs::path untyped = dir_ / "untyped.vtu";
+  writeText(untyped, ascii);
+  EXPECT_EQ(errorOf([&] { VtuFile{untyped}; }),
+            untyped.string() +
+                ": cannot read the VTK file: the <Cells> of piece 1 holds no \"types\" array of "
+                "numbers, expected one of its 3 cells' VTK types");
+  ascii = kAsciiVtu;
+  ascii.replace(ascii.find(types), types.size(),
+                "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">5 5</DataArray>");
+  const fs::path short_types = dir_ / "short_types.vtu";
+  writeText(short_types, ascii);
+  EXPECT_EQ(errorOf([&] { VtuFile{short_types}; }),
+            short_types.string() +
+                ": cannot read the VTK file: the cell types of piece 1 hold fewer than its "
+                "NumberOfCells=3 values");
+
+  ascii = kAsciiVtu;
+  ascii.replace(ascii.find(offsets), offsets.size(),
+                "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">3 6 80000000000");
+  const fs::path last = dir_ / "last.vtu";
+  writeText(last, ascii);
+  const std::string e = errorOf([&] { VtuFile{last}; });
+  EXPECT_NE(e.find(": cannot read the VTK file: the offsets of piece 1 end at 80000000000, a "
+                   "connectivity of that many points; expected at most "),
+            std::string::npos)
+      << e;
 }
 
 TEST_F(VtuReader, PvdEntriesResolvedAndSorted) {

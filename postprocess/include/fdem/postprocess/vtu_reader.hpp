@@ -28,7 +28,9 @@ struct CellConnectivity {
 
 // One .vtu file, read completely on construction (throws InputError when it is missing or is not
 // a readable VTK unstructured grid). VTK's messages about a bad file are caught by observers on
-// the reader, so nothing is printed and no process-wide VTK setting is changed.
+// the reader, so nothing is printed and no process-wide VTK setting is changed. What VTK 9.1
+// would crash, leak or allocate without bound on (sizes and counts claiming more than the file
+// holds, cells without types or of the wrong size) is refused before or after VTK reads it.
 class VtuFile {
  public:
   explicit VtuFile(const std::filesystem::path& path);
