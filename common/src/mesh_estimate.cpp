@@ -104,9 +104,13 @@ void integrate(const SizeField& size, const Box& box, int dim, int depth,
 // a cell (a zone around a point, a thin ply) falls between the samples of the first level.
 std::vector<double> integrateInCells(const SizeField& size, const Box& box, int dim, double cell) {
   std::array<int, 3> n{1, 1, 1};
-  for (int d = 0; d < dim; ++d)
-    n[d] = std::clamp(static_cast<int>(std::ceil((box.hi[d] - box.lo[d]) / cell)), 1,
-                      dim == 2 ? 256 : 96);
+  const double most = dim == 2 ? 256.0 : 96.0;
+  for (int d = 0; d < dim; ++d) {
+    // Clamped as a double: a span of 1e130 m made the cell count overflow int before the clamp
+    // (undefined behaviour, found by fuzzing: tests/fuzz/regressions/scene); NaN gives 1.
+    const double cells = std::ceil((box.hi[d] - box.lo[d]) / cell);
+    n[d] = cells >= 1.0 ? static_cast<int>(std::min(cells, most)) : 1;
+  }
   std::vector<double> by_source;
   long budget = kCellBudget;
   for (int i = 0; i < n[0]; ++i)
