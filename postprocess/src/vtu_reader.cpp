@@ -778,6 +778,12 @@ VtuFile::VtuFile(const std::filesystem::path& path) : path_(path), impl_(std::ma
   errors->observe(reader->GetExecutive());
   reader->SetParserErrorObserver(errors);
   reader->SetFileName(path.c_str());
+  // The compressor exists once the file's header is read; observed, its errors (a corrupt zlib
+  // stream) come here instead of stderr, like the parser's and the reader's.
+  reader->UpdateInformation();
+  if (vtkXMLDataParser* parser = reader->GetXMLParser()) {
+    if (vtkObject* compressor = parser->GetCompressor()) errors->observe(compressor);
+  }
   reader->Update();
   if (reader->failed() || errors->failed())
     throw InputError(path.string(), "cannot read the VTK file: " + errors->firstError());

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -395,6 +396,41 @@ TEST_F(VtuReader, CompressionHeadersMustFitTheFile) {
   EXPECT_NE(e.find("(inline binary data): its compression header claims 4294967295 blocks"),
             std::string::npos)
       << e;
+}
+
+// A frame whose zlib stream is corrupt (headers intact) is an InputError, and VTK prints nothing:
+// the compressor's errors are observed like the parser's.
+TEST_F(VtuReader, CorruptCompressedDataIsRefusedQuietly) {
+  std::string frame;
+  {
+    std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/tests/fuzz/corpus/vtu/solver_frame_zlib.vtu",
+                     std::ios::binary);
+    frame.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t data = frame.find('_', frame.find("<AppendedData")) + 1;
+  // The longest array's deflate stream, past its header (one block: 16 bytes), inverted.
+  std::vector<std::size_t> offsets;
+  for (std::size_t at = frame.find("offset=\""); at < data; at = frame.find("offset=\"", at + 1))
+    offsets.push_back(std::stoul(frame.substr(at + 8)));
+  offsets.push_back(frame.rfind("</AppendedData>") - data);
+  std::sort(offsets.begin(), offsets.end());
+  std::size_t start = 0, longest = 0;
+  for (std::size_t k = 1; k < offsets.size(); ++k) {
+    if (offsets[k] - offsets[k - 1] > longest) {
+      longest = offsets[k] - offsets[k - 1];
+      start = offsets[k - 1];
+    }
+  }
+  ASSERT_GT(longest, 200u);
+  for (std::size_t i = data + start + 40; i < data + start + 80; ++i)
+    frame[i] = static_cast<char>(~frame[i]);
+  const fs::path path = dir_ / "corrupt_zlib.vtu";
+  writeText(path, frame);
+  const std::string e = errorOf([&] {  // errorOf also fails on anything printed
+    const VtuFile f{path};
+    for (const std::string& name : f.pointArrayNames()) (void)f.pointArrayDouble(name, 3);
+  });
+  EXPECT_EQ(e.rfind(path.string() + ": cannot read the VTK file", 0), 0u) << e;
 }
 
 TEST_F(VtuReader, SizesBeyondTheFileAreRefused) {
