@@ -66,7 +66,7 @@ cmake --build "$build" -j "$(getconf _NPROCESSORS_ONLN)" --target "${benches[@]}
 
 cd "$root"
 commit=$(git rev-parse --short=12 HEAD)
-uncommitted=$(git status --porcelain --untracked-files=no -- common preprocess solver tests/perf \
+uncommitted=$(git status --porcelain --untracked-files=no -- common preprocess solver tests/perf tests/common \
               CMakeLists.txt cmake | wc -l)
 mkdir -p docs/results
 # The benchmarks ran with passive waiting, as fdem runs itself (docs/performance.md).
