@@ -8,6 +8,8 @@
 # of targets with a finding. See docs/reliability.md.
 # FUZZ_NO_BUILD=1 skips the configure and build (the targets are built already).
 # FUZZ_RUNS=N stops each target after N executions (libFuzzer's -runs) if that comes first.
+# FUZZ_JOBS=N runs N processes per target on one corpus (libFuzzer's -jobs/-workers; -runs and the
+# time then hold per process, and the executions printed are their sum).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build="$root/build-fuzz"
@@ -78,15 +80,28 @@ for t in "${targets[@]}"; do
   rm -f "$findings"/*
   read -r -a seed_dirs <<< "$(seeds "$t")"
   echo "== fuzz_$t: $seconds s" >&2
+  jobs=${FUZZ_JOBS:-1}
+  parallel=()
+  # libFuzzer writes each job's output to fuzz-<i>.log in the working directory.
+  jobs_dir="$build/jobs/$t"
+  rm -rf "$jobs_dir" && mkdir -p "$jobs_dir"
+  [[ $jobs -gt 1 ]] && parallel=(-jobs="$jobs" -workers="$jobs")
   start=$(date +%s.%N)
   status=0
-  # -close_fd_mask=1: the readers' stdout (gmsh's) is noise; stderr keeps the reports.
-  "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 \
-    -detect_leaks=1 -max_len="$(max_len "$t")" -runs="${FUZZ_RUNS:--1}" -print_final_stats=1 -close_fd_mask=1 -dict="$(dictionary "$t")" \
-    -artifact_prefix="$findings/" "$corpus" "${seed_dirs[@]}" > "$build/fuzz_$t.log" 2>&1 \
+  # -close_fd_mask=1: the readers' stdout is noise; stderr keeps the reports.
+  (cd "$jobs_dir" && "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" \
+    -rss_limit_mb=2048 -detect_leaks=1 -max_len="$(max_len "$t")" -runs="${FUZZ_RUNS:--1}" \
+    -print_final_stats=1 -close_fd_mask=1 -dict="$(dictionary "$t")" "${parallel[@]}" \
+    -artifact_prefix="$findings/" "$corpus" "${seed_dirs[@]}") > "$build/fuzz_$t.log" 2>&1 \
     || status=$?
   elapsed=$(echo "$(date +%s.%N) - $start" | bc)
-  executions=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$build/fuzz_$t.log" | awk '{print $2}' | tail -1)
+  if [[ $jobs -gt 1 ]]; then
+    cat "$jobs_dir"/fuzz-*.log >> "$build/fuzz_$t.log"
+    executions=$(cat "$jobs_dir"/fuzz-*.log | grep -o 'stat::number_of_executed_units: [0-9]*' \
+      | awk '{n += $2} END {print n}')
+  else
+    executions=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$build/fuzz_$t.log" | awk '{print $2}' | tail -1)
+  fi
   # libFuzzer also keeps its slowest input (slow-unit-*, over 10 s): reported, not a finding.
   found=$(find "$findings" -type f ! -name 'slow-unit-*' | wc -l)
   printf -v line '%-9s %12s executions %8.0f s %10.0f exec/s %3d findings %6d corpus files (exit %d)' \
