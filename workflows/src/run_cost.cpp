@@ -32,7 +32,8 @@ constexpr double kSmallestRootAreaPerSize = 0.47;
 // Pre-inserted joints' bound over h / sqrt(p / rho): 0.25 (the ball example with a 5 mm zone of
 // joints at p = 50 E: 1.02 ns at 0.15 mm).
 constexpr double kJointStepPerTransit = 0.25;
-// Triangle-steps per second of bench_solver on the project's 2-core machine (docs/performance.md):
+// Triangle-steps per second of bench_solver on the project's 2-core machine when quiet (the history
+// runs of docs/performance.md; its latest, loaded runs in docs/results are slower):
 // the elastic step at 107 k triangles and the on-demand fracturing step at 119 k, on 1 and 2
 // threads. More threads are counted as 2: no machine with more cores has been measured.
 constexpr double kElasticRate[2] = {13.5e6, 19.2e6};
