@@ -47,7 +47,7 @@ find_package(Gmsh REQUIRED)
 # The rendering modules are for the report's pictures (postprocess/src/pictures.cpp); Debian's
 # VTK renders through X only, hence X11 for HeadlessDisplay's check that a display answers.
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel IOXML IOImage
+  CommonCore CommonDataModel IOCore IOXML IOImage
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle
   ChartsCore RenderingContext2D RenderingContextOpenGL2 ViewsContext2D)
 find_package(X11 REQUIRED)

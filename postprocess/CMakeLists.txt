@@ -7,7 +7,7 @@ target_include_directories(fdem_postprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 # The pictures (pictures.cpp, headless_display.cpp) render with VTK through X, privately too.
 target_link_libraries(fdem_postprocess
   PUBLIC fdem_common
-  PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML Eigen3::Eigen nlohmann_json::nlohmann_json fdem_warnings
+  PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOCore VTK::IOXML Eigen3::Eigen nlohmann_json::nlohmann_json fdem_warnings
           VTK::IOImage VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingFreeType
           VTK::RenderingAnnotation VTK::InteractionStyle VTK::ChartsCore VTK::RenderingContext2D
           VTK::RenderingContextOpenGL2 VTK::ViewsContext2D X11::X11)

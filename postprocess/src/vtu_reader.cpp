@@ -3,6 +3,7 @@
 #include "fdem/postprocess/vtu_reader.hpp"
 
 #include <vtkAbstractArray.h>
+#include <vtkBase64Utilities.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkCommand.h>
@@ -10,6 +11,8 @@
 #include <vtkDataCompressor.h>
 #include <vtkExecutive.h>
 #include <vtkIdList.h>
+#include <vtkLZ4DataCompressor.h>
+#include <vtkLZMADataCompressor.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
@@ -19,7 +22,7 @@
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 #include <vtkXMLUnstructuredGridReader.h>
-#include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkZLibDataCompressor.h>
 
 #include <algorithm>
 #include <array>
@@ -277,35 +280,25 @@ class DataBytes {
   }
 
  private:
-  static int sextet(unsigned char c) {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    if (c == '=') return 0;  // padding, as vtkBase64Utilities decodes it
-    return -1;
-  }
+  // One quartet through VTK's own decoder (what vtkBase64InputStream calls): fewer than 3 bytes
+  // (padding or a character outside base64) ends the stream there.
   bool decodeQuartet() {
     if (ended_) return false;
     std::array<unsigned char, 4> q{};
     in_.clear();
     in_.seekg(static_cast<std::streamoff>(pos_));
     in_.read(reinterpret_cast<char*>(q.data()), 4);
-    std::array<int, 4> d{};
-    for (std::size_t i = 0; i < 4; ++i) d[i] = sextet(q[i]);
-    if (in_.gcount() < 4 || std::find(d.begin(), d.end(), -1) != d.end()) {
+    if (in_.gcount() < 4) {
       ended_ = true;
       return false;
     }
+    const int decoded = vtkBase64Utilities::DecodeTriplet(q[0], q[1], q[2], q[3], &buffer_[0],
+                                                          &buffer_[1], &buffer_[2]);
     pos_ += 4;
-    buffer_ = {static_cast<unsigned char>((d[0] << 2) | (d[1] >> 4)),
-               static_cast<unsigned char>(((d[1] & 0xF) << 4) | (d[2] >> 2)),
-               static_cast<unsigned char>(((d[2] & 0x3) << 6) | d[3])};
-    count_ = q[2] == '=' ? 1 : q[3] == '=' ? 2 : 3;
+    count_ = static_cast<std::size_t>(decoded);
     next_ = 0;
-    ended_ = count_ < 3;
-    return true;
+    ended_ = decoded < 3;
+    return decoded > 0;
   }
 
   std::ifstream& in_;
@@ -588,18 +581,18 @@ void preCheck(const std::string& file) {
   vtkXMLDataElement* grid = root ? root->FindNestedElementWithName("UnstructuredGrid") : nullptr;
   if (grid == nullptr) return;
   HeaderChecker headers(file, *parser);
-  // The compressor the reader will use, made by a writer: the compressors live in VTK::IOCore,
-  // which fdem_postprocess does not link directly (postprocess/CMakeLists.txt), VTK::IOXML does.
-  auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-  if (!headers.compressor().empty()) {
-    writer->SetCompressorType(headers.compressor() == "vtkZLibDataCompressor" ? vtkXMLWriter::ZLIB
-                              : headers.compressor() == "vtkLZ4DataCompressor"
-                                  ? vtkXMLWriter::LZ4
-                                  : vtkXMLWriter::LZMA);
-    if (vtkDataCompressor* compressor = writer->GetCompressor()) {
-      errors->observe(compressor);
-      parser->SetCompressor(compressor);
-    }
+  // The compressor the reader will use (vtkXMLReader::SetupCompressor picks it by this name).
+  vtkSmartPointer<vtkDataCompressor> compressor;
+  if (headers.compressor() == "vtkZLibDataCompressor") {
+    compressor = vtkSmartPointer<vtkZLibDataCompressor>::New();
+  } else if (headers.compressor() == "vtkLZ4DataCompressor") {
+    compressor = vtkSmartPointer<vtkLZ4DataCompressor>::New();
+  } else if (headers.compressor() == "vtkLZMADataCompressor") {
+    compressor = vtkSmartPointer<vtkLZMADataCompressor>::New();
+  }
+  if (compressor) {
+    errors->observe(compressor);
+    parser->SetCompressor(compressor);
   }
   // VTK allocates each array of the grid (all pieces together) from these counts and the array's
   // components. Every value takes at least a byte of the file once inflated, and no compressor

@@ -333,14 +333,32 @@ class Parser {
     binary_section_ = false;
   }
 
+  // A format-4 $Nodes or $Elements header: blocks, items, smallest and largest tag.
+  struct BlockHeader {
+    std::int64_t blocks = 0;
+    std::int64_t total = 0;
+  };
+  BlockHeader blockHeader(const char* blocks_what, const char* total_what) {
+    BlockHeader h;
+    h.blocks = count(blocks_what);
+    h.total = count(total_what);
+    count("the smallest tag");
+    count("the largest tag");
+    return h;
+  }
+
+  // The blocks held what the header said.
+  void requireTotal(const BlockHeader& h, std::int64_t read, const std::string& items) const {
+    if (read != h.total)
+      fail("the section's header says " + std::to_string(h.total) + " " + items +
+           ", its blocks hold " + std::to_string(read));
+  }
+
   void readNodes4() {
     binary_section_ = binary_;
-    const std::int64_t blocks = count("the number of node blocks");
-    const std::int64_t total = count("the number of nodes");
-    count("the smallest node tag");
-    count("the largest node tag");
+    const BlockHeader header = blockHeader("the number of node blocks", "the number of nodes");
     std::int64_t read = 0;
-    for (std::int64_t b = 0; b < blocks; ++b) {
+    for (std::int64_t b = 0; b < header.blocks; ++b) {
       const auto dim = static_cast<int>(small("an entity dimension", 0, 3));
       small("an entity tag", -kMaxInt, kMaxInt);
       const bool parametric = small("the parametric flag (0 or 1)", 0, 1) == 1;
@@ -359,20 +377,16 @@ class Parser {
       }
       read += n;
     }
-    if (read != total)
-      fail("the section's header says " + std::to_string(total) + " nodes, its blocks hold " +
-           std::to_string(read));
+    requireTotal(header, read, "nodes");
     binary_section_ = false;
   }
 
   void readElements4() {
     binary_section_ = binary_;
-    const std::int64_t blocks = count("the number of element blocks");
-    const std::int64_t total = count("the number of elements");
-    count("the smallest element tag");
-    count("the largest element tag");
+    const BlockHeader header =
+        blockHeader("the number of element blocks", "the number of elements");
     std::int64_t read = 0;
-    for (std::int64_t b = 0; b < blocks; ++b) {
+    for (std::int64_t b = 0; b < header.blocks; ++b) {
       const auto dim = static_cast<int>(small("an entity dimension", 0, 3));
       const auto entity = static_cast<int>(small("an entity tag", -kMaxInt, kMaxInt));
       const int type = knownType(small("an element type", 0, kMaxInt), dim);
@@ -388,9 +402,7 @@ class Parser {
       }
       read += n;
     }
-    if (read != total)
-      fail("the section's header says " + std::to_string(total) + " elements, its blocks hold " +
-           std::to_string(read));
+    requireTotal(header, read, "elements");
     binary_section_ = false;
   }
 

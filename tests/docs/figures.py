@@ -45,6 +45,7 @@ import json
 import math
 import os
 import re
+import statistics
 import subprocess
 import sys
 
@@ -89,28 +90,27 @@ def render(value, spec):
     return text
 
 
-def load_results(results_dir):
-    """name -> figure (the most recently recorded if two files hold the same name)."""
-    figures = {}
+def _json_files(results_dir, what):
+    """(path, content) of every *.json in results_dir, in name order; an unreadable one is named
+    on stderr and skipped (its figures then show as missing)."""
     for path in sorted(glob.glob(os.path.join(results_dir, "*.json"))):
         try:
             with open(path, encoding="utf-8") as f:
-                data = json.load(f)
+                yield path, json.load(f)
         except (OSError, ValueError) as error:
-            print(f"{path}: unreadable results file: {error}", file=sys.stderr)
-            continue
+            print(f"{path}: unreadable {what}: {error}", file=sys.stderr)
+
+
+def load_results(results_dir):
+    """name -> figure (the most recently recorded if two files hold the same name)."""
+    figures = {}
+    for path, data in _json_files(results_dir, "results file"):
         for figure in data.get("figures", []):
             figure = dict(figure, executable=data.get("executable", os.path.basename(path)[:-5]))
             name = figure["name"]
             if name not in figures or figure.get("recorded", 0) > figures[name].get("recorded", 0):
                 figures[name] = figure
     return figures
-
-
-def _median(values):
-    values = sorted(values)
-    n = len(values)
-    return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
 
 
 def _entry_fields(entry):
@@ -128,14 +128,8 @@ def load_bench_results(results_dir):
     """(name -> figure, for the bench.<bench>.<run>.<field> names of every docs/results/<bench>.json;
     "bench.<bench>.<run>." -> error message, for the runs that stopped with an error)."""
     figures, errors = {}, {}
-    for path in sorted(glob.glob(os.path.join(results_dir, "*.json"))):
+    for path, data in _json_files(results_dir, "benchmark results"):
         bench = os.path.basename(path)[:-5]
-        try:
-            with open(path, encoding="utf-8") as f:
-                data = json.load(f)
-        except (OSError, ValueError) as error:
-            print(f"{path}: unreadable benchmark results: {error}", file=sys.stderr)
-            continue
         source = os.path.relpath(path, ROOT)
 
         def add(name, value, what):
@@ -171,7 +165,7 @@ def load_bench_results(results_dir):
             elif found["iterations"]:
                 per_repetition = [_entry_fields(e) for e in found["iterations"]]
                 keys = set.intersection(*(set(f) for f in per_repetition))
-                fields = {k: _median([f[k] for f in per_repetition]) for k in keys}
+                fields = {k: statistics.median([f[k] for f in per_repetition]) for k in keys}
                 what = "one run" if len(per_repetition) == 1 else f"median of {len(per_repetition)} runs"
             else:
                 continue
