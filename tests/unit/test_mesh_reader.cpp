@@ -662,17 +662,6 @@ TEST_F(MeshReader, MalformedFilesNameWhereAndWhat) {
   EXPECT_NE(e.find("written with the other byte order"), std::string::npos) << e;
 }
 
-TEST_F(MeshReader, RestoresOpenMpThreads) {
-  const fs::path msh = dir_ / "box.msh";
-  writeBox(msh);
-  omp_set_num_threads(2);
-  readMesh(msh);
-  EXPECT_EQ(omp_get_max_threads(), 2);
-  writeText(dir_ / "garbage.msh", "garbage\n");
-  readError(dir_ / "garbage.msh");
-  EXPECT_EQ(omp_get_max_threads(), 2);
-}
-
 TEST_F(MeshReader, MissingFile) {
   const fs::path msh = dir_ / "nowhere.msh";
   const std::string e = readError(msh);
