@@ -1,0 +1,175 @@
+// Pointwise material laws of the tetrahedra: the 3x3 forms of materials.cpp's neo-Hookean and
+// Prony viscoelastic laws (PHYSICS.md sections 2 and 3). Values in, values out; no connectivity.
+#include "fdem/solver/kernels/materials3d.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace fdem::solver {
+
+namespace {
+
+// Symmetric 3x3 tensor, components in Stress3's order.
+struct Sym6 {
+  double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;
+};
+
+Sym6 deviator(const Sym6& a) {
+  const double m = (a.xx + a.yy + a.zz) / 3.0;
+  return {a.xx - m, a.yy - m, a.zz - m, a.xy, a.yz, a.zx};
+}
+
+Sym6 scaled(double c, const Sym6& a) {
+  return {c * a.xx, c * a.yy, c * a.zz, c * a.xy, c * a.yz, c * a.zx};
+}
+
+// A S A^T for a general A and symmetric S: T = A S first (9 entries), then the 6 distinct
+// entries of T A^T.
+Sym6 congruence(const Mat3& A, const Sym6& s) {
+  double t[9];
+  for (int i = 0; i < 3; ++i) {
+    const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
+    t[3 * i + 0] = a0 * s.xx + a1 * s.xy + a2 * s.zx;
+    t[3 * i + 1] = a0 * s.xy + a1 * s.yy + a2 * s.yz;
+    t[3 * i + 2] = a0 * s.zx + a1 * s.yz + a2 * s.zz;
+  }
+  auto row_dot = [&](int i, int j) {  // (T A^T)_ij = T_i. . A_j.
+    return t[3 * i] * A[3 * j] + t[3 * i + 1] * A[3 * j + 1] + t[3 * i + 2] * A[3 * j + 2];
+  };
+  return {row_dot(0, 0), row_dot(1, 1), row_dot(2, 2), row_dot(0, 1), row_dot(1, 2), row_dot(2, 0)};
+}
+
+double det(const Mat3& F) {
+  return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+         F[2] * (F[3] * F[7] - F[4] * F[6]);
+}
+
+// F^-1 = adj(F) / J.
+Mat3 inverse(const Mat3& F, double J) {
+  const double r = 1.0 / J;
+  return {(F[4] * F[8] - F[5] * F[7]) * r, (F[2] * F[7] - F[1] * F[8]) * r,
+          (F[1] * F[5] - F[2] * F[4]) * r, (F[5] * F[6] - F[3] * F[8]) * r,
+          (F[0] * F[8] - F[2] * F[6]) * r, (F[2] * F[3] - F[0] * F[5]) * r,
+          (F[3] * F[7] - F[4] * F[6]) * r, (F[1] * F[6] - F[0] * F[7]) * r,
+          (F[0] * F[4] - F[1] * F[3]) * r};
+}
+
+// B = F F^T.
+Sym6 leftCauchyGreen(const Mat3& F) {
+  auto row_dot = [&](int i, int j) {
+    return F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] + F[3 * i + 2] * F[3 * j + 2];
+  };
+  return {row_dot(0, 0), row_dot(1, 1), row_dot(2, 2), row_dot(0, 1), row_dot(1, 2), row_dot(2, 0)};
+}
+
+double squaredNorm(const Mat3& F) {
+  double s = 0.0;
+  for (double f : F) s += f * f;
+  return s;
+}
+
+// The viscoelastic volumetric law U(J) = K/4 (J^2 - 1 - 2 ln J), as in materials.cpp (it resists
+// inversion, unlike K/2 (J - 1)^2); Cauchy pressure part dU/dJ = K/2 (J - 1/J).
+double volumetricStress(double J, double K) {
+  return 0.5 * K * (J - 1.0 / J);
+}
+double volumetricEnergy(double J, double K) {
+  return 0.25 * K * (J * J - 1.0 - 2.0 * std::log(J));
+}
+
+// J^(-2/3), cheaper through cbrt than pow in the element loop.
+double isochoricFactor(double J) {
+  const double r = 1.0 / std::cbrt(J);
+  return r * r;
+}
+
+}  // namespace
+
+Stress3 neoHookeanStress3(const Mat3& F, const Mat3& L, const NeoHookeanParams& p) {
+  const double J = det(F);
+  const Sym6 b = leftCauchyGreen(F);
+  const double mu_j = p.mu / J;
+  const double vol = 0.5 * p.lambda * (J - 1.0 / J);
+  const double h = 0.5 * p.eta;  // eta sym(L) = eta/2 (L + L^T)
+  Stress3 s;
+  s.xx = mu_j * (b.xx - 1.0) + vol + p.eta * L[0];
+  s.yy = mu_j * (b.yy - 1.0) + vol + p.eta * L[4];
+  s.zz = mu_j * (b.zz - 1.0) + vol + p.eta * L[8];
+  s.xy = mu_j * b.xy + h * (L[1] + L[3]);
+  s.yz = mu_j * b.yz + h * (L[5] + L[7]);
+  s.zx = mu_j * b.zx + h * (L[6] + L[2]);
+  return s;
+}
+
+// dW/dF = mu (F - F^-T) + lambda/2 (J^2 - 1) F^-T = J sigma F^-T, the first Piola stress of the
+// law above (PHYSICS.md section 2).
+double neoHookeanEnergyDensity3(const Mat3& F, const NeoHookeanParams& p) {
+  const double J = det(F);
+  const double ln_j = std::log(J);
+  return 0.5 * p.mu * (squaredNorm(F) - 3.0) - p.mu * ln_j +
+         0.25 * p.lambda * (J * J - 1.0 - 2.0 * ln_j);
+}
+
+Stress3 viscoelasticStress3(const Mat3& F, const Mat3& L, double dt, const PronyParams& p,
+                            std::span<double> history) {
+  const std::size_t terms = p.shear.size();
+  if (p.decay.size() != terms)
+    throw std::invalid_argument("viscoelasticStress3: shear and decay lists differ in length");
+  if (history.size() < static_cast<std::size_t>(pronyHistoryStride3(terms)))
+    throw std::invalid_argument("viscoelasticStress3: history slice shorter than the law needs");
+
+  const double J = det(F);
+  const double g0 = p.instantaneousShear();
+
+  // Instantaneous isochoric Kirchhoff stress G_0 dev(B-bar), pulled back to the reference
+  // configuration (S0 = F^-1 tau0 F^-T) so the convolution sums tensors that do not rotate with
+  // the material (objectivity), as in the 2D law.
+  const Sym6 dev_b = deviator(scaled(isochoricFactor(J), leftCauchyGreen(F)));
+  const Sym6 s0 = congruence(inverse(F, J), scaled(g0, dev_b));
+
+  // Simo's recursion, exact for a stress that changes linearly over the step (midpoint weight).
+  const double ds0[6] = {s0.xx - history[0], s0.yy - history[1], s0.zz - history[2],
+                         s0.xy - history[3], s0.yz - history[4], s0.zx - history[5]};
+  const double relaxed = g0 > 0.0 ? p.long_term_shear / g0 : 0.0;
+  double s[6] = {relaxed * s0.xx, relaxed * s0.yy, relaxed * s0.zz,
+                 relaxed * s0.xy, relaxed * s0.yz, relaxed * s0.zx};
+  for (std::size_t i = 0; i < terms; ++i) {
+    const double decay = std::exp(-p.decay[i] * dt);
+    const double weight = g0 > 0.0 ? p.shear[i] / g0 * std::exp(-0.5 * p.decay[i] * dt) : 0.0;
+    double* h = &history[6 * (i + 1)];
+    for (int k = 0; k < 6; ++k) {
+      h[k] = decay * h[k] + weight * ds0[k];
+      s[k] += h[k];
+    }
+  }
+  history[0] = s0.xx;
+  history[1] = s0.yy;
+  history[2] = s0.zz;
+  history[3] = s0.xy;
+  history[4] = s0.yz;
+  history[5] = s0.zx;
+
+  // Push forward and take the deviator in the current configuration (Simo's Dev operator), so
+  // the pressure comes from K alone: the stored H_i were deviatoric where they were recorded, not
+  // in the current configuration (materials.cpp).
+  const Sym6 tau = deviator(congruence(F, {s[0], s[1], s[2], s[3], s[4], s[5]}));
+  const double inv_j = 1.0 / J;
+  const double vol = volumetricStress(J, p.bulk);
+  const double h = 0.5 * p.eta;
+  Stress3 out;
+  out.xx = tau.xx * inv_j + vol + p.eta * L[0];
+  out.yy = tau.yy * inv_j + vol + p.eta * L[4];
+  out.zz = tau.zz * inv_j + vol + p.eta * L[8];
+  out.xy = tau.xy * inv_j + h * (L[1] + L[3]);
+  out.yz = tau.yz * inv_j + h * (L[5] + L[7]);
+  out.zx = tau.zx * inv_j + h * (L[6] + L[2]);
+  return out;
+}
+
+double viscoelasticEnergyDensity3(const Mat3& F, const PronyParams& p) {
+  const double J = det(F);
+  return 0.5 * p.long_term_shear * (isochoricFactor(J) * squaredNorm(F) - 3.0) +
+         volumetricEnergy(J, p.bulk);
+}
+
+}  // namespace fdem::solver
