@@ -1,0 +1,60 @@
+// The time loop of the 3D elastic core: tetrahedra's forces, their per-node sum, and central
+// differences over the nodes with the energy ledger (PHYSICS.md sections 1 and 7; contact and
+// fracture come later).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fdem/solver/energy.hpp"
+#include "fdem/solver/parallel.hpp"
+#include "fdem/solver/solid3d/tet_model.hpp"
+
+namespace fdem::solver {
+
+struct TetStopReason {
+  std::string message;
+};
+
+class TetSimulation {
+ public:
+  // Takes the model at t = 0 (positions x, velocities v at t = -dt/2, held dofs). The held dofs
+  // move at their prescribed velocity from t = 0, their kinetic energy counted as initial energy,
+  // as is the strain energy of a model that starts deformed. Throws std::invalid_argument on a
+  // dt that is not positive and finite or a model whose arrays disagree.
+  TetSimulation(TetModel model, double dt);
+
+  // Advances one step of dt. Returns a stop reason on an inverted tetrahedron (J <= 0 or a
+  // non-finite stress: nothing has moved) or a non-finite force or velocity (the step is undone:
+  // positions exactly, velocities to round-off); time and steps then stay as they were.
+  std::optional<TetStopReason> step();
+
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double dt() const { return dt_; }
+  const TetModel& model() const { return model_; }
+  TetModel& model() { return model_; }
+  const EnergyLedger& ledger() const { return ledger_; }
+  const PhaseTimers& timers() const { return timers_; }
+
+ private:
+  std::optional<TetStopReason> invertedStop(std::int64_t tet, double jacobian) const;
+  // The node pass; returns the number of dofs that would have gone non-finite.
+  std::size_t advanceNodes();
+  std::optional<TetStopReason> undoNonFiniteStep();
+
+  TetModel model_;
+  double dt_;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  EnergyLedger ledger_;
+  PhaseTimers timers_;
+  // Scratch and state of the pass, sized once: the positions at the last step (the work's
+  // trapezoid and the undo) and the gathered element forces (N, [3 n]).
+  std::vector<double> x_prev_;
+  std::vector<double> internal_force_;
+};
+
+}  // namespace fdem::solver

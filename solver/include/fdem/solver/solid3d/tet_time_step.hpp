@@ -1,0 +1,38 @@
+// The stable time step of the tetrahedra's central differences, dt < 2 / omega_max (PHYSICS.md
+// section 1, docs/theory.md "Stable time step"): omega_max of the whole mesh by Lanczos, the
+// free-element bound, and, for checking both, power iteration on the force kernel itself.
+#pragma once
+
+#include <array>
+
+#include "fdem/solver/solid3d/tet_model.hpp"
+
+namespace fdem::solver {
+
+struct TetStableStep {
+  double dt = 0.0;         // s, 2 / omega_max (before any safety factor); inf without stiffness
+  double omega_max = 0.0;  // rad/s, of the small-strain lumped-mass M^-1 K, held dofs removed
+  int iterations = 0;      // Lanczos iterations taken
+};
+
+// omega_max of the mesh by Lanczos on M^-1/2 K M^-1/2 (small-strain stiffness at the reference
+// configuration, instantaneous moduli of viscoelastic laws, rigid tetrahedra and held dofs left
+// out): the largest Ritz value plus its residual bound, as for the triangles (time_step.cpp).
+TetStableStep tetStableTimeStep(const TetModel& model);
+
+// Small-strain stiffness V0 B^T C B of one tetrahedron, row-major 12 x 12 over the dofs
+// (node a, component k) -> 3 a + k; inv_ref and volume as in TetState.
+std::array<double, 144> tetStiffness(const double inv_ref[9], double volume, double lambda,
+                                     double mu);
+
+// The largest omega^2 of a free tetrahedron on its own lumped masses (rho V0 / 4 per node), over
+// the model's deformable tetrahedra: by the element eigenvalue theorem an upper bound of the
+// mesh's omega_max^2, and the bound a fragment's nodes need once facets open.
+double freeTetOmegaSquared(const TetModel& model);
+
+// omega_max of M^-1 K at the reference configuration by plain power iteration, K u from central
+// differences of computeTetForces (the kernel itself, not the matrices above): 2 / omega_max is
+// the exact limit, approached from above as the iteration converges.
+double tetMaxFrequencyByPowerIteration(const TetModel& model, int iterations = 200);
+
+}  // namespace fdem::solver

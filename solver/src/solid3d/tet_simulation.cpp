@@ -1,0 +1,210 @@
+// The 3D elastic core's step: element forces (with their work), their gather, and one pass over
+// the nodes that books the external work, integrates and sums the kinetic energy (docs/theory.md
+// "Motion and time integration", PHYSICS.md sections 1 and 7).
+#include "fdem/solver/solid3d/tet_simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "fdem/solver/kernels/materials3d.hpp"
+
+namespace fdem::solver {
+
+namespace {
+
+void requireSize(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    throw std::invalid_argument(
+        fmt::format("TetSimulation: {} has {} values, expected {}", what, got, want));
+}
+
+// Stored energy of the tetrahedra at the positions x, from the laws' energy densities (what the
+// kernel books as strain energy), without a force pass: a pass would advance the viscoelastic
+// history by a step that is not taken.
+double storedEnergy(const TetModel& model) {
+  const TetState& tets = model.tets;
+  const std::vector<double>& x = model.nodes.x;
+  return parallelSum(tets.count(), [&](std::size_t e) {
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+    if (law.kind == LawKind::Rigid) return 0.0;
+    const std::int32_t* c = &tets.nodes[4 * e];
+    const double* r = &tets.inv_ref[9 * e];
+    double ed[3][3];  // edge columns x_k - x_0
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 3; ++i)
+        ed[k][i] = x[3 * static_cast<std::size_t>(c[k + 1]) + static_cast<std::size_t>(i)] -
+                   x[3 * static_cast<std::size_t>(c[0]) + static_cast<std::size_t>(i)];
+    Mat3 F;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        F[static_cast<std::size_t>(3 * i + j)] =
+            ed[0][i] * r[j] + ed[1][i] * r[3 + j] + ed[2][i] * r[6 + j];
+    const double w = law.kind == LawKind::NeoHookean ? neoHookeanEnergyDensity3(F, law.neo_hookean)
+                                                     : viscoelasticEnergyDensity3(F, law.prony);
+    return w * tets.volume0[e];
+  });
+}
+
+}  // namespace
+
+TetSimulation::TetSimulation(TetModel model, double dt) : model_(std::move(model)), dt_(dt) {
+  if (!(dt_ > 0.0) || !std::isfinite(dt_))
+    throw std::invalid_argument(fmt::format("TetSimulation: dt = {} must be positive", dt_));
+  NodeState& n = model_.nodes;
+  if (n.dim != 3) throw std::invalid_argument("TetSimulation: the nodes must have dim = 3");
+  const std::size_t dofs = 3 * n.count();
+  requireSize(n.x0.size(), dofs, "nodes.x0");
+  requireSize(n.x.size(), dofs, "nodes.x");
+  requireSize(n.v.size(), dofs, "nodes.v");
+  requireSize(n.f.size(), dofs, "nodes.f");
+  requireSize(n.fixed.size(), dofs, "nodes.fixed");
+  requireSize(n.fixed_velocity.size(), dofs, "nodes.fixed_velocity");
+  requireSize(model_.incidence.offsets.size(), n.count() + 1, "incidence.offsets");
+  requireSize(model_.incidence.entries.size(), model_.tets.nodes.size(), "incidence.entries");
+  for (std::size_t i = 0; i < dofs; ++i) {
+    // Moving from t = 0: its kinetic energy is initial energy.
+    if (n.fixed[i]) n.v[i] = n.fixed_velocity[i];
+  }
+  x_prev_ = n.x;  // the first step books no work: it moves nothing before its forces
+  internal_force_.assign(dofs, 0.0);
+  ledger_.kinetic = kineticEnergy(n.mass, n.v, n.v, 3);
+  // A model that starts deformed stores energy that the material's work since t = 0 does not
+  // include: booked as done on it before the start, so internal_work - strain stays the
+  // dissipation (energy.hpp).
+  ledger_.strain = storedEnergy(model_);
+  ledger_.internal_work = ledger_.strain;
+  ledger_.initial_total = ledger_.kinetic + ledger_.strain;
+}
+
+std::optional<TetStopReason> TetSimulation::step() {
+  // The step as its verbs: element stress and forces at x_n (and their work over the last step),
+  // their sum per node, the node pass (external work, central differences, kinetic energy).
+  const TetForceParams params{model_.laws, dt_, x_prev_};
+  const ElementForceReport report =
+      computeTetForces(params, model_.nodes.x, model_.nodes.v, model_.tets, &timers_);
+  ledger_.internal_work -= report.work;
+  if (report.first_inverted >= 0)
+    return invertedStop(report.first_inverted, report.inverted_jacobian);
+  gatherTetForces(model_.incidence, model_.tets.nodal_force, internal_force_, &timers_);
+  if (advanceNodes() > 0 || !std::isfinite(ledger_.kinetic)) return undoNonFiniteStep();
+  time_ += dt_;
+  ++steps_;
+  return std::nullopt;
+}
+
+std::size_t TetSimulation::advanceNodes() {
+  // Over 64 fixed blocks of nodes, each block's sums kept apart and joined in block order: the
+  // same bits on any number of threads (parallel.hpp). Work of gravity and of the driven dofs'
+  // reactions over [t_{n-1}, t_n] by the trapezoidal rule (the kernel books its forces' own);
+  // kinetic energy at t_n from the mean of the half-step velocities (energy.hpp).
+  ScopedPhase phase(&timers_, "tet_advance_nodes");
+  NodeState& n = model_.nodes;
+  const std::array<double, 3> gravity = model_.gravity;
+  enum { kKinetic, kExternal, kReaction, kNonFinite, kSums };
+  std::array<std::array<double, kSums>, kFixedBlocks> part{};
+  const double dt = dt_;
+  const double* internal = internal_force_.data();
+  const double* mass = n.mass.data();
+  const std::uint8_t* fixed = n.fixed.data();
+  const double* fixed_velocity = n.fixed_velocity.data();
+  double* x = n.x.data();
+  double* v = n.v.data();
+  double* f = n.f.data();
+  double* x_prev = x_prev_.data();
+  forEachBlock(n.count(), [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+    std::array<double, kSums> sum{};
+    for (std::ptrdiff_t k = lo; k < hi; ++k) {
+      const auto node = static_cast<std::size_t>(k);
+      const double m = mass[node];
+      double v2 = 0.0;
+      for (std::size_t d = 0; d < 3; ++d) {
+        const std::size_t i = 3 * node + d;
+        const double external = m * gravity[d];
+        const double total = internal[i] + external;
+        const double dx = x[i] - x_prev[i];
+        sum[kExternal] += dx * external;  // the same m g at both ends of the step
+        // A held dof's reaction balances the other forces on it (R = -f): external work, by the
+        // trapezoid of the last step's total force and this one's. Still dofs have dx = 0.
+        if (fixed[i]) sum[kReaction] += dx * (f[i] + total);
+        const double v_old = v[i];
+        double v_new = v_old;
+        if (fixed[i]) {
+          v_new = fixed_velocity[i];
+        } else if (m > 0.0) {
+          v_new += dt * total / m;
+        }
+        const double x_new = x[i] + dt * v_new;
+        x_prev[i] = x[i];
+        // A dof that would go non-finite keeps its state, marked by a NaN force, so that the step
+        // can be undone.
+        if (!std::isfinite(x_new) || !std::isfinite(total)) {
+          f[i] = std::numeric_limits<double>::quiet_NaN();
+          sum[kNonFinite] += 1.0;
+          continue;
+        }
+        f[i] = total;
+        v[i] = v_new;
+        x[i] = x_new;
+        const double v_full = 0.5 * (v_old + v_new);
+        v2 += v_full * v_full;
+      }
+      sum[kKinetic] += 0.5 * m * v2;
+    }
+    part[b] = sum;
+  });
+  std::array<double, kSums> total{};
+  for (const auto& p : part)
+    for (int q = 0; q < kSums; ++q) total[q] += p[q];
+  ledger_.external_work += total[kExternal] - 0.5 * total[kReaction];
+  ledger_.kinetic = total[kKinetic];
+  const TetState& tets = model_.tets;
+  ledger_.strain = parallelSum(tets.count(), [&](std::size_t e) { return tets.strain_energy[e]; });
+  return static_cast<std::size_t>(total[kNonFinite]);
+}
+
+std::optional<TetStopReason> TetSimulation::undoNonFiniteStep() {
+  // The dofs that would have gone non-finite kept their state in the pass (their force is NaN);
+  // the others are moved back: positions exactly, velocities by undoing the update from the
+  // force it used.
+  NodeState& n = model_.nodes;
+  std::size_t first_bad = n.v.size();
+  for (std::size_t i = 0; i < n.v.size() && first_bad == n.v.size(); ++i)
+    if (!std::isfinite(n.f[i]) || !std::isfinite(n.v[i])) first_bad = i;
+  for (std::size_t i = 0; i < n.v.size(); ++i) {
+    if (!std::isfinite(n.f[i])) continue;
+    n.x[i] = x_prev_[i];
+    const double m = n.mass[i / 3];
+    if (!n.fixed[i] && m > 0.0) n.v[i] -= dt_ * n.f[i] / m;
+  }
+  const std::size_t node = first_bad < n.v.size() ? first_bad / 3 : 0;
+  return TetStopReason{fmt::format(
+      "node {} (at x = {:.6g}, y = {:.6g}, z = {:.6g} m) got a non-finite force or velocity at "
+      "t = {:.6g} s: the time step is too large for the mesh, or the state was already bad",
+      node, n.x[3 * node], n.x[3 * node + 1], n.x[3 * node + 2], time_)};
+}
+
+std::optional<TetStopReason> TetSimulation::invertedStop(std::int64_t tet, double jacobian) const {
+  const auto e = static_cast<std::size_t>(tet);
+  const TetState& tets = model_.tets;
+  const NodeState& n = model_.nodes;
+  double centre[3] = {0.0, 0.0, 0.0}, fastest = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const auto a = static_cast<std::size_t>(tets.nodes[4 * e + static_cast<std::size_t>(k)]);
+    for (std::size_t d = 0; d < 3; ++d) centre[d] += 0.25 * n.x[3 * a + d];
+    fastest =
+        std::max(fastest, std::sqrt(n.v[3 * a] * n.v[3 * a] + n.v[3 * a + 1] * n.v[3 * a + 1] +
+                                    n.v[3 * a + 2] * n.v[3 * a + 2]));
+  }
+  return TetStopReason{fmt::format(
+      "tetrahedron {} (body {}{}) inverted or lost its stress (J = {:.3g}) at t = {:.6g} s, at "
+      "x = {:.6g}, y = {:.6g}, z = {:.6g} m, its fastest corner at {:.3g} m/s: the time step is "
+      "too large for what happens there, or the material too soft for the load",
+      e, tets.body[e], tets.ply[e] >= 0 ? fmt::format(", ply {}", tets.ply[e]) : "", jacobian,
+      time_, centre[0], centre[1], centre[2], fastest)};
+}
+
+}  // namespace fdem::solver

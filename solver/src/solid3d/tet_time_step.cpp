@@ -1,0 +1,237 @@
+// The tetrahedra's stable time step: Lanczos on the mesh's small-strain M^-1/2 K M^-1/2, the
+// free-element bound from 12 x 12 element matrices, and power iteration on the force kernel.
+#include "fdem/solver/solid3d/tet_time_step.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace fdem::solver {
+
+namespace {
+
+// Small-strain Lame constants of a law (the instantaneous moduli K, G0 of a viscoelastic one: the
+// stiffest it gets); false for a rigid law.
+bool lameOf(const MaterialLaw& law, double& lambda, double& mu) {
+  if (law.kind == LawKind::Rigid) return false;
+  if (law.kind == LawKind::Viscoelastic) {
+    mu = law.prony.instantaneousShear();
+    lambda = law.prony.bulk - 2.0 / 3.0 * mu;
+  } else {
+    lambda = law.neo_hookean.lambda;
+    mu = law.neo_hookean.mu;
+  }
+  return true;
+}
+
+// Gradients of the 4 shape functions in the reference configuration: those of nodes 1..3 are the
+// rows of F0^-1, node 0's minus their sum.
+void shapeGradients(const double* r, double g[4][3]) {
+  for (int a = 1; a < 4; ++a)
+    for (int k = 0; k < 3; ++k) g[a][k] = r[3 * (a - 1) + k];
+  for (int k = 0; k < 3; ++k) g[0][k] = -(g[1][k] + g[2][k] + g[3][k]);
+}
+
+}  // namespace
+
+std::array<double, 144> tetStiffness(const double inv_ref[9], double volume, double lambda,
+                                     double mu) {
+  double g[4][3];
+  shapeGradients(inv_ref, g);
+  // Voigt strain xx, yy, zz, 2 xy, 2 yz, 2 zx = B u.
+  Eigen::Matrix<double, 6, 12> B = Eigen::Matrix<double, 6, 12>::Zero();
+  for (int a = 0; a < 4; ++a) {
+    const int c = 3 * a;
+    B(0, c) = g[a][0];
+    B(1, c + 1) = g[a][1];
+    B(2, c + 2) = g[a][2];
+    B(3, c) = g[a][1];
+    B(3, c + 1) = g[a][0];
+    B(4, c + 1) = g[a][2];
+    B(4, c + 2) = g[a][1];
+    B(5, c + 2) = g[a][0];
+    B(5, c) = g[a][2];
+  }
+  Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) C(i, j) = lambda;
+    C(i, i) += 2.0 * mu;
+    C(i + 3, i + 3) = mu;
+  }
+  const Eigen::Matrix<double, 12, 12> K = volume * B.transpose() * C * B;
+  std::array<double, 144> out{};
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j) out[static_cast<std::size_t>(12 * i + j)] = K(i, j);
+  return out;
+}
+
+TetStableStep tetStableTimeStep(const TetModel& model) {
+  const TetState& tets = model.tets;
+  const NodeState& nodes = model.nodes;
+  const std::size_t m = tets.count(), ndof = 3 * nodes.count();
+  std::vector<double> lambda(m, 0.0), mu(m, 0.0);
+  std::vector<std::uint8_t> deformable(m, 0), stiff_node(nodes.count(), 0);
+  for (std::size_t e = 0; e < m; ++e) {
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+    if (!lameOf(law, lambda[e], mu[e])) continue;
+    deformable[e] = 1;
+    for (int k = 0; k < 4; ++k) stiff_node[static_cast<std::size_t>(tets.nodes[4 * e + k])] = 1;
+  }
+  // M^-1/2 on the free dofs of nodes with stiffness, 0 elsewhere (held dofs removed).
+  std::vector<double> scale(ndof, 0.0);
+  for (std::size_t i = 0; i < ndof; ++i) {
+    const double mass = nodes.mass[i / 3];
+    if (!nodes.fixed[i] && mass > 0.0 && stiff_node[i / 3]) scale[i] = 1.0 / std::sqrt(mass);
+  }
+  // K q without assembling K or keeping element matrices (144 values a tetrahedron, about the
+  // whole 1.5 KB per tetrahedron of issue 16's memory budget): the small-strain stress of each
+  // element's displacement gradient, f_a = V0 sigma grad N_a, summed per node in incidence order.
+  std::vector<double> element_force(12 * m, 0.0), q(ndof), q_prev(ndof, 0.0), w(ndof);
+  auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
+    parallelFor(nullptr, "tet_lanczos", m, [&](std::size_t e) {
+      double* f = &element_force[12 * e];
+      if (!deformable[e]) {
+        std::fill(f, f + 12, 0.0);
+        return;
+      }
+      double g[4][3];
+      shapeGradients(&tets.inv_ref[9 * e], g);
+      double H[3][3] = {};  // displacement gradient
+      for (int a = 0; a < 4; ++a) {
+        const auto node = static_cast<std::size_t>(tets.nodes[4 * e + a]);
+        for (int i = 0; i < 3; ++i) {
+          const std::size_t dof = 3 * node + static_cast<std::size_t>(i);
+          const double u = scale[dof] * in[dof];
+          for (int j = 0; j < 3; ++j) H[i][j] += u * g[a][j];
+        }
+      }
+      const double trace = H[0][0] + H[1][1] + H[2][2];
+      double s[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          s[i][j] = mu[e] * (H[i][j] + H[j][i]) + (i == j ? lambda[e] * trace : 0.0);
+      const double v = tets.volume0[e];
+      for (int a = 0; a < 4; ++a)
+        for (int i = 0; i < 3; ++i)
+          f[3 * a + i] = v * (s[i][0] * g[a][0] + s[i][1] * g[a][1] + s[i][2] * g[a][2]);
+    });
+    gatherTetForces(model.incidence, element_force, out);
+    for (std::size_t i = 0; i < ndof; ++i) out[i] *= scale[i];
+  };
+
+  TetStableStep result;
+  result.dt = std::numeric_limits<double>::infinity();
+  double norm = 0.0;
+  for (std::size_t i = 0; i < ndof; ++i) {
+    // A fixed pseudo-random start with every wavelength in it.
+    q[i] = scale[i] > 0 ? std::sin(12.9898 * static_cast<double>(i) + 78.233) : 0.0;
+    norm += q[i] * q[i];
+  }
+  if (norm == 0.0) return result;
+  for (double& v : q) v /= std::sqrt(norm);
+  std::vector<double> alpha, beta;
+  double estimate = 0.0, previous = -1.0;
+  constexpr int kMaxIterations = 120;
+  for (int j = 0; j < kMaxIterations; ++j) {
+    result.iterations = j + 1;
+    apply(q, w);
+    const double b_prev = beta.empty() ? 0.0 : beta.back();
+    double a = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      w[i] -= b_prev * q_prev[i];
+      a += w[i] * q[i];
+    }
+    double b = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      w[i] -= a * q[i];
+      b += w[i] * w[i];
+    }
+    b = std::sqrt(b);
+    alpha.push_back(a);
+    // Largest Ritz value of the tridiagonal matrix so far, plus its residual bound.
+    const auto k = static_cast<Eigen::Index>(alpha.size());
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+    for (Eigen::Index r = 0; r < k; ++r) {
+      T(r, r) = alpha[static_cast<std::size_t>(r)];
+      if (r + 1 < k) T(r, r + 1) = T(r + 1, r) = beta[static_cast<std::size_t>(r)];
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T);
+    const double theta = eig.eigenvalues()(k - 1);
+    const double residual = b * std::abs(eig.eigenvectors()(k - 1, k - 1));
+    estimate = theta + residual;
+    if (b <= 1e-14 * std::abs(theta) || (j > 20 && std::abs(estimate - previous) < 1e-5 * estimate))
+      break;
+    previous = estimate;
+    beta.push_back(b);
+    q_prev.swap(q);
+    for (std::size_t i = 0; i < ndof; ++i) q[i] = w[i] / b;
+  }
+  if (!(estimate > 0.0)) return result;
+  result.omega_max = std::sqrt(estimate);
+  result.dt = 2.0 / result.omega_max;
+  return result;
+}
+
+double freeTetOmegaSquared(const TetModel& model) {
+  const TetState& tets = model.tets;
+  double worst = 0.0;
+  for (std::size_t e = 0; e < tets.count(); ++e) {
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+    double lambda = 0.0, mu = 0.0;
+    if (!lameOf(law, lambda, mu) || !(law.density > 0.0)) continue;
+    const std::array<double, 144> k =
+        tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
+    const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(K,
+                                                                           Eigen::EigenvaluesOnly);
+    const double node_mass = 0.25 * law.density * tets.volume0[e];
+    worst = std::max(worst, eig.eigenvalues()(11) / node_mass);
+  }
+  return worst;
+}
+
+double tetMaxFrequencyByPowerIteration(const TetModel& model, int iterations) {
+  // K u from central differences of the element forces about the reference configuration, on a
+  // copy of the tetrahedra (the kernel writes their stress, forces and history).
+  TetState work = model.tets;
+  const NodeState& nodes = model.nodes;
+  const std::size_t ndof = nodes.x0.size();
+  const TetForceParams params{model.laws, 0.0, {}};
+  std::vector<double> u(ndof), fp(ndof), fm(ndof), zero_v(ndof, 0.0), xp(ndof), xm(ndof);
+  double h_ref = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < work.count(); ++e)
+    h_ref = std::min(h_ref, std::cbrt(work.volume0[e]));
+  const double eps = 1e-7 * h_ref;
+  for (std::size_t i = 0; i < ndof; ++i)
+    u[i] = nodes.fixed[i] ? 0.0 : 1.0 + 0.37 * std::sin(1.7 * static_cast<double>(i));
+  double lambda = 0.0;
+  for (int it = 0; it < iterations; ++it) {
+    double norm = 0.0;
+    for (double v : u) norm = std::max(norm, std::abs(v));
+    if (norm == 0.0) return 0.0;
+    for (double& v : u) v /= norm;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      xp[i] = nodes.x0[i] + eps * u[i];
+      xm[i] = nodes.x0[i] - eps * u[i];
+    }
+    computeTetForces(params, xp, zero_v, work);
+    gatherTetForces(model.incidence, work.nodal_force, fp);
+    computeTetForces(params, xm, zero_v, work);
+    gatherTetForces(model.incidence, work.nodal_force, fm);
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < ndof; ++i) {
+      const double mass = nodes.mass[i / 3];
+      const bool free = !nodes.fixed[i] && mass > 0.0;
+      const double next = free ? -(fp[i] - fm[i]) / (2.0 * eps) / mass : 0.0;
+      num += u[i] * mass * next;  // Rayleigh quotient in the mass inner product
+      den += u[i] * mass * u[i];
+      u[i] = next;
+    }
+    lambda = num / den;
+  }
+  return std::sqrt(std::max(lambda, 0.0));
+}
+
+}  // namespace fdem::solver

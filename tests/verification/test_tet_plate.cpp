@@ -1,0 +1,133 @@
+// V2 in 3D (VERIFICATION.md): the first bending frequency of a simply supported glass plate strip,
+// L = 100 mm, h = 4 mm, in cylindrical bending (held across its width: plane strain, E / (1 -
+// nu^2)), from free vibration started in the first mode, for 2, 4 and 8 linear tetrahedra'
+// cells through the thickness: how many a ply needs to be within 3 % (issue 16).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "../common/figures.hpp"
+#include "fdem/solver/solid3d/tet_model.hpp"
+#include "fdem/solver/solid3d/tet_simulation.hpp"
+#include "fdem/solver/solid3d/tet_time_step.hpp"
+
+namespace fdem::solver {
+namespace {
+
+constexpr double kE = 70e9, kNu = 0.22, kRho = 2500.0;
+constexpr double kLength = 0.1, kThickness = 0.004;
+
+// Euler-Bernoulli: f1 = (pi / 2 L^2) sqrt(E' h^2 / (12 rho)), E' = E / (1 - nu^2).
+double eulerBernoulli() {
+  const double e = kE / (1 - kNu * kNu);
+  return std::numbers::pi / (2 * kLength * kLength) *
+         std::sqrt(e * kThickness * kThickness / (12 * kRho));
+}
+
+// Timoshenko's beam (shear deformation and rotary inertia, shear coefficient 5/6), the lower root
+// of E' r^2 k^4 - rho w^2 - rho r^2 k^2 w^2 (1 + E' / (kappa G)) + rho^2 r^2 w^4 / (kappa G) = 0,
+// k = pi / L, r^2 = h^2 / 12: the continuum's answer for this thick a strip, 0.3 % below E-B.
+double timoshenko() {
+  const double e = kE / (1 - kNu * kNu), g = kE / (2 * (1 + kNu)), kappa = 5.0 / 6.0;
+  const double r2 = kThickness * kThickness / 12, k = std::numbers::pi / kLength;
+  const double a = kRho * kRho * r2 / (kappa * g);
+  const double b = -(kRho + kRho * r2 * k * k * (1 + e / (kappa * g)));
+  const double c = e * r2 * k * k * k * k;
+  const double w2 = (-b - std::sqrt(b * b - 4 * a * c)) / (2 * a);
+  return std::sqrt(w2) / (2 * std::numbers::pi);
+}
+
+struct PlateResult {
+  double frequency = 0;  // Hz
+  std::size_t tets = 0;
+  std::int64_t steps = 0;
+};
+
+// Square cells, `through` across the thickness, 25 x that along, one across the width.
+PlateResult firstFrequency(int through) {
+  const int along = 25 * through;
+  const double cell = kThickness / through;
+  const TetMesh mesh = structuredBoxMesh({along, through, 1}, {kLength, kThickness, cell});
+  const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
+  NodeState& nodes = model.nodes;
+  const double mid = 0.5 * kThickness;
+  std::int32_t probe = -1;  // a mid-span node of the mid-plane
+  for (std::size_t i = 0; i < nodes.count(); ++i) {
+    const double* X = &nodes.x0[3 * i];
+    holdDof(nodes, i, 2);  // cylindrical bending: no motion across the width
+    const bool mid_plane = std::abs(X[1] - mid) < 1e-9;
+    // Simple supports on the mid-plane at both ends (pinned at x = 0, a roller at x = L), so the
+    // ends rotate freely and the supports do not stretch the strip as it bends.
+    if (mid_plane && X[0] < 1e-9) holdDof(nodes, i, 0);
+    if (mid_plane && (X[0] < 1e-9 || X[0] > kLength - 1e-9)) holdDof(nodes, i, 1);
+    if (mid_plane && std::abs(X[0] - 0.5 * kLength) < 1e-9) probe = static_cast<std::int32_t>(i);
+    // Released in the first mode: v = v0 sin(pi x / L) across the whole section.
+    if (!nodes.fixed[3 * i + 1])
+      nodes.v[3 * i + 1] = 0.1 * std::sin(std::numbers::pi * X[0] / kLength);
+  }
+  EXPECT_GE(probe, 0);
+  const double dt = 0.9 * tetStableTimeStep(model).dt;
+  TetSimulation sim(std::move(model), dt);
+  PlateResult r;
+  r.tets = sim.model().tets.count();
+  // The mid-span moves up, stops at T/4 and comes back through zero at T/2.
+  double previous = 0.0, previous_t = 0.0;
+  bool rising = true;
+  while (sim.time() < 2e-3) {
+    const auto stop = sim.step();
+    EXPECT_FALSE(stop.has_value()) << stop->message;
+    if (stop) break;
+    const auto i = 3 * static_cast<std::size_t>(probe) + 1;
+    const double y = sim.model().nodes.x[i] - sim.model().nodes.x0[i];
+    if (rising && y < previous) rising = false;
+    if (!rising && y <= 0.0) {
+      const double t_zero = previous_t + previous / (previous - y) * (sim.time() - previous_t);
+      r.frequency = 1.0 / (2.0 * t_zero);
+      r.steps = sim.steps();
+      return r;
+    }
+    previous = y;
+    previous_t = sim.time();
+  }
+  ADD_FAILURE() << "no half period within 2 ms";
+  return r;
+}
+
+TEST(V2TetPlate, FirstFrequencyAgainstElementsThroughTheThickness) {
+  const double eb = eulerBernoulli(), tim = timoshenko();
+  std::printf("simply supported plate strip: Euler-Bernoulli %.1f Hz, Timoshenko %.1f Hz\n", eb,
+              tim);
+  testing::recordFigure("v2_3d.euler_bernoulli", eb, "Hz");
+  testing::recordFigure("v2_3d.timoshenko", tim, "Hz");
+  double error[3] = {0, 0, 0};
+  const int counts[3] = {2, 4, 8};
+  for (int k = 0; k < 3; ++k) {
+    const PlateResult r = firstFrequency(counts[k]);
+    error[k] = r.frequency / tim - 1.0;
+    std::printf(
+        "  %d through the thickness (%zu tetrahedra, %lld steps): f1 %.1f Hz, %+.2f %% "
+        "of Timoshenko, %+.2f %% of Euler-Bernoulli\n",
+        counts[k], r.tets, static_cast<long long>(r.steps), r.frequency, 100 * error[k],
+        100 * (r.frequency / eb - 1));
+    const std::string name = "v2_3d.through_" + std::to_string(counts[k]);
+    testing::recordFigure(name + ".frequency", r.frequency, "Hz");
+    testing::recordFigure(name + ".error", error[k], "fraction of Timoshenko");
+  }
+  // Linear tetrahedra are too stiff in bending, less so with more of them through the thickness
+  // (the error falls about 4 x per halving, O(h^2)). Measured: +35 % with 2, +10 % with 4 and
+  // +2.6 % with 8, so a ply needs 8 of them through its thickness to be within 3 %: more than the
+  // 4 issue 16 allows, which asks for a better-bending formulation (a composite or averaged-
+  // nodal-strain tetrahedron). When one replaces the linear tetrahedron, these lines change.
+  EXPECT_GT(error[0], error[1]);
+  EXPECT_GT(error[1], error[2]);
+  EXPECT_GT(error[2], 0.0);
+  EXPECT_GT(error[1], 0.03);  // 4 through the thickness is not enough
+  EXPECT_LT(error[2], 0.03);  // 8 is
+}
+
+}  // namespace
+}  // namespace fdem::solver
