@@ -43,6 +43,10 @@ TEST(V5TetEnergyDrift, FreeVibrationOfABar) {
     nodes.v[3 * i + 1] = 5.0 * s;
     nodes.v[3 * i + 2] = -3.0 * s;
   }
+  // The lumped masses add up to the bar's: rho V, whatever the distortion.
+  double mass = 0.0;
+  for (double m : nodes.mass) mass += m;
+  EXPECT_NEAR(mass, kRho * length * 0.002 * 0.002, 1e-12 * mass);
   const double dt = 0.5 * tetStableTimeStep(model).dt;
   TetSimulation sim(std::move(model), dt);
   const double e0 = sim.ledger().initial_total;

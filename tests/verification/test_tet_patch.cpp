@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "../common/figures.hpp"
@@ -189,6 +191,31 @@ TEST(V6TetPatch, UniformVelocityGradientStaysAffine) {
   // stored energy up to the trapezoidal rule's O(dt^2) over a smooth loading.
   EXPECT_LT(work_error, 1e-4);
   EXPECT_LT(ledger.balanceError(), 1e-9);
+}
+
+TEST(V6TetPatch, InvertedOrDegenerateTetrahedraAreNamed) {
+  const std::vector<double> x0 = {0, 0, 0, 1e-3, 0, 0, 0, 1e-3, 0, 0, 0, 1e-3};
+  const std::vector<std::int32_t> material = {0};
+  const std::vector<MaterialLaw> laws = {neoHookeanLaw3(kE, kNu, kRho)};
+  // Negatively oriented in the reference configuration: the builder refuses it by index.
+  try {
+    const std::vector<std::int32_t> flipped = {0, 2, 1, 3};
+    buildTetModel(x0, flipped, material, laws);
+    ADD_FAILURE() << "a negatively oriented tetrahedron was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tetrahedron 0"), std::string::npos) << e.what();
+  }
+  // Inverted in the current configuration: the step stops before moving anything.
+  const std::vector<std::int32_t> tet = {0, 1, 2, 3};
+  TetModel model = buildTetModel(x0, tet, material, laws);
+  model.nodes.x[11] = -0.5e-3;  // node 3 pushed through the opposite face
+  const std::vector<double> before = model.nodes.x;
+  TetSimulation sim(std::move(model), 1e-9);
+  const auto stop = sim.step();
+  ASSERT_TRUE(stop.has_value());
+  EXPECT_NE(stop->message.find("tetrahedron 0"), std::string::npos) << stop->message;
+  EXPECT_EQ(sim.steps(), 0);
+  EXPECT_EQ(sim.model().nodes.x, before);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // V2 in 3D (VERIFICATION.md): the first bending frequency of a simply supported glass plate strip,
 // L = 100 mm, h = 4 mm, in cylindrical bending (held across its width: plane strain, E / (1 -
-// nu^2)), from free vibration started in the first mode, for 2, 4 and 8 linear tetrahedra'
-// cells through the thickness: how many a ply needs to be within 3 % (issue 16).
+// nu^2)), from free vibration started in the first mode, for 2, 4 and 8 cells of linear
+// tetrahedra through the thickness: how many a ply needs to be within 3 % (issue 16).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -46,25 +46,27 @@ struct PlateResult {
   std::int64_t steps = 0;
 };
 
-// Square cells, `through` across the thickness, 25 x that along, one across the width.
+// Half the span (the first mode is symmetric about the mid-span), square cells, `through` across
+// the thickness (even), 12.5 x that along the half span, one across the width.
 PlateResult firstFrequency(int through) {
-  const int along = 25 * through;
-  const double cell = kThickness / through;
-  const TetMesh mesh = structuredBoxMesh({along, through, 1}, {kLength, kThickness, cell});
+  const int along = 25 * through / 2;
+  const double cell = kThickness / through, half = 0.5 * kLength;
+  const TetMesh mesh = structuredBoxMesh({along, through, 1}, {half, kThickness, cell});
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
   TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
   NodeState& nodes = model.nodes;
   const double mid = 0.5 * kThickness;
-  std::int32_t probe = -1;  // a mid-span node of the mid-plane
+  std::int32_t probe = -1;  // the mid-span node of the mid-plane
   for (std::size_t i = 0; i < nodes.count(); ++i) {
     const double* X = &nodes.x0[3 * i];
     holdDof(nodes, i, 2);  // cylindrical bending: no motion across the width
     const bool mid_plane = std::abs(X[1] - mid) < 1e-9;
-    // Simple supports on the mid-plane at both ends (pinned at x = 0, a roller at x = L), so the
-    // ends rotate freely and the supports do not stretch the strip as it bends.
-    if (mid_plane && X[0] < 1e-9) holdDof(nodes, i, 0);
-    if (mid_plane && (X[0] < 1e-9 || X[0] > kLength - 1e-9)) holdDof(nodes, i, 1);
-    if (mid_plane && std::abs(X[0] - 0.5 * kLength) < 1e-9) probe = static_cast<std::int32_t>(i);
+    const bool mid_span = std::abs(X[0] - half) < 1e-9;
+    // A simple support on the mid-plane at the end, so that the end rotates freely and the
+    // support does not stretch the strip as it bends; the mid-span section is a symmetry plane.
+    if (mid_plane && X[0] < 1e-9) holdDof(nodes, i, 1);
+    if (mid_span) holdDof(nodes, i, 0);
+    if (mid_plane && mid_span) probe = static_cast<std::int32_t>(i);
     // Released in the first mode: v = v0 sin(pi x / L) across the whole section.
     if (!nodes.fixed[3 * i + 1])
       nodes.v[3 * i + 1] = 0.1 * std::sin(std::numbers::pi * X[0] / kLength);
