@@ -1,12 +1,14 @@
 // V5 in 3D (VERIFICATION.md): an undamped tetrahedral bar vibrating freely keeps its energy (the
 // ledger's balance below 1e-4 of the total, oscillating without drift over many periods); gravity
 // and driven dofs are booked as external work; and a run is bitwise the same on 1 and 2 threads.
+// For the linear and the edge-smoothed tetrahedra (docs/theory.md "3D element").
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "../common/figures.hpp"
@@ -15,22 +17,42 @@
 #include "fdem/solver/solid3d/tet_time_step.hpp"
 
 namespace fdem::solver {
+
+// GoogleTest names a formulation by its name rather than its byte.
+void PrintTo(TetFormulation f, std::ostream* os) {
+  *os << tetFormulationName(f);
+}
+
 namespace {
+
+std::string formulationName(const ::testing::TestParamInfo<TetFormulation>& param) {
+  return tetFormulationName(param.param);
+}
 
 constexpr double kE = 70e9, kNu = 0.22, kRho = 2500.0;
 
 TetModel glassBox(const std::array<int, 3>& cells, const std::array<double, 3>& size, double jitter,
-                  unsigned seed) {
+                  unsigned seed, TetFormulation formulation) {
   const TetMesh mesh = structuredBoxMesh(cells, size, jitter, seed);
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
-  return buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
+  return buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)}, {}, {},
+                       formulation);
 }
 
-TEST(V5TetEnergyDrift, FreeVibrationOfABar) {
+// The figure's name: the linear tetrahedron's keep the names they had before the smoothed ones.
+std::string figure(TetFormulation formulation, const std::string& name) {
+  return formulation == TetFormulation::Linear
+             ? "v5_3d." + name
+             : std::string("v5_3d.") + tetFormulationName(formulation) + "." + name;
+}
+
+class V5TetEnergyDrift : public ::testing::TestWithParam<TetFormulation> {};
+
+TEST_P(V5TetEnergyDrift, FreeVibrationOfABar) {
   // A distorted bar 20 x 2 x 2 mm, its ends held, released with the first axial and transverse
   // (y and z) modes' velocities.
   const double length = 0.02;
-  TetModel model = glassBox({40, 4, 4}, {length, 0.002, 0.002}, 0.15, 3);
+  TetModel model = glassBox({40, 4, 4}, {length, 0.002, 0.002}, 0.15, 3, GetParam());
   NodeState& nodes = model.nodes;
   for (std::size_t i = 0; i < nodes.count(); ++i) {
     const double x = nodes.x0[3 * i];
@@ -67,19 +89,21 @@ TEST(V5TetEnergyDrift, FreeVibrationOfABar) {
       "%zu tetrahedra, %d steps of %.3g s: energy balance worst %.2e (first quarter "
       "%.2e, last quarter %.2e)\n",
       sim.model().tets.count(), steps, dt, worst, worst_early, worst_late);
-  testing::recordFigure("v5_3d.balance_worst", worst, "ledger balance error");
-  testing::recordFigure("v5_3d.balance_first_quarter", worst_early, "ledger balance error");
-  testing::recordFigure("v5_3d.balance_last_quarter", worst_late, "ledger balance error");
+  testing::recordFigure(figure(GetParam(), "balance_worst"), worst, "ledger balance error");
+  testing::recordFigure(figure(GetParam(), "balance_first_quarter"), worst_early,
+                        "ledger balance error");
+  testing::recordFigure(figure(GetParam(), "balance_last_quarter"), worst_late,
+                        "ledger balance error");
   EXPECT_LT(worst, 1e-4);
   // No drift: the error late in the run is of the size it had early.
   EXPECT_LT(worst_late, 3.0 * worst_early + 1e-7);
 }
 
-TEST(V5TetEnergyDrift, GravityAndDrivenDofsAreExternalWork) {
+TEST_P(V5TetEnergyDrift, GravityAndDrivenDofsAreExternalWork) {
   // A block on a held base, its top pressed down at 0.2 m/s, under a strong gravity: the work of
   // both goes into kinetic and stored energy.
   const double height = 0.004;
-  TetModel model = glassBox({4, 4, 8}, {0.002, 0.002, height}, 0.1, 8);
+  TetModel model = glassBox({4, 4, 8}, {0.002, 0.002, height}, 0.1, 8, GetParam());
   model.gravity = {0.0, 0.0, -2e5};  // m/s^2: its weight stresses the block ~ rho g h = 2 MPa
   for (std::size_t i = 0; i < model.nodes.count(); ++i) {
     const double z = model.nodes.x0[3 * i + 2];
@@ -102,7 +126,8 @@ TEST(V5TetEnergyDrift, GravityAndDrivenDofsAreExternalWork) {
       "balance %.2e at the end (worst %.2e, early), offset %.3g J at 1/4 of the run, "
       "%.3g J at the end\n",
       l.external_work, l.strain, l.kinetic, l.balanceError(), worst, offset_early, offset);
-  testing::recordFigure("v5_3d.driven_balance", l.balanceError(), "ledger balance error");
+  testing::recordFigure(figure(GetParam(), "driven_balance"), l.balanceError(),
+                        "ledger balance error");
   EXPECT_GT(l.external_work, 0.5 * l.strain);  // the external work is what loads it
   // The sudden start of the driven top and of gravity puts energy into the highest modes in the
   // first steps, where the ledger's O((omega dt)^2) error on it is a large fraction of the little
@@ -116,7 +141,7 @@ struct Final {
   double balance = 0;
 };
 
-Final runWith(int threads) {
+Final runWith(int threads, TetFormulation formulation) {
   omp_set_num_threads(threads);
   // More nodes and tetrahedra than the parallel threshold (parallel.hpp), so both threads work.
   const TetMesh mesh = structuredBoxMesh({24, 10, 10}, {0.012, 0.005, 0.005}, 0.15, 4);
@@ -135,8 +160,8 @@ Final runWith(int threads) {
   pvb.prony.long_term_shear = 0.69e6;
   pvb.prony.shear = {1e9 - 0.69e6};
   pvb.prony.decay = {12.6};
-  TetModel model =
-      buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho), pvb});
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho), pvb},
+                                 {}, {}, formulation);
   model.gravity = {0.0, -9.81e3, 0.0};
   for (std::size_t i = 0; i < model.nodes.count(); ++i) {
     const double* X = &model.nodes.x0[3 * i];
@@ -148,14 +173,19 @@ Final runWith(int threads) {
   const double dt = 0.5 * tetStableTimeStep(model).dt;
   TetSimulation sim(std::move(model), dt);
   for (int s = 0; s < 200; ++s) EXPECT_FALSE(sim.step().has_value());
-  return {sim.model().nodes.x, sim.model().nodes.v, sim.model().tets.stress,
-          sim.model().tets.history, sim.ledger().balanceError()};
+  // The interlayer's history: per tetrahedron (linear), per smoothing domain (smoothed).
+  const TetState& tets = sim.model().tets;
+  return {sim.model().nodes.x, sim.model().nodes.v, tets.stress,
+          formulation == TetFormulation::Linear ? tets.history : tets.smoothing.history,
+          sim.ledger().balanceError()};
 }
 
-TEST(TetDeterminism, OneAndTwoThreadsGiveTheSameBits) {
+class TetDeterminism : public ::testing::TestWithParam<TetFormulation> {};
+
+TEST_P(TetDeterminism, OneAndTwoThreadsGiveTheSameBits) {
   const int saved = omp_get_max_threads();
-  const Final one = runWith(1);
-  const Final two = runWith(2);
+  const Final one = runWith(1, GetParam());
+  const Final two = runWith(2, GetParam());
   omp_set_num_threads(saved);
   ASSERT_EQ(one.x.size(), two.x.size());
   EXPECT_EQ(0, std::memcmp(one.x.data(), two.x.data(), one.x.size() * sizeof(double)));
@@ -173,6 +203,13 @@ TEST(TetDeterminism, OneAndTwoThreadsGiveTheSameBits) {
               one.history.size(), largest, one.balance);
   EXPECT_GT(largest, 0.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Formulations, V5TetEnergyDrift,
+                         ::testing::Values(TetFormulation::Linear, TetFormulation::EdgeSmoothed),
+                         formulationName);
+INSTANTIATE_TEST_SUITE_P(Formulations, TetDeterminism,
+                         ::testing::Values(TetFormulation::Linear, TetFormulation::EdgeSmoothed),
+                         formulationName);
 
 }  // namespace
 }  // namespace fdem::solver

@@ -1,7 +1,8 @@
 // V6 in 3D (VERIFICATION.md): on a distorted tetrahedral mesh a uniform deformation gives every
 // tetrahedron the closed-form neo-Hookean stress and the interior nodes no force; held at that
 // strain the patch stays at rest, and driven at a uniform velocity gradient it stays affine, with
-// the stress of F(t) = I + t L and the work of the driven boundary equal to the stored energy.
+// the stress of F(t) = I + t L and the work of the driven boundary equal to the stored energy. For
+// the linear and the edge-smoothed tetrahedra (docs/theory.md "3D element").
 #include <gtest/gtest.h>
 
 #include <array>
@@ -16,17 +17,37 @@
 #include "fdem/solver/solid3d/tet_time_step.hpp"
 
 namespace fdem::solver {
+
+// GoogleTest names a formulation by its name rather than its byte.
+void PrintTo(TetFormulation f, std::ostream* os) {
+  *os << tetFormulationName(f);
+}
+
 namespace {
+
+std::string formulationName(const ::testing::TestParamInfo<TetFormulation>& param) {
+  return tetFormulationName(param.param);
+}
 
 constexpr double kE = 70e9, kNu = 0.22, kRho = 2500.0;
 constexpr double kSide = 0.004;  // m, the cube's edge
 constexpr int kCells = 4;
 
-TetModel distortedCube() {
+TetModel distortedCube(TetFormulation formulation) {
   const TetMesh mesh = structuredBoxMesh({kCells, kCells, kCells}, {kSide, kSide, kSide}, 0.2, 5);
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
-  return buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
+  return buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)}, {}, {},
+                       formulation);
 }
+
+// The figure's name: the linear tetrahedron's keep the names they had before the smoothed ones.
+std::string figure(TetFormulation formulation, const std::string& name) {
+  return formulation == TetFormulation::Linear
+             ? "v6_3d." + name
+             : std::string("v6_3d.") + tetFormulationName(formulation) + "." + name;
+}
+
+class V6TetPatch : public ::testing::TestWithParam<TetFormulation> {};
 
 bool onBoundary(const double* x) {
   for (int d = 0; d < 3; ++d)
@@ -73,8 +94,8 @@ double stressError(const TetState& tets, const M3& F) {
   return worst;
 }
 
-TEST(V6TetPatch, UniformStrainGivesExactStressAndNoInteriorForce) {
-  TetModel model = distortedCube();
+TEST_P(V6TetPatch, UniformStrainGivesExactStressAndNoInteriorForce) {
+  TetModel model = distortedCube(GetParam());
   placeAffine(model.nodes, kF);
   const TetForceParams params{model.laws, 0.0, {}};
   const ElementForceReport report =
@@ -101,16 +122,17 @@ TEST(V6TetPatch, UniformStrainGivesExactStressAndNoInteriorForce) {
       "distorted patch, %zu tetrahedra, %zu interior nodes: stress error %.2e, interior "
       "force %.2e of sigma h^2 (boundary up to %.2e)\n",
       model.tets.count(), interior, stress_error, worst_force, boundary_force / typical);
-  testing::recordFigure("v6_3d.stress_error", stress_error, "fraction of the largest stress");
-  testing::recordFigure("v6_3d.interior_force", worst_force, "fraction of sigma h^2");
+  testing::recordFigure(figure(GetParam(), "stress_error"), stress_error,
+                        "fraction of the largest stress");
+  testing::recordFigure(figure(GetParam(), "interior_force"), worst_force, "fraction of sigma h^2");
   ASSERT_GT(interior, 20u);
   EXPECT_LT(stress_error, 1e-10);
   EXPECT_LT(worst_force, 1e-10);
   EXPECT_GT(boundary_force / typical, 0.05);  // the boundary carries the load
 }
 
-TEST(V6TetPatch, HeldUniformStrainStaysAtRest) {
-  TetModel model = distortedCube();
+TEST_P(V6TetPatch, HeldUniformStrainStaysAtRest) {
+  TetModel model = distortedCube(GetParam());
   placeAffine(model.nodes, kF);
   for (std::size_t i = 0; i < model.nodes.count(); ++i)
     if (onBoundary(&model.nodes.x0[3 * i])) holdNode(model.nodes, i);
@@ -128,7 +150,7 @@ TEST(V6TetPatch, HeldUniformStrainStaysAtRest) {
       "held at uniform strain for 500 steps: largest motion %.2e h, speed %.2e m/s, "
       "stress error %.2e\n",
       moved / h, speed, stressError(sim.model().tets, kF));
-  testing::recordFigure("v6_3d.held_motion", moved / h, "fraction of the cell size");
+  testing::recordFigure(figure(GetParam(), "held_motion"), moved / h, "fraction of the cell size");
   EXPECT_LT(moved / h, 1e-12);
   EXPECT_LT(stressError(sim.model().tets, kF), 1e-10);
   // Nothing moves, so nothing works: the ledger keeps the initial strain energy.
@@ -136,8 +158,8 @@ TEST(V6TetPatch, HeldUniformStrainStaysAtRest) {
   EXPECT_LT(sim.ledger().balanceError(), 1e-12);
 }
 
-TEST(V6TetPatch, UniformVelocityGradientStaysAffine) {
-  TetModel model = distortedCube();
+TEST_P(V6TetPatch, UniformVelocityGradientStaysAffine) {
+  TetModel model = distortedCube(GetParam());
   // Every node at v = L X from the start, the boundary driven at it: x(t) = (I + t L) X.
   const double dt = 0.9 * tetStableTimeStep(model).dt;
   const int steps = 400;
@@ -183,8 +205,10 @@ TEST(V6TetPatch, UniformVelocityGradientStaysAffine) {
       "boundary work %.6g J against stored %.6g J (%.2e), balance %.2e\n",
       steps, off_affine / h, stress_error, ledger.external_work, ledger.strain, work_error,
       ledger.balanceError());
-  testing::recordFigure("v6_3d.rate_stress_error", stress_error, "fraction of the largest stress");
-  testing::recordFigure("v6_3d.rate_work_error", work_error, "fraction of the stored energy");
+  testing::recordFigure(figure(GetParam(), "rate_stress_error"), stress_error,
+                        "fraction of the largest stress");
+  testing::recordFigure(figure(GetParam(), "rate_work_error"), work_error,
+                        "fraction of the stored energy");
   EXPECT_LT(off_affine / h, 1e-10);
   EXPECT_LT(stress_error, 1e-9);
   // The kinetic energy is constant (every node keeps its velocity), so the boundary's work is the
@@ -193,21 +217,21 @@ TEST(V6TetPatch, UniformVelocityGradientStaysAffine) {
   EXPECT_LT(ledger.balanceError(), 1e-9);
 }
 
-TEST(V6TetPatch, InvertedOrDegenerateTetrahedraAreNamed) {
+TEST_P(V6TetPatch, InvertedOrDegenerateTetrahedraAreNamed) {
   const std::vector<double> x0 = {0, 0, 0, 1e-3, 0, 0, 0, 1e-3, 0, 0, 0, 1e-3};
   const std::vector<std::int32_t> material = {0};
   const std::vector<MaterialLaw> laws = {neoHookeanLaw3(kE, kNu, kRho)};
   // Negatively oriented in the reference configuration: the builder refuses it by index.
   try {
     const std::vector<std::int32_t> flipped = {0, 2, 1, 3};
-    buildTetModel(x0, flipped, material, laws);
+    buildTetModel(x0, flipped, material, laws, {}, {}, GetParam());
     ADD_FAILURE() << "a negatively oriented tetrahedron was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("tetrahedron 0"), std::string::npos) << e.what();
   }
   // Inverted in the current configuration: the step stops before moving anything.
   const std::vector<std::int32_t> tet = {0, 1, 2, 3};
-  TetModel model = buildTetModel(x0, tet, material, laws);
+  TetModel model = buildTetModel(x0, tet, material, laws, {}, {}, GetParam());
   model.nodes.x[11] = -0.5e-3;  // node 3 pushed through the opposite face
   const std::vector<double> before = model.nodes.x;
   TetSimulation sim(std::move(model), 1e-9);
@@ -217,6 +241,10 @@ TEST(V6TetPatch, InvertedOrDegenerateTetrahedraAreNamed) {
   EXPECT_EQ(sim.steps(), 0);
   EXPECT_EQ(sim.model().nodes.x, before);
 }
+
+INSTANTIATE_TEST_SUITE_P(Formulations, V6TetPatch,
+                         ::testing::Values(TetFormulation::Linear, TetFormulation::EdgeSmoothed),
+                         formulationName);
 
 }  // namespace
 }  // namespace fdem::solver

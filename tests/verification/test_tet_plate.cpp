@@ -1,9 +1,11 @@
 // V2 in 3D (VERIFICATION.md): the first bending frequency of a simply supported glass plate strip,
 // L = 100 mm, h = 4 mm, in cylindrical bending (held across its width: plane strain, E / (1 -
-// nu^2)), from free vibration started in the first mode, for 2, 4 and 8 cells of linear
-// tetrahedra through the thickness: how many a ply needs to be within 3 % (issue 16).
+// nu^2)), from free vibration started in the first mode, against the number of cells through the
+// thickness, for each tetrahedron formulation: how many a ply needs to be within 3 % (issue 16,
+// docs/theory.md "3D element").
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -47,24 +49,30 @@ struct PlateResult {
 };
 
 // Half the span (the first mode is symmetric about the mid-span), square cells, `through` across
-// the thickness (even), 12.5 x that along the half span, one across the width.
-PlateResult firstFrequency(int through) {
-  const int along = 25 * through / 2;
+// the thickness (1 or even), 12.5 x that along the half span (13 cells for 1), one across the
+// width.
+PlateResult firstFrequency(int through, TetFormulation formulation) {
+  const int along = through == 1 ? 13 : 25 * through / 2;
   const double cell = kThickness / through, half = 0.5 * kLength;
   const TetMesh mesh = structuredBoxMesh({along, through, 1}, {half, kThickness, cell});
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
-  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)}, {},
+                                 {}, formulation);
   NodeState& nodes = model.nodes;
   const double mid = 0.5 * kThickness;
-  std::int32_t probe = -1;  // the mid-span node of the mid-plane
+  // The mid-span node of the mid-plane; with one cell through the thickness there is no
+  // mid-plane, and the top node of the mid-span stands in (the section does not stretch).
+  std::int32_t probe = -1;
   for (std::size_t i = 0; i < nodes.count(); ++i) {
     const double* X = &nodes.x0[3 * i];
     holdDof(nodes, i, 2);  // cylindrical bending: no motion across the width
-    const bool mid_plane = std::abs(X[1] - mid) < 1e-9;
+    const bool mid_plane =
+        through == 1 ? std::abs(X[1] - kThickness) < 1e-9 : std::abs(X[1] - mid) < 1e-9;
     const bool mid_span = std::abs(X[0] - half) < 1e-9;
     // A simple support on the mid-plane at the end, so that the end rotates freely and the
-    // support does not stretch the strip as it bends; the mid-span section is a symmetry plane.
-    if (mid_plane && X[0] < 1e-9) holdDof(nodes, i, 1);
+    // support does not stretch the strip as it bends (with one cell through, on both faces'
+    // nodes of the end: still free to rotate); the mid-span section is a symmetry plane.
+    if ((mid_plane || through == 1) && X[0] < 1e-9) holdDof(nodes, i, 1);
     if (mid_span) holdDof(nodes, i, 0);
     if (mid_plane && mid_span) probe = static_cast<std::int32_t>(i);
     // Released in the first mode: v = v0 sin(pi x / L) across the whole section.
@@ -99,36 +107,71 @@ PlateResult firstFrequency(int through) {
   return r;
 }
 
-TEST(V2TetPlate, FirstFrequencyAgainstElementsThroughTheThickness) {
+// Measures f1 for each count of cells through the thickness, prints and records it (figures
+// v2_3d[.<formulation>].through_<n>.*) and returns the errors against Timoshenko's beam.
+template <std::size_t N>
+std::array<double, N> measure(TetFormulation formulation, const std::array<int, N>& counts) {
   const double eb = eulerBernoulli(), tim = timoshenko();
-  std::printf("simply supported plate strip: Euler-Bernoulli %.1f Hz, Timoshenko %.1f Hz\n", eb,
-              tim);
+  std::printf(
+      "simply supported plate strip, %s tetrahedra: Euler-Bernoulli %.1f Hz, Timoshenko "
+      "%.1f Hz\n",
+      tetFormulationName(formulation), eb, tim);
   testing::recordFigure("v2_3d.euler_bernoulli", eb, "Hz");
   testing::recordFigure("v2_3d.timoshenko", tim, "Hz");
-  double error[3] = {0, 0, 0};
-  const int counts[3] = {2, 4, 8};
-  for (int k = 0; k < 3; ++k) {
-    const PlateResult r = firstFrequency(counts[k]);
+  // The linear tetrahedron's figures keep the names they had before the smoothed ones came.
+  const std::string prefix = formulation == TetFormulation::Linear
+                                 ? "v2_3d."
+                                 : std::string("v2_3d.") + tetFormulationName(formulation) + ".";
+  std::array<double, N> error{};
+  for (std::size_t k = 0; k < N; ++k) {
+    const PlateResult r = firstFrequency(counts[k], formulation);
     error[k] = r.frequency / tim - 1.0;
     std::printf(
         "  %d through the thickness (%zu tetrahedra, %lld steps): f1 %.1f Hz, %+.2f %% "
         "of Timoshenko, %+.2f %% of Euler-Bernoulli\n",
         counts[k], r.tets, static_cast<long long>(r.steps), r.frequency, 100 * error[k],
         100 * (r.frequency / eb - 1));
-    const std::string name = "v2_3d.through_" + std::to_string(counts[k]);
+    const std::string name = prefix + "through_" + std::to_string(counts[k]);
     testing::recordFigure(name + ".frequency", r.frequency, "Hz");
     testing::recordFigure(name + ".error", error[k], "fraction of Timoshenko");
   }
+  return error;
+}
+
+TEST(V2TetPlate, FirstFrequencyAgainstElementsThroughTheThickness) {
+  const std::array<double, 3> error = measure(TetFormulation::Linear, std::array{2, 4, 8});
   // Linear tetrahedra are too stiff in bending, less so with more of them through the thickness
   // (the error falls about 4 x per halving, O(h^2)). Measured: +35 % with 2, +10 % with 4 and
   // +2.6 % with 8, so a ply needs 8 of them through its thickness to be within 3 %: more than the
-  // 4 issue 16 allows, which asks for a better-bending formulation (a composite or averaged-
-  // nodal-strain tetrahedron). When one replaces the linear tetrahedron, these lines change.
+  // 4 issue 16 allows, hence the edge-smoothed default (docs/theory.md "3D element").
   EXPECT_GT(error[0], error[1]);
   EXPECT_GT(error[1], error[2]);
   EXPECT_GT(error[2], 0.0);
   EXPECT_GT(error[1], 0.03);  // 4 through the thickness is not enough
   EXPECT_LT(error[2], 0.03);  // 8 is
+}
+
+TEST(V2TetPlate, EdgeSmoothedIsWithinThreePercentWithTwoThroughTheThickness) {
+  const std::array<double, 3> error = measure(TetFormulation::EdgeSmoothed, std::array{1, 2, 4});
+  // Measured: +14.4 % with 1 cell through the thickness, +0.67 % with 2, -0.27 % with 4: within
+  // 3 % from 2 on, where the linear tetrahedron needs 8 (and is at +35 % with 2).
+  EXPECT_GT(error[0], 0.03);  // one cell through a ply is not enough
+  EXPECT_LT(std::abs(error[1]), 0.01);
+  EXPECT_LT(std::abs(error[2]), 0.01);
+  EXPECT_LT(std::abs(error[2]), std::abs(error[1]));
+}
+
+// The other two smoothings, measured for the comparison of docs/theory.md "3D element": neither
+// is within 3 % with 4 cells through the thickness. Face smoothing is stiff (an interior facet
+// averages only two elements), node smoothing soft (it averages ~24 and has soft modes of its own).
+TEST(V2TetPlate, FaceAndNodeSmoothedNeedMoreThanFourThroughTheThickness) {
+  const std::array<double, 2> face = measure(TetFormulation::FaceSmoothed, std::array{2, 4});
+  const std::array<double, 2> node = measure(TetFormulation::NodeSmoothed, std::array{2, 4});
+  // Measured: face +20.2 % with 2, +5.3 % with 4; node -15.2 % with 2, -4.5 % with 4.
+  EXPECT_GT(face[0], face[1]);
+  EXPECT_GT(face[1], 0.03);
+  EXPECT_LT(node[0], node[1]);
+  EXPECT_LT(node[1], -0.03);
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 // V7 in 3D (VERIFICATION.md): the tetrahedra's computed stable step (Lanczos) is within 5 % of
 // 2 / omega_max from power iteration on the force kernel itself, below the free-element bound; a
-// run at 0.9 x the computed limit stays bounded, at 1.05 x it runs away.
+// run at 0.9 x the computed limit stays bounded, at 1.05 x it runs away; for the linear and the
+// edge-smoothed tetrahedra, whose softer stiffness has the longer step (docs/theory.md "3D
+// element").
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "../common/figures.hpp"
@@ -13,14 +16,24 @@
 #include "fdem/solver/solid3d/tet_time_step.hpp"
 
 namespace fdem::solver {
+
+// GoogleTest names a formulation by its name rather than its byte.
+void PrintTo(TetFormulation f, std::ostream* os) {
+  *os << tetFormulationName(f);
+}
+
 namespace {
 
+std::string formulationName(const ::testing::TestParamInfo<TetFormulation>& param) {
+  return tetFormulationName(param.param);
+}
+
 // A distorted glass block 4 x 3 x 3 mm, its bottom face held.
-TetModel distortedBlock() {
+TetModel distortedBlock(TetFormulation formulation) {
   const TetMesh mesh = structuredBoxMesh({4, 3, 3}, {0.004, 0.003, 0.003}, 0.2, 11);
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
-  TetModel model =
-      buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(70e9, 0.22, 2500.0)});
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(70e9, 0.22, 2500.0)},
+                                 {}, {}, formulation);
   for (std::int32_t n : nodesWhere(model.nodes, [](const double* x) { return x[2] < 1e-12; }))
     holdNode(model.nodes, static_cast<std::size_t>(n));
   return model;
@@ -32,7 +45,8 @@ TEST(V7TetTimeStep, ElementMatrixIsTheKernelsTangent) {
   const std::vector<double> x0 = {0.0,    0.0,    0.0,    1.1e-3,  0.1e-3, -0.2e-3,
                                   0.2e-3, 0.9e-3, 0.1e-3, 0.15e-3, 0.3e-3, 1.2e-3};
   const std::vector<std::int32_t> nodes = {0, 1, 2, 3}, material = {0};
-  TetModel model = buildTetModel(x0, nodes, material, {neoHookeanLaw3(70e9, 0.22, 2500.0)});
+  TetModel model = buildTetModel(x0, nodes, material, {neoHookeanLaw3(70e9, 0.22, 2500.0)}, {}, {},
+                                 TetFormulation::Linear);
   const MaterialLaw& law = model.laws[0];
   const std::array<double, 144> K = tetStiffness(model.tets.inv_ref.data(), model.tets.volume0[0],
                                                  law.neo_hookean.lambda, law.neo_hookean.mu);
@@ -84,20 +98,30 @@ TEST(V7TetTimeStep, ElementMatrixIsTheKernelsTangent) {
   EXPECT_LT(rigid, 1e-12);
 }
 
-TEST(V7TetTimeStep, ComputedLimitMatchesPowerIteration) {
-  const TetModel model = distortedBlock();
+// The figure's name: the linear tetrahedron's keep the names they had before the smoothed ones.
+std::string figure(TetFormulation formulation, const std::string& name) {
+  return formulation == TetFormulation::Linear
+             ? "v7_3d." + name
+             : std::string("v7_3d.") + tetFormulationName(formulation) + "." + name;
+}
+
+class V7TetStableStep : public ::testing::TestWithParam<TetFormulation> {};
+
+TEST_P(V7TetStableStep, ComputedLimitMatchesPowerIteration) {
+  const TetModel model = distortedBlock(GetParam());
   const TetStableStep limit = tetStableTimeStep(model);
   const double omega = tetMaxFrequencyByPowerIteration(model, 4000);
   const double exact = 2.0 / omega;
   const double free_dt = 2.0 / std::sqrt(freeTetOmegaSquared(model));
   std::printf(
-      "%zu tetrahedra: Lanczos dt limit %.5g s (%d iterations), 2/omega_max by power "
+      "%zu %s tetrahedra: Lanczos dt limit %.5g s (%d iterations), 2/omega_max by power "
       "iteration %.5g s, ratio %.5f; free-element bound %.5g s (%.3f of the limit)\n",
-      model.tets.count(), limit.dt, limit.iterations, exact, limit.dt / exact, free_dt,
-      free_dt / limit.dt);
-  testing::recordFigure("v7_3d.dt_limit", limit.dt, "s");
-  testing::recordFigure("v7_3d.dt_ratio", limit.dt / exact, "computed limit / (2 / omega_max)");
-  testing::recordFigure("v7_3d.free_element_ratio", free_dt / limit.dt,
+      model.tets.count(), tetFormulationName(GetParam()), limit.dt, limit.iterations, exact,
+      limit.dt / exact, free_dt, free_dt / limit.dt);
+  testing::recordFigure(figure(GetParam(), "dt_limit"), limit.dt, "s");
+  testing::recordFigure(figure(GetParam(), "dt_ratio"), limit.dt / exact,
+                        "computed limit / (2 / omega_max)");
+  testing::recordFigure(figure(GetParam(), "free_element_ratio"), free_dt / limit.dt,
                         "free-element bound / computed limit");
   // Lanczos with its residual bound is at or above omega_max; power iteration approaches it from
   // below: the computed limit is the smaller, within 5 %.
@@ -105,11 +129,26 @@ TEST(V7TetTimeStep, ComputedLimitMatchesPowerIteration) {
   EXPECT_GT(limit.dt, 0.95 * exact);
   // The element eigenvalue theorem: no mesh mode is stiffer than the stiffest free element.
   EXPECT_LE(free_dt, limit.dt * (1.0 + 1e-9));
+  if (GetParam() == TetFormulation::Linear) return;
+  // Smoothed: the softer stiffness has the longer step, and its domains' bound lies between the
+  // linear tetrahedra's (what a fragment of one tetrahedron needs, where every domain is its
+  // own) and the limit.
+  const TetModel linear = distortedBlock(TetFormulation::Linear);
+  const double linear_dt = tetStableTimeStep(linear).dt;
+  const double linear_free_dt = 2.0 / std::sqrt(freeTetOmegaSquared(linear));
+  std::printf(
+      "  against linear tetrahedra: limit x %.3f; their free-element bound %.3f of this "
+      "limit\n",
+      limit.dt / linear_dt, linear_free_dt / limit.dt);
+  testing::recordFigure(figure(GetParam(), "dt_over_linear"), limit.dt / linear_dt,
+                        "limit / the linear tetrahedra's");
+  EXPECT_GT(limit.dt, linear_dt);
+  EXPECT_LE(linear_free_dt, free_dt * (1.0 + 1e-9));
 }
 
 // Largest energy over a run at dt = factor x the computed limit, relative to the start.
-double energyGrowth(double factor) {
-  TetModel model = distortedBlock();
+double energyGrowth(double factor, TetFormulation formulation) {
+  TetModel model = distortedBlock(formulation);
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (std::size_t i = 0; i < model.nodes.v.size(); ++i)
@@ -125,15 +164,20 @@ double energyGrowth(double factor) {
   return worst / e0;
 }
 
-TEST(V7TetTimeStep, StableBelowUnstableAbove) {
-  const double below = energyGrowth(0.9);
-  const double above = energyGrowth(1.05);
+TEST_P(V7TetStableStep, StableBelowUnstableAbove) {
+  const double below = energyGrowth(0.9, GetParam());
+  const double above = energyGrowth(1.05, GetParam());
   std::printf("energy growth over 3000 steps: %.3g at 0.9 x the limit, %.3g at 1.05 x\n", below,
               above);
-  testing::recordFigure("v7_3d.energy_growth_at_0.9", below, "largest energy / initial");
+  testing::recordFigure(figure(GetParam(), "energy_growth_at_0.9"), below,
+                        "largest energy / initial");
   EXPECT_LT(below, 2.0);
   EXPECT_GT(above, 1e6);
 }
+
+INSTANTIATE_TEST_SUITE_P(Formulations, V7TetStableStep,
+                         ::testing::Values(TetFormulation::Linear, TetFormulation::EdgeSmoothed),
+                         formulationName);
 
 }  // namespace
 }  // namespace fdem::solver

@@ -1,7 +1,8 @@
 // V1 in 3D (VERIFICATION.md): a velocity step on the end of a tetrahedral bar. Laterally confined
 // it sends a P wave at c_P = sqrt((lambda + 2 mu) / rho), free it sends the thin bar's
 // c0 = sqrt(E / rho), and a transverse step sends an S wave at c_S = sqrt(mu / rho); the stress
-// behind each front jumps by rho c v0.
+// behind each front jumps by rho c v0. For the linear and the edge-smoothed tetrahedra
+// (docs/theory.md "3D element").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +15,17 @@
 #include "fdem/solver/solid3d/tet_time_step.hpp"
 
 namespace fdem::solver {
+
+// GoogleTest names a formulation by its name rather than its byte.
+void PrintTo(TetFormulation f, std::ostream* os) {
+  *os << tetFormulationName(f);
+}
+
 namespace {
+
+std::string formulationName(const ::testing::TestParamInfo<TetFormulation>& param) {
+  return tetFormulationName(param.param);
+}
 
 constexpr double kE = 70e9, kNu = 0.22, kRho = 2500.0, kV0 = 1.0;
 constexpr double kLength = 0.1, kCell = 0.25e-3;  // m: 400 cells along the bar
@@ -30,11 +41,12 @@ struct WaveResult {
   double two_station = 0;    // m/s, from the arrivals at the station and at half its distance
 };
 
-WaveResult runVelocityStep(Wave wave, double duration) {
+WaveResult runVelocityStep(Wave wave, double duration, TetFormulation formulation) {
   const double side = 2 * kCell;  // a 0.5 x 0.5 mm section, 2 x 2 cells
   const TetMesh mesh = structuredBoxMesh({400, 2, 2}, {kLength, side, side});
   const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
-  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)});
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)}, {},
+                                 {}, formulation);
   NodeState& nodes = model.nodes;
   const int drive = wave == Wave::Shear ? 1 : 0;  // the component the end moves in
   for (std::size_t i = 0; i < nodes.count(); ++i) {
@@ -111,7 +123,9 @@ WaveResult runVelocityStep(Wave wave, double duration) {
   return r;
 }
 
-void check(const std::string& name, const WaveResult& r, double c) {
+void check(std::string name, const WaveResult& r, double c, TetFormulation formulation) {
+  // The linear tetrahedron's figures keep the names they had before the smoothed ones came.
+  if (formulation != TetFormulation::Linear) name = tetFormulationName(formulation) + ("." + name);
   const double jump = kRho * c * kV0;
   std::printf(
       "%s: front speed %.1f m/s (c %.1f, %+.2f %%; from two stations %.1f, %+.2f %%), "
@@ -140,20 +154,26 @@ void check(const std::string& name, const WaveResult& r, double c) {
 const double kLambda = kE * kNu / ((1 + kNu) * (1 - 2 * kNu));
 const double kMu = kE / (2 * (1 + kNu));
 
-TEST(V1TetWave, ConfinedPWave) {
+class V1TetWave : public ::testing::TestWithParam<TetFormulation> {};
+
+TEST_P(V1TetWave, ConfinedPWave) {
   const double c = std::sqrt((kLambda + 2 * kMu) / kRho);  // 5654 m/s
-  check("confined_p", runVelocityStep(Wave::ConfinedP, 14e-6), c);
+  check("confined_p", runVelocityStep(Wave::ConfinedP, 14e-6, GetParam()), c, GetParam());
 }
 
-TEST(V1TetWave, ThinBar) {
+TEST_P(V1TetWave, ThinBar) {
   const double c = std::sqrt(kE / kRho);  // 5292 m/s
-  check("thin_bar", runVelocityStep(Wave::ThinBar, 14e-6), c);
+  check("thin_bar", runVelocityStep(Wave::ThinBar, 14e-6, GetParam()), c, GetParam());
 }
 
-TEST(V1TetWave, ShearWave) {
+TEST_P(V1TetWave, ShearWave) {
   const double c = std::sqrt(kMu / kRho);  // 3388 m/s
-  check("shear", runVelocityStep(Wave::Shear, 20e-6), c);
+  check("shear", runVelocityStep(Wave::Shear, 20e-6, GetParam()), c, GetParam());
 }
+
+INSTANTIATE_TEST_SUITE_P(Formulations, V1TetWave,
+                         ::testing::Values(TetFormulation::Linear, TetFormulation::EdgeSmoothed),
+                         formulationName);
 
 }  // namespace
 }  // namespace fdem::solver

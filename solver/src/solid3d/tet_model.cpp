@@ -1,5 +1,5 @@
-// The tetrahedral model's builder (reference geometry, lumped masses, incidence, history slots),
-// the held dofs, and a structured box mesh for tests and benchmarks.
+// The tetrahedral model's builder (reference geometry, lumped masses, incidence, formulation), the
+// held dofs, and a structured box mesh for tests and benchmarks.
 #include "fdem/solver/solid3d/tet_model.hpp"
 
 #include <algorithm>
@@ -21,7 +21,8 @@ namespace {
 
 TetModel buildTetModel(std::span<const double> x0, std::span<const std::int32_t> tet_nodes,
                        std::span<const std::int32_t> material, std::vector<MaterialLaw> laws,
-                       std::span<const std::int32_t> body, std::span<const std::int32_t> ply) {
+                       std::span<const std::int32_t> body, std::span<const std::int32_t> ply,
+                       TetFormulation formulation) {
   if (x0.size() % 3 != 0) fail("x0 has " + std::to_string(x0.size()) + " values, not 3 per node");
   if (tet_nodes.size() % 4 != 0)
     fail("tet_nodes has " + std::to_string(tet_nodes.size()) + " values, not 4 per tetrahedron");
@@ -71,18 +72,7 @@ TetModel buildTetModel(std::span<const double> x0, std::span<const std::int32_t>
   }
   lumpTetMasses(tets, model.laws, nodes.mass);
 
-  // A history slot for each viscoelastic tetrahedron only (glass keeps none); the stride is that
-  // of the widest Prony law in the table, which the kernel checks every law against.
-  std::size_t terms = 0;
-  bool viscoelastic = false;
-  for (const MaterialLaw& law : model.laws) {
-    if (law.kind != LawKind::Viscoelastic) continue;
-    viscoelastic = true;
-    terms = std::max(terms, law.prony.shear.size());
-  }
-  tets.assignHistory(viscoelastic ? pronyHistoryStride3(terms) : 0, [&](std::size_t e) {
-    return model.laws[static_cast<std::size_t>(tets.material[e])].kind == LawKind::Viscoelastic;
-  });
+  setTetFormulation(tets, formulation, model.laws);
   model.incidence = buildNodeIncidence(n, tets.nodes, 4);
   return model;
 }

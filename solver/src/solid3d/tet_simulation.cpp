@@ -22,33 +22,6 @@ void requireSize(std::size_t got, std::size_t want, const char* what) {
         fmt::format("TetSimulation: {} has {} values, expected {}", what, got, want));
 }
 
-// Stored energy of the tetrahedra at the positions x, from the laws' energy densities (what the
-// kernel books as strain energy), without a force pass: a pass would advance the viscoelastic
-// history by a step that is not taken.
-double storedEnergy(const TetModel& model) {
-  const TetState& tets = model.tets;
-  const std::vector<double>& x = model.nodes.x;
-  return parallelSum(tets.count(), [&](std::size_t e) {
-    const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
-    if (law.kind == LawKind::Rigid) return 0.0;
-    const std::int32_t* c = &tets.nodes[4 * e];
-    const double* r = &tets.inv_ref[9 * e];
-    double ed[3][3];  // edge columns x_k - x_0
-    for (int k = 0; k < 3; ++k)
-      for (int i = 0; i < 3; ++i)
-        ed[k][i] = x[3 * static_cast<std::size_t>(c[k + 1]) + static_cast<std::size_t>(i)] -
-                   x[3 * static_cast<std::size_t>(c[0]) + static_cast<std::size_t>(i)];
-    Mat3 F;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        F[static_cast<std::size_t>(3 * i + j)] =
-            ed[0][i] * r[j] + ed[1][i] * r[3 + j] + ed[2][i] * r[6 + j];
-    const double w = law.kind == LawKind::NeoHookean ? neoHookeanEnergyDensity3(F, law.neo_hookean)
-                                                     : viscoelasticEnergyDensity3(F, law.prony);
-    return w * tets.volume0[e];
-  });
-}
-
 }  // namespace
 
 TetSimulation::TetSimulation(TetModel model, double dt) : model_(std::move(model)), dt_(dt) {
@@ -75,7 +48,7 @@ TetSimulation::TetSimulation(TetModel model, double dt) : model_(std::move(model
   // A model that starts deformed stores energy that the material's work since t = 0 does not
   // include: booked as done on it before the start, so internal_work - strain stays the
   // dissipation (energy.hpp).
-  ledger_.strain = storedEnergy(model_);
+  ledger_.strain = tetStrainEnergy(model_.tets, model_.laws, model_.nodes.x);
   ledger_.internal_work = ledger_.strain;
   ledger_.initial_total = ledger_.kinetic + ledger_.strain;
 }

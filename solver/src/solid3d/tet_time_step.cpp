@@ -88,35 +88,92 @@ TetStableStep tetStableTimeStep(const TetModel& model) {
   // K q without assembling K or keeping element matrices (144 values a tetrahedron, about the
   // whole 1.5 KB per tetrahedron of issue 16's memory budget): the small-strain stress of each
   // element's displacement gradient, f_a = V0 sigma grad N_a, summed per node in incidence order.
+  // Smoothed, the gradient is averaged over each domain first and each element takes the mean of
+  // its domains' stresses: the small-strain form of the kernel's own stiffness.
+  const TetSmoothing& sm = tets.smoothing;
+  const auto parts = static_cast<std::size_t>(sm.parts);
+  const std::size_t domains = sm.count();
+  std::vector<double> dlambda(domains, 0.0), dmu(domains, 0.0);
+  std::vector<std::uint8_t> ddeformable(domains, 0);
+  for (std::size_t d = 0; d < domains; ++d)
+    ddeformable[d] =
+        lameOf(model.laws[static_cast<std::size_t>(sm.material[d])], dlambda[d], dmu[d]);
   std::vector<double> element_force(12 * m, 0.0), q(ndof), q_prev(ndof, 0.0), w(ndof);
-  auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
-    parallelFor(nullptr, "tet_lanczos", m, [&](std::size_t e) {
-      double* f = &element_force[12 * e];
-      if (!deformable[e]) {
-        std::fill(f, f + 12, 0.0);
-        return;
+  std::vector<double> grad_u(parts > 0 ? 9 * m : 0), dstress(9 * domains);
+  // Displacement gradient H_ij = sum_a u_ai (grad N_a)_j of element e under the scaled vector in.
+  auto displacementGradient = [&](std::size_t e, const std::vector<double>& in, double H[9]) {
+    double g[4][3];
+    shapeGradients(&tets.inv_ref[9 * e], g);
+    for (int k = 0; k < 9; ++k) H[k] = 0.0;
+    for (int a = 0; a < 4; ++a) {
+      const auto node = static_cast<std::size_t>(tets.nodes[4 * e + a]);
+      for (int i = 0; i < 3; ++i) {
+        const std::size_t dof = 3 * node + static_cast<std::size_t>(i);
+        const double u = scale[dof] * in[dof];
+        for (int j = 0; j < 3; ++j) H[3 * i + j] += u * g[a][j];
       }
-      double g[4][3];
-      shapeGradients(&tets.inv_ref[9 * e], g);
-      double H[3][3] = {};  // displacement gradient
-      for (int a = 0; a < 4; ++a) {
-        const auto node = static_cast<std::size_t>(tets.nodes[4 * e + a]);
-        for (int i = 0; i < 3; ++i) {
-          const std::size_t dof = 3 * node + static_cast<std::size_t>(i);
-          const double u = scale[dof] * in[dof];
-          for (int j = 0; j < 3; ++j) H[i][j] += u * g[a][j];
-        }
-      }
-      const double trace = H[0][0] + H[1][1] + H[2][2];
-      double s[3][3];
+    }
+  };
+  auto hooke = [](const double H[9], double lambda_e, double mu_e, double s[9]) {
+    const double trace = H[0] + H[4] + H[8];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        s[3 * i + j] = mu_e * (H[3 * i + j] + H[3 * j + i]) + (i == j ? lambda_e * trace : 0.0);
+  };
+  auto nodalForces = [&](std::size_t e, const double s[9], double* f) {
+    double g[4][3];
+    shapeGradients(&tets.inv_ref[9 * e], g);
+    const double v = tets.volume0[e];
+    for (int a = 0; a < 4; ++a)
       for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          s[i][j] = mu[e] * (H[i][j] + H[j][i]) + (i == j ? lambda[e] * trace : 0.0);
-      const double v = tets.volume0[e];
-      for (int a = 0; a < 4; ++a)
-        for (int i = 0; i < 3; ++i)
-          f[3 * a + i] = v * (s[i][0] * g[a][0] + s[i][1] * g[a][1] + s[i][2] * g[a][2]);
-    });
+        f[3 * a + i] = v * (s[3 * i] * g[a][0] + s[3 * i + 1] * g[a][1] + s[3 * i + 2] * g[a][2]);
+  };
+  auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
+    if (parts == 0) {
+      parallelFor(nullptr, "tet_lanczos", m, [&](std::size_t e) {
+        double* f = &element_force[12 * e];
+        if (!deformable[e]) {
+          std::fill(f, f + 12, 0.0);
+          return;
+        }
+        double H[9], s[9];
+        displacementGradient(e, in, H);
+        hooke(H, lambda[e], mu[e], s);
+        nodalForces(e, s, f);
+      });
+    } else {
+      parallelFor(nullptr, "tet_lanczos_gradients", m,
+                  [&](std::size_t e) { displacementGradient(e, in, &grad_u[9 * e]); });
+      parallelFor(nullptr, "tet_lanczos_domains", domains, [&](std::size_t d) {
+        double H[9] = {};
+        double* s = &dstress[9 * d];
+        if (!ddeformable[d]) {
+          std::fill(s, s + 9, 0.0);
+          return;
+        }
+        const double to_weight = 1.0 / (static_cast<double>(sm.parts) * sm.volume[d]);
+        for (std::int32_t j = sm.offsets[d]; j < sm.offsets[d + 1]; ++j) {
+          const auto e = static_cast<std::size_t>(sm.members[static_cast<std::size_t>(j)]);
+          const double wt = tets.volume0[e] * to_weight;
+          for (int k = 0; k < 9; ++k) H[k] += wt * grad_u[9 * e + static_cast<std::size_t>(k)];
+        }
+        hooke(H, dlambda[d], dmu[d], s);
+      });
+      parallelFor(nullptr, "tet_lanczos", m, [&](std::size_t e) {
+        double* f = &element_force[12 * e];
+        if (!deformable[e]) {
+          std::fill(f, f + 12, 0.0);
+          return;
+        }
+        double s[9] = {};
+        for (std::size_t k = 0; k < parts; ++k) {
+          const auto d = static_cast<std::size_t>(sm.domain_of[parts * e + k]);
+          for (int c = 0; c < 9; ++c) s[c] += dstress[9 * d + static_cast<std::size_t>(c)];
+        }
+        for (double& c : s) c /= static_cast<double>(sm.parts);
+        nodalForces(e, s, f);
+      });
+    }
     gatherTetForces(model.incidence, element_force, out);
     for (std::size_t i = 0; i < ndof; ++i) out[i] *= scale[i];
   };
@@ -176,18 +233,81 @@ TetStableStep tetStableTimeStep(const TetModel& model) {
 
 double freeTetOmegaSquared(const TetModel& model) {
   const TetState& tets = model.tets;
+  const TetSmoothing& sm = tets.smoothing;
   double worst = 0.0;
-  for (std::size_t e = 0; e < tets.count(); ++e) {
-    const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+  if (sm.parts == 0) {
+    for (std::size_t e = 0; e < tets.count(); ++e) {
+      const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+      double lambda = 0.0, mu = 0.0;
+      if (!lameOf(law, lambda, mu) || !(law.density > 0.0)) continue;
+      const std::array<double, 144> k =
+          tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
+      const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(
+          K, Eigen::EigenvaluesOnly);
+      const double node_mass = 0.25 * law.density * tets.volume0[e];
+      worst = std::max(worst, eig.eigenvalues()(11) / node_mass);
+    }
+    return worst;
+  }
+  // Smoothed: K = sum_d V_d B_d^T C B_d, and the lumped masses split the same way, each element
+  // giving each of its domains 1/parts of its node masses (M_d). Then u^T K u <= max_d lambda_d
+  // u^T M u with lambda_d = lambda_max(M_d^-1 K_d), the nonzero eigenvalues of the 6 x 6
+  // V_d C^1/2 B_d M_d^-1 B_d^T C^1/2 (docs/theory.md "3D element").
+  const auto parts = static_cast<std::size_t>(sm.parts);
+  struct Local {
+    std::int32_t node;
+    double mass;
+    Eigen::Matrix<double, 6, 3> B;
+  };
+  std::vector<Local> local;
+  for (std::size_t d = 0; d < sm.count(); ++d) {
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(sm.material[d])];
     double lambda = 0.0, mu = 0.0;
     if (!lameOf(law, lambda, mu) || !(law.density > 0.0)) continue;
-    const std::array<double, 144> k =
-        tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
-    const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(K,
-                                                                           Eigen::EigenvaluesOnly);
-    const double node_mass = 0.25 * law.density * tets.volume0[e];
-    worst = std::max(worst, eig.eigenvalues()(11) / node_mass);
+    local.clear();
+    const double to_weight = 1.0 / (static_cast<double>(parts) * sm.volume[d]);
+    for (std::int32_t j = sm.offsets[d]; j < sm.offsets[d + 1]; ++j) {
+      const auto e = static_cast<std::size_t>(sm.members[static_cast<std::size_t>(j)]);
+      double g[4][3];
+      shapeGradients(&tets.inv_ref[9 * e], g);
+      const double wt = tets.volume0[e] * to_weight;
+      const double share = 0.25 * law.density * tets.volume0[e] / static_cast<double>(parts);
+      for (int a = 0; a < 4; ++a) {
+        const std::int32_t node = tets.nodes[4 * e + static_cast<std::size_t>(a)];
+        auto it = std::find_if(local.begin(), local.end(),
+                               [node](const Local& l) { return l.node == node; });
+        if (it == local.end()) {
+          local.push_back({node, 0.0, Eigen::Matrix<double, 6, 3>::Zero()});
+          it = local.end() - 1;
+        }
+        it->mass += share;
+        // Voigt rows xx, yy, zz, 2 xy, 2 yz, 2 zx of grad N_a, weighted.
+        Eigen::Matrix<double, 6, 3>& B = it->B;
+        B(0, 0) += wt * g[a][0];
+        B(1, 1) += wt * g[a][1];
+        B(2, 2) += wt * g[a][2];
+        B(3, 0) += wt * g[a][1];
+        B(3, 1) += wt * g[a][0];
+        B(4, 1) += wt * g[a][2];
+        B(4, 2) += wt * g[a][1];
+        B(5, 2) += wt * g[a][0];
+        B(5, 0) += wt * g[a][2];
+      }
+    }
+    Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
+    for (const Local& l : local) S += l.B * l.B.transpose() / l.mass;
+    S *= sm.volume[d];
+    Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 3; ++k) C(i, k) = lambda;
+      C(i, i) += 2.0 * mu;
+      C(i + 3, i + 3) = mu;
+    }
+    const Eigen::Matrix<double, 6, 6> Lc = C.llt().matrixL();
+    const Eigen::Matrix<double, 6, 6> A = Lc.transpose() * S * Lc;  // similar to C S
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A, Eigen::EigenvaluesOnly);
+    worst = std::max(worst, eig.eigenvalues()(5));
   }
   return worst;
 }

@@ -1,7 +1,6 @@
 // Internal forces of 4-node tetrahedra at finite strain (the 3D form of the triangles' kernel,
-// element_forces.hpp): stress from each element's deformation and rate, nodal forces
-// f_a = 1/3 sigma A_a n_a (A_a n_a the outward area vector of the face opposite node a, current
-// configuration), and the per-node gather that makes the sum independent of the thread count.
+// element_forces.hpp), linear or strain-smoothed (tet_smoothing.hpp, docs/theory.md "3D element"),
+// and the per-node gather that makes the sum independent of the thread count.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +9,7 @@
 
 #include "fdem/solver/kernels/element_forces.hpp"
 #include "fdem/solver/kernels/materials3d.hpp"
+#include "fdem/solver/kernels/tet_smoothing.hpp"
 #include "fdem/solver/parallel.hpp"
 #include "fdem/solver/state.hpp"
 
@@ -27,20 +27,27 @@ struct TetState {
                                        // row-major [9 * n]
   std::vector<double> volume0;         // m^3, reference volume [n]
   std::vector<double> stress;          // Pa, Cauchy stress xx, yy, zz, xy, yz, zx at t [6 * n]
-  std::vector<double> strain_energy;   // J, hyperelastic energy stored at t [n]
+                                       // (smoothed: sym(Pbar F^T) / J, the stress its forces
+                                       // correspond to, plus its own damping)
+  std::vector<double> strain_energy;   // J, hyperelastic energy stored at t [n] (smoothed: its
+                                       // parts' shares V_e / parts W(F_d), which sum to the total)
   std::vector<double> nodal_force;     // N, force on each of the 4 nodes, x, y, z [12 * n]
-  // Viscoelastic history as in ElementState: `history_stride` values per slot, a slot only for
-  // elements whose law keeps one (-1 otherwise).
+  // Viscoelastic history of the Linear formulation as in ElementState: `history_stride` values per
+  // slot, a slot only for elements whose law keeps one (-1 otherwise). Smoothed formulations keep
+  // theirs per domain, in `smoothing`, and none here.
   int history_stride = 0;
   std::vector<double> history;             // [history_stride * slots]
   std::vector<std::int32_t> history_slot;  // [n]
+  // The formulation's domains (no parts: Linear), set by setTetFormulation.
+  TetSmoothing smoothing;
 
   std::size_t count() const { return volume0.size(); }
+  TetFormulation formulation() const { return smoothing.formulation; }
   // Every field (checkpoint.hpp), as ElementState::serializeState.
   template <class Archive>
   void serializeState(Archive& ar) {
     ar.io(nodes, material, body, ply, inv_ref, volume0, stress, strain_energy, nodal_force,
-          history_stride, history, history_slot);
+          history_stride, history, history_slot, smoothing);
   }
   // The history of element e (history_stride values; empty when it has none).
   std::span<const double> historyOf(std::size_t e) const {
@@ -49,8 +56,8 @@ struct TetState {
     return {history.data() + stride * static_cast<std::size_t>(history_slot[e]), stride};
   }
   // Sizes every per-element array for n elements (nodes and material left as they are, which the
-  // caller fills) with zero stress, energy and force and no history; body and ply keep the values
-  // they have, new entries 0 and -1.
+  // caller fills) with zero stress, energy and force, no history and the Linear formulation; body
+  // and ply keep the values they have, new entries 0 and -1.
   void resize(std::size_t n);
   // A zero history of `stride` values for each element e with keeps(e), none for the others.
   template <class Keeps>
@@ -73,8 +80,14 @@ struct TetForceParams {
 };
 
 // Stress, strain energy and nodal forces of every tetrahedron at positions x and velocities v
-// (x[3 i + k]); rigid elements get zero force. Reports the lowest-index element with J <= 0 or a
-// non-finite stress (ElementForceReport::first_inverted), and the work when x_prev is given.
+// (x[3 i + k]); rigid elements get zero force. Linear: f_a = 1/3 sigma A_a n_a (A_a n_a the
+// outward area vector of the facet opposite node a, current configuration). Smoothed: the exact
+// gradient of sum_d V_d W(F_d), f_a = -V_e Pbar_e grad_X N_a with Pbar_e the mean of the first
+// Piola stresses of e's domains, plus e's own damping eta sym(L_e) (docs/theory.md "3D element").
+// Reports the lowest-index element with J <= 0 or a non-finite stress, or failing that the lowest
+// member of the lowest domain with det F_d <= 0 or a non-finite stress
+// (ElementForceReport::first_inverted; elements on a failed domain get zero output), and the work
+// when x_prev is given.
 ElementForceReport computeTetForces(const TetForceParams& p, std::span<const double> x,
                                     std::span<const double> v, TetState& tets,
                                     PhaseTimers* timers = nullptr);
@@ -83,6 +96,24 @@ ElementForceReport computeTetForces(const TetForceParams& p, std::span<const dou
 // (entries 4 x element + local node: buildNodeIncidence(n, tets.nodes, 4)); overwrites it.
 void gatherTetForces(const NodeIncidence& incidence, std::span<const double> tet_nodal_force,
                      std::span<double> node_force, PhaseTimers* timers = nullptr);
+
+// Sets the formulation of the tetrahedra (nodes, material, body and volume0 filled) and what it
+// needs: the smoothing domains (buildTetSmoothing, with open_faces), a history slot per
+// viscoelastic domain, or for Linear a history slot per viscoelastic tetrahedron; the strides are
+// those of the widest Prony law in `laws`. Rebuilding the same smoothed formulation on the same
+// tetrahedra (after facets open) keeps the history: a new domain lies within an old one and takes
+// its history. Anything else starts from zero history. Opening facets changes the stored energy
+// at the same positions (a split domain's parts no longer share one F_d): a caller that keeps an
+// energy ledger books tetStrainEnergy after the rebuild minus before.
+void setTetFormulation(TetState& tets, TetFormulation formulation,
+                       std::span<const MaterialLaw> laws,
+                       std::span<const std::uint8_t> open_faces = {});
+
+// The energy stored in the tetrahedra at positions x (what the kernel books as strain energy:
+// sum_e V_e W(F_e), or sum_d V_d W(F_d) smoothed; the relaxed law for viscoelastic ones), without
+// a force pass, which would advance the viscoelastic history by a step that is not taken.
+double tetStrainEnergy(const TetState& tets, std::span<const MaterialLaw> materials,
+                       std::span<const double> x);
 
 // Reference data of a tetrahedron (inverse of F0, volume); false if it is degenerate or
 // negatively oriented.

@@ -24,14 +24,15 @@ struct TetModel {
 // Builds the model: x0 [3 n] the nodes' reference coordinates, tet_nodes [4 m] each tetrahedron
 // positively oriented ((X1-X0) x (X2-X0)) . (X3-X0) > 0, material [m] indices into laws; body and
 // ply [m] optional (empty: body 0, ply -1). Nodes start at rest at x0, nothing held. Reference
-// geometry, lumped masses (rho V0 / 4 per node), incidence, and a history slot for each
-// viscoelastic tetrahedron (stride: the widest Prony law in the table). Throws
-// std::invalid_argument on sizes that disagree, an index out of range, or a degenerate or
-// negatively oriented tetrahedron (named by its index).
+// geometry, lumped masses (rho V0 / 4 per node), incidence, and the formulation's smoothing
+// domains and history slots (setTetFormulation; edge-smoothed unless asked otherwise,
+// docs/theory.md "3D element"). Throws std::invalid_argument on sizes that disagree, an index out
+// of range, or a degenerate or negatively oriented tetrahedron (named by its index).
 TetModel buildTetModel(std::span<const double> x0, std::span<const std::int32_t> tet_nodes,
                        std::span<const std::int32_t> material, std::vector<MaterialLaw> laws,
                        std::span<const std::int32_t> body = {},
-                       std::span<const std::int32_t> ply = {});
+                       std::span<const std::int32_t> ply = {},
+                       TetFormulation formulation = TetFormulation::EdgeSmoothed);
 
 // Holds component `component` (0, 1, 2) of `node` at the prescribed velocity (m/s; 0: a support).
 // The simulation sets the dof's velocity to it from t = 0 and books the reaction's work.

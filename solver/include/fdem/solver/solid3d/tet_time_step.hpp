@@ -15,9 +15,10 @@ struct TetStableStep {
   int iterations = 0;      // Lanczos iterations taken
 };
 
-// omega_max of the mesh by Lanczos on M^-1/2 K M^-1/2 (small-strain stiffness at the reference
-// configuration, instantaneous moduli of viscoelastic laws, rigid tetrahedra and held dofs left
-// out): the largest Ritz value plus its residual bound, as for the triangles (time_step.cpp).
+// omega_max of the mesh by Lanczos on M^-1/2 K M^-1/2 (small-strain stiffness of the model's
+// formulation at the reference configuration, instantaneous moduli of viscoelastic laws, rigid
+// tetrahedra and held dofs left out): the largest Ritz value plus its residual bound, as for the
+// triangles (time_step.cpp).
 TetStableStep tetStableTimeStep(const TetModel& model);
 
 // Small-strain stiffness V0 B^T C B of one tetrahedron, row-major 12 x 12 over the dofs
@@ -25,9 +26,12 @@ TetStableStep tetStableTimeStep(const TetModel& model);
 std::array<double, 144> tetStiffness(const double inv_ref[9], double volume, double lambda,
                                      double mu);
 
-// The largest omega^2 of a free tetrahedron on its own lumped masses (rho V0 / 4 per node), over
-// the model's deformable tetrahedra: by the element eigenvalue theorem an upper bound of the
-// mesh's omega_max^2, and the bound a fragment's nodes need once facets open.
+// The free-element bound: by the element eigenvalue theorem an upper bound of the mesh's
+// omega_max^2, and the bound a fragment's nodes need once facets open. Linear: the largest
+// omega^2 of a free tetrahedron on its own lumped masses (rho V0 / 4 per node). Smoothed: the
+// largest omega^2 of a free smoothing domain on its share of the masses (1/parts of its members'
+// node masses); a lone tetrahedron's domains are all its own, so a fragment of one tetrahedron
+// gives the Linear value (docs/theory.md "3D element").
 double freeTetOmegaSquared(const TetModel& model);
 
 // omega_max of M^-1 K at the reference configuration by plain power iteration, K u from central

@@ -1,0 +1,204 @@
+// The smoothing domains of the tetrahedra: facet adjacency by sorted node triples, then one
+// union-find over the tetrahedra's parts joined across bonded facets (docs/theory.md "3D element").
+#include "fdem/solver/kernels/tet_smoothing.hpp"
+
+#include <algorithm>
+#include <array>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace fdem::solver {
+
+namespace {
+
+// Local edges of a tetrahedron, by their two local nodes.
+constexpr int kEdge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+// Whether part `i` of a tetrahedron lies on its facet k (the facet opposite node k).
+bool onFacet(TetFormulation f, int i, int k) {
+  switch (f) {
+    case TetFormulation::EdgeSmoothed:
+      return kEdge[i][0] != k && kEdge[i][1] != k;
+    case TetFormulation::FaceSmoothed:
+      return i == k;
+    case TetFormulation::NodeSmoothed:
+      return i != k;
+    case TetFormulation::Linear:
+      break;
+  }
+  return false;
+}
+
+// The part of tetrahedron `b` (nodes cb) that is the same mesh entity as part i of `a` (nodes ca),
+// `b` being a's neighbour across a's facet k, b's facet kb.
+int matchingPart(TetFormulation f, const std::int32_t* ca, const std::int32_t* cb, int i, int kb) {
+  auto local = [&](std::int32_t node) {
+    for (int j = 0; j < 4; ++j)
+      if (cb[j] == node) return j;
+    return -1;
+  };
+  switch (f) {
+    case TetFormulation::EdgeSmoothed: {
+      const int p = local(ca[kEdge[i][0]]), q = local(ca[kEdge[i][1]]);
+      for (int j = 0; j < 6; ++j)
+        if ((kEdge[j][0] == p && kEdge[j][1] == q) || (kEdge[j][0] == q && kEdge[j][1] == p))
+          return j;
+      return -1;
+    }
+    case TetFormulation::FaceSmoothed:
+      return kb;
+    case TetFormulation::NodeSmoothed:
+      return local(ca[i]);
+    case TetFormulation::Linear:
+      break;
+  }
+  return -1;
+}
+
+struct UnionFind {
+  std::vector<std::int32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      auto& p = parent[static_cast<std::size_t>(a)];
+      p = parent[static_cast<std::size_t>(p)];  // path halving
+      a = p;
+    }
+    return a;
+  }
+  // The smaller root becomes the parent: the result does not depend on the order of the unions.
+  void join(std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (b < a) std::swap(a, b);
+    parent[static_cast<std::size_t>(b)] = a;
+  }
+};
+
+}  // namespace
+
+int tetSmoothingParts(TetFormulation formulation) {
+  switch (formulation) {
+    case TetFormulation::EdgeSmoothed:
+      return 6;
+    case TetFormulation::FaceSmoothed:
+    case TetFormulation::NodeSmoothed:
+      return 4;
+    case TetFormulation::Linear:
+      break;
+  }
+  return 0;
+}
+
+const char* tetFormulationName(TetFormulation formulation) {
+  switch (formulation) {
+    case TetFormulation::EdgeSmoothed:
+      return "edge_smoothed";
+    case TetFormulation::FaceSmoothed:
+      return "face_smoothed";
+    case TetFormulation::NodeSmoothed:
+      return "node_smoothed";
+    case TetFormulation::Linear:
+      break;
+  }
+  return "linear";
+}
+
+TetSmoothing buildTetSmoothing(TetFormulation formulation, std::span<const std::int32_t> nodes,
+                               std::span<const std::int32_t> material,
+                               std::span<const std::int32_t> body, std::span<const double> volume0,
+                               std::span<const std::uint8_t> open_faces) {
+  const std::size_t n = volume0.size();
+  if (nodes.size() != 4 * n || material.size() != n || body.size() != n ||
+      (!open_faces.empty() && open_faces.size() != 4 * n))
+    throw std::invalid_argument(
+        "buildTetSmoothing: nodes, material, body, volume0 and open_faces "
+        "disagree in size");
+  TetSmoothing s;
+  s.formulation = formulation;
+  s.parts = tetSmoothingParts(formulation);
+  if (s.parts == 0) return s;
+  const auto parts = static_cast<std::size_t>(s.parts);
+
+  // Facets by their sorted node triple; equal keys side by side after the sort are neighbours.
+  struct Facet {
+    std::array<std::int32_t, 3> key;
+    std::int32_t side;  // 4 e + k
+  };
+  std::vector<Facet> facets(4 * n);
+  for (std::size_t e = 0; e < n; ++e)
+    for (int k = 0; k < 4; ++k) {
+      Facet& f = facets[4 * e + static_cast<std::size_t>(k)];
+      int q = 0;
+      for (int j = 0; j < 4; ++j)
+        if (j != k)
+          f.key[static_cast<std::size_t>(q++)] = nodes[4 * e + static_cast<std::size_t>(j)];
+      std::sort(f.key.begin(), f.key.end());
+      f.side = static_cast<std::int32_t>(4 * e) + k;
+    }
+  std::sort(facets.begin(), facets.end(), [](const Facet& a, const Facet& b) {
+    return a.key != b.key ? a.key < b.key : a.side < b.side;
+  });
+
+  UnionFind uf(parts * n);
+  for (std::size_t i = 0; i < facets.size();) {
+    std::size_t j = i + 1;
+    while (j < facets.size() && facets[j].key == facets[i].key) ++j;
+    if (j - i > 2)
+      throw std::invalid_argument("buildTetSmoothing: a facet is shared by " +
+                                  std::to_string(j - i) + " tetrahedra (tetrahedron " +
+                                  std::to_string(facets[i].side / 4) + ")");
+    if (j - i == 2) {
+      const auto sa = static_cast<std::size_t>(facets[i].side),
+                 sb = static_cast<std::size_t>(facets[i + 1].side);
+      const std::size_t a = sa / 4, b = sb / 4;
+      const bool open = !open_faces.empty() && (open_faces[sa] || open_faces[sb]);
+      if (!open && material[a] == material[b] && body[a] == body[b]) {
+        const int ka = static_cast<int>(sa % 4), kb = static_cast<int>(sb % 4);
+        for (int p = 0; p < s.parts; ++p) {
+          if (!onFacet(formulation, p, ka)) continue;
+          const int q = matchingPart(formulation, &nodes[4 * a], &nodes[4 * b], p, kb);
+          if (q < 0) throw std::invalid_argument("buildTetSmoothing: inconsistent facet");
+          uf.join(static_cast<std::int32_t>(parts * a) + p,
+                  static_cast<std::int32_t>(parts * b) + q);
+        }
+      }
+    }
+    i = j;
+  }
+
+  // Domains numbered by their first part; members come out ascending as the parts are scanned.
+  s.domain_of.assign(parts * n, -1);
+  std::vector<std::int32_t> id_of_root(parts * n, -1);
+  std::int32_t domains = 0;
+  for (std::size_t p = 0; p < parts * n; ++p) {
+    const auto root = static_cast<std::size_t>(uf.find(static_cast<std::int32_t>(p)));
+    if (id_of_root[root] < 0) id_of_root[root] = domains++;
+    s.domain_of[p] = id_of_root[root];
+  }
+  const auto d = static_cast<std::size_t>(domains);
+  s.offsets.assign(d + 1, 0);
+  for (std::int32_t id : s.domain_of) ++s.offsets[static_cast<std::size_t>(id) + 1];
+  for (std::size_t i = 0; i < d; ++i) s.offsets[i + 1] += s.offsets[i];
+  s.members.assign(parts * n, 0);
+  s.volume.assign(d, 0.0);
+  s.material.assign(d, 0);
+  std::vector<std::int32_t> fill(s.offsets.begin(), s.offsets.end() - 1);
+  for (std::size_t p = 0; p < parts * n; ++p) {
+    const auto id = static_cast<std::size_t>(s.domain_of[p]);
+    const std::size_t e = p / parts;
+    s.members[static_cast<std::size_t>(fill[id]++)] = static_cast<std::int32_t>(e);
+    s.volume[id] += volume0[e] / static_cast<double>(s.parts);
+    s.material[id] = material[e];
+  }
+  s.history_slot.assign(d, -1);
+  s.weighted_gradient.assign(9 * n, 0.0);
+  s.tet_bad.assign(n, 0);
+  s.values.assign(static_cast<std::size_t>(TetSmoothing::kValues) * d, 0.0);
+  s.domain_bad.assign(d, 0);
+  return s;
+}
+
+}  // namespace fdem::solver
