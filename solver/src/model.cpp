@@ -19,10 +19,22 @@
 #include "fdem/solver/time_step.hpp"
 
 namespace fdem::solver {
-namespace {
 
-[[noreturn]] void meshError(const MeshModel& mesh, const std::string& message) {
-  throw InputError(mesh.file, message);
+const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std::string& group,
+                                                const std::string& scene_key) {
+  auto it = mesh.node_sets.find(group);
+  if (it == mesh.node_sets.end() || it->second.empty())
+    throw InputError(
+        mesh.file,
+        fmt::format("the physical group '{}' that {} asks for is missing; re-mesh the scene with "
+                    "`fdem mesh` (groups present: {})",
+                    group, scene_key, [&] {
+                      std::string names;
+                      for (const auto& [n, s] : mesh.node_sets)
+                        names += (names.empty() ? "" : ", ") + n;
+                      return names;
+                    }()));
+  return it->second;
 }
 
 MaterialLaw lawFor(const Material& m, PlaneKind plane) {
@@ -53,21 +65,10 @@ MaterialLaw lawFor(const Material& m, PlaneKind plane) {
   return law;
 }
 
-const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std::string& group,
-                                                const std::string& scene_key) {
-  auto it = mesh.node_sets.find(group);
-  if (it == mesh.node_sets.end() || it->second.empty())
-    meshError(
-        mesh,
-        fmt::format("the physical group '{}' that {} asks for is missing; re-mesh the scene with "
-                    "`fdem mesh` (groups present: {})",
-                    group, scene_key, [&] {
-                      std::string names;
-                      for (const auto& [n, s] : mesh.node_sets)
-                        names += (names.empty() ? "" : ", ") + n;
-                      return names;
-                    }()));
-  return it->second;
+namespace {
+
+[[noreturn]] void meshError(const MeshModel& mesh, const std::string& message) {
+  throw InputError(mesh.file, message);
 }
 
 // The model nodes that copy each mesh node (CSR): one each without splitting.

@@ -101,6 +101,15 @@ struct SolverModel {
   }
 };
 
+// The kernels' law of a scene material; in plane stress lambda becomes lambda* =
+// 2 mu lambda / (lambda + 2 mu). PlaneKind::Strain gives the 3D constants (the 3D model's).
+MaterialLaw lawFor(const Material& m, PlaneKind plane);
+
+// The nodes of the mesh's physical group `group`, which `scene_key` asks for; InputError naming the
+// mesh, the group and the groups present when it is missing or empty.
+const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std::string& group,
+                                                const std::string& scene_key);
+
 // Builds the model; InputError (naming the scene or mesh file, the key and the group) when the
 // mesh lacks a group the scene names, or a material cannot be simulated.
 SolverModel buildModel(const Scene& scene, const MeshModel& mesh);
