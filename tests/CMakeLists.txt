@@ -17,7 +17,7 @@ foreach(source ${FDEM_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 # The tests that count heap allocations replace the global operator new (tests/common).
-foreach(name test_contact_detection test_no_allocation)
+foreach(name test_contact_detection test_no_allocation test_contact_detection3d)
   target_sources(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common/allocation_counter.cpp)
 endforeach()
 

@@ -18,12 +18,6 @@
 #include "fdem/solver/checkpoint.hpp"
 #include "fdem/solver/contact/detection3d.hpp"
 
-// allocation_counter.cpp is linked only into the tests tests/CMakeLists.txt lists; declared weak
-// here, allocationCount is null when it is not, and the strict allocation test skips.
-namespace fdem::testing {
-[[gnu::weak]] long allocationCount();
-}
-
 namespace fdem::solver {
 namespace {
 
@@ -689,10 +683,6 @@ TEST(ContactDetection3, KeepsItsArraysAfterWarmUp) {
 }
 
 TEST(ContactDetection3, AllocatesNothingAfterWarmUp) {
-  if (&fdem::testing::allocationCount == nullptr)
-    GTEST_SKIP() << "needs tests/common/allocation_counter.cpp linked (tests/CMakeLists.txt's "
-                    "list of allocation-counting tests); KeepsItsArraysAfterWarmUp checks the "
-                    "capacities meanwhile";
   const int threads = omp_get_max_threads();
   omp_set_num_threads(2);
   for (bool sparse : {false, true}) {
