@@ -94,7 +94,7 @@ inline double edgeDeterminant(const double e[3][3]) {
   return e[0][0] * c[0] + e[0][1] * c[1] + e[0][2] * c[2];
 }
 
-// Zero output for an element, so the gather after a failed pass still reads defined values.
+// Gives an element zero output, so the gather after a failed pass still reads defined values.
 void clearTet(TetState& tets, std::size_t e) {
   for (int k = 0; k < 6; ++k) tets.stress[6 * e + static_cast<std::size_t>(k)] = 0.0;
   tets.strain_energy[e] = 0.0;
@@ -449,7 +449,6 @@ ElementForceReport computeTetForces(const TetForceParams& p, std::span<const dou
                                     PhaseTimers* timers) {
   checkInputs(p, x, v, tets);
   if (tets.smoothing.parts > 0) return computeSmoothedTetForces(p, x, v, tets, timers);
-  const std::size_t n = tets.count();
   const std::int32_t* conn = tets.nodes.data();
   const std::int32_t* material = tets.material.data();
   const double* inv_ref = tets.inv_ref.data();
@@ -467,12 +466,7 @@ ElementForceReport computeTetForces(const TetForceParams& p, std::span<const dou
 
   std::atomic<std::int64_t> first_bad{kNone};
 
-  // Gives an element zero output so the gather after a failed pass still reads defined values.
-  auto clear = [&](std::size_t e) {
-    for (int k = 0; k < 6; ++k) stress[6 * e + k] = 0.0;
-    energy[e] = 0.0;
-    for (int k = 0; k < 12; ++k) force[12 * e + k] = 0.0;
-  };
+  auto clear = [&](std::size_t e) { clearTet(tets, e); };
 
   auto compute = [&](std::size_t e) {
     const MaterialLaw& law = laws[material[e]];
@@ -570,41 +564,10 @@ ElementForceReport computeTetForces(const TetForceParams& p, std::span<const dou
     }
   };
 
-  // The work is booked here, per element, as the triangles' kernel does: the forces of the last
-  // pass are still in nodal_force, so the trapezoid 1/2 (f_before + f_after) . dx needs no copy
-  // of the last node forces.
-  const bool book_work = !p.x_prev.empty();
-  const double* x_prev = p.x_prev.data();
-  auto stepOf = [&](std::size_t e, double dx[12]) {  // the step's displacement of the 4 nodes
-    const std::int32_t* c = conn + 4 * e;
-    for (int k = 0; k < 4; ++k) {
-      const auto i = 3 * static_cast<std::size_t>(c[k]);
-      dx[3 * k] = xs[i] - x_prev[i];
-      dx[3 * k + 1] = xs[i + 1] - x_prev[i + 1];
-      dx[3 * k + 2] = xs[i + 2] - x_prev[i + 2];
-    }
-  };
-  auto power = [&](std::size_t e, const double dx[12]) {
-    const double* f = force + 12 * e;
-    double sum = 0.0;
-    for (int k = 0; k < 12; ++k) sum += f[k] * dx[k];
-    return sum;
-  };
   ElementForceReport report;
   {
     ScopedPhase phase(timers, "tet_forces");
-    const double twice_work = parallelSum(n, [&](std::size_t e) {
-      if (!book_work) {
-        compute(e);
-        return 0.0;
-      }
-      double dx[12];
-      stepOf(e, dx);
-      const double before = power(e, dx);
-      compute(e);
-      return before + power(e, dx);
-    });
-    report.work = 0.5 * twice_work;
+    report.work = 0.5 * bookedWork(p, x, tets, compute);
   }
   const std::int64_t bad = first_bad.load();
   if (bad != kNone) {
