@@ -371,11 +371,15 @@ SolverModel buildModel(const Scene& scene, const MeshModel& input) {
   MeshModel sorted;
   if (fractures) sorted = alongMortonCurve(input, false);
   const MeshModel& mesh = fractures ? sorted : input;
-  if (mesh.dimension != 2 || scene.geometry.dimension != SpatialDimension::Two)
-    throw InputError(
-        InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
-        "2d: the solver computes 2D cross-sections (plane strain or plane stress); 3D meshes "
-        "are for preview until the tetrahedral solver lands");
+  // 3D scenes on 3D meshes are buildSceneTetModel's (model3d.hpp); fdem solve sends them there.
+  if (scene.geometry.dimension != SpatialDimension::Two)
+    throw InputError(InputLocation{scene.file, "geometry.dimension", 0, 0}, "3d",
+                     "2d: this builds the 2D model (3D scenes are solved on tetrahedra by "
+                     "buildSceneTetModel)");
+  if (mesh.dimension != 2)
+    meshError(mesh, fmt::format("is a {}D mesh, the scene {} is 2D: mesh this scene with `fdem "
+                                "mesh`",
+                                mesh.dimension, scene.file));
   // The mesh must be the scene's: same plies in the same order, an impactor if the scene has one.
   if (mesh.ply_names.size() != scene.geometry.plies.size())
     meshError(mesh,

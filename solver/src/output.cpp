@@ -13,6 +13,7 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -298,6 +299,80 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
   writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
 }
 
+void ResultsWriter::writeFrame(double time, const TetModel& model) {
+  const NodeState& nodes = model.nodes;
+  const TetState& tets = model.tets;
+  const auto nn = static_cast<vtkIdType>(nodes.count());
+  const auto ne = static_cast<vtkIdType>(tets.count());
+
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(nn);
+  auto displacement = namedArray("displacement", 3, nn);
+  auto velocity = namedArray("velocity", 3, nn);
+  for (vtkIdType i = 0; i < nn; ++i) {
+    const double* x = &nodes.x[3 * i];
+    const double* x0 = &nodes.x0[3 * i];
+    points->SetPoint(i, x[0], x[1], x[2]);
+    displacement->SetTuple3(i, x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]);
+    velocity->SetTuple3(i, nodes.v[3 * i], nodes.v[3 * i + 1], nodes.v[3 * i + 2]);
+  }
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->Allocate(ne);
+  for (vtkIdType e = 0; e < ne; ++e) {
+    const vtkIdType ids[4] = {tets.nodes[4 * e], tets.nodes[4 * e + 1], tets.nodes[4 * e + 2],
+                              tets.nodes[4 * e + 3]};
+    grid->InsertNextCell(VTK_TETRA, 4, ids);
+  }
+  grid->GetPointData()->AddArray(displacement);
+  grid->GetPointData()->AddArray(velocity);
+
+  // Six components in ParaView's order of a symmetric tensor (XX YY ZZ XY YZ XZ), which is the
+  // solver's own (TetState::stress).
+  auto stress = namedArray("stress", 6, ne);
+  const char* components[6] = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
+  for (int c = 0; c < 6; ++c) stress->SetComponentName(c, components[c]);
+  auto von_mises = namedArray("von_mises", 1, ne);
+  auto principal = namedArray("max_principal_stress", 1, ne);
+  auto density = namedArray("density", 1, ne);
+  auto strain_energy = namedArray("strain_energy", 1, ne);
+  auto material = namedIntArray("material", ne);
+  auto body = namedIntArray("body", ne);
+  auto ply = namedIntArray("ply", ne);
+  for (vtkIdType e = 0; e < ne; ++e) {
+    const double* s = &tets.stress[6 * e];  // xx, yy, zz, xy, yz, zx
+    stress->SetTuple(e, s);
+    const double vm =
+        std::sqrt(0.5 * ((s[0] - s[1]) * (s[0] - s[1]) + (s[1] - s[2]) * (s[1] - s[2]) +
+                         (s[2] - s[0]) * (s[2] - s[0])) +
+                  3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
+    von_mises->SetValue(e, vm);
+    Eigen::Matrix3d sigma;
+    sigma << s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2];
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(sigma, Eigen::EigenvaluesOnly);
+    principal->SetValue(e, eig.eigenvalues()(2));
+    const auto k = static_cast<std::size_t>(e);
+    material->SetValue(e, tets.material[k]);
+    body->SetValue(e, tets.body[k]);
+    ply->SetValue(e, tets.ply[k]);
+    density->SetValue(e, model.laws[static_cast<std::size_t>(tets.material[k])].density);
+    strain_energy->SetValue(e, tets.strain_energy[k]);
+  }
+  for (vtkDataArray* a :
+       {static_cast<vtkDataArray*>(stress), static_cast<vtkDataArray*>(von_mises),
+        static_cast<vtkDataArray*>(principal), static_cast<vtkDataArray*>(material),
+        static_cast<vtkDataArray*>(body), static_cast<vtkDataArray*>(ply),
+        static_cast<vtkDataArray*>(density), static_cast<vtkDataArray*>(strain_energy)})
+    grid->GetCellData()->AddArray(a);
+
+  const std::string name = fmt::format("frame_{:05d}.vtu", frames_.size());
+  writeGrid(grid, dir_ / name);
+  frames_.emplace_back(time, name);
+  writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
+}
+
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {
   std::string csv =
       "time,kinetic,strain,joint,fracture,joint_friction,dissipated,contact,friction,external_work,"
@@ -323,6 +398,18 @@ void ResultsWriter::writeImpactor(const std::vector<ImpactorSample>& samples) {
     csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
                        s.time, s.force[0], s.force[1], s.position[0], s.position[1], s.velocity[0],
                        s.velocity[1], s.mean_force[0], s.mean_force[1], s.contact_half_width);
+  }
+  writeFileAtomically(dir_ / "impactor.csv", csv);
+}
+
+void ResultsWriter::writeImpactor(const std::vector<ImpactorSample3>& samples, bool with_force) {
+  std::string csv = "time,position_x,position_y,position_z,velocity_x,velocity_y,velocity_z";
+  csv += with_force ? ",force_x,force_y,force_z\n" : "\n";
+  for (const ImpactorSample3& s : samples) {
+    csv += fmt::format("{:.9g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}", s.time, s.position[0],
+                       s.position[1], s.position[2], s.velocity[0], s.velocity[1], s.velocity[2]);
+    csv += with_force ? fmt::format(",{:.9g},{:.9g},{:.9g}\n", s.force[0], s.force[1], s.force[2])
+                      : "\n";
   }
   writeFileAtomically(dir_ / "impactor.csv", csv);
 }

@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -41,9 +43,23 @@ class Staging {
   fs::path dir_;
 };
 
+// A 3D run's run.json says dimension 3 (run3d.cpp); a folder without one is left to analyseRun.
+bool isThreeDResults(const fs::path& results) {
+  std::ifstream in(results / "run.json");
+  if (!in) return false;
+  const nlohmann::json run = nlohmann::json::parse(in, nullptr, false);
+  return run.is_object() && run.value("dimension", 2) == 3;
+}
+
 }  // namespace
 
 int postCommand(const PostOptions& options) {
+  // The analyses read triangles in a plane: a 3D run's folder is refused before anything is read
+  // or written (docs/output.md "3D results").
+  if (isThreeDResults(options.results))
+    throw InputError(options.results,
+                     fmt::format("the report is 2D only; 3D results are in {}",
+                                 (fs::path(options.results) / "frames.pvd").string()));
   // Without a trailing '/', or the staging directory would be REPORT_DIR/.tmp-post.
   fs::path out = fs::path(options.out).lexically_normal();
   if (!out.has_filename() && out.has_parent_path()) out = out.parent_path();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "fdem/common/error.hpp"
 #include "fdem/common/files.hpp"
@@ -15,6 +16,8 @@
 #include "fdem/solver/checkpoint.hpp"
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
+#include "fdem/solver/model3d.hpp"
+#include "fdem/solver/run3d.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "fdem/workflows/cli.hpp"
 
@@ -172,6 +175,15 @@ int solveCommand(const SolveOptions& given) {
   if (!options.end_time.empty())
     scene.solver.end_time = durationOption("--end-time", options.end_time,
                                            "a simulated time with its unit, e.g. 40 us");
+  const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
+  // Before anything is read or written: 3D runs have no checkpoints yet (docs/output.md).
+  if (three_d && !options.restart.empty())
+    throw InputError("--restart",
+                     "is not available in 3D yet (3D runs write no checkpoints); "
+                     "solve again with --out");
+  if (three_d && !options.checkpoint_every.empty())
+    throw InputError("--checkpoint-every",
+                     "is not available in 3D yet (3D runs write no checkpoints); solve without it");
   requireWritableOutput(options.out);
   const std::string scene_hash = sha256Hex(readFileBytes(options.scene));
   const std::string mesh_hash = sha256Hex(readFileBytes(options.mesh));
@@ -191,9 +203,20 @@ int solveCommand(const SolveOptions& given) {
                                    options.mesh, mesh_hash, info.identity.mesh_sha256));
   }
   const solver::MeshModel mesh = solver::readMesh(options.mesh);
+  if (three_d != (mesh.dimension == 3))
+    throw InputError(options.mesh,
+                     fmt::format("is a {}D mesh, the scene {} is {}: mesh this scene with `fdem "
+                                 "mesh`",
+                                 mesh.dimension, options.scene, three_d ? "3D" : "2D"));
   // buildModel first: its messages about the plies' and groups' names come before geometry.
-  solver::SolverModel model = solver::buildModel(scene, mesh);
-  requireSceneGeometry(scene, mesh);
+  std::optional<solver::SolverModel> model2d;
+  std::optional<solver::SceneTetModel> model3d;
+  if (three_d) {
+    model3d = solver::buildSceneTetModel(scene, mesh);
+  } else {
+    model2d = solver::buildModel(scene, mesh);
+    requireSceneGeometry(scene, mesh);
+  }
   if (options.threads > 0) {
     omp_set_num_threads(options.threads);
   } else if (scene.solver.threads > 0) {
@@ -209,9 +232,11 @@ int solveCommand(const SolveOptions& given) {
   run.progress = true;
   run.checkpoint_every = checkpoint_every;
   run.restart = !options.restart.empty();
-  spdlog::info("solving scene '{}' on {} with {} threads", scene.name, options.mesh,
-               omp_get_max_threads());
-  const solver::RunSummary summary = solver::runSimulation(scene, std::move(model), run);
+  spdlog::info("solving {}scene '{}' on {} with {} threads", three_d ? "3D " : "", scene.name,
+               options.mesh, omp_get_max_threads());
+  const solver::RunSummary summary = three_d
+                                         ? solver::runTetSimulation(scene, std::move(*model3d), run)
+                                         : solver::runSimulation(scene, std::move(*model2d), run);
   spdlog::info(
       "{} steps of {} in {:.1f} s ({:.3g} element-steps/s), energy balance error {:.2e}, {} frames "
       "in {}",

@@ -388,7 +388,13 @@ void Runner::launch(CaseState& c, Stage s, const std::string& hash) {
   } else if (s == Stage::Solve) {
     args.insert(args.end(), {"solve", "scene.yaml", "--mesh", "mesh/mesh.msh",
                              resumed.is_null() ? "--out" : "--restart", partial_name, "--threads",
-                             std::to_string(threads_), "--checkpoint-every", o_.checkpoint_every});
+                             std::to_string(threads_)});
+    // 3D runs have no checkpoints yet, and `fdem solve` refuses the option for them
+    // (docs/output.md "3D results"); their post stage fails with its message.
+    const YAML::Node geometry = c.scene["geometry"];
+    const bool three_d =
+        geometry && geometry["dimension"] && geometry["dimension"].as<std::string>("") == "3d";
+    if (!three_d) args.insert(args.end(), {"--checkpoint-every", o_.checkpoint_every});
   } else {
     args.insert(args.end(), {"post", "results", "--out", partial_name});
   }

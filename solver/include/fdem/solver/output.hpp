@@ -12,6 +12,7 @@
 
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/model.hpp"
+#include "fdem/solver/solid3d/tet_model.hpp"
 
 namespace fdem::solver {
 
@@ -27,6 +28,15 @@ struct ImpactorSample {
   // half-width a); 0 without contact.
   double mean_force[2] = {0, 0};
   double contact_half_width = 0;
+};
+
+// The 3D impactor's history (docs/output.md "3D results"): its mass centre's position and velocity,
+// and the contact force on it, N, where the 3D simulation reports one.
+struct ImpactorSample3 {
+  double time = 0.0;
+  double position[3] = {0, 0, 0};  // m
+  double velocity[3] = {0, 0, 0};  // m/s
+  double force[3] = {0, 0, 0};     // N, written only when the run has it
 };
 
 struct EnergySample {
@@ -51,8 +61,16 @@ class ResultsWriter {
   // contact_force: N/m per node (x, y), written as point data when given.
   void writeFrame(double time, const SolverModel& model,
                   std::span<const double> contact_force = {});
+  // A 3D frame: frame_NNNNN.vtu of tetrahedra (VTK_TETRA) in the current configuration with
+  // point data displacement and velocity, cell data stress (6 components xx yy zz xy yz zx),
+  // von_mises, max_principal_stress, material, body, ply, density and strain_energy; frames.pvd
+  // rewritten (docs/output.md "3D results").
+  void writeFrame(double time, const TetModel& model);
   void writeEnergy(const std::vector<EnergySample>& samples);
   void writeImpactor(const std::vector<ImpactorSample>& samples);
+  // impactor.csv of a 3D run: time, position and velocity (x, y, z), and force_x..z when
+  // with_force.
+  void writeImpactor(const std::vector<ImpactorSample3>& samples, bool with_force);
   // Written with status `running` when a run starts and replaced when it ends: a folder whose
   // run.json is missing or says `running` is that of a killed run (or of one still going).
   void writeRunJson(const nlohmann::json& run);

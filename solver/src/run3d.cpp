@@ -1,0 +1,247 @@
+// The 3D run driver: the 2D driver's conventions (run.cpp, docs/output.md) around TetSimulation;
+// every use of TetSimulation is in TetRun below, so contact and fracture slot in there.
+#include "fdem/solver/run3d.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+
+#include "fdem/common/error.hpp"
+#include "fdem/common/log.hpp"
+#include "fdem/common/units.hpp"
+#include "fdem/solver/output.hpp"
+#include "fdem/solver/run_guards.hpp"
+#include "fdem/solver/solid3d/tet_simulation.hpp"
+#include "fdem/solver/solid3d/tet_time_step.hpp"
+
+namespace fdem::solver {
+
+namespace {
+
+constexpr double kProgressLineSeconds = 30.0;  // as run.cpp
+
+void drawProgress(double t, double end, std::int64_t steps, double eta, double rate, double error) {
+  const double fraction = std::clamp(t / end, 0.0, 1.0);
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(fraction * kWidth);
+  std::fprintf(stderr, "\r[%s%s] %5.1f%% t=%s step %lld ETA %.0fs %.3g el-steps/s balance %.1e ",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), 100 * fraction,
+               formatQuantity(t, dim::kTime).c_str(), static_cast<long long>(steps), eta, rate,
+               error);
+}
+
+// The simulation as the driver sees it: stepping with the energy stop, the impactor's sample, the
+// frame. The one place that knows TetSimulation's API.
+class TetRun {
+ public:
+  TetRun(TetModel model, double dt, double energy_tolerance,
+         std::vector<std::int32_t> impactor_nodes)
+      : sim_(std::move(model), dt),
+        energy_tolerance_(energy_tolerance),
+        impactor_nodes_(std::move(impactor_nodes)) {}
+
+  std::optional<StopReason> step() {
+    if (auto stop = sim_.step()) return StopReason{stop->message};
+    const double error = sim_.ledger().balanceError();
+    if (error > energy_tolerance_)
+      return StopReason{fmt::format(
+          "the energy balance error reached {:.3g} (tolerance {:.3g}) at t = {}: energy is being "
+          "created (an unstable time step, or a penalty too stiff)",
+          error, energy_tolerance_, formatQuantity(sim_.time(), dim::kTime))};
+    return std::nullopt;
+  }
+  double time() const { return sim_.time(); }
+  std::int64_t steps() const { return sim_.steps(); }
+  const TetModel& model() const { return sim_.model(); }
+  const EnergyLedger& ledger() const { return sim_.ledger(); }
+  const PhaseTimers& timers() const { return sim_.timers(); }
+  bool hasImpactor() const { return !impactor_nodes_.empty(); }
+  // No contact force yet: impactor.csv gets its force columns when TetSimulation reports one.
+  static constexpr bool kImpactorForce = false;
+
+  // The impactor's mass centre: position and velocity (velocities at the last half step, as the
+  // frames' are).
+  ImpactorSample3 impactorSample() const {
+    ImpactorSample3 s;
+    s.time = sim_.time();
+    const NodeState& n = sim_.model().nodes;
+    double mass = 0.0;
+    for (const std::int32_t node : impactor_nodes_) {
+      const auto i = static_cast<std::size_t>(node);
+      mass += n.mass[i];
+      for (std::size_t k = 0; k < 3; ++k) {
+        s.position[k] += n.mass[i] * n.x[3 * i + k];
+        s.velocity[k] += n.mass[i] * n.v[3 * i + k];
+      }
+    }
+    if (mass > 0.0)
+      for (std::size_t k = 0; k < 3; ++k) {
+        s.position[k] /= mass;
+        s.velocity[k] /= mass;
+      }
+    return s;
+  }
+
+ private:
+  TetSimulation sim_;
+  double energy_tolerance_;
+  std::vector<std::int32_t> impactor_nodes_;
+};
+
+}  // namespace
+
+RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
+                            const RunOptions& options) {
+  if (options.restart)
+    throw InputError("--restart", "is not available in 3D yet (3D runs write no checkpoints)");
+  if (options.checkpoint_every > 0.0)
+    throw InputError("--checkpoint-every", "is not available in 3D yet: solve without it");
+  const SolverSpec& spec = scene.solver;
+  const TetStableStep limit = tetStableTimeStep(scene_model.model);
+  if (!std::isfinite(limit.dt) || !(limit.dt > 0.0))
+    throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
+                     "at least one deformable body (no time step can be computed)");
+  double dt = spec.time_step_safety * limit.dt;
+  if (spec.time_step) {
+    if (*spec.time_step > limit.dt && !spec.force_time_step)
+      throw InputError(InputLocation{scene.file, "solver.time_step", 0, 0},
+                       formatQuantity(*spec.time_step, dim::kTime),
+                       fmt::format("a step no larger than the stable limit {} (set by the "
+                                   "tetrahedra); set solver.force_time_step: true to run anyway",
+                                   formatQuantity(limit.dt, dim::kTime)));
+    dt = *spec.time_step;
+  }
+  {
+    StepPlan plan;
+    plan.dt = dt;
+    plan.end_time = spec.end_time;
+    plan.output_interval = spec.output_interval;
+    plan.impactor_speed = scene_model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
+    plan.step_key = spec.time_step ? "solver.time_step" : "solver.time_step_safety";
+    plan.step_cause = "the tetrahedra's stable step";
+    refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});
+  }
+  const std::size_t elements = scene_model.model.tets.count();
+  const std::size_t node_count = scene_model.model.nodes.count();
+  TetRun sim(std::move(scene_model.model), dt, spec.energy_tolerance,
+             std::move(scene_model.impactor_nodes));
+
+  ResultsWriter writer(options.out_dir);
+  const nlohmann::json provenance = {
+      {"fdem_version", FDEM_VERSION},
+      {"scene", {{"file", options.scene_file}, {"sha256", options.scene_hash}}},
+      {"mesh", {{"file", options.mesh_file}, {"sha256", options.mesh_hash}}}};
+  {
+    nlohmann::json started = provenance;
+    started["status"] = "running";
+    started["dimension"] = 3;
+    started["dt"] = dt;
+    started["end_time"] = spec.end_time;
+    writer.writeRunJson(started);
+  }
+  spdlog::info("{} tetrahedra, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}",
+               elements, node_count, formatQuantity(dt, dim::kTime),
+               formatQuantity(limit.dt, dim::kTime), spec.time_step_safety,
+               static_cast<long long>(std::ceil(spec.end_time / dt)),
+               formatQuantity(spec.end_time, dim::kTime));
+
+  std::vector<EnergySample> energy;
+  std::vector<ImpactorSample3> impactor;
+  const bool has_impactor = sim.hasImpactor();
+  writer.writeFrame(0.0, sim.model());
+  energy.push_back({0.0, sim.ledger()});
+  if (has_impactor) impactor.push_back(sim.impactorSample());
+  double next_output = spec.output_interval;
+  const auto sample_every =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(spec.output_interval / 50.0 / dt));
+
+  RunSummary summary;
+  summary.dt = dt;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_progress = start;
+  const bool terminal = options.progress && log::isTerminal();
+  int logged_decile = 0;
+  while (sim.time() < spec.end_time - 0.5 * dt) {
+    if (auto stop = sim.step()) {
+      summary.stopped = stop;
+      break;
+    }
+    if (has_impactor && sim.steps() % sample_every == 0) impactor.push_back(sim.impactorSample());
+    if (sim.time() >= next_output - 0.5 * dt) {
+      writer.writeFrame(sim.time(), sim.model());
+      energy.push_back({sim.time(), sim.ledger()});
+      writer.writeEnergy(energy);
+      if (has_impactor) writer.writeImpactor(impactor, TetRun::kImpactorForce);
+      next_output += spec.output_interval;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double wall = std::chrono::duration<double>(now - start).count();
+    const double done = std::clamp(sim.time() / spec.end_time, 0.0, 1.0);
+    const double eta = done > 0 ? wall * (1.0 - done) / done : 0.0;
+    const double rate = static_cast<double>(elements) * static_cast<double>(sim.steps()) / wall;
+    if (terminal && std::chrono::duration<double>(now - last_progress).count() > 0.5) {
+      drawProgress(sim.time(), spec.end_time, sim.steps(), eta, rate, sim.ledger().balanceError());
+      last_progress = now;
+    } else if (!terminal && options.progress) {
+      // As run.cpp: a line at each tenth of the run, and at least every kProgressLineSeconds.
+      const int decile = static_cast<int>(10.0 * done);
+      if (decile > logged_decile ||
+          std::chrono::duration<double>(now - last_progress).count() > kProgressLineSeconds) {
+        logged_decile = std::max(logged_decile, decile);
+        last_progress = now;
+        spdlog::info("{:.1f}% t = {} step {} ETA {:.0f} s balance {:.2e}", 100.0 * done,
+                     formatQuantity(sim.time(), dim::kTime), sim.steps(), eta,
+                     sim.ledger().balanceError());
+      }
+    }
+  }
+  if (terminal) std::fputs("\n", stderr);
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.steps = sim.steps();
+  summary.element_steps_per_second =
+      summary.wall_seconds > 0 ? static_cast<double>(elements) *
+                                     static_cast<double>(summary.steps) / summary.wall_seconds
+                               : 0.0;
+  summary.energy_balance_error = sim.ledger().balanceError();
+  if (energy.back().time < sim.time()) energy.push_back({sim.time(), sim.ledger()});
+  writer.writeEnergy(energy);
+  if (has_impactor) writer.writeImpactor(impactor, TetRun::kImpactorForce);
+  summary.frames = writer.frameCount();
+
+  nlohmann::json phases = nlohmann::json::object();
+  for (const auto& [label, e] : sim.timers().entries())
+    phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
+  const nlohmann::json run = {{"fdem_version", provenance["fdem_version"]},
+                              {"scene", provenance["scene"]},
+                              {"mesh", provenance["mesh"]},
+                              {"status", summary.stopped ? "stopped" : "completed"},
+                              {"stop_reason", summary.stopped ? summary.stopped->message : ""},
+                              {"dimension", 3},
+                              {"element_type", "tetrahedron"},
+                              {"dt", dt},
+                              {"stable_dt", limit.dt},
+                              {"steps", summary.steps},
+                              {"simulated_time", sim.time()},
+                              {"elements", elements},
+                              {"nodes", node_count},
+                              {"threads", omp_get_max_threads()},
+                              {"wall_seconds", summary.wall_seconds},
+                              {"element_steps_per_second", summary.element_steps_per_second},
+                              {"energy_balance_error", summary.energy_balance_error},
+                              {"frames", summary.frames},
+                              {"phases", phases},
+                              {"warnings", nlohmann::json::array()}};
+  writer.writeRunJson(run);
+  return summary;
+}
+
+}  // namespace fdem::solver
