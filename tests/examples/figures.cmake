@@ -56,7 +56,30 @@ set(FDEM_FIGURE_PRODUCERS
     test_hard_cases:HardCasesOnDemand.ObliqueImpactAtTheStepLimit
     test_cone:P1HertzianCone.PlaneStrainImpactOpensASymmetricConePair
     test_extrinsic_law:ExtrinsicLaw.FullSeparationDoesExactlyG
-    test_extrinsic_law:ExtrinsicLaw.UnloadReloadIsElasticAtFixedDamage)
+    test_extrinsic_law:ExtrinsicLaw.UnloadReloadIsElasticAtFixedDamage
+    test_tet_wave:Formulations/V1TetWave.ConfinedPWave/linear
+    test_tet_wave:Formulations/V1TetWave.ThinBar/linear
+    test_tet_wave:Formulations/V1TetWave.ShearWave/linear
+    test_tet_wave:Formulations/V1TetWave.ConfinedPWave/edge_smoothed
+    test_tet_wave:Formulations/V1TetWave.ThinBar/edge_smoothed
+    test_tet_wave:Formulations/V1TetWave.ShearWave/edge_smoothed
+    test_tet_plate:V2TetPlate.FirstFrequencyAgainstElementsThroughTheThickness
+    test_tet_plate:V2TetPlate.EdgeSmoothedIsWithinThreePercentWithTwoThroughTheThickness
+    test_tet_plate:V2TetPlate.FaceAndNodeSmoothedNeedMoreThanFourThroughTheThickness
+    test_tet_energy_drift:Formulations/V5TetEnergyDrift.FreeVibrationOfABar/linear
+    test_tet_energy_drift:Formulations/V5TetEnergyDrift.GravityAndDrivenDofsAreExternalWork/linear
+    test_tet_patch:Formulations/V6TetPatch.UniformStrainGivesExactStressAndNoInteriorForce/linear
+    test_tet_patch:Formulations/V6TetPatch.HeldUniformStrainStaysAtRest/linear
+    test_tet_patch:Formulations/V6TetPatch.UniformVelocityGradientStaysAffine/linear
+    test_tet_time_step:Formulations/V7TetStableStep.ComputedLimitMatchesPowerIteration/linear
+    test_tet_time_step:Formulations/V7TetStableStep.StableBelowUnstableAbove/linear
+    test_tet_energy_drift:Formulations/V5TetEnergyDrift.FreeVibrationOfABar/edge_smoothed
+    test_tet_energy_drift:Formulations/V5TetEnergyDrift.GravityAndDrivenDofsAreExternalWork/edge_smoothed
+    test_tet_patch:Formulations/V6TetPatch.UniformStrainGivesExactStressAndNoInteriorForce/edge_smoothed
+    test_tet_patch:Formulations/V6TetPatch.HeldUniformStrainStaysAtRest/edge_smoothed
+    test_tet_patch:Formulations/V6TetPatch.UniformVelocityGradientStaysAffine/edge_smoothed
+    test_tet_time_step:Formulations/V7TetStableStep.ComputedLimitMatchesPowerIteration/edge_smoothed
+    test_tet_time_step:Formulations/V7TetStableStep.StableBelowUnstableAbove/edge_smoothed)
 set(_fdem_figure_tests)
 foreach(producer ${FDEM_FIGURE_PRODUCERS})
   string(REGEX REPLACE "^[^:]*:" "" test_name "${producer}")
