@@ -31,10 +31,12 @@ double eulerBernoulli() {
 
 // Timoshenko's beam (shear deformation and rotary inertia, shear coefficient 5/6), the lower root
 // of E' r^2 k^4 - rho w^2 - rho r^2 k^2 w^2 (1 + E' / (kappa G)) + rho^2 r^2 w^4 / (kappa G) = 0,
-// k = pi / L, r^2 = h^2 / 12: the continuum's answer for this thick a strip, 0.3 % below E-B.
-double timoshenko() {
+// r^2 = h^2 / 12, for the wavenumber k: with k = pi / L the continuum's answer for this thick a
+// strip, 0.3 % below E-B. It is also Mindlin's plate for a simply supported plate's mode of
+// wavenumbers (kx, ky), with k^2 = kx^2 + ky^2 (the plate's and the strip's equations coincide).
+double timoshenko(double k = std::numbers::pi / kLength) {
   const double e = kE / (1 - kNu * kNu), g = kE / (2 * (1 + kNu)), kappa = 5.0 / 6.0;
-  const double r2 = kThickness * kThickness / 12, k = std::numbers::pi / kLength;
+  const double r2 = kThickness * kThickness / 12;
   const double a = kRho * kRho * r2 / (kappa * g);
   const double b = -(kRho + kRho * r2 * k * k * (1 + e / (kappa * g)));
   const double c = e * r2 * k * k * k * k;
@@ -47,6 +49,35 @@ struct PlateResult {
   std::size_t tets = 0;
   std::int64_t steps = 0;
 };
+
+// Free vibration released in the first mode: the probe dof moves up, stops at T/4 and comes back
+// through zero at T/2, which gives f1.
+PlateResult halfPeriod(TetModel model, std::size_t probe_dof) {
+  EXPECT_LT(probe_dof, model.nodes.x.size());
+  const double dt = 0.9 * tetStableTimeStep(model).dt;
+  TetSimulation sim(std::move(model), dt);
+  PlateResult r;
+  r.tets = sim.model().tets.count();
+  double previous = 0.0, previous_t = 0.0;
+  bool rising = true;
+  while (sim.time() < 2e-3) {
+    const auto stop = sim.step();
+    EXPECT_FALSE(stop.has_value()) << stop->message;
+    if (stop) break;
+    const double y = sim.model().nodes.x[probe_dof] - sim.model().nodes.x0[probe_dof];
+    if (rising && y < previous) rising = false;
+    if (!rising && y <= 0.0) {
+      const double t_zero = previous_t + previous / (previous - y) * (sim.time() - previous_t);
+      r.frequency = 1.0 / (2.0 * t_zero);
+      r.steps = sim.steps();
+      return r;
+    }
+    previous = y;
+    previous_t = sim.time();
+  }
+  ADD_FAILURE() << "no half period within 2 ms";
+  return r;
+}
 
 // Half the span (the first mode is symmetric about the mid-span), square cells, `through` across
 // the thickness (1 or even), 12.5 x that along the half span (13 cells for 1), one across the
@@ -80,31 +111,45 @@ PlateResult firstFrequency(int through, TetFormulation formulation) {
       nodes.v[3 * i + 1] = 0.1 * std::sin(std::numbers::pi * X[0] / kLength);
   }
   EXPECT_GE(probe, 0);
-  const double dt = 0.9 * tetStableTimeStep(model).dt;
-  TetSimulation sim(std::move(model), dt);
-  PlateResult r;
-  r.tets = sim.model().tets.count();
-  // The mid-span moves up, stops at T/4 and comes back through zero at T/2.
-  double previous = 0.0, previous_t = 0.0;
-  bool rising = true;
-  while (sim.time() < 2e-3) {
-    const auto stop = sim.step();
-    EXPECT_FALSE(stop.has_value()) << stop->message;
-    if (stop) break;
-    const auto i = 3 * static_cast<std::size_t>(probe) + 1;
-    const double y = sim.model().nodes.x[i] - sim.model().nodes.x0[i];
-    if (rising && y < previous) rising = false;
-    if (!rising && y <= 0.0) {
-      const double t_zero = previous_t + previous / (previous - y) * (sim.time() - previous_t);
-      r.frequency = 1.0 / (2.0 * t_zero);
-      r.steps = sim.steps();
-      return r;
+  return halfPeriod(std::move(model), 3 * static_cast<std::size_t>(probe) + 1);
+}
+
+// The same glass as a square plate, L x L x h, simply supported on its four edges (the 3D
+// elasticity form of a simple support, a diaphragm: on the edge faces the normal stress is free
+// and the tangential and transverse displacements are held, the conditions under which the
+// plate's first mode is sin(pi x / L) sin(pi y / L) through the whole thickness); a quarter of
+// it, symmetry planes through the centre, cubic cells, `through` (even) across the thickness.
+// Mindlin's plate gives f1 as the strip's formula with k = pi sqrt(2) / L.
+PlateResult squarePlateFrequency(int through, TetFormulation formulation) {
+  const int cells = 25 * through / 2;
+  const double q = 0.5 * kLength;
+  const TetMesh mesh = structuredBoxMesh({cells, cells, through}, {q, q, kThickness});
+  const std::vector<std::int32_t> material(mesh.tets.size() / 4, 0);
+  TetModel model = buildTetModel(mesh.x0, mesh.tets, material, {neoHookeanLaw3(kE, kNu, kRho)}, {},
+                                 {}, formulation);
+  NodeState& nodes = model.nodes;
+  std::int32_t probe = -1;  // the centre of the mid-plane
+  for (std::size_t i = 0; i < nodes.count(); ++i) {
+    const double* X = &nodes.x0[3 * i];
+    if (X[0] < 1e-9) {
+      holdDof(nodes, i, 1);
+      holdDof(nodes, i, 2);
     }
-    previous = y;
-    previous_t = sim.time();
+    if (X[1] < 1e-9) {
+      holdDof(nodes, i, 0);
+      holdDof(nodes, i, 2);
+    }
+    if (std::abs(X[0] - q) < 1e-9) holdDof(nodes, i, 0);
+    if (std::abs(X[1] - q) < 1e-9) holdDof(nodes, i, 1);
+    if (std::abs(X[0] - q) < 1e-9 && std::abs(X[1] - q) < 1e-9 &&
+        std::abs(X[2] - 0.5 * kThickness) < 1e-9)
+      probe = static_cast<std::int32_t>(i);
+    if (!nodes.fixed[3 * i + 2])
+      nodes.v[3 * i + 2] = 0.1 * std::sin(std::numbers::pi * X[0] / kLength) *
+                           std::sin(std::numbers::pi * X[1] / kLength);
   }
-  ADD_FAILURE() << "no half period within 2 ms";
-  return r;
+  EXPECT_GE(probe, 0);
+  return halfPeriod(std::move(model), 3 * static_cast<std::size_t>(probe) + 2);
 }
 
 // Measures f1 for each count of cells through the thickness, prints and records it (figures
@@ -172,6 +217,32 @@ TEST(V2TetPlate, FaceAndNodeSmoothedNeedMoreThanFourThroughTheThickness) {
   EXPECT_GT(face[1], 0.03);
   EXPECT_LT(node[0], node[1]);
   EXPECT_LT(node[1], -0.03);
+}
+
+// The square plate, with 2 cells through its thickness (7500 tetrahedra on the quarter): the
+// edge-smoothed tetrahedra within 3 % of Mindlin's plate where the linear ones are far above.
+TEST(V2TetPlate, SquarePlateWithTwoThroughTheThickness) {
+  const double mindlin = timoshenko(std::numbers::pi * std::sqrt(2.0) / kLength);
+  std::printf("simply supported square plate %.0f x %.0f x %.0f mm: Mindlin %.1f Hz\n",
+              1e3 * kLength, 1e3 * kLength, 1e3 * kThickness, mindlin);
+  testing::recordFigure("v2_3d.square.mindlin", mindlin, "Hz");
+  double error[2] = {0, 0};
+  const TetFormulation formulations[2] = {TetFormulation::Linear, TetFormulation::EdgeSmoothed};
+  for (int k = 0; k < 2; ++k) {
+    const PlateResult r = squarePlateFrequency(2, formulations[k]);
+    error[k] = r.frequency / mindlin - 1.0;
+    std::printf(
+        "  %s, 2 through the thickness (%zu tetrahedra, %lld steps): f1 %.1f Hz, %+.2f %%\n",
+        tetFormulationName(formulations[k]), r.tets, static_cast<long long>(r.steps), r.frequency,
+        100 * error[k]);
+    testing::recordFigure(
+        std::string("v2_3d.square.") + tetFormulationName(formulations[k]) + ".through_2.error",
+        error[k], "fraction of Mindlin");
+  }
+  // Measured: linear +27.8 %, edge-smoothed -1.6 % (from the eigenvalues of the same meshes; on
+  // cells half as long in the plane, -2.5 %; with 4 through, -0.2 %).
+  EXPECT_GT(error[0], 0.2);
+  EXPECT_LT(std::abs(error[1]), 0.03);
 }
 
 }  // namespace
