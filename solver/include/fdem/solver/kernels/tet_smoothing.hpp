@@ -42,8 +42,8 @@ struct TetSmoothing {
   // Scratch of the force pass, overwritten by every pass and sized here so that it allocates
   // nothing: V_e F_e of each tetrahedron and its flag (J <= 0 or not finite), and each domain's
   // values in one record (what the element pass reads of it together) and its flag.
-  static constexpr int kValues = 16;      // first Piola stress (Pa, 9, row-major), Cauchy stress
-                                          // (Pa, 6: xx, yy, zz, xy, yz, zx), energy density (J/m^3)
+  static constexpr int kValues = 10;      // first Piola stress (Pa, 9, row-major), energy
+                                          // density (J/m^3)
   std::vector<double> weighted_gradient;  // m^3, V_e F_e [9 n], row-major
   std::vector<std::uint8_t> tet_bad;      // [n]
   std::vector<double> values;             // [kValues d]
