@@ -42,9 +42,9 @@ void drawProgress(double t, double end, std::int64_t steps, double eta, double r
 // frame. The one place that knows TetSimulation's API.
 class TetRun {
  public:
-  TetRun(TetModel model, double dt, double energy_tolerance,
+  TetRun(TetModel model, double dt, TetContactSettings contact, double energy_tolerance,
          std::vector<std::int32_t> impactor_nodes)
-      : sim_(std::move(model), dt),
+      : sim_(std::move(model), dt, std::move(contact)),
         energy_tolerance_(energy_tolerance),
         impactor_nodes_(std::move(impactor_nodes)) {}
 
@@ -64,8 +64,9 @@ class TetRun {
   const EnergyLedger& ledger() const { return sim_.ledger(); }
   const PhaseTimers& timers() const { return sim_.timers(); }
   bool hasImpactor() const { return !impactor_nodes_.empty(); }
-  // No contact force yet: impactor.csv gets its force columns when TetSimulation reports one.
-  static constexpr bool kImpactorForce = false;
+  // impactor.csv's force columns: the contact force on the impactor's nodes (of the model as
+  // meshed: a quarter model's is a quarter of the ball's).
+  static constexpr bool kImpactorForce = true;
 
   // The impactor's mass centre: position and velocity (velocities at the last half step, as the
   // frames' are).
@@ -87,6 +88,8 @@ class TetRun {
         s.position[k] /= mass;
         s.velocity[k] /= mass;
       }
+    const std::array<double, 3> force = sim_.impactorContactForce();
+    for (std::size_t k = 0; k < 3; ++k) s.force[k] = force[k];
     return s;
   }
 
@@ -98,6 +101,60 @@ class TetRun {
 
 }  // namespace
 
+TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
+  const SolverSpec& spec = scene.solver;
+  const TetStableStep elastic = tetStableTimeStep(scene_model.model);
+  if (!std::isfinite(elastic.dt) || !(elastic.dt > 0.0))
+    throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
+                     "at least one deformable body (no time step can be computed)");
+  // Contact between the surface tetrahedra: p = solver.contact.penalty_factor x the law's E, or
+  // the automatic factor (as 2D, docs/theory.md "Stable time step"); the step adds the contact's
+  // omega^2 to the elements'.
+  TetRunPlan out;
+  TetContactSettings& contact = out.contact;
+  contact.active = scene_model.surface_tets;
+  contact.contact_group = scene_model.contact_group;
+  contact.friction = spec.contact.friction;
+  contact.buffer = spec.contact.buffer;
+  contact.impactor_nodes = scene_model.impactor_nodes;
+  const TetState& tets = scene_model.model.tets;
+  std::vector<double> unit_penalty(tets.count());
+  for (std::size_t e = 0; e < tets.count(); ++e)
+    unit_penalty[e] = scene_model.law_stiffness[static_cast<std::size_t>(tets.material[e])];
+  out.penalty_factor = spec.contact.penalty_factor > 0.0
+                           ? spec.contact.penalty_factor
+                           : tetAutomaticContactPenaltyFactor(scene_model.model, elastic.omega_max,
+                                                              contact.active, unit_penalty);
+  contact.penalty = unit_penalty;
+  for (double& p : contact.penalty) p *= out.penalty_factor;
+  out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, contact.active,
+                                           contact.penalty);
+  const TetContactStep& limit = out.limit;
+  if (!(contact.buffer > 0.0)) contact.buffer = defaultTetContactBuffer(tets, contact.active);
+  out.dt = spec.time_step_safety * limit.dt;
+  if (spec.time_step) {
+    if (*spec.time_step > limit.dt && !spec.force_time_step)
+      throw InputError(InputLocation{scene.file, "solver.time_step", 0, 0},
+                       formatQuantity(*spec.time_step, dim::kTime),
+                       fmt::format("a step no larger than the stable limit {} (set by the "
+                                   "tetrahedra{}); set solver.force_time_step: true to run anyway",
+                                   formatQuantity(limit.dt, dim::kTime),
+                                   limit.contact_controls ? " and the contact penalty" : ""));
+    out.dt = *spec.time_step;
+  }
+  StepPlan plan;
+  plan.dt = out.dt;
+  plan.end_time = spec.end_time;
+  plan.output_interval = spec.output_interval;
+  plan.impactor_speed = scene_model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
+  plan.contact_buffer = contact.active.empty() ? 0.0 : contact.buffer;
+  plan.step_key = spec.time_step ? "solver.time_step" : "solver.time_step_safety";
+  plan.step_cause =
+      limit.contact_controls ? "the contact penalty's stable step" : "the tetrahedra's stable step";
+  refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});
+  return out;
+}
+
 RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
                             const RunOptions& options) {
   if (options.restart)
@@ -105,33 +162,15 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   if (options.checkpoint_every > 0.0)
     throw InputError("--checkpoint-every", "is not available in 3D yet: solve without it");
   const SolverSpec& spec = scene.solver;
-  const TetStableStep limit = tetStableTimeStep(scene_model.model);
-  if (!std::isfinite(limit.dt) || !(limit.dt > 0.0))
-    throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
-                     "at least one deformable body (no time step can be computed)");
-  double dt = spec.time_step_safety * limit.dt;
-  if (spec.time_step) {
-    if (*spec.time_step > limit.dt && !spec.force_time_step)
-      throw InputError(InputLocation{scene.file, "solver.time_step", 0, 0},
-                       formatQuantity(*spec.time_step, dim::kTime),
-                       fmt::format("a step no larger than the stable limit {} (set by the "
-                                   "tetrahedra); set solver.force_time_step: true to run anyway",
-                                   formatQuantity(limit.dt, dim::kTime)));
-    dt = *spec.time_step;
-  }
-  {
-    StepPlan plan;
-    plan.dt = dt;
-    plan.end_time = spec.end_time;
-    plan.output_interval = spec.output_interval;
-    plan.impactor_speed = scene_model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
-    plan.step_key = spec.time_step ? "solver.time_step" : "solver.time_step_safety";
-    plan.step_cause = "the tetrahedra's stable step";
-    refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});
-  }
+  TetRunPlan run_plan = planTetRun(scene, scene_model);
+  const double dt = run_plan.dt;
+  const double penalty_factor = run_plan.penalty_factor;
+  const double buffer = run_plan.contact.buffer;
+  const TetContactStep limit = run_plan.limit;
+  TetContactSettings contact = std::move(run_plan.contact);
   const std::size_t elements = scene_model.model.tets.count();
   const std::size_t node_count = scene_model.model.nodes.count();
-  TetRun sim(std::move(scene_model.model), dt, spec.energy_tolerance,
+  TetRun sim(std::move(scene_model.model), dt, std::move(contact), spec.energy_tolerance,
              std::move(scene_model.impactor_nodes));
 
   ResultsWriter writer(options.out_dir);
@@ -147,11 +186,13 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
     started["end_time"] = spec.end_time;
     writer.writeRunJson(started);
   }
-  spdlog::info("{} tetrahedra, {} nodes, dt = {} (stable limit {}, safety {}), {} steps to {}",
-               elements, node_count, formatQuantity(dt, dim::kTime),
-               formatQuantity(limit.dt, dim::kTime), spec.time_step_safety,
-               static_cast<long long>(std::ceil(spec.end_time / dt)),
-               formatQuantity(spec.end_time, dim::kTime));
+  spdlog::info(
+      "{} tetrahedra, {} nodes, dt = {} (stable limit {}: elements {}, contact {} at "
+      "penalty factor {:.3g}; safety {}), {} steps to {}",
+      elements, node_count, formatQuantity(dt, dim::kTime), formatQuantity(limit.dt, dim::kTime),
+      formatQuantity(limit.elastic_dt, dim::kTime), formatQuantity(limit.contact_dt, dim::kTime),
+      penalty_factor, spec.time_step_safety, static_cast<long long>(std::ceil(spec.end_time / dt)),
+      formatQuantity(spec.end_time, dim::kTime));
 
   std::vector<EnergySample> energy;
   std::vector<ImpactorSample3> impactor;
@@ -229,6 +270,12 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
                               {"element_type", "tetrahedron"},
                               {"dt", dt},
                               {"stable_dt", limit.dt},
+                              {"elastic_dt", limit.elastic_dt},
+                              {"contact",
+                               {{"penalty_factor", penalty_factor},
+                                {"friction", spec.contact.friction},
+                                {"buffer", buffer},
+                                {"contact_dt", limit.contact_dt}}},
                               {"steps", summary.steps},
                               {"simulated_time", sim.time()},
                               {"elements", elements},

@@ -163,16 +163,19 @@ TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
   EXPECT_LT(run["energy_balance_error"].get<double>(), 1e-6);
   const std::vector<pp::PvdEntry> frames = pp::readPvd(dir / "results" / "frames.pvd");
   ASSERT_EQ(frames.size(), 3u);  // 0, 1 and 2 us
-  EXPECT_NEAR(frames.back().time, 2e-6, 1e-9);
+  // A frame is written at the first step within half a step of its time.
+  EXPECT_NEAR(frames.back().time, 2e-6, 0.5 * run["dt"].get<double>());
   const pp::VtuFile last(frames.back().file);
   EXPECT_EQ(last.cellCount(), run["elements"].get<std::size_t>());
   EXPECT_EQ(last.pointCount(), run["nodes"].get<std::size_t>());
   EXPECT_EQ(last.cellTypes(), std::vector<int>{pp::kVtkTetra});
   EXPECT_TRUE(last.hasCellArray("von_mises"));
-  // The ball falls at 10 m/s (no contact within 2 us: it starts 20 um above the plate).
+  // The ball falls at 10 m/s with no contact force (it starts 20 um above the plate: no contact
+  // within 2 us).
   const std::string impactor = readText(dir / "results" / "impactor.csv");
   EXPECT_EQ(impactor.rfind("time,position_x,position_y,position_z,velocity_x", 0), 0u);
-  EXPECT_NE(impactor.find(",-10\n"), std::string::npos) << impactor;
+  EXPECT_NE(impactor.find(",-10,0,0,0\n"), std::string::npos) << impactor;
+  EXPECT_GT(run["contact"]["penalty_factor"].get<double>(), 0.0);
   EXPECT_EQ(readText(dir / "results" / "energy.csv").rfind("time,kinetic,strain,", 0), 0u);
 
   // The report is 2D only: refused by name, nothing written.

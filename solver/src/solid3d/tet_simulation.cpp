@@ -1,10 +1,12 @@
-// The 3D elastic core's step: element forces (with their work), their gather, and one pass over
-// the nodes that books the external work, integrates and sums the kinetic energy (docs/theory.md
-// "Motion and time integration", PHYSICS.md sections 1 and 7).
+// The 3D core's step: contact detection on demand, element forces (with their work), their
+// gather, the contact forces, and one pass over the nodes that books the external work,
+// integrates and sums the kinetic energy (docs/theory.md "Motion and time integration" and
+// "Contact", PHYSICS.md sections 1, 5 and 7).
 #include "fdem/solver/solid3d/tet_simulation.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -53,9 +55,20 @@ TetSimulation::TetSimulation(TetModel model, double dt) : model_(std::move(model
   ledger_.initial_total = ledger_.kinetic + ledger_.strain;
 }
 
+TetSimulation::TetSimulation(TetModel model, double dt, TetContactSettings contact)
+    : TetSimulation(std::move(model), dt) {
+  contact_ = TetContact(model_, std::move(contact));
+}
+
 std::optional<TetStopReason> TetSimulation::step() {
-  // The step as its verbs: element stress and forces at x_n (and their work over the last step),
-  // their sum per node, the node pass (external work, central differences, kinetic energy).
+  // The step as its verbs: the last contact forces' work over the step that just moved the
+  // nodes, detection if the buffer is used up, element stress and forces at x_n (and their work
+  // over the last step), their sum per node, the contact forces at x_n (and their work), the node
+  // pass (external work, central differences, kinetic energy), the buffer's use.
+  if (contact_.enabled()) {
+    contact_.bookWork(model_.tets.nodes, model_.nodes.x, x_prev_, ledger_);
+    contact_.detectIfNeeded(model_, first_step_, &timers_);
+  }
   const TetForceParams params{model_.laws, dt_, x_prev_};
   const ElementForceReport report =
       computeTetForces(params, model_.nodes.x, model_.nodes.v, model_.tets, &timers_);
@@ -63,9 +76,22 @@ std::optional<TetStopReason> TetSimulation::step() {
   if (report.first_inverted >= 0)
     return invertedStop(report.first_inverted, report.inverted_jacobian);
   gatherTetForces(model_.incidence, model_.tets.nodal_force, internal_force_, &timers_);
+  if (contact_.enabled()) contact_.computeForces(model_, dt_, x_prev_, ledger_, &timers_);
   if (advanceNodes() > 0 || !std::isfinite(ledger_.kinetic)) return undoNonFiniteStep();
+  first_step_ = false;
   time_ += dt_;
   ++steps_;
+  if (contact_.enabled()) {
+    // Two nodes approaching at v close a gap by 2 v dt in a step (as 2D, simulation.cpp).
+    const double moved = 2.0 * dt_ * max_speed_;
+    contact_.addMotion(moved);
+    if (moved > contact_.buffer())
+      return TetStopReason{fmt::format(
+          "nodes moved {:.3g} m closer in one step at t = {:.6g} s, more than the contact buffer "
+          "{:.3g} m: the contact search cannot keep up (raise solver.contact.buffer, or the step "
+          "is unstable)",
+          moved, time_, contact_.buffer())};
+  }
   return std::nullopt;
 }
 
@@ -79,6 +105,7 @@ std::size_t TetSimulation::advanceNodes() {
   const std::array<double, 3> gravity = model_.gravity;
   enum { kKinetic, kExternal, kReaction, kNonFinite, kSums };
   std::array<std::array<double, kSums>, kFixedBlocks> part{};
+  std::array<double, kFixedBlocks> fastest{};  // largest v^2 of each block
   const double dt = dt_;
   const double* internal = internal_force_.data();
   const double* mass = n.mass.data();
@@ -88,16 +115,24 @@ std::size_t TetSimulation::advanceNodes() {
   double* v = n.v.data();
   double* f = n.f.data();
   double* x_prev = x_prev_.data();
+  // Contact forces on their nodes' slots, added only where a slot is (bitwise the elastic pass
+  // elsewhere).
+  const std::int32_t* slot = contact_.enabled() ? contact_.slots().data() : nullptr;
+  const double* contact = contact_.slotForces().data();
   forEachBlock(n.count(), [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
     std::array<double, kSums> sum{};
+    double block_fastest = 0.0;
     for (std::ptrdiff_t k = lo; k < hi; ++k) {
       const auto node = static_cast<std::size_t>(k);
       const double m = mass[node];
-      double v2 = 0.0;
+      const std::int32_t s = slot != nullptr ? slot[node] : -1;
+      double v2 = 0.0, speed2 = 0.0;
       for (std::size_t d = 0; d < 3; ++d) {
         const std::size_t i = 3 * node + d;
         const double external = m * gravity[d];
-        const double total = internal[i] + external;
+        double total = internal[i];
+        if (s >= 0) total += contact[3 * static_cast<std::size_t>(s) + d];
+        total += external;
         const double dx = x[i] - x_prev[i];
         sum[kExternal] += dx * external;  // the same m g at both ends of the step
         // A held dof's reaction balances the other forces on it (R = -f): external work, by the
@@ -124,16 +159,22 @@ std::size_t TetSimulation::advanceNodes() {
         x[i] = x_new;
         const double v_full = 0.5 * (v_old + v_new);
         v2 += v_full * v_full;
+        speed2 += v_new * v_new;
       }
       sum[kKinetic] += 0.5 * m * v2;
+      block_fastest = std::max(block_fastest, speed2);
     }
     part[b] = sum;
+    fastest[b] = block_fastest;
   });
   std::array<double, kSums> total{};
   for (const auto& p : part)
     for (int q = 0; q < kSums; ++q) total[q] += p[q];
   ledger_.external_work += total[kExternal] - 0.5 * total[kReaction];
   ledger_.kinetic = total[kKinetic];
+  double fastest_all = 0.0;
+  for (double f2 : fastest) fastest_all = std::max(fastest_all, f2);
+  max_speed_ = std::sqrt(fastest_all);
   const TetState& tets = model_.tets;
   ledger_.strain = parallelSum(tets.count(), [&](std::size_t e) { return tets.strain_energy[e]; });
   return static_cast<std::size_t>(total[kNonFinite]);

@@ -8,6 +8,9 @@
 #include <limits>
 #include <vector>
 
+#include "fdem/solver/contact/forces3d.hpp"
+#include "fdem/solver/time_step.hpp"
+
 namespace fdem::solver {
 
 namespace {
@@ -352,6 +355,59 @@ double tetMaxFrequencyByPowerIteration(const TetModel& model, int iterations) {
     lambda = num / den;
   }
   return std::sqrt(std::max(lambda, 0.0));
+}
+
+namespace {
+
+// The largest contact omega (contactOmega3 on the reference corners) over `tets` at `penalty`
+// times `factor`, and the tetrahedron that has it; rigid tetrahedra are left out (as 2D).
+double largestContactOmega(const TetModel& model, std::span<const std::int32_t> tets,
+                           std::span<const double> penalty, std::int64_t& which) {
+  double worst = 0.0;
+  which = -1;
+  const TetState& t = model.tets;
+  for (std::int32_t e : tets) {
+    const auto k = static_cast<std::size_t>(e);
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(t.material[k])];
+    if (law.kind == LawKind::Rigid || !(penalty[k] > 0.0)) continue;
+    double corners[12];
+    for (std::size_t a = 0; a < 4; ++a)
+      for (std::size_t d = 0; d < 3; ++d)
+        corners[3 * a + d] = model.nodes.x0[3 * static_cast<std::size_t>(t.nodes[4 * k + a]) + d];
+    const double w = contactOmega3(corners, penalty[k], law.density);
+    if (w > worst) {
+      worst = w;
+      which = e;
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TetContactStep tetStableTimeStepWithContact(const TetModel& model, double elastic_omega,
+                                            std::span<const std::int32_t> tets,
+                                            std::span<const double> penalty) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TetContactStep s;
+  s.elastic_dt = elastic_omega > 0.0 ? 2.0 / elastic_omega : kInf;
+  const double wc = largestContactOmega(model, tets, penalty, s.controlling_tet);
+  s.contact_dt = wc > 0.0 ? 2.0 / wc : kInf;
+  s.contact_controls = wc > elastic_omega;
+  const double w2 = elastic_omega * elastic_omega + wc * wc;
+  s.dt = w2 > 0.0 ? 2.0 / std::sqrt(w2) : kInf;
+  return s;
+}
+
+double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_omega,
+                                        std::span<const std::int32_t> tets,
+                                        std::span<const double> unit_penalty) {
+  std::int64_t which = -1;
+  const double wc = largestContactOmega(model, tets, unit_penalty, which);
+  if (!(wc > 0.0) || !(elastic_omega > 0.0)) return kLargestAutomaticContactPenaltyFactor;
+  // The contact's omega scales as factor^(1/2): this factor puts it at the elements' own.
+  const double ratio = elastic_omega / wc;
+  return std::min(kLargestAutomaticContactPenaltyFactor, ratio * ratio);
 }
 
 }  // namespace fdem::solver

@@ -1,8 +1,9 @@
-// The time loop of the 3D elastic core: tetrahedra's forces, their per-node sum, and central
-// differences over the nodes with the energy ledger (PHYSICS.md sections 1 and 7; contact and
-// fracture come later).
+// The time loop of the 3D core: tetrahedra's forces, their per-node sum, contact between the
+// surface tetrahedra, and central differences over the nodes with the energy ledger (PHYSICS.md
+// sections 1, 5 and 7; fracture comes later).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/parallel.hpp"
+#include "fdem/solver/solid3d/tet_contact.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
 
 namespace fdem::solver {
@@ -25,10 +27,15 @@ class TetSimulation {
   // as is the strain energy of a model that starts deformed. Throws std::invalid_argument on a
   // dt that is not positive and finite or a model whose arrays disagree.
   TetSimulation(TetModel model, double dt);
+  // With contact between the settings' active tetrahedra (tet_contact.hpp); its step bound is
+  // tetStableTimeStepWithContact's (tet_time_step.hpp).
+  TetSimulation(TetModel model, double dt, TetContactSettings contact);
 
   // Advances one step of dt. Returns a stop reason on an inverted tetrahedron (J <= 0 or a
   // non-finite stress: nothing has moved) or a non-finite force or velocity (the step is undone:
-  // positions exactly, velocities to round-off); time and steps then stay as they were.
+  // positions exactly, velocities to round-off); time and steps then stay as they were. With
+  // contact also when a step moves nodes closer by more than the buffer (the search could miss
+  // a couple): the step stands, time and steps advanced.
   std::optional<TetStopReason> step();
 
   double time() const { return time_; }
@@ -38,6 +45,12 @@ class TetSimulation {
   TetModel& model() { return model_; }
   const EnergyLedger& ledger() const { return ledger_; }
   const PhaseTimers& timers() const { return timers_; }
+  const TetContact& contact() const { return contact_; }
+  // N, the contact force of the last step's pass on the impactor's nodes (TetContactSettings);
+  // zero without contact.
+  std::array<double, 3> impactorContactForce() const { return contact_.impactorForce(); }
+  // m/s, the largest node speed after the last step.
+  double maxSpeed() const { return max_speed_; }
 
  private:
   std::optional<TetStopReason> invertedStop(std::int64_t tet, double jacobian) const;
@@ -55,6 +68,9 @@ class TetSimulation {
   // trapezoid and the undo) and the gathered element forces (N, [3 n]).
   std::vector<double> x_prev_;
   std::vector<double> internal_force_;
+  TetContact contact_;  // disabled without contact settings
+  bool first_step_ = true;
+  double max_speed_ = 0.0;
 };
 
 }  // namespace fdem::solver

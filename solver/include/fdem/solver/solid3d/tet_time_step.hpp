@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <span>
 
 #include "fdem/solver/solid3d/tet_model.hpp"
 
@@ -38,5 +40,30 @@ double freeTetOmegaSquared(const TetModel& model);
 // differences of computeTetForces (the kernel itself, not the matrices above): 2 / omega_max is
 // the exact limit, approached from above as the iteration converges.
 double tetMaxFrequencyByPowerIteration(const TetModel& model, int iterations = 200);
+
+// The step with contact, as 2D's stableTimeStep (docs/theory.md "Stable time step"): the contact
+// stiffness acts on the elements' nodes, so by Weyl's inequality omega^2 <= omega_el^2 +
+// omega_c^2, omega_c the largest contactOmega3 (forces3d.hpp, K = 4) of the tetrahedra that may
+// touch at their penalty, on their reference shape; dt = 2 / sqrt(omega_el^2 + omega_c^2).
+struct TetContactStep {
+  double dt = 0.0;                    // s, before any safety factor
+  double elastic_dt = 0.0;            // s, 2 / omega_el
+  double contact_dt = 0.0;            // s, 2 / omega_c; inf without contact
+  bool contact_controls = false;      // omega_c > omega_el
+  std::int64_t controlling_tet = -1;  // the tetrahedron of omega_c
+};
+// elastic_omega: tetStableTimeStep(model).omega_max; tets: those that may touch (the contact
+// search's); penalty: Pa per tetrahedron of the model.
+TetContactStep tetStableTimeStepWithContact(const TetModel& model, double elastic_omega,
+                                            std::span<const std::int32_t> tets,
+                                            std::span<const double> penalty);
+// The automatic contact penalty factor, as 2D's: the largest factor up to
+// kLargestAutomaticContactPenaltyFactor (1) whose contact bound is no shorter than the elements'
+// own limit, alpha = min(1, (omega_el / omega_c(1))^2), omega_c(1) the bound at the penalties
+// unit_penalty (Pa per tetrahedron: its law's stiffness E); the step with it is then 1/sqrt(2)
+// of the elements' own (or longer).
+double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_omega,
+                                        std::span<const std::int32_t> tets,
+                                        std::span<const double> unit_penalty);
 
 }  // namespace fdem::solver
