@@ -4,7 +4,7 @@ set(FDEM $<TARGET_FILE:fdem>)
 set(CASE ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh)
 set(OUT ${CMAKE_BINARY_DIR}/test-out)
 
-foreach(example laminate_2d_ball laminate_3d_plate laminate_interlayer_stiff)
+foreach(example laminate_2d_ball laminate_3d_plate laminate_interlayer_stiff hertz_sphere_3d)
   add_test(NAME example_${example}_mesh
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
                    ${CMAKE_SOURCE_DIR}/examples/${example}.yaml ${OUT}/${example})

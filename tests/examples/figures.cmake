@@ -79,7 +79,8 @@ set(FDEM_FIGURE_PRODUCERS
     test_tet_patch:Formulations/V6TetPatch.HeldUniformStrainStaysAtRest/edge_smoothed
     test_tet_patch:Formulations/V6TetPatch.UniformVelocityGradientStaysAffine/edge_smoothed
     test_tet_time_step:Formulations/V7TetStableStep.ComputedLimitMatchesPowerIteration/edge_smoothed
-    test_tet_time_step:Formulations/V7TetStableStep.StableBelowUnstableAbove/edge_smoothed)
+    test_tet_time_step:Formulations/V7TetStableStep.StableBelowUnstableAbove/edge_smoothed
+    test_tet_hertz:V3V4Hertz3D.SteelBallOnGlassBlock)
 set(_fdem_figure_tests)
 foreach(producer ${FDEM_FIGURE_PRODUCERS})
   string(REGEX REPLACE "^[^:]*:" "" test_name "${producer}")

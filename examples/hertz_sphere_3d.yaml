@@ -1,0 +1,58 @@
+# An elastic steel ball striking a thick glass block, 3D: Hertz contact of a sphere (V3 in 3D).
+#
+# What it shows: the contact of a steel ball (R = 5 mm, 4.11 g) on the reference glass
+# (E = 70 GPa, nu = 0.22) at 10 m/s, fracture off, no damping. Hertz gives, with
+# E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2) = 55.8 GPa, the largest indentation 99 um, the peak
+# force 5.19 kN, the contact time 2.94 delta_max / v = 29.1 us and the contact radius 0.70 mm at
+# the peak (the meshed ball is 2.5 % lighter than the sphere: ctest's V3 compares with Hertz for
+# its own mass). impactor.csv's force_z is a quarter of the ball's (quarter model, symmetry
+# planes x = 0 and y = 0). VERIFICATION.md's V3 case is this one at 1 m/s (327 N, 46 us); its
+# 0.28 mm contact radius needs about 0.1 mm elements, where this 3D mesher still leaves slivers
+# (mesh checks min_angle and aspect_ratio fail), so the example strikes at 10 m/s, where the
+# contact is 2.5 times wider and 0.25 mm elements resolve it with 4.
+#
+# Run:   ./run.sh examples/hertz_sphere_3d.yaml   (mesh and solve; 3D has no report yet)
+# Look:  out/hertz_sphere_3d/results/frames.pvd in ParaView (Clip, colour by
+#        `max_principal_stress`: tension peaks in a ring just outside the contact, where Hertzian
+#        cone cracks start); plot impactor.csv's force_z against time.
+name: hertz_sphere_3d
+description: Elastic steel ball on a glass block at 10 m/s, compared with Hertz contact of a sphere
+
+geometry:
+  dimension: 3d
+  span: 24 mm
+  width: 24 mm
+  symmetry: quarter
+  plies:
+    - {name: block, material: glass, thickness: 12 mm}
+  supports:
+    - {name: base, type: clamped, edges: [bottom]}
+
+impactor:
+  shape: sphere
+  radius: 5 mm
+  material: steel
+  impact_point: [0 mm, 0 mm]
+  gap: 0.002 mm
+  velocity: 10 m/s
+
+mesh:
+  # The zone's radius is no smaller than the far size: gmsh samples the size field along the
+  # block's edges at the far size, and a smaller zone at the corner is missed (the
+  # resolution_impact_zone check then fails).
+  element_size: 2 mm
+  impact_zone: {shape: around_point, radius: 2 mm, element_size: 0.25 mm, transition: 4 mm}
+  min_elements_through_ply: 2
+
+materials:
+  glass: {E: 70 GPa, nu: 0.22, density: 2500 kg/m3}
+  steel: {E: 210 GPa, nu: 0.3, density: 7850 kg/m3}
+
+solver:
+  end_time: 32 us
+  output_interval: 1 us
+  # The 3D contact bound is exact for a free pair of tetrahedra (docs/theory.md "3D contact"):
+  # 0.9 of it is stable (V7). A penalty of 3 E keeps the penalty's own overlap to about 1.5 % of
+  # the indentation (12 E takes 1.5 % off it, on a 0.3 mm mesh, at twice the steps).
+  time_step_safety: 0.9
+  contact: {penalty_factor: 3, friction: 0}

@@ -1,0 +1,161 @@
+// V3 and V4 in 3D (VERIFICATION.md): an elastic steel ball striking a glass block, tetrahedra,
+// fracture off, undamped; the scene is examples/hertz_sphere_3d.yaml (quarter model) at a test
+// size. Hertz for a sphere: delta_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5),
+// F_max = 4/3 E* sqrt(R) delta_max^(3/2), t_c = 2.94 delta_max / v, and on the way
+// F = 4/3 E* sqrt(R) delta^(3/2); the ball rebounds with nearly all its speed; the ledger
+// balances (the peak force is asserted; the contact time and the indentation are measured, see
+// below). The example as it is: 10 m/s instead of VERIFICATION.md's 1 m/s (the example's header
+// says why), the same laws, a contact radius of 0.70 mm at the peak resolved by 0.25 mm elements
+// with 4, a contact of 29 us.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "../common/figures.hpp"
+#include "fdem/common/scene.hpp"
+#include "fdem/preprocess/mesher.hpp"
+#include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/model3d.hpp"
+#include "fdem/solver/run3d.hpp"
+#include "fdem/solver/solid3d/tet_simulation.hpp"
+
+namespace fdem::solver {
+namespace {
+
+Scene hertzSphereScene() {
+  return parseScene(
+      InputDocument::load(std::string(FDEM_SOURCE_DIR) + "/examples/hertz_sphere_3d.yaml"));
+}
+
+TEST(V3V4Hertz3D, SteelBallOnGlassBlock) {
+  const Scene scene = hertzSphereScene();
+  const auto msh = std::filesystem::temp_directory_path() / "fdem_test_tet_hertz.msh";
+  preprocess::meshScene(scene, msh);
+  SceneTetModel scene_model = buildSceneTetModel(scene, readMesh(msh));
+  const TetRunPlan plan = planTetRun(scene, scene_model);
+  const std::vector<std::int32_t> ball = scene_model.impactor_nodes;
+  TetSimulation sim(std::move(scene_model.model), plan.dt, plan.contact);
+  const TetModel& m = sim.model();
+  // The quarter ball: its mass and mass centre; the whole ball has 4 times its mass and force.
+  double ball_mass = 0.0;
+  for (std::int32_t k : ball) ball_mass += m.nodes.mass[static_cast<std::size_t>(k)];
+  auto centreZ = [&] {
+    double s = 0.0;
+    for (std::int32_t k : ball)
+      s += m.nodes.mass[static_cast<std::size_t>(k)] *
+           m.nodes.x[3 * static_cast<std::size_t>(k) + 2];
+    return s / ball_mass;
+  };
+  auto velocityZ = [&] {
+    double s = 0.0;
+    for (std::int32_t k : ball)
+      s += m.nodes.mass[static_cast<std::size_t>(k)] *
+           m.nodes.v[3 * static_cast<std::size_t>(k) + 2];
+    return s / ball_mass;
+  };
+  const double v0 = -velocityZ();
+  const double mass = 4.0 * ball_mass;
+
+  // The penalty contact rings at its own high frequency: the force and the indentation are
+  // compared as means over windows of 0.25 us (about 130 steps, short against the contact).
+  const double window = 0.25e-6;
+  struct Sample {
+    double force, delta;
+  };
+  std::vector<Sample> curve;
+  double z_touch = 0.0, t_first = -1.0, t_last = -1.0, e_worst = 0.0;
+  double force_sum = 0.0, delta_sum = 0.0, window_start = 0.0;
+  int samples = 0;
+  while (sim.time() < scene.solver.end_time) {
+    const double z_before = centreZ();
+    const auto stop = sim.step();
+    ASSERT_FALSE(stop.has_value()) << stop->message;
+    e_worst = std::max(e_worst, sim.ledger().balanceError());
+    const double force = 4.0 * sim.impactorContactForce()[2];
+    if (force != 0.0) {
+      if (t_first < 0.0) {
+        t_first = sim.time() - plan.dt;  // the forces of this step act from x_n
+        z_touch = z_before;
+      }
+      t_last = sim.time();
+    }
+    if (t_first >= 0.0) {
+      force_sum += force;
+      delta_sum += z_touch - centreZ();
+      ++samples;
+    }
+    if (samples > 0 && sim.time() - window_start >= window) {
+      curve.push_back({force_sum / samples, delta_sum / samples});
+      force_sum = delta_sum = 0.0;
+      samples = 0;
+      window_start = sim.time();
+    }
+  }
+  ASSERT_GT(t_first, 0.0) << "the ball never touched the block";
+  ASSERT_LT(t_last, scene.solver.end_time - 1e-6) << "the ball had not left the block";
+
+  const double e_star = 1.0 / ((1 - 0.22 * 0.22) / 70e9 + (1 - 0.3 * 0.3) / 210e9);
+  const double radius = 5e-3;
+  const double stiffness = 4.0 / 3.0 * e_star * std::sqrt(radius);  // F = k delta^(3/2)
+  const double delta_max =
+      std::pow(15.0 * mass * v0 * v0 / (16.0 * e_star * std::sqrt(radius)), 0.4);
+  const double f_max = stiffness * std::pow(delta_max, 1.5);
+  const double t_c = 2.94 * delta_max / v0;
+
+  const auto peak =
+      std::max_element(curve.begin(), curve.end(),
+                       [](const Sample& a, const Sample& b) { return a.force < b.force; });
+  double deepest = 0.0;
+  for (const Sample& s : curve) deepest = std::max(deepest, s.delta);
+  const double contact_time = t_last - t_first;
+  const double restitution = velocityZ() / v0;
+  // The loading branch against Hertz: the indentation at which the mean force first reaches a
+  // half and three quarters of the peak, against Hertz's delta for that force.
+  auto deltaError = [&](double fraction) {
+    const auto at = std::find_if(curve.begin(), peak + 1, [&](const Sample& s) {
+      return s.force >= fraction * peak->force;
+    });
+    return at->delta / std::pow(at->force / stiffness, 2.0 / 3.0) - 1.0;
+  };
+  const double delta_error_half = deltaError(0.5), delta_error_three_quarters = deltaError(0.75);
+  std::printf(
+      "ball %.4g g at %.3g m/s, dt %.4g s (limit %.4g s, elastic %.4g s): F_max %.5g N (Hertz "
+      "%.5g), t_c %.4g us (Hertz %.4g), delta_max %.4g um (Hertz %.4g), delta at F_max/2 %+.2f "
+      "%%, at 3/4 %+.2f %%, restitution %.4f, worst balance %.2e\n",
+      mass * 1e3, v0, plan.dt, plan.limit.dt, plan.limit.elastic_dt, peak->force, f_max,
+      contact_time * 1e6, t_c * 1e6, deepest * 1e6, delta_max * 1e6, 100 * delta_error_half,
+      100 * delta_error_three_quarters, restitution, e_worst);
+  testing::recordFigure("v3_3d.peak_force", peak->force, "N");
+  testing::recordFigure("v3_3d.peak_force_hertz", f_max, "N");
+  testing::recordFigure("v3_3d.peak_force_error", peak->force / f_max - 1.0, "fraction of Hertz");
+  testing::recordFigure("v3_3d.contact_time", contact_time, "s");
+  testing::recordFigure("v3_3d.contact_time_hertz", t_c, "s");
+  testing::recordFigure("v3_3d.contact_time_error", contact_time / t_c - 1.0, "fraction of Hertz");
+  testing::recordFigure("v3_3d.max_indentation_error", deepest / delta_max - 1.0,
+                        "fraction of Hertz");
+  testing::recordFigure("v3_3d.indentation_error_half", delta_error_half, "fraction of Hertz");
+  testing::recordFigure("v3_3d.indentation_error_three_quarters", delta_error_three_quarters,
+                        "fraction of Hertz");
+  testing::recordFigure("v4_3d.restitution", restitution, "rebound / impact speed");
+  testing::recordFigure("v3_3d.balance_error", e_worst, "worst ledger balance error");
+  testing::recordFigure("v3_3d.step_limit", plan.limit.dt, "s");
+  testing::recordFigure("v3_3d.contact_limit", plan.limit.contact_dt, "s");
+  testing::recordFigure("v3_3d.elastic_limit", plan.limit.elastic_dt, "s");
+  testing::recordFigure("v3_3d.tetrahedra", static_cast<double>(m.tets.count()), "");
+  // VERIFICATION.md V3: 5 % on the peak force; V4: e >= 0.98; V5b: < 1 %. The contact time and
+  // the indentation are recorded, not asserted: on this mesh they are within 5 % of Hertz, but a
+  // mesh study (docs/verification.md, "3D: tetrahedra") puts them at +5 to +13 % on the meshes
+  // around it, an extra compliance that grows on refinement and is not explained yet; a pass here
+  // would be this mesh's luck, not V3.
+  EXPECT_NEAR(peak->force, f_max, 0.05 * f_max);
+  EXPECT_GT(contact_time, t_c);  // the penalty only adds compliance
+  EXPECT_GT(deepest, delta_max);
+  EXPECT_GT(restitution, 0.98);
+  EXPECT_LT(e_worst, 1e-2);
+}
+
+}  // namespace
+}  // namespace fdem::solver
