@@ -8,7 +8,8 @@
 #   tests/perf/run_benchmarks.sh [BENCH...] [-- BENCHMARK_FLAGS...]
 #   python3 tests/docs/figures.py --update      # then rewrite the doc's figures from the results
 #
-# BENCH: bench_meshing bench_solver bench_contact_detection bench_element_forces (default: all).
+# BENCH: bench_meshing bench_solver bench_contact_detection bench_element_forces bench_tet_solver
+#        (default: all).
 # Environment:
 #   FDEM_BENCH_BUILD        the Release build folder (default: <repo>/build-release; configured
 #                           here with -DCMAKE_BUILD_TYPE=Release -DFDEM_BUILD_BENCHMARKS=ON if new)
@@ -27,14 +28,14 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${FDEM_BENCH_BUILD:-$root/build-release}
 repetitions=${FDEM_BENCH_REPETITIONS:-3}
-all=(bench_meshing bench_solver bench_contact_detection bench_element_forces)
+all=(bench_meshing bench_solver bench_contact_detection bench_element_forces bench_tet_solver)
 
 benches=()
 extra=()
 while (($#)); do
   case $1 in
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     bench_*) benches+=("$1"); shift ;;
     *) echo "run_benchmarks.sh: unknown argument '$1' (benchmarks: ${all[*]}; flags after --)" >&2; exit 2 ;;
   esac
