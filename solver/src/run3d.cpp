@@ -3,6 +3,7 @@
 #include "fdem/solver/run3d.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
@@ -152,6 +153,18 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   plan.step_cause =
       limit.contact_controls ? "the contact penalty's stable step" : "the tetrahedra's stable step";
   refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});
+  if (spec.fracture) {
+    std::vector<std::string> asked;
+    for (const auto& [name, material] : scene.materials)
+      if (material.fracture) asked.push_back(fmt::format("materials.{}.fracture", name));
+    if (!scene.interfaces.empty()) asked.push_back("interfaces");
+    if (!scene.mesh.fracture_zones.empty()) asked.push_back("mesh.fracture");
+    if (!asked.empty())
+      out.warnings.push_back(fmt::format(
+          "{}: {} not used: the 3D solver does not fracture yet (no cracks, debonding or "
+          "tearing; plies stay bonded); set solver.fracture: false to say so",
+          scene.file, fmt::join(asked, ", ")));
+  }
   return out;
 }
 
@@ -168,6 +181,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   const double buffer = run_plan.contact.buffer;
   const TetContactStep limit = run_plan.limit;
   TetContactSettings contact = std::move(run_plan.contact);
+  for (const std::string& w : run_plan.warnings) spdlog::warn("{}", w);
   const std::size_t elements = scene_model.model.tets.count();
   const std::size_t node_count = scene_model.model.nodes.count();
   TetRun sim(std::move(scene_model.model), dt, std::move(contact), spec.energy_tolerance,
@@ -286,7 +300,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
                               {"energy_balance_error", summary.energy_balance_error},
                               {"frames", summary.frames},
                               {"phases", phases},
-                              {"warnings", nlohmann::json::array()}};
+                              {"warnings", run_plan.warnings}};
   writer.writeRunJson(run);
   return summary;
 }

@@ -176,6 +176,10 @@ TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
   EXPECT_EQ(impactor.rfind("time,position_x,position_y,position_z,velocity_x", 0), 0u);
   EXPECT_NE(impactor.find(",-10,0,0,0\n"), std::string::npos) << impactor;
   EXPECT_GT(run["contact"]["penalty_factor"].get<double>(), 0.0);
+  // The reference glass has a fracture section, which 3D does not model yet: said, not dropped.
+  ASSERT_EQ(run["warnings"].size(), 1u) << run.dump();
+  EXPECT_NE(run["warnings"][0].get<std::string>().find("the 3D solver does not fracture yet"),
+            std::string::npos);
   EXPECT_EQ(readText(dir / "results" / "energy.csv").rfind("time,kinetic,strain,", 0), 0u);
 
   // The report is 2D only: refused by name, nothing written.

@@ -2,6 +2,9 @@
 // driver's output times, progress, energy stop and run.json (docs/output.md "3D results").
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "fdem/common/scene.hpp"
 #include "fdem/solver/model3d.hpp"
 #include "fdem/solver/simulation.hpp"
@@ -18,6 +21,9 @@ struct TetRunPlan {
   TetContactStep limit;
   double dt = 0.0;  // s, time_step_safety x limit.dt, or solver.time_step
   double penalty_factor = 0.0;
+  // What the scene asks for that the 3D solver does not model yet (fracture): said in the log
+  // and in run.json's warnings, never dropped silently.
+  std::vector<std::string> warnings;
 };
 // The plan of a scene's run, the checks of run_guards.hpp included: InputError on a scene
 // without a deformable body, a solver.time_step above the limit (without force_time_step) or a
