@@ -2,8 +2,10 @@
 // reproducible, and the variants (symmetry, clamped edges, rubber strips, many plies) mesh.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "../common/reference_materials.hpp"
@@ -307,6 +309,42 @@ TEST(Mesher, ThreeDimensionalQuarterPlate) {
     EXPECT_GE(n[0], -1e-12);
     EXPECT_GE(n[1], -1e-12);
   }
+}
+
+// At fine sizes gmsh's optimisation leaves slivers (hertz_sphere_3d at 0.12 mm: 44 tetrahedra
+// under 5 deg, the smallest 0.30 deg, aspect ratio up to 7061, in the block and in the ball); the
+// mesher's own sliver repair lifts them above the checks' limits by moving nodes, keeping the
+// geometry, the bodies' boundaries and the impactor's gap, and the same mesh on every run.
+TEST(Mesher, FineThreeDimensionalMeshHasNoSlivers) {
+  std::string text = fileText(fs::path(FDEM_SOURCE_DIR) / "examples" / "hertz_sphere_3d.yaml");
+  const std::string coarse = "element_size: 0.25 mm";
+  ASSERT_NE(text.find(coarse), std::string::npos);
+  text.replace(text.find(coarse), coarse.size(), "element_size: 0.12 mm");
+  const Scene scene = parseScene(InputDocument::fromString(text, "hertz_sphere_3d_fine.yaml"));
+  const fs::path dir = fs::temp_directory_path() / "fdem_test_mesher_fine3d";
+  fs::create_directories(dir);
+  const MeshOutput a = meshScene(scene, dir / "a.msh");
+  EXPECT_GT(a.mesh.cells.size(), 50000u);
+  // The checks the repair answers for: the quality it lifts and what moving nodes could break.
+  const std::set<std::string> mine = {"orientation",     "min_angle",       "aspect_ratio",
+                                      "boundary_closed", "boundary_simple", "impactor_clearance"};
+  std::size_t seen = 0;
+  for (const CheckResult& c : runMeshChecks(a.mesh, checkOptionsFor(scene))) {
+    if (!mine.count(c.name)) continue;
+    ++seen;
+    EXPECT_NE(c.status, CheckStatus::Fail) << c.name << ": " << c.message;
+  }
+  EXPECT_EQ(seen, mine.size());
+  const std::vector<double> angles = elementMinAngle(a.mesh);
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), scene.mesh.checks.min_angle_error);
+  for (const auto& n : a.mesh.nodes) {  // nothing crossed the quarter model's symmetry planes
+    EXPECT_GE(n[0], -1e-12);
+    EXPECT_GE(n[1], -1e-12);
+  }
+  const MeshOutput b = meshScene(scene, dir / "b.msh");
+  EXPECT_EQ(a.mesh.nodes, b.mesh.nodes);
+  EXPECT_EQ(a.mesh.cells, b.mesh.cells);
+  EXPECT_EQ(sha256Hex(fileText(dir / "a.msh")), sha256Hex(fileText(dir / "b.msh")));
 }
 
 TEST(Mesher, UnknownDowngradeNameIsRejected) {
