@@ -4,12 +4,12 @@
 # (E = 70 GPa, nu = 0.22) at 10 m/s, fracture off, no damping. Hertz gives, with
 # E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2) = 55.8 GPa, the largest indentation 99 um, the peak
 # force 5.19 kN, the contact time 2.94 delta_max / v = 29.1 us and the contact radius 0.70 mm at
-# the peak (the meshed ball is 2.5 % lighter than the sphere: ctest's V3 compares with Hertz for
-# its own mass). impactor.csv's force_z is a quarter of the ball's (quarter model, symmetry
-# planes x = 0 and y = 0). VERIFICATION.md's V3 case is this one at 1 m/s (327 N, 46 us); its
-# 0.28 mm contact radius needs about 0.1 mm elements, where this 3D mesher still leaves slivers
-# (mesh checks min_angle and aspect_ratio fail), so the example strikes at 10 m/s, where the
-# contact is 2.5 times wider and 0.25 mm elements resolve it with 4.
+# the peak (ctest's V3 compares with Hertz for the meshed ball's own mass, within 0.5 % of the
+# sphere's). impactor.csv's force_z is a quarter of the ball's (quarter model, symmetry
+# planes x = 0 and y = 0). VERIFICATION.md's V3 case is this one at 1 m/s (327 N, 46 us): its
+# 0.28 mm contact radius needs about 0.1 mm elements (110 k tetrahedra, 86 k steps; see
+# docs/verification.md), so the example strikes at 10 m/s, where the contact is 2.5 times wider
+# and 0.25 mm elements resolve it with 4, in one to two minutes on 2 cores.
 #
 # Run:   ./run.sh examples/hertz_sphere_3d.yaml   (mesh and solve; 3D has no report yet)
 # Look:  out/hertz_sphere_3d/results/frames.pvd in ParaView (Clip, colour by
@@ -37,9 +37,8 @@ impactor:
   velocity: 10 m/s
 
 mesh:
-  # The zone's radius is no smaller than the far size: gmsh samples the size field along the
-  # block's edges at the far size, and a smaller zone at the corner is missed (the
-  # resolution_impact_zone check then fails).
+  # The zone reaches well past the 0.70 mm contact radius, so the pressure's whole footprint,
+  # and the tension ring just outside it, are at the fine size.
   element_size: 2 mm
   impact_zone: {shape: around_point, radius: 2 mm, element_size: 0.25 mm, transition: 4 mm}
   min_elements_through_ply: 2

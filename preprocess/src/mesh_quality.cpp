@@ -530,6 +530,54 @@ std::vector<std::size_t> impactZoneCells(const MeshData& mesh, const CheckOption
   return out;
 }
 
+namespace {
+
+struct SurfaceResolution {
+  std::size_t faces = 0;
+  double mean = 0.0;  // m, mean edge of the equilateral triangle of each face's area
+};
+
+// The laminate's top (impacted) face in 3D: the triangles of laminate cells whose three nodes lie
+// at the laminate's highest level, with the in-plane centroid within the zone's radius.
+SurfaceResolution impactedFaceResolution(const MeshData& mesh,
+                                         const CheckOptions::ImpactZone& zone) {
+  SurfaceResolution out;
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    if (mesh.cell_ply[c] < 0) continue;
+    for (int k = 0; k < 4; ++k) top = std::max(top, mesh.nodes[mesh.cells[c][k]][2]);
+  }
+  if (!std::isfinite(top)) return out;
+  const double tol = 1e-9 * std::max(1.0, std::abs(top));
+  double sum = 0.0;
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    if (mesh.cell_ply[c] < 0) continue;
+    for (int skip = 0; skip < 4; ++skip) {
+      std::array<const std::array<double, 3>*, 3> p{};
+      int m = 0;
+      bool on_top = true;
+      for (int k = 0; k < 4 && on_top; ++k) {
+        if (k == skip) continue;
+        p[static_cast<std::size_t>(m++)] = &mesh.nodes[mesh.cells[c][k]];
+        on_top = std::abs((*p[static_cast<std::size_t>(m - 1)])[2] - top) <= tol;
+      }
+      if (!on_top) continue;
+      const double cx = ((*p[0])[0] + (*p[1])[0] + (*p[2])[0]) / 3.0;
+      const double cy = ((*p[0])[1] + (*p[1])[1] + (*p[2])[1]) / 3.0;
+      if (std::hypot(cx - zone.center[0], cy - zone.center[1]) > zone.radius) continue;
+      const double ux = (*p[1])[0] - (*p[0])[0], uy = (*p[1])[1] - (*p[0])[1];
+      const double vx = (*p[2])[0] - (*p[0])[0], vy = (*p[2])[1] - (*p[0])[1];
+      const double area = 0.5 * std::abs(ux * vy - uy * vx);
+      sum += std::sqrt(4.0 * area / std::sqrt(3.0));
+      ++out.faces;
+    }
+  }
+  if (out.faces > 0) out.mean = sum / static_cast<double>(out.faces);
+  return out;
+}
+
+}  // namespace
+
 // ---- 9. resolution_impact_zone ---------------------------------------------------------------
 CheckResult checkResolutionImpactZone(const MeshData& mesh, const CheckOptions& options,
                                       const std::vector<double>& size) {
@@ -568,8 +616,26 @@ CheckResult checkResolutionImpactZone(const MeshData& mesh, const CheckOptions& 
     r.status = CheckStatus::Fail;
     r.message = what + " exceeds the asked " + mm(zone.element_size) + " + " +
                 num(zone.size_tolerance * 100.0, 3) + "% (largest " + mm(max_size) + ")";
-  } else {
-    r.message = what + " (asked " + mm(zone.element_size) + ", largest " + mm(max_size) + ")";
+    return r;
+  }
+  r.message = what + " (asked " + mm(zone.element_size) + ", largest " + mm(max_size) + ")";
+  if (mesh.dimension == 3) {
+    // The contact is resolved by the impacted face's triangles, not by the cells under them: a
+    // fine volume under a coarse face (as a size field that reached the volumes but not their
+    // faces once gave) passes the cell test above and resolves the contact with a few nodes.
+    const SurfaceResolution top = impactedFaceResolution(mesh, zone);
+    r.details["surface_faces"] = top.faces;
+    r.details["surface_mean"] = top.faces > 0 ? nlohmann::json(top.mean) : nlohmann::json();
+    if (top.faces > 0 && top.mean > limit) {
+      r.status = CheckStatus::Fail;
+      r.message = "mean size " + mm(top.mean) + " of the " + std::to_string(top.faces) +
+                  " triangles of the impacted face in the impact zone exceeds the asked " +
+                  mm(zone.element_size) + " + " + num(zone.size_tolerance * 100.0, 3) +
+                  "% (the cells under it: " + mm(mean) + ")";
+    } else if (top.faces > 0) {
+      r.message +=
+          "; impacted face " + mm(top.mean) + " over " + std::to_string(top.faces) + " triangles";
+    }
   }
   return r;
 }

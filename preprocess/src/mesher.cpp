@@ -9,7 +9,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -81,315 +80,6 @@ Box3 boundingBox(const DimTag& e) {
                               b.hi[2]);
   return b;
 }
-
-// ---- Sliver repair (3D) ---------------------------------------------------------------------
-// gmsh's optimiser and node relocation (build()) leave, at fine sizes, tetrahedra below the
-// limits of the min_angle and aspect_ratio checks (docs/theory.md, "Geometric checks"):
-// hertz_sphere_3d at 0.1 mm kept 58 under 5 deg, the smallest 0.76 deg, in the block and in the
-// ball. gmsh improves its own quality measure up to Mesh.OptimizeThreshold; raising that (0.4,
-// 0.6), more passes or more iterations left 5 to 60 of them at 0.1-0.14 mm and cost up to 30 %
-// more time, and this gmsh has neither Netgen (Frontal 3D) nor MMG3D. This pass works on the
-// checks' own measures: it moves the nodes of the tetrahedra still below the goal so as to raise
-// the worst measure of the tetrahedra around each node, a max-min problem solved by steepest
-// ascent of the minimum (the direction is the point nearest the origin of the convex hull of the
-// gradients of the measures within a margin of the worst; a step is kept only if it raises that
-// worst measure).
-
-using Point = std::array<double, 3>;
-
-Point sub3(const Point& a, const Point& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Point cross3(const Point& a, const Point& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot3(const Point& a, const Point& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double norm3(const Point& a) {
-  return std::sqrt(dot3(a, a));
-}
-
-// What the pass aims at: a smallest dihedral angle and a largest radius ratio R / (3 r).
-struct SliverGoal {
-  double min_angle = 0.0;     // rad
-  double aspect_ratio = 0.0;  // R / (3 r), 1 for the regular tetrahedron
-};
-
-using TetMeasures = std::array<double, 7>;
-
-// The measures of a tetrahedron the checks bound, each scaled so that the goal is 1: its six
-// dihedral angles over the goal angle and its radius ratio 3 r / R times the goal aspect ratio,
-// computed as preprocess/src/mesh_quality.cpp computes them; all -1 when it is inverted or flat.
-TetMeasures tetMeasures(const Point& p0, const Point& p1, const Point& p2, const Point& p3,
-                        const SliverGoal& goal) {
-  TetMeasures m;
-  const Point u = sub3(p1, p0), v = sub3(p2, p0), w = sub3(p3, p0);
-  const Point vw = cross3(v, w), wu = cross3(w, u), uv = cross3(u, v);
-  const double six_volume = dot3(u, vw);
-  if (!(six_volume > 0.0)) {
-    m.fill(-1.0);
-    return m;
-  }
-  // Face normals opposite each vertex, twice the face's area long, all outward.
-  const std::array<Point, 4> n = {cross3(sub3(p2, p1), sub3(p3, p1)), cross3(w, v), cross3(u, w),
-                                  cross3(v, u)};
-  double twice_surface = 0.0;
-  for (const Point& f : n) twice_surface += norm3(f);
-  int e = 0;
-  for (int k = 0; k < 4; ++k)
-    for (int l = k + 1; l < 4; ++l)
-      m[e++] = std::atan2(norm3(cross3(n[k], n[l])), -dot3(n[k], n[l])) / goal.min_angle;
-  // 3 r / R = 6 (6 V)^2 / (2 S |N|), N = |u|^2 (v x w) + |v|^2 (w x u) + |w|^2 (u x v).
-  const double uu = dot3(u, u), vv = dot3(v, v), ww = dot3(w, w);
-  const Point big = {uu * vw[0] + vv * wu[0] + ww * uv[0], uu * vw[1] + vv * wu[1] + ww * uv[1],
-                     uu * vw[2] + vv * wu[2] + ww * uv[2]};
-  const double den = twice_surface * norm3(big);
-  const double ratio = den > 0.0 ? std::min(1.0, 6.0 * six_volume * six_volume / den) : 0.0;
-  m[6] = ratio * goal.aspect_ratio;
-  return m;
-}
-
-double worstOf(const TetMeasures& m) {
-  return *std::min_element(m.begin(), m.end());
-}
-
-// The point of the convex hull of `g` nearest the origin (Frank-Wolfe; a few vectors in 3D).
-Point nearestInHull(const std::vector<Point>& g) {
-  Point x = g.front();
-  for (int it = 0; it < 100; ++it) {
-    std::size_t j = 0;
-    double low = INFINITY;
-    for (std::size_t k = 0; k < g.size(); ++k) {
-      const double d = dot3(g[k], x);
-      if (d < low) {
-        low = d;
-        j = k;
-      }
-    }
-    if (low >= dot3(x, x) * (1.0 - 1e-9)) break;  // x is the nearest point
-    const Point r = sub3(x, g[j]);
-    const double rr = dot3(r, r);
-    if (!(rr > 0.0)) break;
-    const double gamma = std::clamp(dot3(x, r) / rr, 0.0, 1.0);
-    for (int a = 0; a < 3; ++a) x[a] -= gamma * r[a];
-  }
-  return x;
-}
-
-struct SliverStats {
-  std::size_t below_before = 0, below_after = 0, moved = 0;
-  double worst_before = 0.0, worst_after = 0.0;  // in units of the goal
-};
-
-// The tetrahedra of the whole gmsh model, their nodes and which way each node may move.
-class SliverRepair {
- public:
-  // Nodes inside volumes move freely; nodes on planes normal to an axis move in their plane, and
-  // nodes on straight curves along an axis move along them (every plane and straight edge of the
-  // laminate, its zones and the cut ball is axis-aligned), so the geometry stays exact. Nodes on
-  // curved surfaces and curves, and geometric points, stay. `tol` decides "flat".
-  SliverRepair(const SliverGoal& goal, double tol) : goal_(goal) {
-    std::vector<std::size_t> node_tags, tet_tags, tet_nodes;
-    std::vector<double> coords, param;
-    gmsh::model::mesh::getNodes(node_tags, coords, param, -1, -1, false, false);
-    gmsh::model::mesh::getElementsByType(4, tet_tags, tet_nodes, -1);
-    std::unordered_map<std::size_t, std::size_t> index;
-    index.reserve(node_tags.size());
-    const std::size_t nn = node_tags.size();
-    tags_ = node_tags;
-    x_.resize(nn);
-    for (std::size_t i = 0; i < nn; ++i) {
-      index[node_tags[i]] = i;
-      x_[i] = {coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]};
-    }
-    axes_.assign(nn, Point{0.0, 0.0, 0.0});
-    entity_.assign(nn, DimTag{0, 0});
-    for (int dim = 1; dim <= 3; ++dim) {
-      DimTags entities;
-      gmsh::model::getEntities(entities, dim);
-      for (const auto& [d, tag] : entities) {
-        Point free{1.0, 1.0, 1.0};
-        if (d < 3) {
-          const Box3 b = boundingBox({d, tag});
-          int flat = 0;
-          for (int a = 0; a < 3; ++a)
-            if (b.hi[a] - b.lo[a] < tol) {
-              free[a] = 0.0;
-              ++flat;
-            }
-          if (flat != 3 - d) continue;  // curved, or not along the axes
-        }
-        std::vector<std::size_t> on;
-        std::vector<double> c, pc;
-        gmsh::model::mesh::getNodes(on, c, pc, d, tag, false, false);
-        for (std::size_t t : on) {
-          const std::size_t i = index.at(t);
-          axes_[i] = free;
-          entity_[i] = {d, tag};
-        }
-      }
-    }
-    const std::size_t nt = tet_tags.size();
-    tets_.resize(nt);
-    first_.assign(nn + 1, 0);
-    for (std::size_t e = 0; e < nt; ++e)
-      for (int k = 0; k < 4; ++k) {
-        tets_[e][k] = index.at(tet_nodes[4 * e + k]);
-        ++first_[tets_[e][k] + 1];
-      }
-    for (std::size_t i = 0; i < nn; ++i) first_[i + 1] += first_[i];
-    star_.resize(first_.back());
-    std::vector<std::size_t> fill(first_.begin(), first_.end() - 1);
-    for (std::size_t e = 0; e < nt; ++e)
-      for (std::size_t i : tets_[e]) star_[fill[i]++] = e;
-    worst_.resize(nt);
-    for (std::size_t e = 0; e < nt; ++e) worst_[e] = worstOf(measures(e));
-  }
-
-  // Up to `rounds` sweeps over the nodes of the tetrahedra below the goal, in node order (the
-  // result does not depend on threads or on hashing); the moved nodes are written back to gmsh.
-  SliverStats run(int rounds) {
-    SliverStats stats;
-    stats.below_before = countBelow(stats.worst_before);
-    std::vector<char> moved(x_.size(), 0), settled(x_.size(), 0);
-    for (int round = 0; round < rounds && stats.worst_before < 1.0; ++round) {
-      std::vector<std::size_t> nodes;
-      for (std::size_t e = 0; e < tets_.size(); ++e) {
-        if (worst_[e] >= 1.0) continue;
-        for (std::size_t i : tets_[e])
-          if (dot3(axes_[i], axes_[i]) > 0.0) nodes.push_back(i);
-      }
-      std::sort(nodes.begin(), nodes.end());
-      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      bool improved = false;
-      for (std::size_t i : nodes) {
-        if (settled[i]) continue;
-        if (improveNode(i)) {
-          moved[i] = 1;
-          improved = true;
-          // Its neighbours' tetrahedra changed: they may move further.
-          for (std::size_t s = first_[i]; s < first_[i + 1]; ++s)
-            for (std::size_t j : tets_[star_[s]]) settled[j] = 0;
-        } else {
-          settled[i] = 1;  // at its best until a neighbour moves
-        }
-      }
-      if (!improved) break;
-    }
-    stats.below_after = countBelow(stats.worst_after);
-    for (std::size_t i = 0; i < x_.size(); ++i) {
-      if (!moved[i]) continue;
-      ++stats.moved;
-      const std::vector<double> xyz = {x_[i][0], x_[i][1], x_[i][2]};
-      std::vector<double> uv;
-      if (entity_[i].first < 3)
-        gmsh::model::getParametrization(entity_[i].first, entity_[i].second, xyz, uv);
-      gmsh::model::mesh::setNode(tags_[i], xyz, uv);
-    }
-    return stats;
-  }
-
- private:
-  TetMeasures measures(std::size_t e) const {
-    const auto& t = tets_[e];
-    return tetMeasures(x_[t[0]], x_[t[1]], x_[t[2]], x_[t[3]], goal_);
-  }
-
-  // The worst measure of the tetrahedra around node i.
-  double starWorst(std::size_t i) const {
-    double w = INFINITY;
-    for (std::size_t s = first_[i]; s < first_[i + 1]; ++s)
-      w = std::min(w, worstOf(measures(star_[s])));
-    return w;
-  }
-
-  std::size_t countBelow(double& worst) const {
-    std::size_t n = 0;
-    worst = INFINITY;
-    for (double w : worst_) {
-      if (w < 1.0) ++n;
-      worst = std::min(worst, w);
-    }
-    return n;
-  }
-
-  // Raises the worst measure around node i towards the goal; true if the node moved. A move
-  // changes only the tetrahedra around the node and is kept only if it raises their worst, so
-  // the mesh's worst tetrahedron never gets worse and none inverts (an inverted one measures -1).
-  bool improveNode(std::size_t i) {
-    double mean_edge = 0.0;
-    int edges = 0;
-    for (std::size_t s = first_[i]; s < first_[i + 1]; ++s)
-      for (std::size_t j : tets_[star_[s]])
-        if (j != i) {
-          mean_edge += norm3(sub3(x_[j], x_[i]));
-          ++edges;
-        }
-    mean_edge /= edges;
-    const double delta = 1e-6 * mean_edge;  // central differences of the measures
-    const double start = starWorst(i);
-    double worst = start;
-    for (int iter = 0; iter < 20 && worst < 1.0; ++iter) {
-      // Gradients of the measures within a margin of the worst: near a kink of the minimum the
-      // ascent direction has to serve all of them.
-      const double margin = 0.02 + 0.1 * std::abs(worst);
-      std::vector<Point> gradients;
-      const Point at = x_[i];
-      for (std::size_t s = first_[i]; s < first_[i + 1]; ++s) {
-        const std::size_t e = star_[s];
-        const TetMeasures m = measures(e);
-        if (worstOf(m) > worst + margin) continue;
-        std::array<Point, 7> g{};
-        for (int a = 0; a < 3; ++a) {
-          if (axes_[i][a] == 0.0) continue;
-          x_[i][a] = at[a] + delta;
-          const TetMeasures plus = measures(e);
-          x_[i][a] = at[a] - delta;
-          const TetMeasures minus = measures(e);
-          x_[i][a] = at[a];
-          for (int k = 0; k < 7; ++k) g[k][a] = (plus[k] - minus[k]) / (2.0 * delta);
-        }
-        for (int k = 0; k < 7; ++k)
-          if (m[k] <= worst + margin) gradients.push_back(g[k]);
-      }
-      if (gradients.empty()) break;
-      const Point d = nearestInHull(gradients);
-      const double length = norm3(d);
-      if (!(length > 1e-12)) break;  // a local optimum of the worst measure
-      // Backtrack from a fifth of an edge until the worst measure rises.
-      bool stepped = false;
-      double alpha = 0.2 * mean_edge / length;
-      for (int k = 0; k < 12 && !stepped; ++k, alpha *= 0.5) {
-        x_[i] = {at[0] + alpha * d[0], at[1] + alpha * d[1], at[2] + alpha * d[2]};
-        const double w = starWorst(i);
-        if (w > worst) {
-          worst = w;
-          stepped = true;
-        }
-      }
-      if (!stepped) {
-        x_[i] = at;
-        break;
-      }
-    }
-    if (!(worst > start)) return false;
-    for (std::size_t s = first_[i]; s < first_[i + 1]; ++s)
-      worst_[star_[s]] = worstOf(measures(star_[s]));
-    return true;
-  }
-
-  SliverGoal goal_;
-  std::vector<std::size_t> tags_;
-  std::vector<Point> x_;
-  std::vector<Point> axes_;     // 1 along the axes a node may move along
-  std::vector<DimTag> entity_;  // the entity a movable node is classified on
-  std::vector<std::array<std::size_t, 4>> tets_;
-  // The tetrahedra around node i: star_[first_[i]] .. star_[first_[i + 1] - 1].
-  std::vector<std::size_t> first_;
-  std::vector<std::size_t> star_;
-  std::vector<double> worst_;  // each tetrahedron's worst measure
-};
 
 // Entities of dimension `dim` lying entirely within the box [lo - tol, hi + tol].
 DimTags entitiesIn(int dim, std::array<double, 3> lo, std::array<double, 3> hi, double tol) {
@@ -476,12 +166,11 @@ class LaminateBuilder {
       gmsh::model::mesh::generate(dim_);
       if (is3d_) {
         // Delaunay leaves a few slivers (dihedral angles near 1 deg) that would set the explicit
-        // time step; gmsh's optimizer, node relocation and a second optimizer pass remove most
+        // time step; gmsh's optimizer, node relocation and a second optimizer pass remove them
         // (this gmsh is built without Netgen's optimizer).
         gmsh::model::mesh::optimize("", false, 3);
         gmsh::model::mesh::optimize("Relocate3D", false, 3);
         gmsh::model::mesh::optimize("", false, 3);
-        repairSlivers();
       }
     } catch (const std::string& e) {
       throw InputError(InputLocation{scene_.file, "mesh", 0, 0}, "",
@@ -699,28 +388,6 @@ class LaminateBuilder {
 
   int upAxis() const { return is3d_ ? 2 : 1; }
 
-  // What gmsh's passes leave below the checks' limits at fine sizes (hertz_sphere_3d at 0.1 mm:
-  // 58 tetrahedra under 5 deg, 108 above aspect ratio 50), SliverRepair lifts. It aims at 1.5
-  // times the scene's limits (a smallest dihedral angle 1.5 x min_angle_error, an aspect ratio
-  // aspect_ratio_error / 1.5): a mesh merely at the limits would fail on the next small change,
-  // and the worst tetrahedron sets the explicit time step (docs/theory.md, "Stable time step").
-  // Meshes already that good are left as they are, bit for bit (hertz_sphere_3d at 0.25 mm,
-  // laminate_3d_plate). Measured at 0.1 mm: 307 tetrahedra under the goal, 826 nodes moved in
-  // about 0.35 s of 3.6-4.4 s of meshing; smallest angle 6.6 deg, largest aspect ratio 40.
-  void repairSlivers() const {
-    const auto t = Clock::now();
-    const MeshChecks& c = scene_.mesh.checks;
-    const double margin = 1.5;
-    if (!(c.min_angle_error > 0.0) || !(c.aspect_ratio_error >= 1.0)) return;
-    SliverRepair repair(SliverGoal{margin * c.min_angle_error, c.aspect_ratio_error / margin},
-                        tol_);
-    const SliverStats s = repair.run(20);
-    spdlog::debug(
-        "sliver repair: {} tetrahedra below {:.3g} x the check limits -> {}, worst {:.3f} -> "
-        "{:.3f} of the goal, {} nodes moved in {:.3f} s",
-        s.below_before, margin, s.below_after, s.worst_before, s.worst_after, s.moved, seconds(t));
-  }
-
   // gmsh's 3D Delaunay refinement stops with mean edge lengths about 1.4 times the size field,
   // while its 2D meshes match it: sizes sent to gmsh are scaled so that the measured mean edge
   // length is the size the scene asks for (checked by resolution_impact_zone).
@@ -860,9 +527,11 @@ class LaminateBuilder {
     }
     // The recursive boundary stops at points; the curves of a 3D closure come from the faces.
     if (is3d_) {
-      DimTags faces, curves;
-      for (int t : pieces) faces.emplace_back(3, t);
-      gmsh::model::getBoundary(faces, faces, false, false, false);
+      // Separate input and output: gmsh clears the output before it reads the input, so one
+      // vector for both returned no faces and the fields never reached a 3D surface.
+      DimTags volumes, faces, curves;
+      for (int t : pieces) volumes.emplace_back(3, t);
+      gmsh::model::getBoundary(volumes, faces, false, false, false);
       gmsh::model::getBoundary(faces, curves, false, false, false);
       for (const auto& [d, t] : faces) lists[2].push_back(std::abs(t));
       for (const auto& [d, t] : curves) lists[1].push_back(std::abs(t));

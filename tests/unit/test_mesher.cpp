@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <set>
 #include <sstream>
 
 #include "../common/reference_materials.hpp"
@@ -311,11 +310,13 @@ TEST(Mesher, ThreeDimensionalQuarterPlate) {
   }
 }
 
-// At fine sizes gmsh's optimisation leaves slivers (hertz_sphere_3d at 0.12 mm: 44 tetrahedra
-// under 5 deg, the smallest 0.30 deg, aspect ratio up to 7061, in the block and in the ball); the
-// mesher's own sliver repair lifts them above the checks' limits by moving nodes, keeping the
-// geometry, the bodies' boundaries and the impactor's gap, and the same mesh on every run.
-TEST(Mesher, FineThreeDimensionalMeshHasNoSlivers) {
+// The size fields reach a 3D body's faces and edges, not only its volume: the impacted face is
+// meshed at the zone's size. When they reached only the volumes (the faces looked up by a gmsh
+// call that cleared its own input), the ball's contact on hertz_sphere_3d at 0.25 mm fell on 14
+// face triangles of 0.65 mm, and fine meshes had slivers where the fine volume met the coarse
+// face (0.12 mm: 44 tetrahedra under 5 deg, the smallest 0.30 deg). Every check passes, the
+// impacted face's included, and the mesh is the same on every run.
+TEST(Mesher, FineThreeDimensionalMeshIsRefinedOnItsFacesAndHasNoSlivers) {
   std::string text = fileText(fs::path(FDEM_SOURCE_DIR) / "examples" / "hertz_sphere_3d.yaml");
   const std::string coarse = "element_size: 0.25 mm";
   ASSERT_NE(text.find(coarse), std::string::npos);
@@ -325,22 +326,17 @@ TEST(Mesher, FineThreeDimensionalMeshHasNoSlivers) {
   fs::create_directories(dir);
   const MeshOutput a = meshScene(scene, dir / "a.msh");
   EXPECT_GT(a.mesh.cells.size(), 50000u);
-  // The checks the repair answers for: the quality it lifts and what moving nodes could break.
-  const std::set<std::string> mine = {"orientation",     "min_angle",       "aspect_ratio",
-                                      "boundary_closed", "boundary_simple", "impactor_clearance"};
-  std::size_t seen = 0;
   for (const CheckResult& c : runMeshChecks(a.mesh, checkOptionsFor(scene))) {
-    if (!mine.count(c.name)) continue;
-    ++seen;
     EXPECT_NE(c.status, CheckStatus::Fail) << c.name << ": " << c.message;
+    if (c.name == "resolution_impact_zone") {
+      // The impacted face within the 2 mm zone: hundreds of triangles at the asked size.
+      EXPECT_GT(c.details.at("surface_faces").get<std::size_t>(), 500u) << c.message;
+      EXPECT_LT(c.details.at("surface_mean").get<double>(), 0.12e-3 * 1.25) << c.message;
+    }
   }
-  EXPECT_EQ(seen, mine.size());
   const std::vector<double> angles = elementMinAngle(a.mesh);
-  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), scene.mesh.checks.min_angle_error);
-  for (const auto& n : a.mesh.nodes) {  // nothing crossed the quarter model's symmetry planes
-    EXPECT_GE(n[0], -1e-12);
-    EXPECT_GE(n[1], -1e-12);
-  }
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()),
+            2.0 * scene.mesh.checks.min_angle_error);
   const MeshOutput b = meshScene(scene, dir / "b.msh");
   EXPECT_EQ(a.mesh.nodes, b.mesh.nodes);
   EXPECT_EQ(a.mesh.cells, b.mesh.cells);

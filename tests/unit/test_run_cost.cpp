@@ -15,6 +15,8 @@
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
+#include "fdem/solver/model3d.hpp"
+#include "fdem/solver/run3d.hpp"
 #include "fdem/solver/simulation.hpp"
 #include "fdem/workflows/run_cost.hpp"
 
@@ -32,9 +34,16 @@ Actual meshAndStep(const Scene& scene, const std::string& tag) {
   const fs::path msh = fs::temp_directory_path() /
                        ("fdem_test_run_cost_" + tag + std::to_string(::getpid()) + ".msh");
   preprocess::meshScene(scene, msh);
-  const solver::SolverModel model = solver::buildModel(scene, solver::readMesh(msh.string()));
+  const solver::MeshModel mesh = solver::readMesh(msh.string());
   fs::remove(msh);
   Actual a;
+  if (scene.geometry.dimension == SpatialDimension::Three) {
+    const solver::SceneTetModel model = solver::buildSceneTetModel(scene, mesh);
+    a.elements = static_cast<double>(model.model.tets.count());
+    a.dt = solver::planTetRun(scene, model).dt;
+    return a;
+  }
+  const solver::SolverModel model = solver::buildModel(scene, mesh);
   a.elements = static_cast<double>(model.elements.count());
   a.dt = solver::settingsFor(scene, model).dt;
   return a;
@@ -112,18 +121,26 @@ TEST(MeshEstimate, HostileSizesEndQuickly) {
 
 class EstimateAgainstMesh : public testing::TestWithParam<const char*> {};
 
-// The step within 15 % of the solver's and the element count within 15 % of the mesher's, on
-// the examples' graded meshes (an impact zone with a transition, a zone around the contact point,
-// a plain laminate): enough to tell a minute from an hour, which is what the table is for.
+// The step within 15 % of the solver's and the element count within 15 % of the mesher's (20 % in
+// 3D), on the examples' graded meshes (an impact zone with a transition, a zone around the contact
+// point, a plain laminate, and the two 3D examples): enough to tell a minute from an hour, which is
+// what the table is for.
 TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
   const Scene scene = loadScene(source(GetParam()));
   const workflows::RunCost cost = workflows::estimateRunCost(scene);
   const Actual actual = meshAndStep(scene, fs::path(GetParam()).stem().string());
+  const ElementCountEstimate parts = estimateMeshedElements(scene);
+  std::printf(
+      "%s: estimated %.0f in the laminate (%.0f in the impact zone), %.0f in the impactor\n",
+      GetParam(), parts.laminate, parts.in_impact_zone, parts.impactor);
   std::printf("%s: elements %.0f estimated / %.0f meshed (%.3f), dt %.4g / %.4g ns (%.3f)\n",
               GetParam(), cost.elements, actual.elements, cost.elements / actual.elements,
               cost.dt * 1e9, actual.dt * 1e9, cost.dt / actual.dt);
   EXPECT_NEAR(cost.dt / actual.dt, 1.0, 0.15);
-  EXPECT_NEAR(cost.elements / actual.elements, 1.0, 0.15);
+  // Tetrahedra: 1.17 (a ball and a zone around the point) and 0.91 (a cylinder through a plate)
+  // with one calibration; no wider set of 3D meshes has been measured.
+  const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
+  EXPECT_NEAR(cost.elements / actual.elements, 1.0, three_d ? 0.2 : 0.15);
   EXPECT_NEAR(cost.steps, std::ceil(scene.solver.end_time / cost.dt), 1.0);
   EXPECT_GT(cost.wall_seconds_high, 0.0);
   EXPECT_GE(cost.wall_seconds_high, cost.wall_seconds_low);
@@ -132,7 +149,9 @@ TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
 INSTANTIATE_TEST_SUITE_P(Examples, EstimateAgainstMesh,
                          testing::Values("examples/laminate_2d_ball.yaml",
                                          "examples/hertz_cylinder_2d.yaml",
-                                         "tests/data/small_2d.yaml"));
+                                         "tests/data/small_2d.yaml",
+                                         "examples/hertz_sphere_3d.yaml",
+                                         "examples/laminate_3d_plate.yaml"));
 
 // What the solver refuses exactly, the check refuses on its estimate when it is certain.
 TEST(RunCost, RefusesWhatWouldNeverFinish) {

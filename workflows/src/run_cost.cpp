@@ -13,6 +13,7 @@
 #include "fdem/common/mesh_estimate.hpp"
 #include "fdem/common/stable_step.hpp"
 #include "fdem/common/units.hpp"
+#include "fdem/solver/contact/forces3d.hpp"
 #include "fdem/solver/run_guards.hpp"
 
 namespace fdem::workflows {
@@ -40,6 +41,17 @@ constexpr double kElasticRate[2] = {13.5e6, 19.2e6};
 constexpr double kFracturingRate[2] = {2.88e6, 4.55e6};
 // Bytes of a frame per element: the ball example's 20 us frame, 3.18 MB for 25 288 triangles.
 constexpr double kFrameBytesPerElement = 126.0;
+// The same figures for the tetrahedra of 3D scenes, measured on the meshes of hertz_sphere_3d and
+// laminate_3d_plate (docs/input.md, "What a run will cost"; test_run_cost checks them): the
+// elements' limit over h / c_p (0.53 and 0.47: 23.5 ns at 0.25 mm, 25.0 ns at 0.3 mm), the
+// smallest altitude of a surface tetrahedron over h (the contact bound with K = 4: 0.235 and
+// 0.228), TetSimulation's rates with contact (bench_tet_solver at 250 k tetrahedra, an
+// impact-sized contact, docs/performance.md) and the bytes of a frame per tetrahedron (the
+// Hertz example's 1.55 MB for 18 189).
+constexpr double kTetStepPerTransit = 0.5;
+constexpr double kTetSmallestAltitudePerSize = 0.23;
+constexpr double kTetRate[2] = {5.6e6, 7.85e6};
+constexpr double kTetFrameBytesPerElement = 85.0;
 // Facets (edges) per triangle of a 2D mesh, faces per tetrahedron in 3D: each inner one shared.
 constexpr double kFacetsPerTriangle = 1.5;
 constexpr double kFacetsPerTetrahedron = 2.0;
@@ -116,12 +128,22 @@ RunCost estimateRunCost(const Scene& scene) {
   const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
   cost.three_d = three_d;
   cost.elements = estimateMeshedElements(scene).total();
-  if (three_d) return cost;  // not solved yet: nothing more to estimate or refuse
-  const std::vector<Body> bodies = bodiesOf(scene);
+  std::vector<Body> bodies = bodiesOf(scene);
   const bool on_demand = solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
   cost.pre_inserted = !on_demand;
   bool any_fracture = false;
-  for (const Body& b : bodies) any_fracture = any_fracture || b.fractures;
+  for (Body& b : bodies) {
+    // The 3D solver does not fracture yet (it says so when it runs): its step is the conforming
+    // one and no facet is checked.
+    if (three_d && b.fractures) {
+      cost.unmodelled_fracture = true;
+      b.fractures = false;
+    }
+    any_fracture = any_fracture || b.fractures;
+  }
+  const double step_per_transit = three_d ? kTetStepPerTransit : kConformingStepPerTransit;
+  const double altitude_per_size = three_d ? kTetSmallestAltitudePerSize : kSmallestAltitudePerSize;
+  const double contact_omega_factor = three_d ? solver::kContactOmegaFactor3 : kContactOmegaFactor;
 
   // The elements' bound (and the pre-inserted joints'), and the contact's at a factor of 1.
   double elastic = std::numeric_limits<double>::infinity();
@@ -131,8 +153,7 @@ RunCost estimateRunCost(const Scene& scene) {
     const Material& m = *b.material;
     if (m.model == MaterialModel::Rigid) continue;
     const double transit = b.size / m.pWaveSpeed(scene.geometry.formulation);
-    const double k =
-        on_demand && any_fracture ? kOnDemandStepPerTransit : kConformingStepPerTransit;
+    const double k = on_demand && any_fracture ? kOnDemandStepPerTransit : step_per_transit;
     if (!(k * transit >= elastic)) {
       elastic = k * transit;
       elastic_cause = fmt::format("the elements of {} ({}, {}{})", b.name, m.name,
@@ -151,8 +172,8 @@ RunCost estimateRunCost(const Scene& scene) {
       }
     }
     unit_contact =
-        std::min(unit_contact, kSmallestAltitudePerSize * b.size /
-                                   (kContactOmegaFactor * std::sqrt(m.stiffness() / m.density)));
+        std::min(unit_contact, altitude_per_size * b.size /
+                                   (contact_omega_factor * std::sqrt(m.stiffness() / m.density)));
   }
   double limit = elastic;
   std::string cause = elastic_cause;
@@ -190,7 +211,8 @@ RunCost estimateRunCost(const Scene& scene) {
   cost.frames = solver.output_interval > 0.0
                     ? std::floor(solver.end_time / solver.output_interval) + 1.0
                     : 1.0;
-  cost.disk_bytes = cost.frames * cost.elements * kFrameBytesPerElement;
+  cost.disk_bytes =
+      cost.frames * cost.elements * (three_d ? kTetFrameBytesPerElement : kFrameBytesPerElement);
   if (any_fracture) {
     double eligible = 0.0;
     // The facets of the plies that may crack, in proportion to their share of the thickness.
@@ -204,8 +226,12 @@ RunCost estimateRunCost(const Scene& scene) {
   cost.threads = solver.threads > 0 ? solver.threads : static_cast<int>(cores);
   const int rate_index = cost.threads >= 2 ? 1 : 0;
   const double work = cost.elements * cost.steps;
-  cost.wall_seconds_low = work / kElasticRate[rate_index];
-  cost.wall_seconds_high = work / (any_fracture ? kFracturingRate : kElasticRate)[rate_index];
+  if (three_d) {
+    cost.wall_seconds_low = cost.wall_seconds_high = work / kTetRate[rate_index];
+  } else {
+    cost.wall_seconds_low = work / kElasticRate[rate_index];
+    cost.wall_seconds_high = work / (any_fracture ? kFracturingRate : kElasticRate)[rate_index];
+  }
 
   solver::StepPlan plan;
   plan.dt = cost.dt;
@@ -215,7 +241,10 @@ RunCost estimateRunCost(const Scene& scene) {
   if (!(plan.contact_buffer > 0.0)) {
     double smallest = std::numeric_limits<double>::infinity();
     for (const Body& b : bodies) smallest = std::min(smallest, b.size);
-    plan.contact_buffer = std::isfinite(smallest) ? 0.1 * kSmallestRootAreaPerSize * smallest : 0;
+    // 2D: a tenth of the smallest triangle's sqrt(A); 3D: of the smallest tetrahedron's
+    // cbrt(6 V), about its altitude's share of the size (solid3d/tet_contact.hpp).
+    const double root = three_d ? kTetSmallestAltitudePerSize : kSmallestRootAreaPerSize;
+    plan.contact_buffer = std::isfinite(smallest) ? 0.1 * root * smallest : 0;
   }
   plan.impactor_speed = scene.impactor.present ? scene.impactor.speed : 0.0;
   plan.step_key = cost.dt_key;
@@ -241,11 +270,10 @@ RunCost estimateRunCost(const Scene& scene) {
 
 std::string formatRunCost(const RunCost& c) {
   std::string s;
-  s += fmt::format("  {:<10} about {}\n", "elements", formatCount(c.elements));
-  if (c.three_d) {
-    s += "  (3D scenes are meshed, not yet solved: the mesh is the whole cost)\n";
-    return s;
-  }
+  s += fmt::format("  {:<10} about {}{}\n", "elements", formatCount(c.elements),
+                   c.three_d ? " tetrahedra" : "");
+  if (c.unmodelled_fracture)
+    s += "  (3D: no fracture yet; the run is elastic, its step the conforming one)\n";
   if (c.facets > 0.0)
     s += fmt::format(
         "  {:<10} about {} {}\n", c.pre_inserted ? "joints" : "facets", formatCount(c.facets),
@@ -255,9 +283,10 @@ std::string formatRunCost(const RunCost& c) {
   s += fmt::format("  {:<10} {}, about {}\n", "frames", formatCount(c.frames),
                    formatBytes(c.disk_bytes));
   s += fmt::format(
-      "  {:<10} {} on {} thread{} (at the benchmarks' elastic{} rate, docs/performance.md)\n",
+      "  {:<10} {} on {} thread{} (at the benchmarks' {}{} rate, docs/performance.md)\n",
       "wall time", formatWallRange(c.wall_seconds_low, c.wall_seconds_high), c.threads,
-      c.threads == 1 ? "" : "s", c.wall_seconds_high > c.wall_seconds_low ? " and fracturing" : "");
+      c.threads == 1 ? "" : "s", c.three_d ? "3D step with contact" : "elastic",
+      c.wall_seconds_high > c.wall_seconds_low ? " and fracturing" : "");
   for (const std::string& w : c.warnings) s += "  warning: " + w + "\n";
   return s;
 }
