@@ -95,7 +95,9 @@ std::vector<SectionSpec> sceneSections() {
                .def("0 deg")
                .nonNegative()
                .below(1.5707963267948966),
-           boolean("rigid", "Treat the impactor as a rigid body.").def("false"),
+           boolean("rigid",
+                   "Treat the impactor as a rigid body (2D; a 3D scene refuses it for now).")
+               .def("false"),
            quantity("element_size", kLength,
                     "Element size in the impactor (default: the impact-zone size).")
                .positive(),

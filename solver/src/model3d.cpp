@@ -101,6 +101,18 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
       body_material[b] = scene.impactor.material;
       out.impactor_rigid = scene.impactor.rigid ||
                            scene.material(scene.impactor.material).model == MaterialModel::Rigid;
+      // The tetrahedra's step has no rigid bodies yet: a rigid impactor would run as loose
+      // nodes (a rigid law has no stiffness) or as the deformable material, silently wrong.
+      if (out.impactor_rigid) {
+        const bool by_key = scene.impactor.rigid;
+        throw InputError(
+            InputLocation{
+                scene.file,
+                by_key ? "impactor.rigid" : "materials." + scene.impactor.material + ".model", 0,
+                0},
+            by_key ? "true" : "rigid",
+            "a deformable impactor in 3D (rigid impactors are not available in 3D yet)");
+      }
     } else if (name.rfind("support_", 0) == 0) {
       const std::string support = name.substr(8);
       auto it = std::find_if(scene.geometry.supports.begin(), scene.geometry.supports.end(),

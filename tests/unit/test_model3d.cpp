@@ -174,5 +174,22 @@ TEST(SceneTetModel, RefusesAnotherScenesMeshByName) {
   }
 }
 
+// A rigid impactor has no 3D form yet: refused by its key, not run as loose nodes or as steel.
+TEST(SceneTetModel, RefusesARigidImpactorByName) {
+  const Meshed& m = quarter();
+  std::string rigid = kQuarter;
+  rigid.replace(rigid.find("material: steel, gap"), 20, "material: steel, rigid: true, gap");
+  const Scene scene = parseScene(
+      InputDocument::fromString(rigid + fdem::testing::kReferenceMaterials, "rigid.yaml"));
+  ASSERT_TRUE(scene.impactor.rigid);
+  try {
+    buildSceneTetModel(scene, m.mesh);
+    FAIL() << "a rigid impactor was accepted in 3D";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().key_path, "impactor.rigid") << e.what();
+    EXPECT_NE(std::string(e.what()).find("not available in 3D yet"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace fdem::solver
