@@ -7,9 +7,10 @@
 # the peak (ctest's V3 compares with Hertz for the meshed ball's own mass, within 0.5 % of the
 # sphere's). impactor.csv's force_z is a quarter of the ball's (quarter model, symmetry
 # planes x = 0 and y = 0). VERIFICATION.md's V3 case is this one at 1 m/s (327 N, 46 us): its
-# 0.28 mm contact radius needs about 0.1 mm elements (110 k tetrahedra, 86 k steps; see
-# docs/verification.md), so the example strikes at 10 m/s, where the contact is 2.5 times wider
-# and 0.25 mm elements resolve it with 4, in one to two minutes on 2 cores.
+# 0.28 mm contact radius needs about 0.1 mm elements (110 k tetrahedra, 94 k steps; see
+# docs/verification.md), so the example strikes at 10 m/s, where the contact radius is 2.5 times
+# larger, 2.8 times the 0.25 mm elements (the same ratio as 0.1 mm at 1 m/s), in one to two
+# minutes on 2 cores.
 #
 # Run:   ./run.sh examples/hertz_sphere_3d.yaml   (mesh and solve; 3D has no report yet)
 # Look:  out/hertz_sphere_3d/results/frames.pvd in ParaView (Clip, colour by

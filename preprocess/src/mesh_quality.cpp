@@ -550,26 +550,39 @@ SurfaceResolution impactedFaceResolution(const MeshData& mesh,
   if (!std::isfinite(top)) return out;
   const double tol = 1e-9 * std::max(1.0, std::abs(top));
   double sum = 0.0;
-  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
-    if (mesh.cell_ply[c] < 0) continue;
-    for (int skip = 0; skip < 4; ++skip) {
-      std::array<const std::array<double, 3>*, 3> p{};
-      int m = 0;
-      bool on_top = true;
-      for (int k = 0; k < 4 && on_top; ++k) {
-        if (k == skip) continue;
-        p[static_cast<std::size_t>(m++)] = &mesh.nodes[mesh.cells[c][k]];
-        on_top = std::abs((*p[static_cast<std::size_t>(m - 1)])[2] - top) <= tol;
+  // A zone narrower than the face's triangles holds no centroid: then the triangles under the
+  // impact point itself are measured (as impactZoneCells falls back to the cells under it).
+  for (const bool under_point : {false, true}) {
+    if (under_point && out.faces > 0) break;
+    for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+      if (mesh.cell_ply[c] < 0) continue;
+      for (int skip = 0; skip < 4; ++skip) {
+        std::array<const std::array<double, 3>*, 3> p{};
+        int m = 0;
+        bool on_top = true;
+        for (int k = 0; k < 4 && on_top; ++k) {
+          if (k == skip) continue;
+          p[static_cast<std::size_t>(m++)] = &mesh.nodes[mesh.cells[c][k]];
+          on_top = std::abs((*p[static_cast<std::size_t>(m - 1)])[2] - top) <= tol;
+        }
+        if (!on_top) continue;
+        const double ux = (*p[1])[0] - (*p[0])[0], uy = (*p[1])[1] - (*p[0])[1];
+        const double vx = (*p[2])[0] - (*p[0])[0], vy = (*p[2])[1] - (*p[0])[1];
+        const double twice_area = ux * vy - uy * vx;
+        if (under_point) {
+          // Inside or on the triangle's edges in the plate's plane (barycentric signs).
+          const double px = zone.center[0] - (*p[0])[0], py = zone.center[1] - (*p[0])[1];
+          const double b1 = (px * vy - py * vx) / twice_area, b2 = (ux * py - uy * px) / twice_area;
+          const double eps = 1e-12;
+          if (!(b1 >= -eps && b2 >= -eps && b1 + b2 <= 1.0 + eps)) continue;
+        } else {
+          const double cx = ((*p[0])[0] + (*p[1])[0] + (*p[2])[0]) / 3.0;
+          const double cy = ((*p[0])[1] + (*p[1])[1] + (*p[2])[1]) / 3.0;
+          if (std::hypot(cx - zone.center[0], cy - zone.center[1]) > zone.radius) continue;
+        }
+        sum += std::sqrt(2.0 * std::abs(twice_area) / std::sqrt(3.0));
+        ++out.faces;
       }
-      if (!on_top) continue;
-      const double cx = ((*p[0])[0] + (*p[1])[0] + (*p[2])[0]) / 3.0;
-      const double cy = ((*p[0])[1] + (*p[1])[1] + (*p[2])[1]) / 3.0;
-      if (std::hypot(cx - zone.center[0], cy - zone.center[1]) > zone.radius) continue;
-      const double ux = (*p[1])[0] - (*p[0])[0], uy = (*p[1])[1] - (*p[0])[1];
-      const double vx = (*p[2])[0] - (*p[0])[0], vy = (*p[2])[1] - (*p[0])[1];
-      const double area = 0.5 * std::abs(ux * vy - uy * vx);
-      sum += std::sqrt(4.0 * area / std::sqrt(3.0));
-      ++out.faces;
     }
   }
   if (out.faces > 0) out.mean = sum / static_cast<double>(out.faces);

@@ -120,6 +120,11 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
       if (it == scene.geometry.supports.end() || it->type != SupportType::RubberStrip)
         meshError(mesh, "body '" + name + "' is not a rubber strip of the scene");
       body_material[b] = it->material;
+      if (scene.material(it->material).model == MaterialModel::Rigid)
+        throw InputError(InputLocation{scene.file, "materials." + it->material + ".model", 0, 0},
+                         "rigid",
+                         "a deformable rubber strip in 3D (rigid bodies are not available in 3D "
+                         "yet)");
     }
   }
 

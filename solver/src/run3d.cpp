@@ -113,7 +113,12 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   // omega^2 to the elements'.
   TetRunPlan out;
   TetContactSettings& contact = out.contact;
-  contact.active = scene_model.surface_tets;
+  // Couples form only across contact groups (the laminate with its strips, the impactor): with
+  // one group nothing can touch, and contact would only shorten the step (as 2D, model.cpp).
+  const bool two_groups =
+      std::any_of(scene_model.contact_group.begin(), scene_model.contact_group.end(),
+                  [&](std::int32_t g) { return g != scene_model.contact_group.front(); });
+  if (two_groups) contact.active = scene_model.surface_tets;
   contact.contact_group = scene_model.contact_group;
   contact.friction = spec.contact.friction;
   contact.buffer = spec.contact.buffer;
@@ -149,7 +154,9 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   plan.output_interval = spec.output_interval;
   plan.impactor_speed = scene_model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
   plan.contact_buffer = contact.active.empty() ? 0.0 : contact.buffer;
-  plan.step_key = spec.time_step ? "solver.time_step" : "solver.time_step_safety";
+  plan.step_key = spec.time_step           ? "solver.time_step"
+                  : limit.contact_controls ? "solver.contact.penalty_factor"
+                                           : "solver.time_step_safety";
   plan.step_cause =
       limit.contact_controls ? "the contact penalty's stable step" : "the tetrahedra's stable step";
   refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -152,6 +153,67 @@ TEST(TetContact, StepAddsTheContactOmegaAndTheAutomaticFactorMatchesTheElements)
     EXPECT_NEAR(automatic.contact_dt, el.dt, 1e-12 * el.dt);
     EXPECT_NEAR(automatic.dt, el.dt / std::sqrt(2.0), 1e-12 * el.dt);
   }
+}
+
+// The upper cube strikes obliquely (down at kSpeed, sideways at kSpeed) with mu = 0.3: the faces
+// slide, friction dissipates (its work booked, positive), the sideways momentum passes partly to
+// the lower cube and is kept in total, the ledger balances, and 1 and 2 threads agree bitwise.
+std::vector<double> slideOn(int threads, double* friction_work, double* balance,
+                            double* momentum_x_change, double* lower_x) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Pair p = makePair(1.0);
+  p.contact.friction = 0.3;
+  for (std::size_t k = p.lower_nodes; k < p.model.nodes.count(); ++k)
+    p.model.nodes.v[3 * k] = kSpeed;
+  auto momentumX = [](const TetModel& m) {
+    double s = 0.0;
+    for (std::size_t k = 0; k < m.nodes.count(); ++k) s += m.nodes.mass[k] * m.nodes.v[3 * k];
+    return s;
+  };
+  const double dt = stepFor(p);
+  const double px0 = momentumX(p.model);
+  const std::size_t lower = p.lower_nodes;
+  TetSimulation sim(std::move(p.model), dt, p.contact);
+  double worst = 0.0;
+  for (int s = 0; s < 2500; ++s) {
+    EXPECT_FALSE(sim.step()) << "step " << s;
+    worst = std::max(worst, sim.ledger().balanceError());
+  }
+  omp_set_num_threads(saved);
+  const TetModel& m = sim.model();
+  *friction_work = sim.ledger().contact_friction_work;
+  *balance = worst;
+  *momentum_x_change = (momentumX(m) - px0) / px0;
+  double lx = 0.0, lm = 0.0;
+  for (std::size_t k = 0; k < lower; ++k) {
+    lx += m.nodes.mass[k] * m.nodes.v[3 * k];
+    lm += m.nodes.mass[k];
+  }
+  *lower_x = lx / lm;
+  std::vector<double> out = m.nodes.x;
+  out.insert(out.end(), m.nodes.v.begin(), m.nodes.v.end());
+  out.push_back(*friction_work);
+  return out;
+}
+
+TEST(TetContact, ObliqueStrikeSlidesWithFrictionBookedAndTheSameBitsOnTwoThreads) {
+  double work1 = 0, balance1 = 0, dpx1 = 0, lower1 = 0, work2 = 0, balance2 = 0, dpx2 = 0,
+         lower2 = 0;
+  const std::vector<double> one = slideOn(1, &work1, &balance1, &dpx1, &lower1);
+  const std::vector<double> two = slideOn(2, &work2, &balance2, &dpx2, &lower2);
+  std::printf(
+      "friction work %.4g J, worst balance %.3g, x momentum change %.2g, lower cube %.4g m/s\n",
+      work1, balance1, dpx1, lower1);
+  EXPECT_GT(work1, 0.0);  // dissipated by sliding
+  // V5b (< 1 %). Measured 0.56 %, and 0.50 % with mu = 0: the worst moment of two flat faces
+  // striking at full area with a contact omega near the step's limit (central differences'
+  // bounded energy error there), not the friction's booking (which adds 0.06 %).
+  EXPECT_LT(balance1, 1e-2);
+  EXPECT_LT(std::abs(dpx1), 1e-9);  // friction is internal to the pair
+  EXPECT_GT(lower1, 0.0);           // dragged sideways by the upper cube
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
 }
 
 TEST(TetContact, ElasticOnlyConstructorHasNoContact) {

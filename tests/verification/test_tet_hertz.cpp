@@ -4,8 +4,8 @@
 // F_max = 4/3 E* sqrt(R) delta_max^(3/2), t_c = 2.94 delta_max / v, and on the way
 // F = 4/3 E* sqrt(R) delta^(3/2); the ball rebounds with nearly all its speed; the ledger
 // balances. The example as it is: 10 m/s instead of VERIFICATION.md's 1 m/s (the example's header
-// says why), the same laws, a contact radius of 0.70 mm at the peak resolved by 0.25 mm elements
-// with 4, a contact of 29 us.
+// says why), the same laws, a contact radius of 0.70 mm at the peak, 2.8 times the 0.25 mm
+// elements, a contact of 29 us.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -92,8 +92,14 @@ TEST(V3V4Hertz3D, SteelBallOnGlassBlock) {
   ASSERT_GT(t_first, 0.0) << "the ball never touched the block";
   ASSERT_LT(t_last, scene.solver.end_time - 1e-6) << "the ball had not left the block";
 
-  const double e_star = 1.0 / ((1 - 0.22 * 0.22) / 70e9 + (1 - 0.3 * 0.3) / 210e9);
-  const double radius = 5e-3;
+  // Hertz from the scene's own materials and ball (glass block, steel ball).
+  const Material& block = scene.material(scene.geometry.plies.front().material);
+  const Material& steel = scene.material(scene.impactor.material);
+  auto compliance = [](const Material& x) {
+    return (1.0 - x.poisson_ratio * x.poisson_ratio) / x.youngs_modulus;
+  };
+  const double e_star = 1.0 / (compliance(block) + compliance(steel));
+  const double radius = scene.impactor.radius;
   const double stiffness = 4.0 / 3.0 * e_star * std::sqrt(radius);  // F = k delta^(3/2)
   const double delta_max =
       std::pow(15.0 * mass * v0 * v0 / (16.0 * e_star * std::sqrt(radius)), 0.4);
@@ -140,14 +146,15 @@ TEST(V3V4Hertz3D, SteelBallOnGlassBlock) {
   testing::recordFigure("v3_3d.contact_limit", plan.limit.contact_dt, "s");
   testing::recordFigure("v3_3d.elastic_limit", plan.limit.elastic_dt, "s");
   testing::recordFigure("v3_3d.tetrahedra", static_cast<double>(m.tets.count()), "");
-  // VERIFICATION.md V3: 5 %; V4: e >= 0.98; V5b: < 1 %.
+  // VERIFICATION.md V3: 5 %; V4: e >= 0.98; V5b: < 1 %, here far tighter: an undamped elastic
+  // impact books its contact work to round-off (5e-8 measured), so 1e-6 catches a booking error.
   EXPECT_NEAR(peak->force, f_max, 0.05 * f_max);
   EXPECT_NEAR(contact_time, t_c, 0.05 * t_c);
   EXPECT_NEAR(deepest, delta_max, 0.05 * delta_max);
   EXPECT_LT(std::abs(delta_error_half), 0.05);
   EXPECT_LT(std::abs(delta_error_three_quarters), 0.05);
   EXPECT_GT(restitution, 0.98);
-  EXPECT_LT(e_worst, 1e-2);
+  EXPECT_LT(e_worst, 1e-6);
 }
 
 }  // namespace

@@ -46,12 +46,14 @@ constexpr double kFrameBytesPerElement = 126.0;
 // elements' limit over h / c_p (0.53 and 0.47: 23.5 ns at 0.25 mm, 25.0 ns at 0.3 mm), the
 // smallest altitude of a surface tetrahedron over h (the contact bound with K = 4: 0.235 and
 // 0.228), TetSimulation's rates with contact (bench_tet_solver at 250 k tetrahedra, an
-// impact-sized contact, docs/performance.md) and the bytes of a frame per tetrahedron (the
-// Hertz example's 1.55 MB for 18 189).
+// impact-sized contact, docs/performance.md), the bytes of a frame per tetrahedron (the Hertz
+// example's 1.93 MB for 22 276) and the solver's default contact buffer over a tenth of h (its
+// cbrt(6 V) of the smallest surface tetrahedron: 0.46 at 0.25 mm, 0.43 at 0.1 mm).
 constexpr double kTetStepPerTransit = 0.5;
 constexpr double kTetSmallestAltitudePerSize = 0.23;
 constexpr double kTetRate[2] = {5.6e6, 7.85e6};
-constexpr double kTetFrameBytesPerElement = 85.0;
+constexpr double kTetFrameBytesPerElement = 86.0;
+constexpr double kTetSmallestRootVolumePerSize = 0.44;
 // Facets (edges) per triangle of a 2D mesh, faces per tetrahedron in 3D: each inner one shared.
 constexpr double kFacetsPerTriangle = 1.5;
 constexpr double kFacetsPerTetrahedron = 2.0;
@@ -242,8 +244,8 @@ RunCost estimateRunCost(const Scene& scene) {
     double smallest = std::numeric_limits<double>::infinity();
     for (const Body& b : bodies) smallest = std::min(smallest, b.size);
     // 2D: a tenth of the smallest triangle's sqrt(A); 3D: of the smallest tetrahedron's
-    // cbrt(6 V), about its altitude's share of the size (solid3d/tet_contact.hpp).
-    const double root = three_d ? kTetSmallestAltitudePerSize : kSmallestRootAreaPerSize;
+    // cbrt(6 V) (solid3d/tet_contact.hpp).
+    const double root = three_d ? kTetSmallestRootVolumePerSize : kSmallestRootAreaPerSize;
     plan.contact_buffer = std::isfinite(smallest) ? 0.1 * root * smallest : 0;
   }
   plan.impactor_speed = scene.impactor.present ? scene.impactor.speed : 0.0;

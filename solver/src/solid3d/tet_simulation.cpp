@@ -81,7 +81,7 @@ std::optional<TetStopReason> TetSimulation::step() {
   first_step_ = false;
   time_ += dt_;
   ++steps_;
-  if (contact_.enabled()) {
+  if (contact_.searching()) {
     // Two nodes approaching at v close a gap by 2 v dt in a step (as 2D, simulation.cpp).
     const double moved = 2.0 * dt_ * max_speed_;
     contact_.addMotion(moved);

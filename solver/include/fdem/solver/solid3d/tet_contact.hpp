@@ -40,6 +40,8 @@ class TetContact {
   TetContact(const TetModel& model, TetContactSettings settings);
 
   bool enabled() const { return enabled_; }
+  // Enabled with tetrahedra to search and a buffer: what the buffer's use is checked against.
+  bool searching() const { return enabled_ && !settings_.active.empty() && settings_.buffer > 0.0; }
   double buffer() const { return settings_.buffer; }
   // Adds the work of the last pass's forces over the step from x_prev to x: half of the trapezoid
   // (called with the old forces before a detection changes the couples, then with the new ones).
