@@ -174,20 +174,26 @@ TEST(SceneTetModel, RefusesAnotherScenesMeshByName) {
   }
 }
 
-// A rigid impactor has no 3D form yet: refused by its key, not run as loose nodes or as steel.
+// A rigid impactor has no 3D form yet: refused by its key, not run as loose nodes or as steel;
+// `impactor.rigid` when the scene is read, a rigid material when the model is built.
 TEST(SceneTetModel, RefusesARigidImpactorByName) {
-  const Meshed& m = quarter();
   std::string rigid = kQuarter;
   rigid.replace(rigid.find("material: steel, gap"), 20, "material: steel, rigid: true, gap");
-  const Scene scene = parseScene(
-      InputDocument::fromString(rigid + fdem::testing::kReferenceMaterials, "rigid.yaml"));
-  ASSERT_TRUE(scene.impactor.rigid);
   try {
-    buildSceneTetModel(scene, m.mesh);
+    parseScene(InputDocument::fromString(rigid + fdem::testing::kReferenceMaterials, "r.yaml"));
     FAIL() << "a rigid impactor was accepted in 3D";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().key_path, "impactor.rigid") << e.what();
     EXPECT_NE(std::string(e.what()).find("not available in 3D yet"), std::string::npos) << e.what();
+  }
+  const Meshed& m = quarter();
+  Scene scene = m.scene;
+  scene.materials.at(scene.impactor.material).model = MaterialModel::Rigid;
+  try {
+    buildSceneTetModel(scene, m.mesh);
+    FAIL() << "a rigid impactor material was accepted in 3D";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().key_path, "materials." + scene.impactor.material + ".model") << e.what();
   }
 }
 
