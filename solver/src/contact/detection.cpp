@@ -11,6 +11,8 @@
 #include <functional>
 #include <limits>
 
+#include "pairing.hpp"
+
 namespace fdem::solver {
 namespace {
 
@@ -62,46 +64,15 @@ bool isFinite(const Circle& c) {
 // |c_i - c_j| < r_i + r_j + 2b, squared to spare a root per pair; reach <= 0 (a negative buffer)
 // keeps nothing rather than flipping sign when squared. dx, dy and reach are formed by the callers
 // in the same order of operations, and addition commutes exactly, so both paths agree to the bit.
-// Slot group code: the contact group times 2, plus 1 when the element self-contacts.
 inline std::int32_t groupCode(const DetectionInput& in, std::int32_t element) {
-  const auto e = static_cast<std::size_t>(element);
-  const std::int32_t self = in.self_contact.empty() ? 0 : (in.self_contact[e] ? 1 : 0);
-  return 2 * in.contact_group[e] + self;
+  return pairing::groupCode(in, element);
 }
 
-bool shareNode(const DetectionInput& in, std::int32_t i, std::int32_t j) {
-  return trianglesShareNode(in.element_nodes, in.node_identity, i, j);
-}
-
-bool released(const DetectionInput& in, std::int32_t i, std::int32_t j) {
-  if (in.released_offsets.empty()) return false;
-  const auto e = static_cast<std::size_t>(i);
-  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
-    if (in.released_partners[static_cast<std::size_t>(k)] == j) return true;
-  return false;
-}
-
-// The two sides of a joint not released yet: its own faces' contact carries them.
-bool joined(const DetectionInput& in, std::int32_t i, std::int32_t j) {
-  if (in.released_offsets.empty()) return false;
-  const auto e = static_cast<std::size_t>(i);
-  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
-    if (in.released_partners[static_cast<std::size_t>(k)] == joinedPartnerEntry(j)) return true;
-  return false;
-}
-
-// Couples join different groups, or two self-contacting elements of one group that were not
-// neighbours in the mesh (no shared node, split copies counting as one; neighbours touch through
-// their joints), unless they are the two sides of a released joint.
 inline bool mayTouch(const DetectionInput& in, std::int32_t i, std::int32_t code_i, std::int32_t j,
                      std::int32_t code_j) {
-  if ((code_i >> 1) != (code_j >> 1)) return true;
-  if (!(code_i & code_j & 1)) return false;
-  if (in.joined_partners_listed) {
-    if (released(in, i, j)) return true;
-    return !joined(in, i, j) && !shareNode(in, i, j);
-  }
-  return !shareNode(in, i, j) || released(in, i, j);
+  return pairing::mayTouch(in, i, code_i, j, code_j, [&](std::int32_t a, std::int32_t b) {
+    return trianglesShareNode(in.element_nodes, in.node_identity, a, b);
+  });
 }
 
 }  // namespace

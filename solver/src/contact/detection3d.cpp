@@ -15,6 +15,8 @@
 #include <string>
 #include <utility>
 
+#include "pairing.hpp"
+
 namespace fdem::solver {
 namespace {
 
@@ -88,11 +90,8 @@ inline M2 closeEnough2(V2 dx, V2 dy, V2 dz, V2 reach) {
   return (reach > 0.0) & (dx * dx + dy * dy + dz * dz < reach * reach);
 }
 
-// Slot group code: the contact group times 2, plus 1 when the element self-contacts.
 inline std::int32_t groupCode(const DetectionInput3& in, std::int32_t element) {
-  const auto e = static_cast<std::size_t>(element);
-  const std::int32_t self = in.self_contact.empty() ? 0 : (in.self_contact[e] ? 1 : 0);
-  return 2 * in.contact_group[e] + self;
+  return pairing::groupCode(in, element);
 }
 
 // Which group codes an element of code `code` may pair with before the node rule: those of other
@@ -105,39 +104,12 @@ struct CodeFilter {
   bool pairs(std::int32_t c) const { return (c | mask) != excluded; }
 };
 
-bool shareNode(const DetectionInput3& in, std::int32_t i, std::int32_t j) {
-  return tetrahedraShareNode(in.element_nodes, in.node_identity, i, j);
-}
-
-bool released(const DetectionInput3& in, std::int32_t i, std::int32_t j) {
-  if (in.released_offsets.empty()) return false;
-  const auto e = static_cast<std::size_t>(i);
-  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
-    if (in.released_partners[static_cast<std::size_t>(k)] == j) return true;
-  return false;
-}
-
-// The two sides of a joint not released yet: its own facets' contact carries them.
-bool joined(const DetectionInput3& in, std::int32_t i, std::int32_t j) {
-  if (in.released_offsets.empty()) return false;
-  const auto e = static_cast<std::size_t>(i);
-  for (std::int32_t k = in.released_offsets[e]; k < in.released_offsets[e + 1]; ++k)
-    if (in.released_partners[static_cast<std::size_t>(k)] == joinedPartnerEntry(j)) return true;
-  return false;
-}
-
-// The 2D rule (detection.cpp's mayTouch) for tetrahedra: couples join different groups, or two
-// self-contacting elements of one group that were not neighbours in the mesh (no shared node,
-// split copies counting as one), unless they are the two sides of a released joint.
+// The 2D rule (pairing.hpp) with the tetrahedra's shared-node test.
 inline bool mayTouch(const DetectionInput3& in, std::int32_t i, std::int32_t code_i, std::int32_t j,
                      std::int32_t code_j) {
-  if ((code_i >> 1) != (code_j >> 1)) return true;
-  if (!(code_i & code_j & 1)) return false;
-  if (in.joined_partners_listed) {
-    if (released(in, i, j)) return true;
-    return !joined(in, i, j) && !shareNode(in, i, j);
-  }
-  return !shareNode(in, i, j) || released(in, i, j);
+  return pairing::mayTouch(in, i, code_i, j, code_j, [&](std::int32_t a, std::int32_t b) {
+    return tetrahedraShareNode(in.element_nodes, in.node_identity, a, b);
+  });
 }
 
 inline std::int64_t cellCoord(double v, double lo, double inv_d) {
