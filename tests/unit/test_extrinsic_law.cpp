@@ -654,3 +654,139 @@ TEST(ExtrinsicLaw, StressesAreTheDerivativesOfTheStoredEnergy) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// 9. The 3D forms (facet joints between tetrahedra): the sliding a vector in the facet's plane.
+
+// With no second component the 3D record and law are the 2D ones, bit for bit.
+TEST(ExtrinsicLaw3, ReducesToThe2DLawBitwise) {
+  std::mt19937_64 rng(20261225);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), fraction(0.0, 1.0);
+  std::size_t compared = 0;
+  for (const Material& mat : allMaterials()) {
+    for (const Traction& t : surfaceTractions(mat.cohesion)) {
+      const std::string what = mat.name() + " " + t.name;
+      const ActivatedJoint a = activateJoint(t.t_n, t.t_s, kStiffness, mat.extrinsic());
+      const ActivatedJoint a3 = activateJoint3(t.t_n, t.t_s, 0.0, kStiffness, mat.extrinsic());
+      EXPECT_EQ(a3.opening_offset, a.opening_offset) << what;
+      EXPECT_EQ(a3.sliding_offset, a.sliding_offset) << what;
+      EXPECT_EQ(a3.sliding_offset_2, 0.0) << what;
+      EXPECT_EQ(a3.strength, a.strength) << what;
+      EXPECT_EQ(a3.critical_opening, a.critical_opening) << what;
+      EXPECT_EQ(a3.stiffness, a.stiffness) << what;
+      EXPECT_EQ(a3.fracture_energy, a.fracture_energy) << what;
+      const double scale = a.strength / kStiffness + a.critical_opening;
+      for (int i = 0; i < 200; ++i) {
+        const double o = 1.5 * scale * unit(rng), s = 1.5 * scale * unit(rng);
+        const double damage = i % 4 == 0 ? 0.0 : fraction(rng);
+        const JointPointResult r = extrinsicStress(o, s, damage, a, mat.kind);
+        const JointPointResult3 r3 = extrinsicStress3(o, s, 0.0, damage, a3, mat.kind);
+        EXPECT_EQ(r3.sigma, r.sigma) << what;
+        EXPECT_EQ(r3.tau_1, r.tau) << what;
+        EXPECT_EQ(r3.tau_2, 0.0) << what;
+        EXPECT_EQ(r3.energy, r.energy) << what;
+        EXPECT_EQ(r3.damage, r.damage) << what;
+        EXPECT_EQ(r3.broken, r.broken) << what;
+        EXPECT_EQ(r3.mode, r.mode) << what;
+        EXPECT_EQ(extrinsicStoredEnergy3(o, s, 0.0, damage, a3, mat.kind),
+                  extrinsicStoredEnergy(o, s, damage, a, mat.kind))
+            << what;
+        ++compared;
+      }
+    }
+  }
+  RecordProperty("points_compared", std::to_string(compared));
+}
+
+// Turning the activation traction and the sliding together in the facet's plane turns the shear
+// stress with them and leaves the normal stress, the energy and the damage.
+TEST(ExtrinsicLaw3, InvariantUnderRotationInTheFacetPlane) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), fraction(0.0, 1.0);
+  double worst = 0.0;
+  for (const Material& mat : allMaterials()) {
+    for (const Traction& t : surfaceTractions(mat.cohesion)) {
+      const ActivatedJoint a = activateJoint3(t.t_n, t.t_s, 0.0, kStiffness, mat.extrinsic());
+      const double scale = a.strength / kStiffness + a.critical_opening;
+      for (int i = 0; i < 50; ++i) {
+        const double angle = kPi * unit(rng);
+        const double c = std::cos(angle), s = std::sin(angle);
+        const ActivatedJoint turned =
+            activateJoint3(t.t_n, c * t.t_s, s * t.t_s, kStiffness, mat.extrinsic());
+        const std::string what = mat.name() + " " + t.name + " angle " + std::to_string(angle);
+        EXPECT_NEAR(turned.strength, a.strength, 1e-15 * a.strength) << what;
+        EXPECT_NEAR(turned.fracture_energy, a.fracture_energy, 1e-15 * a.fracture_energy) << what;
+        const double o = 1.5 * scale * unit(rng), s1 = 1.5 * scale * unit(rng),
+                     s2 = 1.5 * scale * unit(rng);
+        const double damage = i % 4 == 0 ? 0.0 : fraction(rng);
+        const JointPointResult3 r = extrinsicStress3(o, s1, s2, damage, a, mat.kind);
+        const JointPointResult3 q =
+            extrinsicStress3(o, c * s1 - s * s2, s * s1 + c * s2, damage, turned, mat.kind);
+        const double stress_error =
+            std::max({std::abs(q.sigma - r.sigma), std::abs(q.tau_1 - (c * r.tau_1 - s * r.tau_2)),
+                      std::abs(q.tau_2 - (s * r.tau_1 + c * r.tau_2))}) /
+            a.strength;
+        EXPECT_LT(stress_error, 1e-13) << what;
+        EXPECT_NEAR(q.energy, r.energy, 1e-13 * a.strength * scale) << what;
+        EXPECT_NEAR(q.damage, r.damage, 1e-12) << what;
+        worst = std::max(worst, stress_error);
+      }
+    }
+  }
+  RecordProperty("worst_stress_error_over_t_c", sci(worst));
+}
+
+// A full separation along a direction out of the activation traction's plane (o, s_1, s_2 all
+// moving) does G + t_c d_0 / 2 of work, G = (1 - m) G_I + m G_II with m = |t_s0|^2 / t_c^2, and
+// the ledger of extrinsicDissipatedEnergy books exactly that.
+TEST(ExtrinsicLaw3, FullSeparationInAMixedDirectionDissipatesG) {
+  constexpr int kSteps = 100000;
+  double worst = 0.0;
+  for (const Material& mat : allMaterials()) {
+    for (const Traction& t : surfaceTractions(mat.cohesion)) {
+      const std::string what = mat.name() + " " + t.name;
+      const ActivatedJoint a =
+          activateJoint3(t.t_n, 0.6 * t.t_s, 0.8 * t.t_s, kStiffness, mat.extrinsic());
+      const double mixity = t.mixity;
+      EXPECT_NEAR(a.fracture_energy, (1.0 - mixity) * kGI + mixity * mat.g_ii, 1e-12 * kGI) << what;
+      // Direction (0.5, -0.3, 0.81) normalised: opening, sliding along e1 against the traction's
+      // first component and along e2 with its second.
+      const double u = 0.5, v1 = -0.3, v2 = 0.81;
+      const double d0 = a.strength / kStiffness, d_break = d0 + a.critical_opening;
+      auto effective3 = [&](double lambda) {
+        const double open = std::max(lambda * u + a.opening_offset, 0.0);
+        return std::hypot(open, lambda * v1 + a.sliding_offset, lambda * v2 + a.sliding_offset_2);
+      };
+      double lo = 0.0, hi = 1e-9;
+      while (effective3(hi) < d_break) hi *= 2.0;
+      for (int i = 0; i < 200; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (effective3(mid) < d_break ? lo : hi) = mid;
+      }
+      const double lambda = 1.001 * hi;
+      JointPointResult3 previous = extrinsicStress3(0.0, 0.0, 0.0, 0.0, a, mat.kind);
+      const double stored_start = previous.energy;
+      double damage = previous.damage, work = 0.0, booked = 0.0;
+      for (int i = 1; i <= kSteps; ++i) {
+        const double step = lambda / kSteps;
+        const double l = lambda * i / kSteps;
+        const JointPointResult3 r = extrinsicStress3(l * u, l * v1, l * v2, damage, a, mat.kind);
+        work += 0.5 * step *
+                ((previous.sigma + r.sigma) * u + (previous.tau_1 + r.tau_1) * v1 +
+                 (previous.tau_2 + r.tau_2) * v2);
+        booked += extrinsicDissipatedEnergy(r.damage, a, mat.kind) -
+                  extrinsicDissipatedEnergy(damage, a, mat.kind);
+        damage = r.damage;
+        previous = r;
+      }
+      EXPECT_TRUE(previous.broken) << what;
+      const double g = a.fracture_energy, cohesive0 = 0.5 * a.strength * d0;
+      const double stored_end = previous.energy;
+      const double dissipation = work - (stored_end - stored_start);
+      EXPECT_NEAR(dissipation, g + cohesive0, 1e-4 * g) << what;
+      EXPECT_NEAR(booked - cohesive0, g, 1e-12 * g) << what;
+      worst = std::max(worst, std::abs(dissipation - g - cohesive0) / g);
+    }
+  }
+  RecordProperty("worst_dissipation_error_over_G", sci(worst));
+}

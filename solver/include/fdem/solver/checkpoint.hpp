@@ -26,8 +26,8 @@ namespace fdem::solver {
 class Simulation;
 
 // Bumped whenever a serializeState changes what it lists: a checkpoint of another format is
-// refused rather than misread.
-inline constexpr std::uint32_t kCheckpointFormat = 1;
+// refused rather than misread. 2: ActivatedJoint::sliding_offset_2 (3D facet joints).
+inline constexpr std::uint32_t kCheckpointFormat = 2;
 // Its name in a results folder (written as .tmp-checkpoint.fdem, then renamed).
 inline constexpr const char* kCheckpointFileName = "checkpoint.fdem";
 

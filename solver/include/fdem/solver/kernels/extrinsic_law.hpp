@@ -26,7 +26,7 @@ double activationLoad(double normal_traction, double shear_traction, const Facet
 // activation traction, so the joint starts with the force the continuum had.
 struct ActivatedJoint {
   double opening_offset = 0;    // m, t_n0 / k (negative when activated in compression)
-  double sliding_offset = 0;    // m, t_s0 / k
+  double sliding_offset = 0;    // m, t_s0 / k (in 3D the first tangential component, t_s0,1 / k)
   double strength = 0;          // Pa, t_c: the cohesive traction at activation
   double critical_opening = 0;  // m, delta_c = G / (I_z t_c): the softening's length
   double stiffness = 0;         // Pa/m, k: the slope about the activation state
@@ -34,6 +34,9 @@ struct ActivatedJoint {
   // J (J/m in 2D): t_c^2 / (2k) over the facet, the cohesive part of the activation state's
   // energy: booked as put in when the joint starts, released with G when it breaks.
   double start_energy = 0;
+  // m, t_s0,2 / k: the second tangential component of a facet joint between tetrahedra (along e2
+  // of its frame, docs/theory.md "3D facet joints"); 0 in 2D.
+  double sliding_offset_2 = 0;
 };
 
 // The fracture energies and softening of a joint material.
@@ -48,6 +51,14 @@ struct ExtrinsicMaterial {
 // G / (I_z t_c). `stiffness` k (Pa/m) is the caller's: the largest the stable step allows.
 ActivatedJoint activateJoint(double normal_traction, double shear_traction, double stiffness,
                              const ExtrinsicMaterial& m);
+
+// The 3D activation record of a facet that carried the normal traction t_n0 and the tangential
+// traction (t_s0,1, t_s0,2) in its frame's tangents (e1, e2): activateJoint with the shear's
+// magnitude |t_s0| = hypot(t_s0,1, t_s0,2) for t_c, the mixity, G and delta_c, and the offsets
+// o_0 = t_n0 / k, s_0 = (t_s0,1, t_s0,2) / k, so that the joint starts with the traction vector
+// the continuum had.
+ActivatedJoint activateJoint3(double normal_traction, double shear_1, double shear_2,
+                              double stiffness, const ExtrinsicMaterial& m);
 
 // The law at one integration point: o, s the raw opening and sliding (m), damage_max the point's
 // history. With o^ = o + o_0, s^ = s + s_0 and the effective opening d = sqrt(<o^>^2 + s^2),
@@ -64,10 +75,31 @@ ActivatedJoint activateJoint(double normal_traction, double shear_traction, doub
 JointPointResult extrinsicStress(double opening, double sliding, double damage_max,
                                  const ActivatedJoint& a, SofteningKind softening);
 
+// The law at one point of a 3D facet joint: the raw opening o and the two slidings (s_1, s_2)
+// along the frame's tangents. Exactly extrinsicStress with the sliding a vector: s^ = s + s_0
+// (both components shifted), d = sqrt(<o^>^2 + |s^|^2), tau_i = t s^_i / d; the law is isotropic
+// in the facet's plane (only |s^| enters the damage). With s_2 = sliding_offset_2 = 0 it gives
+// extrinsicStress's bits (sigma, tau_1 = tau, energy, damage, mode).
+struct JointPointResult3 {
+  double sigma = 0;   // Pa, normal stress, tension positive
+  double tau_1 = 0;   // Pa, shear stress along e1, the sign of s^_1
+  double tau_2 = 0;   // Pa, shear stress along e2
+  double energy = 0;  // J/m^2, stored at (o, s) and the new D (= extrinsicStoredEnergy3)
+  double damage = 0;  // the point's new history
+  bool broken = false;
+  JointMode mode = JointMode::None;
+};
+JointPointResult3 extrinsicStress3(double opening, double sliding_1, double sliding_2,
+                                   double damage_max, const ActivatedJoint& a,
+                                   SofteningKind softening);
+
 // Energy per unit area stored at fixed D (the potential of extrinsicStress's stresses):
 // k <-o^>^2 / 2 + t_c z(D) d^2 / (2 d_D); when broken only the first term.
 double extrinsicStoredEnergy(double opening, double sliding, double damage, const ActivatedJoint& a,
                              SofteningKind softening);
+// The same in 3D (the potential of extrinsicStress3's stresses): |s^|^2 where the 2D form has s^2.
+double extrinsicStoredEnergy3(double opening, double sliding_1, double sliding_2, double damage,
+                              const ActivatedJoint& a, SofteningKind softening);
 
 // Energy per unit area dissipated once the damage has reached D, exactly: the work along the
 // envelope up to d_D less what the point then stores there,
