@@ -485,4 +485,113 @@ TEST(TetJoints, OneAndTwoThreadsGiveTheSameBits) {
   }
 }
 
+// The release rules (docs/theory.md "3D facet joints"), with h the side of the equilateral
+// triangle of the facet's area: broken faces parted by h, slid by h / 2 while not pressed (by h
+// while pressed), or turned 45 degrees against each other go to general contact (state 2), what
+// they stored booked as friction.
+struct Release {
+  const char* name;
+  double opening;  // shifted opening o^ at every vertex, in h
+  double slide;    // along e1, in h
+  double turn;     // B's face turned about e1 through its centroid, degrees
+  bool released;
+};
+
+TEST(TetJoints, BrokenFacesAreReleasedWhenTheyPartSlideOffOrTurn) {
+  const auto mats = materials();
+  const double h = std::sqrt(4.0 * facetArea() / std::sqrt(3.0));
+  const double pressed = -1e-8 / h;  // o^ = -10 nm
+  const Release cases[] = {
+      {"parted by 0.9 h", 0.9, 0.0, 0.0, false},
+      {"parted by 1.1 h", 1.1, 0.0, 0.0, true},
+      {"apart, slid 0.4 h", 1e-3, 0.4, 0.0, false},
+      {"apart, slid 0.6 h", 1e-3, 0.6, 0.0, true},
+      {"pressed, slid 0.6 h", pressed, 0.6, 0.0, false},
+      {"pressed, slid 1.1 h", pressed, 1.1, 0.0, true},
+      {"pressed, turned 40 degrees", pressed, 0.0, 40.0, false},
+      {"pressed, turned 50 degrees", pressed, 0.0, 50.0, true},
+  };
+  const double len = std::hypot(kFacet[1][0], kFacet[1][1]);
+  const Vec e1 = {kFacet[1][0] / len, kFacet[1][1] / len, 0.0};
+  for (const Release& c : cases) {
+    TetJointForceParams p;
+    p.materials = mats;
+    p.friction = 0.5;
+    TetJointState s = oneJoint(kTn, kTs1, kTs2, 7e14);
+    s.broken[0] = 1;
+    for (double& d : s.damage) d = 1.0;
+    const double o0 = s.activation[0].opening_offset;
+    double sep[3][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 3; ++k) sep[i][k] = c.slide * h * e1[static_cast<std::size_t>(k)];
+      sep[i][2] += c.opening * h - o0;
+    }
+    std::vector<double> x = place(sep, 0.0, Rotation({0.0, 0.0, 1.0}, 0.0), {0.0, 0.0, 0.0});
+    if (c.turn != 0.0) {
+      // B's nodes turned about the axis e1 through B's centroid.
+      double centre[3] = {0.0, 0.0, 0.0};
+      for (std::size_t i = 3; i < 6; ++i)
+        for (std::size_t k = 0; k < 3; ++k) centre[k] += x[3 * i + k] / 3.0;
+      const Rotation turn(e1, c.turn * kPi / 180.0);
+      for (std::size_t i = 3; i < 6; ++i) {
+        const double r[3] = {x[3 * i] - centre[0], x[3 * i + 1] - centre[1],
+                             x[3 * i + 2] - centre[2]};
+        const Vec t = turn(r);
+        for (std::size_t k = 0; k < 3; ++k) x[3 * i + k] = t[k] + centre[k];
+      }
+    }
+    s.stored[0] = 1e-9;  // as if the last pass stored that: the release books it as friction
+    const double created = tetJointEnergyCreated(s, 0);
+    const JointForceReport r = computeTetJointForces(p, x, s);
+    EXPECT_EQ(r.newly_released, c.released ? 1u : 0u) << c.name;
+    EXPECT_EQ(s.broken[0], c.released ? 2 : 1) << c.name;
+    if (c.released) {
+      EXPECT_EQ(s.stored[0], 0.0) << c.name;
+      EXPECT_EQ(s.friction[0], 1e-9) << c.name;
+      EXPECT_NEAR(tetJointEnergyCreated(s, 0), created, 1e-24) << c.name;
+      for (double f : s.nodal_force) EXPECT_EQ(f, 0.0) << c.name;
+      // Released stays released, without forces.
+      const JointForceReport again = computeTetJointForces(p, x, s);
+      EXPECT_EQ(again.newly_released, 0u) << c.name;
+      EXPECT_EQ(s.broken[0], 2) << c.name;
+      for (double f : s.nodal_force) EXPECT_EQ(f, 0.0) << c.name;
+    }
+  }
+}
+
+// A joint not yet broken whose faces turned 45 degrees (a hinge the law alone never breaks) is
+// broken there and released: it dissipates what it stored, the ledger takes the activation
+// state's energy back, and the pass creates no energy.
+TEST(TetJoints, IntactJointWhoseFacesTurnedBreaksAndIsReleased) {
+  const auto mats = materials();
+  TetJointForceParams p;
+  p.materials = mats;
+  TetJointState s = oneJoint(kTn, kTs1, kTs2, 7e14);
+  const double zero[3][3] = {};
+  std::vector<double> x = place(zero, 0.0, Rotation({0.0, 0.0, 1.0}, 0.0), {0.0, 0.0, 0.0});
+  computeTetJointForces(p, x, s);
+  const double stored = s.stored[0];
+  const double start = s.activation[0].start_energy;
+  const double input = s.input[0];
+  EXPECT_NEAR(stored, input, 1e-15 * input);
+  const double created = tetJointEnergyCreated(s, 0);
+  // B's face turned by 50 degrees about its edge 0 -> 1.
+  const Rotation turn({kFacet[1][0], kFacet[1][1], 0.0}, 50.0 * kPi / 180.0);
+  for (std::size_t i = 4; i < 6; ++i) {
+    const Vec t = turn(&x[3 * i]);
+    for (std::size_t k = 0; k < 3; ++k) x[3 * i + k] = t[k];
+  }
+  p.time = 1.5e-6;
+  const JointForceReport r = computeTetJointForces(p, x, s);
+  EXPECT_EQ(r.newly_broken, 1u);
+  EXPECT_EQ(r.newly_released, 1u);
+  EXPECT_EQ(s.broken[0], 2);
+  EXPECT_EQ(s.break_time[0], 1.5e-6);
+  EXPECT_EQ(tetJointDamage(s, 0), 1.0);
+  EXPECT_EQ(r.released_start_energy, start);
+  EXPECT_NEAR(s.dissipated[0], stored - start, 1e-15 * stored);
+  EXPECT_NEAR(s.input[0], input - start, 1e-15 * input);
+  EXPECT_NEAR(tetJointEnergyCreated(s, 0), created, 1e-15 * input);
+}
+
 }  // namespace

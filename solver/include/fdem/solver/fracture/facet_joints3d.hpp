@@ -19,6 +19,10 @@ namespace fdem::solver {
 // (TetrahedronTraits::kFacetLocalNodes: their right-hand normal points out of A, into B); node
 // 3 + i is side B's node at the same mesh vertex as node i. The opening is measured from A's
 // face to B's along that normal, the sliding in the facet's plane.
+// A joint starts with activateJoint3 of the facet's traction in its frame at activation (n the
+// facet's normal out of A, e1 along node 0 -> 1, e2 = n x e1: computeTetJointForces' frame, which
+// the faces' mid-surface then carries), and the ledger books start_energy = t_c^2 / (2k) area0
+// and input = extrinsicStoredEnergy3(0, 0, 0, 0) area0 into it, as the 2D fracture phase does.
 struct TetJointState {
   static constexpr int kNodes = 6;
   static constexpr int kPoints = 3;        // integration points on the facet
@@ -70,11 +74,22 @@ struct TetJointForceParams {
 };
 
 // Stress, damage, energies and nodal forces of every joint at positions x (x[3 i + k]), the 3D
-// form of computeJointForces' on-demand path: the extrinsic law at each point, joints that reach
-// D >= 1 at every point break (break_time = time) and their faces touch through the joint
-// (compression at the activation slope, Coulomb friction with a stick penalty) until they part
-// or slide off, when they are released (state 2) to general contact. Sums over fixed blocks: the
-// same bits on any number of threads. The report's energies are in J.
+// form of computeJointForces' on-demand path (docs/theory.md "3D facet joints"):
+//  - frame: on the mid-surface m_i = (x_i + x_(3+i)) / 2, normal n by the right hand of m0, m1,
+//    m2 (from A into B), e1 along m1 - m0, e2 = n x e1, current area A;
+//  - separation at point g: delta_g = sum_i N_i(g) (x_(3+i) - x_i), opening delta.n, slidings
+//    (delta.e1, delta.e2) into extrinsicStress3 (ActivatedJoint's offsets in that frame);
+//  - 3 points, the interior rule (2/3, 1/6, 1/6) and its permutations, weight A / 3 each;
+//  - forces: the exact gradient of W = sum_g (A/3) psi_g, the frame's turn and area included
+//    (so that broken faces sliding under friction pump no energy).
+// Joints that reach D >= 1 at every point break (break_time = time) and their faces touch
+// through the joint (compression k min(o^, 0) at the activation slope, Coulomb friction with the
+// stick penalty kFrictionStickShare k on the 2-component slip) until they part by h, slide by
+// h / 2 (by h while a vertex is pressed) or turn 45 degrees against each other (their frame
+// shrunk under a quarter of area0 likewise), when they are released (state 2) to general contact;
+// h is the side of the equilateral triangle of area0. An intact joint whose faces turned as far
+// is broken and released there. Sums over fixed blocks: the same bits on any number of threads.
+// The report's energies are in J; no allocation.
 JointForceReport computeTetJointForces(const TetJointForceParams& p, std::span<const double> x,
                                        TetJointState& joints, PhaseTimers* timers = nullptr);
 
