@@ -5,15 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "fdem/postprocess/run_report.hpp"
+#include "report_parts.hpp"
 
 namespace fdem::postprocess {
 namespace {
 
 using nlohmann::json;
-
-std::string num(double v) {
-  return fmt::format("{:.6g}", v);
-}
 
 const std::vector<CrackClass>& allClasses() {
   static const std::vector<CrackClass> classes{
@@ -103,6 +100,7 @@ double rayleighOfPolyline(const RunAnalysis& a, const CrackPolyline& line) {
 
 std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& pictures,
                        const std::string& pictures_note) {
+  if (a.three_d) return reportJson3d(*a.three_d, a.seconds, pictures, pictures_note);
   json report;
   report["fdem_version"] = FDEM_VERSION;
   report["results"] = a.results.string();
@@ -198,27 +196,16 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
       {"right", flankJson(a.cone.right)}};
 
   const FragmentSummary& f = a.fragments;
-  report["fragments"] = {
-      {"pieces", f.pieces.size()},
-      {"glass_pieces", f.glass_pieces},
-      {"free_glass_pieces", f.free_glass_pieces},
-      {"free_glass_mass", f.free_glass_mass},
-      {"total_mass", f.total_mass},
-      {"single_element_pieces", a.single_element_pieces},
-      {"single_element_mass", a.single_element_mass},
-      {"histogram", {{"edges", a.histogram.edges}, {"counts", a.histogram.counts}}},
-      {"weibull",
-       {{"valid", a.weibull.valid},
-        {"shape_k", a.weibull.shape_k},
-        {"scale_lambda", a.weibull.scale_lambda},
-        {"ks_distance", a.weibull.ks_distance},
-        {"count", a.weibull.count}}},
-      {"power_law",
-       {{"valid", a.power_law.valid},
-        {"exponent_b", a.power_law.exponent_b},
-        {"size_min", a.power_law.size_min},
-        {"ks_distance", a.power_law.ks_distance},
-        {"count", a.power_law.count}}}};
+  report["fragments"] = {{"pieces", f.pieces.size()},
+                         {"glass_pieces", f.glass_pieces},
+                         {"free_glass_pieces", f.free_glass_pieces},
+                         {"free_glass_mass", f.free_glass_mass},
+                         {"total_mass", f.total_mass},
+                         {"single_element_pieces", a.single_element_pieces},
+                         {"single_element_mass", a.single_element_mass},
+                         {"histogram", histogramJson(a.histogram)},
+                         {"weibull", weibullJson(a.weibull)},
+                         {"power_law", powerLawJson(a.power_law)}};
   report["mass_conservation"] = {{"total", a.mass.total},
                                  {"reference", a.mass.reference},
                                  {"relative_error", a.mass.relative_error},
@@ -290,6 +277,7 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
 
 std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture>& pictures,
                            const std::string& pictures_note) {
+  if (a.three_d) return reportMarkdown3d(*a.three_d, pictures, pictures_note);
   const ImpactSummary& s = a.impact_summary;
   const EnergySplit& e = a.energy;
   std::string md = fmt::format("# fdem post report\n\nResults: `{}` ({} frames, t = {} s)\n\n",
@@ -441,14 +429,7 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
       "- {} glass pieces are single elements ({} kg/m): below the mesh's resolution (crushed "
       "glass); the laws below are fitted to the {} pieces of two or more elements\n",
       a.single_element_pieces, num(a.single_element_mass), a.resolved_glass_sizes.size());
-  md += a.weibull.valid
-            ? fmt::format("- Weibull: k = {}, λ = {} m, KS D = {}\n", num(a.weibull.shape_k),
-                          num(a.weibull.scale_lambda), num(a.weibull.ks_distance))
-            : "- Weibull: not fitted (fewer than two distinct glass piece sizes)\n";
-  md += a.power_law.valid ? fmt::format("- power law: b = {}, d_min = {} m, KS D = {}\n",
-                                        num(a.power_law.exponent_b), num(a.power_law.size_min),
-                                        num(a.power_law.ks_distance))
-                          : "- power law: not fitted\n";
+  md += fittedLawLines(a.weibull, a.power_law);
   md += fmt::format(
       "- mass: {} kg/m against {} kg/m in the first frame (relative error {:.2e}, {})\n\n",
       num(a.mass.total), num(a.mass.reference), a.mass.relative_error,
@@ -459,6 +440,7 @@ std::string reportMarkdown(const RunAnalysis& a, const std::vector<ReportPicture
 }
 
 std::string fragmentsCsv(const RunAnalysis& a) {
+  if (a.three_d) return fragmentsCsv3d(*a.three_d);
   std::string csv =
       "piece,ply,brittle,bonded,cells,mass,area,equivalent_diameter,centroid_x,centroid_y,"
       "velocity_x,velocity_y\n";
@@ -473,6 +455,7 @@ std::string fragmentsCsv(const RunAnalysis& a) {
 }
 
 std::string cracksCsv(const RunAnalysis& a) {
+  if (a.three_d) return cracksCsv3d(*a.three_d);
   std::string csv =
       "polyline,ply,kind,class,length,angle_to_surface_deg,initiation_time,initiation_x,"
       "initiation_y,start_x,start_y,end_x,end_y,segments,closed,speed,above_rayleigh\n";

@@ -6,14 +6,12 @@
 
 #include "fdem/postprocess/pictures.hpp"
 #include "fdem/postprocess/run_report.hpp"
+#include "report_charts.hpp"
 
 namespace fdem::postprocess {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr double kMicro = 1e6;  // s → µs
-constexpr double kMilli = 1e3;  // m → mm
 
 std::vector<std::string> classNames() {
   std::vector<std::string> names;
@@ -54,30 +52,10 @@ std::vector<PictureCrack> pictureCracks(const RunAnalysis& a, bool reference) {
   return cracks;
 }
 
-std::vector<double> scaled(const std::vector<double>& v, double factor) {
-  std::vector<double> out(v.size());
-  std::transform(v.begin(), v.end(), out.begin(), [&](double x) { return factor * x; });
-  return out;
-}
-
-// A history against time in µs; left out when there is no series of two samples or more
-// (results without that data, or a single frame).
-void addHistory(std::vector<ReportPicture>& pictures, const fs::path& dir, const std::string& file,
-                const std::string& caption, const std::string& title, const std::string& y_label,
-                std::vector<ChartSeries> series) {
-  if (series.empty() || series.front().x.size() < 2) return;
-  Chart chart;
-  chart.title = title;
-  chart.x_label = "time (µs)";
-  chart.y_label = y_label;
-  chart.series = std::move(series);
-  plotChart(chart, dir / file);
-  pictures.push_back({file, caption});
-}
-
 }  // namespace
 
 std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::path& dir) {
+  if (a.three_d) return renderReportPictures3d(*a.three_d, dir);
   std::vector<ReportPicture> pictures;
   const double thickness = a.plies.front().bounds.y_top - a.plies.back().bounds.y_bottom;
   const std::array<double, 2> impact_point{a.impact.x_impact, a.y_top};
@@ -112,54 +90,15 @@ std::vector<ReportPicture> renderReportPictures(const RunAnalysis& a, const fs::
     renderCrackPattern(whole, dir / "cracks.png", 1800, 500);
     pictures.push_back({"cracks.png", "The whole section, deformed, cracks coloured by class."});
   }
-  if (!a.histogram.counts.empty()) {
-    Chart chart;
-    chart.kind = Chart::Kind::kBars;
-    chart.title = fmt::format("Glass fragment sizes ({} pieces)", a.glass_sizes.size());
-    chart.x_label = "equivalent diameter (mm), bin centre";
-    chart.y_label = "pieces";
-    chart.log_x = true;
-    ChartSeries bars{"pieces", {}, {}};
-    for (std::size_t b = 0; b < a.histogram.counts.size(); ++b) {
-      // Bins are equal in log d: the centre is the geometric mean of the edges.
-      bars.x.push_back(kMilli * std::sqrt(a.histogram.edges[b] * a.histogram.edges[b + 1]));
-      bars.y.push_back(static_cast<double>(a.histogram.counts[b]));
-    }
-    chart.series.push_back(std::move(bars));
-    plotChart(chart, dir / "fragment_sizes.png");
-    pictures.push_back(
-        {"fragment_sizes.png", "Histogram of the glass pieces' equivalent diameters (log bins)."});
-
-    const CumulativeDistribution cdf = cumulativeDistribution(a.resolved_glass_sizes);
-    Chart cumulative;
-    cumulative.title = "Cumulative size distribution of the glass pieces of two or more elements";
-    cumulative.x_label = "equivalent diameter (mm)";
-    cumulative.y_label = "fraction no larger";
-    cumulative.log_x = true;
-    cumulative.series.push_back({"measured", scaled(cdf.size, kMilli), cdf.fraction});
-    if (a.weibull.valid || a.power_law.valid) {
-      ChartSeries weibull{fmt::format("Weibull k = {:.3g}", a.weibull.shape_k), {}, {}};
-      ChartSeries power{fmt::format("power law b = {:.3g}", a.power_law.exponent_b), {}, {}};
-      const double lo = cdf.size.front(), hi = cdf.size.back();
-      constexpr int kSamples = 100;
-      for (int i = 0; i <= kSamples; ++i) {
-        const double d = lo * std::pow(hi / lo, static_cast<double>(i) / kSamples);
-        weibull.x.push_back(kMilli * d);
-        weibull.y.push_back(1.0 -
-                            std::exp(-std::pow(d / a.weibull.scale_lambda, a.weibull.shape_k)));
-        power.x.push_back(kMilli * d);
-        power.y.push_back(1.0 - std::pow(d / a.power_law.size_min, -a.power_law.exponent_b));
-      }
-      if (a.weibull.valid) cumulative.series.push_back(std::move(weibull));
-      if (a.power_law.valid) cumulative.series.push_back(std::move(power));
-    }
-    if (!cdf.size.empty()) {
-      plotChart(cumulative, dir / "fragment_cdf.png");
-      pictures.push_back({"fragment_cdf.png",
-                          "Cumulative distribution of the sizes of the glass pieces of two or more "
-                          "elements, with the fitted laws."});
-    }
-  }
+  addFragmentCharts(
+      pictures, dir, a.histogram, a.resolved_glass_sizes, a.weibull, a.power_law,
+      {"fragment_sizes.png", fmt::format("Glass fragment sizes ({} pieces)", a.glass_sizes.size()),
+       "Histogram of the glass pieces' equivalent diameters (log bins).",
+       "equivalent diameter (mm), bin centre", "fragment_cdf.png",
+       "Cumulative size distribution of the glass pieces of two or more elements",
+       "Cumulative distribution of the sizes of the glass pieces of two or more elements, with the "
+       "fitted laws.",
+       "equivalent diameter (mm)"});
   std::vector<ChartSeries> ledger;
   for (const TimeSeries& s : a.energy.history)
     if (s.label != "external_work" && s.label != "internal_work" && s.label != "joint_work")

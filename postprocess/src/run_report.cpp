@@ -20,6 +20,7 @@
 #include "fdem/common/files.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/postprocess/vtu_reader.hpp"
+#include "run_report3d_detail.hpp"
 
 namespace fdem::postprocess {
 namespace {
@@ -654,6 +655,17 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
         a.run_status, a.stop_reason.empty() ? "" : ": " + a.stop_reason, a.frame_count,
         a.last_time));
   const std::optional<Scene> scene = sceneOfRun(run, results);
+  // Tetrahedra: the 3D analysis (run_report3d.cpp), after the same checks of folder and run.json.
+  if (run.contains("dimension") && run["dimension"].is_number() &&
+      run["dimension"].get<double>() == 3.0) {
+    auto three_d = std::make_shared<RunAnalysis3d>(
+        analyseRun3dFrom(results, entries, scene, {a.run_status, a.stop_reason, a.run_warnings}));
+    a.render = three_d->render;
+    a.scene_used = three_d->scene_used;
+    a.three_d = std::move(three_d);
+    a.seconds.emplace_back("analysis", clock.lap());
+    return a;
+  }
   std::optional<DensityFallback> fallback;
   if (scene) fallback = densitiesOfScene(*scene);
   const DensityFallback* density_fallback = fallback ? &*fallback : nullptr;

@@ -1,9 +1,11 @@
-// The analysis of one 2D results directory as `fdem post` reports it: impact summary, crack
+// The analysis of one results directory as `fdem post` reports it: impact summary, crack
 // network and classes, Hertzian cone, fragments, energies and back-face deflection, and the
-// report files (report.json, report.md, fragments.csv, cracks.csv) written from it.
+// report files (report.json, report.md, fragments.csv, cracks.csv) written from it. A 3D run's
+// (run.json "dimension": 3) is analysed by run_report3d.hpp and carried in RunAnalysis::three_d.
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +16,7 @@
 #include "fdem/postprocess/crack_speed.hpp"
 #include "fdem/postprocess/fragments.hpp"
 #include "fdem/postprocess/results_dir.hpp"
+#include "fdem/postprocess/run_report3d.hpp"
 
 namespace fdem::postprocess {
 
@@ -157,6 +160,10 @@ struct ContactPeak {
 
 struct RunAnalysis {
   std::filesystem::path results;
+  // A 3D run's analysis (run.json "dimension": 3): then it alone is set, besides results, the
+  // run's status, warnings, frame times, render and seconds, and the report functions below
+  // write the 3D report from it. Null for a 2D run.
+  std::shared_ptr<const RunAnalysis3d> three_d;
   // run.json's status ("completed", "stopped") and stop_reason; a report of a run that did not
   // complete says so (run_warnings, report.json `solve`, report.md).
   std::string run_status;
@@ -238,9 +245,9 @@ BackFaceDeflection plateBackFaceDeflection(const ResultsFrame& frame,
                                            std::span<const double> ply_bottoms, double tolerance);
 
 // Reads and analyses RESULTS (frames.pvd, its frames, cracks, impactor.csv, energy.csv, run.json
-// and its scene when present). Throws InputError naming the file (and array or column) for a
-// directory that is empty, incomplete or malformed, and for one of a solve that did not finish
-// (no run.json, or its status `running`: killed, or still running).
+// and its scene when present); a 3D run's into three_d (analyseRun3d). Throws InputError naming the
+// file (and array or column) for a directory that is empty, incomplete or malformed, and for one of
+// a solve that did not finish (no run.json, or its status `running`: killed, or still running).
 RunAnalysis analyseRun(const std::filesystem::path& results, const RunAnalysisParams& params = {});
 
 // A picture the report shows: file name relative to the report directory, and its caption.
