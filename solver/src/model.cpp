@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -139,16 +140,6 @@ std::uint64_t mixBits(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// The uniform variate of one facet, a function of the seed and the gmsh tags of the facet's two
-// mesh vertices only: a facet keeps its strength whichever facets around it may crack (a fracture
-// zone's radius does not reshuffle the strengths inside it) and however its nodes are numbered
-// (readMesh orders them for locality: alongMortonCurve).
-double facetUnitVariate(std::uint64_t seed, std::uint64_t tag0, std::uint64_t tag1) {
-  const std::uint64_t lo = std::min(tag0, tag1), hi = std::max(tag0, tag1);
-  const std::uint64_t z = mixBits(mixBits(seed + 0x9e3779b97f4a7c15ULL) ^ hi) ^ lo;
-  return (static_cast<double>(mixBits(z) >> 11) + 0.5) * 0x1.0p-53;
-}
-
 // The joint material of an edge between materials a and b: the material's own fracture law, or
 // the interface the scene gives for the pair. Its constants are set by finishJointMaterial once
 // the longest joint is known.
@@ -243,6 +234,36 @@ JointMaterial finishJointMaterial(const Scene& scene, PendingJointMaterial pendi
 
 }  // namespace
 
+double facetUnitVariate(std::uint64_t seed, std::span<const std::uint64_t> vertex_tags) {
+  // Mixed from the highest tag down, so the facet's vertices may come in any order (for two tags:
+  // mix(mix(s) ^ hi) ^ lo, the 2D draw).
+  std::array<std::uint64_t, 3> tags{};
+  const std::size_t n = std::min<std::size_t>(vertex_tags.size(), tags.size());
+  std::copy_n(vertex_tags.begin(), n, tags.begin());
+  std::sort(tags.begin(), tags.begin() + static_cast<std::ptrdiff_t>(n));
+  std::uint64_t z = mixBits(seed + 0x9e3779b97f4a7c15ULL);
+  for (std::size_t k = n; k-- > 1;) z = mixBits(z ^ tags[k]);
+  if (n > 0) z ^= tags[0];
+  return (static_cast<double>(mixBits(z) >> 11) + 0.5) * 0x1.0p-53;
+}
+
+SceneJointMaterial onDemandJointMaterial(const Scene& scene, const std::string& a,
+                                         const std::string& b) {
+  const PendingJointMaterial p = jointMaterialFor(scene, a, b);
+  if (p.params.viscous_opening_rate > 0.0)
+    throw InputError(InputLocation{scene.file, p.key + ".viscous_opening_rate", 0, 0}, "",
+                     "no viscous_opening_rate with solver.fracture_insertion: on_demand (the "
+                     "rate-dependent law is calibrated on pre-inserted joints only)");
+  SceneJointMaterial out;
+  out.material = p.material;
+  out.material.on_demand = true;
+  out.material.strength = {p.params.tensile_strength, p.params.cohesion, p.params.friction};
+  out.material.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II,
+                            p.params.softening};
+  out.properties = p.properties;
+  return out;
+}
+
 // On-demand fracture: the facets with a zone element on either side may open, each into the joint
 // material of its pair, with a Weibull factor drawn per facet; zone elements search for contact
 // from the start (as with pre-inserted joints: see buildModel).
@@ -264,7 +285,7 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
   model.facet_strength.assign(nf, 1.0);
   model.facet_joint.assign(nf, -1);
   std::map<std::pair<std::string, std::string>, std::int32_t> index;
-  std::vector<PendingJointMaterial> pending;
+  std::vector<const FractureProperties*> properties;
   for (std::size_t k = 0; k < nf; ++k) {
     const auto a = static_cast<std::size_t>(facets.element_a[k]);
     const auto b = static_cast<std::size_t>(facets.element_b[k]);
@@ -275,21 +296,13 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     const std::string& mb = model.material_names[static_cast<std::size_t>(el.material[b])];
     const auto pair = std::minmax(ma, mb);
     auto [it, inserted] = index.try_emplace(std::make_pair(pair.first, pair.second),
-                                            static_cast<std::int32_t>(pending.size()));
-    if (inserted) pending.push_back(jointMaterialFor(scene, ma, mb));
+                                            static_cast<std::int32_t>(properties.size()));
+    if (inserted) {
+      SceneJointMaterial jm = onDemandJointMaterial(scene, ma, mb);
+      model.joint_materials.push_back(std::move(jm.material));
+      properties.push_back(jm.properties);
+    }
     model.facet_material[k] = it->second;
-  }
-  for (std::size_t m = 0; m < pending.size(); ++m) {
-    PendingJointMaterial& p = pending[m];
-    if (p.params.viscous_opening_rate > 0.0)
-      throw InputError(InputLocation{scene.file, p.key + ".viscous_opening_rate", 0, 0}, "",
-                       "no viscous_opening_rate with solver.fracture_insertion: on_demand (the "
-                       "rate-dependent law is calibrated on pre-inserted joints only)");
-    JointMaterial jm = p.material;
-    jm.on_demand = true;
-    jm.strength = {p.params.tensile_strength, p.params.cohesion, p.params.friction};
-    jm.extrinsic = {p.params.fracture_energy_I, p.params.fracture_energy_II, p.params.softening};
-    model.joint_materials.push_back(jm);
   }
   // Weibull strengths: per facet from the material's seed and its vertices' gmsh tags.
   for (std::size_t k = 0; k < nf; ++k) {
@@ -297,7 +310,7 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     const auto m = static_cast<std::size_t>(model.facet_material[k]);
     const JointMaterial& jm = model.joint_materials[m];
     if (jm.weibull_modulus <= 0.0) continue;
-    const FractureProperties* f = pending[m].properties;
+    const FractureProperties* f = properties[m];
     const auto a = static_cast<std::size_t>(facets.element_a[k]);
     const auto& local =
         TriangleTraits::kFacetLocalNodes[static_cast<std::size_t>(facets.local_a[k])];
@@ -306,9 +319,9 @@ void setUpOnDemandFracture(const Scene& scene, const std::vector<std::uint8_t>& 
     const double* p1 = &model.nodes.x0[2 * static_cast<std::size_t>(v1)];
     const double length = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
     const double ratio = f->weibull_reference_length ? length / *f->weibull_reference_length : 1.0;
-    const double u = facetUnitVariate(static_cast<std::uint64_t>(f->weibull_seed),
-                                      model.nodeTag(static_cast<std::size_t>(v0)),
-                                      model.nodeTag(static_cast<std::size_t>(v1)));
+    const std::array<std::uint64_t, 2> tags{model.nodeTag(static_cast<std::size_t>(v0)),
+                                            model.nodeTag(static_cast<std::size_t>(v1))};
+    const double u = facetUnitVariate(static_cast<std::uint64_t>(f->weibull_seed), tags);
     model.facet_strength[k] = strengthFactor(u, jm.weibull_modulus, ratio);
   }
   // One release slot per facet that may open.

@@ -12,6 +12,8 @@
 #include <unordered_map>
 
 #include "fdem/common/error.hpp"
+#include "fdem/solver/fracture/facets.hpp"
+#include "fdem/solver/kernels/joint_law.hpp"
 #include "fdem/solver/model.hpp"
 
 namespace fdem::solver {
@@ -66,6 +68,87 @@ std::vector<std::int32_t> surfaceTets(const std::vector<std::int32_t>& tet_nodes
     }
   }
   return surface;
+}
+
+// The facets that may open and their joint materials and strengths (model.cpp's on-demand rule
+// for triangles, on the tetrahedra's triangular facets).
+void setUpTetFracture(const Scene& scene, const MeshModel& mesh, SceneTetModel& out) {
+  const TetState& tets = out.model.tets;
+  const std::size_t ne = tets.count();
+  std::vector<std::uint8_t> zone(ne, 0);
+  bool any = false;
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (tets.ply[e] < 0) continue;
+    std::array<double, 2> centroid{0.0, 0.0};
+    for (int k = 0; k < 4; ++k) {
+      const auto n = static_cast<std::size_t>(tets.nodes[4 * e + static_cast<std::size_t>(k)]);
+      centroid[0] += 0.25 * out.model.nodes.x0[3 * n];
+      centroid[1] += 0.25 * out.model.nodes.x0[3 * n + 1];
+    }
+    zone[e] = scene.cellMayFracture(tets.ply[e], centroid) ? 1 : 0;
+    any = any || zone[e];
+  }
+  if (!any) return;
+  if (scene.solver.fracture_insertion != SolverSpec::Insertion::OnDemand)
+    throw InputError(InputLocation{scene.file, "solver.fracture_insertion", 0, 0}, "intrinsic",
+                     "on_demand in 3D (pre-inserted joints are 2D only)");
+  TetFractureSettings& f = out.fracture;
+  f.facets = buildFacets<TetrahedronTraits>(out.model.nodes.count(), tets.nodes);
+  const std::size_t nf = f.facets.count();
+  f.facet_material.assign(nf, -1);
+  f.facet_strength.assign(nf, 1.0);
+  f.friction = scene.solver.contact.friction;
+  std::map<std::pair<std::string, std::string>, std::int32_t> index;
+  std::vector<const FractureProperties*> properties;
+  for (std::size_t k = 0; k < nf; ++k) {
+    const auto a = static_cast<std::size_t>(f.facets.element_a[k]);
+    const auto b = static_cast<std::size_t>(f.facets.element_b[k]);
+    // As in 2D, a facet with a zone tetrahedron on either side may open: a fracturing ply's bond
+    // to an interlayer outside the zones still debonds. Facets between bodies never open.
+    if ((!zone[a] && !zone[b]) || tets.body[a] != tets.body[b]) continue;
+    const std::string& ma = out.material_names[static_cast<std::size_t>(tets.material[a])];
+    const std::string& mb = out.material_names[static_cast<std::size_t>(tets.material[b])];
+    const auto pair = std::minmax(ma, mb);
+    auto [it, inserted] = index.try_emplace(std::make_pair(pair.first, pair.second),
+                                            static_cast<std::int32_t>(properties.size()));
+    if (inserted) {
+      SceneJointMaterial jm = onDemandJointMaterial(scene, ma, mb);
+      f.materials.push_back(std::move(jm.material));
+      properties.push_back(jm.properties);
+    }
+    f.facet_material[k] = it->second;
+  }
+  // Weibull strengths per facet from the material's seed and its three vertices' gmsh tags; the
+  // size effect by the facet's area over the square of the reference length (docs/input.md).
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (f.facet_material[k] < 0) continue;
+    const auto m = static_cast<std::size_t>(f.facet_material[k]);
+    if (f.materials[m].weibull_modulus <= 0.0) continue;
+    const FractureProperties* p = properties[m];
+    const auto a = static_cast<std::size_t>(f.facets.element_a[k]);
+    const auto& local = TetrahedronTraits::kFacetLocalNodes[f.facets.local_a[k]];
+    std::array<std::uint64_t, 3> tags{};
+    std::array<const double*, 3> corner{};
+    for (std::size_t c = 0; c < 3; ++c) {
+      const auto v =
+          static_cast<std::size_t>(tets.nodes[4 * a + static_cast<std::size_t>(local[c])]);
+      tags[c] = v < mesh.node_tags.size() ? mesh.node_tags[v] : v;
+      corner[c] = &out.model.nodes.x0[3 * v];
+    }
+    const double u[3] = {corner[1][0] - corner[0][0], corner[1][1] - corner[0][1],
+                         corner[1][2] - corner[0][2]};
+    const double w[3] = {corner[2][0] - corner[0][0], corner[2][1] - corner[0][1],
+                         corner[2][2] - corner[0][2]};
+    const double area = 0.5 * std::sqrt(std::pow(u[1] * w[2] - u[2] * w[1], 2) +
+                                        std::pow(u[2] * w[0] - u[0] * w[2], 2) +
+                                        std::pow(u[0] * w[1] - u[1] * w[0], 2));
+    const double ratio = p->weibull_reference_length
+                             ? area / (*p->weibull_reference_length * *p->weibull_reference_length)
+                             : 1.0;
+    const double draw = facetUnitVariate(static_cast<std::uint64_t>(p->weibull_seed), tags);
+    f.facet_strength[k] = strengthFactor(draw, f.materials[m].weibull_modulus, ratio);
+  }
+  out.fractures = true;
 }
 
 }  // namespace
@@ -224,6 +307,7 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
   for (std::size_t e = 0; e < ne; ++e)
     out.contact_group[e] = mesh.cell_body[e] == impactor_body ? 1 : 0;
   out.surface_tets = surfaceTets(mesh.cell_nodes, out.contact_group);
+  if (scene.solver.fracture) setUpTetFracture(scene, mesh, out);
   return out;
 }
 

@@ -132,6 +132,65 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
   return grid;
 }
 
+// Damaged and broken facet joints as triangles at their mid-surface (the mean of the two sides'
+// nodes at each vertex), in the current configuration, with the 2D crack arrays.
+vtkNew<vtkUnstructuredGrid> crackGrid3(const TetModel& model, const TetFracture& fracture) {
+  const TetJointState& j = fracture.joints();
+  const std::vector<double>& x = model.nodes.x;
+  const std::vector<double>& x0 = model.nodes.x0;
+  std::vector<std::size_t> shown;
+  for (std::size_t k = 0; k < j.count(); ++k)
+    if (tetJointDamage(j, k) > 0.0) shown.push_back(k);
+  const auto n = static_cast<vtkIdType>(shown.size());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(3 * n);
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->Allocate(n);
+  auto break_time = namedArray("break_time", 1, n);
+  auto damage = namedArray("damage", 1, n);
+  auto dissipated = namedArray("dissipated", 1, n);
+  auto mode = namedIntArray("mode", n);
+  auto kind = namedIntArray("kind", n);
+  auto layer = namedIntArray("layer", n);
+  auto broken = namedIntArray("broken", n);
+  auto displacement = namedArray("displacement", 3, 3 * n);
+  const auto& materials = fracture.settings().materials;
+  for (vtkIdType c = 0; c < n; ++c) {
+    const std::size_t k = shown[static_cast<std::size_t>(c)];
+    const std::int32_t* nd = &j.nodes[TetJointState::kNodes * k];
+    for (int v = 0; v < 3; ++v) {
+      const auto a = 3 * static_cast<std::size_t>(nd[v]);
+      const auto b = 3 * static_cast<std::size_t>(nd[3 + v]);
+      double mid[3], moved[3];
+      for (std::size_t d = 0; d < 3; ++d) {
+        mid[d] = 0.5 * (x[a + d] + x[b + d]);
+        moved[d] = 0.5 * ((x[a + d] - x0[a + d]) + (x[b + d] - x0[b + d]));
+      }
+      points->SetPoint(3 * c + v, mid);
+      displacement->SetTuple(3 * c + v, moved);
+    }
+    const vtkIdType ids[3] = {3 * c, 3 * c + 1, 3 * c + 2};
+    grid->InsertNextCell(VTK_TRIANGLE, 3, ids);
+    break_time->SetValue(c, j.break_time[k]);
+    damage->SetValue(c, tetJointDamage(j, k));
+    dissipated->SetValue(c, j.dissipated[k]);
+    mode->SetValue(c, j.mode[k]);
+    kind->SetValue(c, static_cast<int>(materials[static_cast<std::size_t>(j.material[k])].kind));
+    layer->SetValue(c, model.tets.ply[static_cast<std::size_t>(j.elements[2 * k])]);
+    broken->SetValue(c, j.broken[k]);
+  }
+  for (vtkDataArray* a :
+       {static_cast<vtkDataArray*>(break_time), static_cast<vtkDataArray*>(damage),
+        static_cast<vtkDataArray*>(dissipated), static_cast<vtkDataArray*>(mode),
+        static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
+        static_cast<vtkDataArray*>(broken)})
+    grid->GetCellData()->AddArray(a);
+  grid->GetPointData()->AddArray(displacement);
+  return grid;
+}
+
 // Whether a file name is one a run writes (or a temporary of one): a run into a folder of an
 // earlier one removes them, or that run's later frames and cracks would pass for this one's.
 bool isRunOutput(std::string name) {
@@ -284,13 +343,7 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
     grid->GetCellData()->AddArray(damage_array);
     grid->GetCellData()->AddArray(fragment_array);
 
-    const std::string cracks = fmt::format("cracks_{:05d}.vtu", frames_.size());
-    writeGrid(crackGrid(model), dir_ / cracks);
-    cracks_.emplace_back(time, cracks);
-    writeFileAtomically(dir_ / "cracks.pvd", collection(cracks_));
-    // The final state under a fixed name: each frame's cracks replace it.
-    fs::copy_file(dir_ / cracks, dir_ / ".tmp-cracks.vtu", fs::copy_options::overwrite_existing);
-    fs::rename(dir_ / ".tmp-cracks.vtu", dir_ / "cracks.vtu");
+    writeCracks(time, crackGrid(model));
   }
 
   const std::string name = fmt::format("frame_{:05d}.vtu", frames_.size());
@@ -299,7 +352,17 @@ void ResultsWriter::writeFrame(double time, const SolverModel& model,
   writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
 }
 
-void ResultsWriter::writeFrame(double time, const TetModel& model) {
+void ResultsWriter::writeCracks(double time, vtkUnstructuredGrid* grid) {
+  const std::string cracks = fmt::format("cracks_{:05d}.vtu", frames_.size());
+  writeGrid(grid, dir_ / cracks);
+  cracks_.emplace_back(time, cracks);
+  writeFileAtomically(dir_ / "cracks.pvd", collection(cracks_));
+  // The final state under a fixed name: each frame's cracks replace it.
+  fs::copy_file(dir_ / cracks, dir_ / ".tmp-cracks.vtu", fs::copy_options::overwrite_existing);
+  fs::rename(dir_ / ".tmp-cracks.vtu", dir_ / "cracks.vtu");
+}
+
+void ResultsWriter::writeFrame(double time, const TetModel& model, const TetFracture* fracture) {
   const NodeState& nodes = model.nodes;
   const TetState& tets = model.tets;
   const auto nn = static_cast<vtkIdType>(nodes.count());
@@ -367,10 +430,49 @@ void ResultsWriter::writeFrame(double time, const TetModel& model) {
         static_cast<vtkDataArray*>(density), static_cast<vtkDataArray*>(strain_energy)})
     grid->GetCellData()->AddArray(a);
 
+  if (fracture != nullptr && fracture->enabled()) {
+    std::vector<double> damage;
+    std::vector<std::int32_t> fragment;
+    fracture->elementDamage(tets.count(), damage);
+    fracture->fragments(model, fragment);
+    auto damage_array = namedArray("damage", 1, ne);
+    auto fragment_array = namedIntArray("fragment", ne);
+    for (vtkIdType e = 0; e < ne; ++e) {
+      damage_array->SetValue(e, damage[static_cast<std::size_t>(e)]);
+      fragment_array->SetValue(e, fragment[static_cast<std::size_t>(e)]);
+    }
+    grid->GetCellData()->AddArray(damage_array);
+    grid->GetCellData()->AddArray(fragment_array);
+    if (fracture->joints().count() > 0) writeCracks(time, crackGrid3(model, *fracture));
+  }
+
   const std::string name = fmt::format("frame_{:05d}.vtu", frames_.size());
   writeGrid(grid, dir_ / name);
   frames_.emplace_back(time, name);
   writeFileAtomically(dir_ / "frames.pvd", collection(frames_));
+}
+
+nlohmann::json brokenJointsByPly(const Scene& scene, std::span<const std::uint8_t> broken,
+                                 std::span<const std::int32_t> joint_elements,
+                                 std::span<const std::int32_t> element_ply,
+                                 std::span<const std::int32_t> joint_material,
+                                 std::span<const JointMaterial> materials) {
+  nlohmann::json by = nlohmann::json::object();
+  const char* kinds[] = {"crack", "interface", "tear"};
+  for (std::size_t j = 0; j < broken.size(); ++j) {
+    if (!broken[j]) continue;
+    const int ply = element_ply[static_cast<std::size_t>(joint_elements[2 * j])];
+    const std::string layer =
+        ply >= 0 && static_cast<std::size_t>(ply) < scene.geometry.plies.size()
+            ? scene.geometry.plies[static_cast<std::size_t>(ply)].name
+            : "other";
+    const auto kind =
+        static_cast<std::size_t>(materials[static_cast<std::size_t>(joint_material[j])].kind);
+    auto& entry = by[layer];
+    if (entry.is_null()) entry = nlohmann::json::object();
+    entry[kinds[kind]] = entry.value(kinds[kind], 0) + 1;
+  }
+  return by;
 }
 
 void ResultsWriter::writeEnergy(const std::vector<EnergySample>& samples) {

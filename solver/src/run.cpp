@@ -205,24 +205,10 @@ RunSummary runSimulation(const Scene& scene, SolverModel model, const RunOptions
   summary.frames = writer.frameCount();
 
   // Broken joints by ply (of side A) and kind, for the report and the user's first look.
-  nlohmann::json broken_by = nlohmann::json::object();
-  {
-    const SolverModel& m = sim.model();
-    const char* kinds[] = {"crack", "interface", "tear"};
-    for (std::size_t j = 0; j < m.joints.count(); ++j) {
-      if (!m.joints.broken[j]) continue;
-      const int ply = m.elements.ply[static_cast<std::size_t>(m.joints.elements[2 * j])];
-      const std::string layer =
-          ply >= 0 && static_cast<std::size_t>(ply) < scene.geometry.plies.size()
-              ? scene.geometry.plies[static_cast<std::size_t>(ply)].name
-              : "other";
-      const auto kind = static_cast<std::size_t>(
-          m.joint_materials[static_cast<std::size_t>(m.joints.material[j])].kind);
-      auto& entry = broken_by[layer];
-      if (entry.is_null()) entry = nlohmann::json::object();
-      entry[kinds[kind]] = entry.value(kinds[kind], 0) + 1;
-    }
-  }
+  const SolverModel& final_model = sim.model();
+  const nlohmann::json broken_by = brokenJointsByPly(
+      scene, final_model.joints.broken, final_model.joints.elements, final_model.elements.ply,
+      final_model.joints.material, final_model.joint_materials);
   nlohmann::json phases = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};

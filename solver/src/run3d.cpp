@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <optional>
 
@@ -43,11 +44,14 @@ void drawProgress(double t, double end, std::int64_t steps, double eta, double r
 // frame. The one place that knows TetSimulation's API.
 class TetRun {
  public:
-  TetRun(TetModel model, double dt, TetContactSettings contact, double energy_tolerance,
-         std::vector<std::int32_t> impactor_nodes)
-      : sim_(std::move(model), dt, std::move(contact)),
+  TetRun(SceneTetModel scene_model, double dt, double stable_dt, TetContactSettings contact,
+         double energy_tolerance)
+      : sim_(scene_model.fractures
+                 ? TetSimulation(std::move(scene_model.model), dt, std::move(contact),
+                                 std::move(scene_model.fracture), stable_dt)
+                 : TetSimulation(std::move(scene_model.model), dt, std::move(contact))),
         energy_tolerance_(energy_tolerance),
-        impactor_nodes_(std::move(impactor_nodes)) {}
+        impactor_nodes_(std::move(scene_model.impactor_nodes)) {}
 
   std::optional<StopReason> step() {
     if (auto stop = sim_.step()) return StopReason{stop->message};
@@ -62,6 +66,9 @@ class TetRun {
   double time() const { return sim_.time(); }
   std::int64_t steps() const { return sim_.steps(); }
   const TetModel& model() const { return sim_.model(); }
+  const TetFracture* fracture() const {
+    return sim_.fracture().enabled() ? &sim_.fracture() : nullptr;
+  }
   const EnergyLedger& ledger() const { return sim_.ledger(); }
   const PhaseTimers& timers() const { return sim_.timers(); }
   bool hasImpactor() const { return !impactor_nodes_.empty(); }
@@ -104,10 +111,29 @@ class TetRun {
 
 TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   const SolverSpec& spec = scene.solver;
-  const TetStableStep elastic = tetStableTimeStep(scene_model.model);
+  TetStableStep elastic = tetStableTimeStep(scene_model.model);
   if (!std::isfinite(elastic.dt) || !(elastic.dt > 0.0))
     throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
                      "at least one deformable body (no time step can be computed)");
+  // The tetrahedra that may crack loose: their own omega joins the elements' (a tetrahedron the
+  // cracks cut out of its smoothing domains is a linear one, stiffer than its domains were), and
+  // their faces join the contact search as their facets open.
+  std::vector<std::int32_t> may_crack;
+  if (scene_model.fractures) {
+    const FacetTopology& facets = scene_model.fracture.facets;
+    for (std::size_t k = 0; k < facets.count(); ++k) {
+      if (scene_model.fracture.facet_material[k] < 0) continue;
+      may_crack.push_back(facets.element_a[k]);
+      may_crack.push_back(facets.element_b[k]);
+    }
+    std::sort(may_crack.begin(), may_crack.end());
+    may_crack.erase(std::unique(may_crack.begin(), may_crack.end()), may_crack.end());
+    const double lone = std::sqrt(freeLoneTetOmegaSquared(scene_model.model, may_crack));
+    if (lone > elastic.omega_max) {
+      elastic.omega_max = lone;
+      elastic.dt = 2.0 / lone;
+    }
+  }
   // Contact between the surface tetrahedra: p = solver.contact.penalty_factor x the law's E, or
   // the automatic factor (as 2D, docs/theory.md "Stable time step"); the step adds the contact's
   // omega^2 to the elements'.
@@ -119,6 +145,11 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
       std::any_of(scene_model.contact_group.begin(), scene_model.contact_group.end(),
                   [&](std::int32_t g) { return g != scene_model.contact_group.front(); });
   if (two_groups) contact.active = scene_model.surface_tets;
+  // The buffer and the contact's step bound are those of every tetrahedron that may touch: the
+  // surface's and those that may crack.
+  std::vector<std::int32_t> may_touch;
+  std::set_union(contact.active.begin(), contact.active.end(), may_crack.begin(), may_crack.end(),
+                 std::back_inserter(may_touch));
   contact.contact_group = scene_model.contact_group;
   contact.friction = spec.contact.friction;
   contact.buffer = spec.contact.buffer;
@@ -130,13 +161,13 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   out.penalty_factor = spec.contact.penalty_factor > 0.0
                            ? spec.contact.penalty_factor
                            : tetAutomaticContactPenaltyFactor(scene_model.model, elastic.omega_max,
-                                                              contact.active, unit_penalty);
+                                                              may_touch, unit_penalty);
   contact.penalty = unit_penalty;
   for (double& p : contact.penalty) p *= out.penalty_factor;
-  out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, contact.active,
+  out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, may_touch,
                                            contact.penalty);
   const TetContactStep& limit = out.limit;
-  if (!(contact.buffer > 0.0)) contact.buffer = defaultTetContactBuffer(tets, contact.active);
+  if (!(contact.buffer > 0.0)) contact.buffer = defaultTetContactBuffer(tets, may_touch);
   out.dt = spec.time_step_safety * limit.dt;
   if (spec.time_step) {
     if (*spec.time_step > limit.dt && !spec.force_time_step)
@@ -153,25 +184,13 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   plan.end_time = spec.end_time;
   plan.output_interval = spec.output_interval;
   plan.impactor_speed = scene_model.impactor_nodes.empty() ? 0.0 : scene.impactor.speed;
-  plan.contact_buffer = contact.active.empty() ? 0.0 : contact.buffer;
+  plan.contact_buffer = may_touch.empty() ? 0.0 : contact.buffer;
   plan.step_key = spec.time_step           ? "solver.time_step"
                   : limit.contact_controls ? "solver.contact.penalty_factor"
                                            : "solver.time_step_safety";
   plan.step_cause =
       limit.contact_controls ? "the contact penalty's stable step" : "the tetrahedra's stable step";
   refuseUnrunnable(scene.file, plan, {spec.max_steps, spec.max_frames});
-  if (spec.fracture) {
-    std::vector<std::string> asked;
-    for (const auto& [name, material] : scene.materials)
-      if (material.fracture) asked.push_back(fmt::format("materials.{}.fracture", name));
-    if (!scene.interfaces.empty()) asked.push_back("interfaces");
-    if (!scene.mesh.fracture_zones.empty()) asked.push_back("mesh.fracture");
-    if (!asked.empty())
-      out.warnings.push_back(fmt::format(
-          "{}: {} not used: the 3D solver does not fracture yet (no cracks, debonding or "
-          "tearing; plies stay bonded); set solver.fracture: false to say so",
-          scene.file, fmt::join(asked, ", ")));
-  }
   return out;
 }
 
@@ -190,9 +209,8 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   TetContactSettings contact = std::move(run_plan.contact);
   for (const std::string& w : run_plan.warnings) spdlog::warn("{}", w);
   const std::size_t elements = scene_model.model.tets.count();
-  const std::size_t node_count = scene_model.model.nodes.count();
-  TetRun sim(std::move(scene_model.model), dt, std::move(contact), spec.energy_tolerance,
-             std::move(scene_model.impactor_nodes));
+  const std::size_t mesh_nodes = scene_model.model.nodes.count();
+  TetRun sim(std::move(scene_model), dt, limit.dt, std::move(contact), spec.energy_tolerance);
 
   ResultsWriter writer(options.out_dir);
   const nlohmann::json provenance = {
@@ -210,7 +228,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   spdlog::info(
       "{} tetrahedra, {} nodes, dt = {} (stable limit {}: elements {}, contact {} at "
       "penalty factor {:.3g}; safety {}), {} steps to {}",
-      elements, node_count, formatQuantity(dt, dim::kTime), formatQuantity(limit.dt, dim::kTime),
+      elements, mesh_nodes, formatQuantity(dt, dim::kTime), formatQuantity(limit.dt, dim::kTime),
       formatQuantity(limit.elastic_dt, dim::kTime), formatQuantity(limit.contact_dt, dim::kTime),
       penalty_factor, spec.time_step_safety, static_cast<long long>(std::ceil(spec.end_time / dt)),
       formatQuantity(spec.end_time, dim::kTime));
@@ -218,7 +236,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   std::vector<EnergySample> energy;
   std::vector<ImpactorSample3> impactor;
   const bool has_impactor = sim.hasImpactor();
-  writer.writeFrame(0.0, sim.model());
+  writer.writeFrame(0.0, sim.model(), sim.fracture());
   energy.push_back({0.0, sim.ledger()});
   if (has_impactor) impactor.push_back(sim.impactorSample());
   double next_output = spec.output_interval;
@@ -238,7 +256,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
     }
     if (has_impactor && sim.steps() % sample_every == 0) impactor.push_back(sim.impactorSample());
     if (sim.time() >= next_output - 0.5 * dt) {
-      writer.writeFrame(sim.time(), sim.model());
+      writer.writeFrame(sim.time(), sim.model(), sim.fracture());
       energy.push_back({sim.time(), sim.ledger()});
       writer.writeEnergy(energy);
       if (has_impactor) writer.writeImpactor(impactor, TetRun::kImpactorForce);
@@ -279,6 +297,15 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   if (has_impactor) writer.writeImpactor(impactor, TetRun::kImpactorForce);
   summary.frames = writer.frameCount();
 
+  nlohmann::json fracture = nullptr;
+  if (const TetFracture* f = sim.fracture()) {
+    const TetJointState& j = f->joints();
+    fracture = {
+        {"joints", j.count()},
+        {"broken_joints", f->brokenJoints()},
+        {"broken_by_ply", brokenJointsByPly(scene, j.broken, j.elements, sim.model().tets.ply,
+                                            j.material, f->settings().materials)}};
+  }
   nlohmann::json phases = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     phases[label] = {{"seconds", e.seconds}, {"launches", e.launches}};
@@ -300,7 +327,8 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
                               {"steps", summary.steps},
                               {"simulated_time", sim.time()},
                               {"elements", elements},
-                              {"nodes", node_count},
+                              {"nodes", sim.model().nodes.count()},
+                              {"fracture", fracture},
                               {"threads", omp_get_max_threads()},
                               {"wall_seconds", summary.wall_seconds},
                               {"element_steps_per_second", summary.element_steps_per_second},

@@ -176,10 +176,16 @@ TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
   EXPECT_EQ(impactor.rfind("time,position_x,position_y,position_z,velocity_x", 0), 0u);
   EXPECT_NE(impactor.find(",-10,0,0,0\n"), std::string::npos) << impactor;
   EXPECT_GT(run["contact"]["penalty_factor"].get<double>(), 0.0);
-  // The reference glass has a fracture section, which 3D does not model yet: said, not dropped.
-  ASSERT_EQ(run["warnings"].size(), 1u) << run.dump();
-  EXPECT_NE(run["warnings"][0].get<std::string>().find("the 3D solver does not fracture yet"),
-            std::string::npos);
+  // The reference glass has a fracture section and mesh.fracture is left out: every glass ply may
+  // crack on demand (nothing reaches the strength before the ball lands), which the frames and
+  // run.json say.
+  EXPECT_TRUE(run["warnings"].empty()) << run.dump();
+  ASSERT_TRUE(run["fracture"].is_object()) << run.dump();
+  EXPECT_EQ(run["fracture"]["joints"].get<int>(), 0);
+  EXPECT_EQ(run["fracture"]["broken_joints"].get<int>(), 0);
+  EXPECT_TRUE(last.hasCellArray("damage"));
+  EXPECT_TRUE(last.hasCellArray("fragment"));
+  EXPECT_FALSE(fs::exists(dir / "results" / "cracks.vtu"));
   EXPECT_EQ(readText(dir / "results" / "energy.csv").rfind("time,kinetic,strain,", 0), 0u);
 
   // The report is 2D only: refused by name, nothing written.

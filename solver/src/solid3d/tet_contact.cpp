@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 
@@ -75,7 +76,7 @@ void TetContact::bookWork(std::span<const std::int32_t> tet_nodes, std::span<con
 
 void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* timers) {
   if (!enabled_ || settings_.active.empty()) return;
-  if (!force && motion_since_detection_ < settings_.buffer) return;
+  if (!force && !detect_next_ && motion_since_detection_ < settings_.buffer) return;
   ScopedPhase phase(timers, "contact_detection");
   DetectionInput3 in;
   in.x = model.nodes.x;
@@ -83,6 +84,13 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
   in.active = settings_.active;
   in.contact_group = settings_.contact_group;
   in.buffer = settings_.buffer;
+  if (!self_contact_.empty()) {
+    in.self_contact = self_contact_;
+    in.released_offsets = partner_offsets_;
+    in.released_partners = partners_;
+    in.joined_partners_listed = true;
+  }
+  detect_next_ = false;
   detector_.detect(in, new_couples_, timers);
   remapHistory(couples_, history_, new_couples_);
   std::swap(couples_, new_couples_);
@@ -90,6 +98,36 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
   assignSlots(model.tets.nodes);
   motion_since_detection_ = 0.0;
   ++detections_;
+}
+
+void TetContact::setCrackContact(std::span<const std::uint8_t> self_contact,
+                                 std::span<const std::int32_t> partner_offsets,
+                                 std::span<const std::int32_t> partners) {
+  if (self_contact.size() != settings_.contact_group.size() ||
+      partner_offsets.size() != settings_.contact_group.size() + 1)
+    throw std::invalid_argument(fmt::format(
+        "TetContact::setCrackContact: {} self-contact flags and {} partner offsets for {} "
+        "tetrahedra",
+        self_contact.size(), partner_offsets.size(), settings_.contact_group.size()));
+  self_contact_ = self_contact;
+  partner_offsets_ = partner_offsets;
+  partners_ = partners;
+}
+
+void TetContact::addActive(std::span<const std::int32_t> tets) {
+  if (!enabled_ || tets.empty()) return;
+  merged_.clear();
+  std::set_union(settings_.active.begin(), settings_.active.end(), tets.begin(), tets.end(),
+                 std::back_inserter(merged_));
+  if (merged_.size() == settings_.active.size()) return;
+  std::swap(settings_.active, merged_);
+  detect_next_ = true;
+}
+
+void TetContact::nodesChanged(const TetModel& model) {
+  if (!enabled_) return;
+  slot_.resize(model.nodes.count(), -1);
+  assignSlots(model.tets.nodes);
 }
 
 void TetContact::assignSlots(std::span<const std::int32_t> tet_nodes) {

@@ -60,11 +60,35 @@ TetSimulation::TetSimulation(TetModel model, double dt, TetContactSettings conta
   contact_ = TetContact(model_, std::move(contact));
 }
 
+TetSimulation::TetSimulation(TetModel model, double dt, TetContactSettings contact,
+                             TetFractureSettings fracture, double stable_dt)
+    : TetSimulation(std::move(model), dt) {
+  fracture_ = TetFracture(model_, std::move(fracture));
+  stable_dt_ = stable_dt;
+  if (contact.contact_group.empty()) return;
+  contact_ = TetContact(model_, std::move(contact));
+  contact_.setCrackContact(fracture_.selfContact(), fracture_.partnerOffsets(),
+                           fracture_.partners());
+}
+
+void TetSimulation::addNodes(std::span<const std::int32_t> sources) {
+  const std::size_t count = model_.nodes.count();
+  const std::size_t first = count - sources.size();
+  resizeGrowing(x_prev_, 3 * count);
+  resizeGrowing(internal_force_, 3 * count);
+  for (std::size_t k = 0; k < sources.size(); ++k)
+    for (std::size_t d = 0; d < 3; ++d)
+      x_prev_[3 * (first + k) + d] = x_prev_[3 * static_cast<std::size_t>(sources[k]) + d];
+  contact_.nodesChanged(model_);
+}
+
 std::optional<TetStopReason> TetSimulation::step() {
   // The step as its verbs: the last contact forces' work over the step that just moved the
-  // nodes, detection if the buffer is used up, element stress and forces at x_n (and their work
-  // over the last step), their sum per node, the contact forces at x_n (and their work), the node
-  // pass (external work, central differences, kinetic energy), the buffer's use.
+  // nodes, detection if the buffer is used up (or the search set changed), element stress and
+  // forces at x_n (and their work over the last step), the facets that open under that stress
+  // (nodes duplicated), the forces' sum per node, the joints' forces, the contact forces at x_n
+  // (and their work), the node pass (external work, central differences, kinetic energy), the
+  // buffer's use.
   if (contact_.enabled()) {
     contact_.bookWork(model_.tets.nodes, model_.nodes.x, x_prev_, ledger_);
     contact_.detectIfNeeded(model_, first_step_, &timers_);
@@ -75,7 +99,15 @@ std::optional<TetStopReason> TetSimulation::step() {
   ledger_.internal_work -= report.work;
   if (report.first_inverted >= 0)
     return invertedStop(report.first_inverted, report.inverted_jacobian);
+  if (fracture_.enabled()) {
+    if (fracture_.activate(model_, dt_, stable_dt_, ledger_, &timers_))
+      addNodes(fracture_.newNodeSources());
+    contact_.addActive(fracture_.crackedTets());
+  }
   gatherTetForces(model_.incidence, model_.tets.nodal_force, internal_force_, &timers_);
+  if (fracture_.enabled() &&
+      fracture_.computeForces(model_, time_, x_prev_, internal_force_, ledger_, &timers_))
+    contact_.partnersChanged();
   if (contact_.enabled()) contact_.computeForces(model_, dt_, x_prev_, ledger_, &timers_);
   if (advanceNodes() > 0 || !std::isfinite(ledger_.kinetic)) return undoNonFiniteStep();
   first_step_ = false;

@@ -234,23 +234,35 @@ TetStableStep tetStableTimeStep(const TetModel& model) {
   return result;
 }
 
+namespace {
+// The largest omega^2 of tetrahedron e free on its own lumped masses (0 for a rigid or massless
+// one).
+double loneTetOmegaSquared(const TetModel& model, std::size_t e) {
+  const TetState& tets = model.tets;
+  const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
+  double lambda = 0.0, mu = 0.0;
+  if (!lameOf(law, lambda, mu) || !(law.density > 0.0)) return 0.0;
+  const std::array<double, 144> k = tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
+  const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(K, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues()(11) / (0.25 * law.density * tets.volume0[e]);
+}
+}  // namespace
+
+double freeLoneTetOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets) {
+  double worst = 0.0;
+  for (std::int32_t e : tets)
+    worst = std::max(worst, loneTetOmegaSquared(model, static_cast<std::size_t>(e)));
+  return worst;
+}
+
 double freeTetOmegaSquared(const TetModel& model) {
   const TetState& tets = model.tets;
   const TetSmoothing& sm = tets.smoothing;
   double worst = 0.0;
   if (sm.parts == 0) {
-    for (std::size_t e = 0; e < tets.count(); ++e) {
-      const MaterialLaw& law = model.laws[static_cast<std::size_t>(tets.material[e])];
-      double lambda = 0.0, mu = 0.0;
-      if (!lameOf(law, lambda, mu) || !(law.density > 0.0)) continue;
-      const std::array<double, 144> k =
-          tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
-      const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(
-          K, Eigen::EigenvaluesOnly);
-      const double node_mass = 0.25 * law.density * tets.volume0[e];
-      worst = std::max(worst, eig.eigenvalues()(11) / node_mass);
-    }
+    for (std::size_t e = 0; e < tets.count(); ++e)
+      worst = std::max(worst, loneTetOmegaSquared(model, e));
     return worst;
   }
   // Smoothed: K = sum_d V_d B_d^T C B_d, and the lumped masses split the same way, each element

@@ -9,6 +9,7 @@
 
 #include "fdem/solver/contact/detection.hpp"
 #include "fdem/solver/fracture/joints.hpp"
+#include "fdem/solver/fracture/partner_slots.hpp"
 #include "fdem/solver/kernels/element_traits.hpp"
 #include "fdem/solver/kernels/extrinsic_law.hpp"
 
@@ -22,24 +23,7 @@ void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
   for (std::size_t k = 0; k < j.count(); ++k) {
     if (j.broken[k] != 2) continue;
     const std::int32_t a = j.elements[2 * k], b = j.elements[2 * k + 1];
-    bool newly = false;
-    for (auto [self, other] : {std::pair{a, b}, std::pair{b, a}}) {
-      const auto e = static_cast<std::size_t>(self);
-      bool listed = false;
-      std::int32_t free_slot = -1;
-      for (std::int32_t q = model.released_offsets[e]; q < model.released_offsets[e + 1]; ++q) {
-        const std::int32_t p = model.released_partners[static_cast<std::size_t>(q)];
-        listed = listed || p == other;
-        // On demand the slot that lists the joint's other side as joined is its.
-        if (free_slot < 0 && (p == kFreePartnerSlot || p == joinedPartnerEntry(other)))
-          free_slot = q;
-      }
-      if (!listed && free_slot >= 0) {
-        model.released_partners[static_cast<std::size_t>(free_slot)] = other;
-        newly = true;
-      }
-    }
-    if (newly) {
+    if (markReleasedPartners(model.released_offsets, model.released_partners, a, b)) {
       released.push_back(a);
       released.push_back(b);
     }
@@ -257,16 +241,8 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
     joints.input[j] = extrinsicStoredEnergy(0.0, 0.0, 0.0, record, jm.extrinsic.softening) * area;
     ledger.activation += joints.input[j];
     // Its two sides are joined through it until it is released (contact_phase never pairs them).
-    for (auto [self, other] : {std::pair{facets.element_a[k], facets.element_b[k]},
-                               std::pair{facets.element_b[k], facets.element_a[k]}}) {
-      const auto e = static_cast<std::size_t>(self);
-      for (std::int32_t s = model.released_offsets[e]; s < model.released_offsets[e + 1]; ++s) {
-        std::int32_t& slot = model.released_partners[static_cast<std::size_t>(s)];
-        if (slot != kFreePartnerSlot) continue;
-        slot = joinedPartnerEntry(other);
-        break;
-      }
-    }
+    markJoinedPartners(model.released_offsets, model.released_partners, facets.element_a[k],
+                       facets.element_b[k]);
     // Its two faces are crack faces from now on: they join the search, and contact_phase pairs them
     // with what is near them in this step (docs/theory.md, "Contact").
     for (const std::int32_t side : {facets.element_a[k], facets.element_b[k]}) {

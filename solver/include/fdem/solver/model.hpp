@@ -3,6 +3,8 @@
 // may come into contact with which.
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,24 @@ MaterialLaw lawFor(const Material& m, PlaneKind plane);
 // mesh, the group and the groups present when it is missing or empty.
 const std::vector<std::int32_t>& requireNodeSet(const MeshModel& mesh, const std::string& group,
                                                 const std::string& scene_key);
+
+// The on-demand joint material of facets between scene materials a and b: the material's own
+// fracture law (a == b; a crack in glass, a tear in an interlayer), or the interface the scene
+// gives for the pair (debonding), with the scene section it came from (its Weibull seed and
+// reference length). InputError naming the key when the scene gives none, or asks for a
+// rate-dependent law (calibrated on pre-inserted joints only).
+struct SceneJointMaterial {
+  JointMaterial material;
+  const FractureProperties* properties = nullptr;  // in the scene
+};
+SceneJointMaterial onDemandJointMaterial(const Scene& scene, const std::string& a,
+                                         const std::string& b);
+
+// The uniform variate in (0, 1) of one facet's Weibull draw, a function of the seed and the gmsh
+// tags of the facet's mesh vertices (2 in 2D, 3 in 3D; any order) only: a facet keeps its strength
+// whichever facets around it may crack (a fracture zone's radius does not reshuffle the strengths
+// inside it) and however its nodes are numbered (readMesh orders them for locality).
+double facetUnitVariate(std::uint64_t seed, std::span<const std::uint64_t> vertex_tags);
 
 // Builds the model; InputError (naming the scene or mesh file, the key and the group) when the
 // mesh lacks a group the scene names, or a material cannot be simulated.

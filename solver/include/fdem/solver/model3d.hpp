@@ -8,6 +8,7 @@
 
 #include "fdem/common/scene.hpp"
 #include "fdem/solver/mesh_reader.hpp"
+#include "fdem/solver/solid3d/tet_fracture.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
 
 namespace fdem::solver {
@@ -25,6 +26,11 @@ struct SceneTetModel {
   // tetrahedron of the group shares), ascending: what the search starts with.
   std::vector<std::int32_t> contact_group;
   std::vector<std::int32_t> surface_tets;
+  // On-demand fracture (solver.fracture with a fracture zone, docs/theory.md "3D fracture"): the
+  // facets with a zone tetrahedron on either side may open, each into the joint material of its
+  // pair of scene materials, with a Weibull factor drawn per facet. No zone: fractures false.
+  bool fractures = false;
+  TetFractureSettings fracture;
 };
 
 // Builds the 3D model. Supports: a simple support (the mesher's lines on the bottom face) holds
@@ -34,7 +40,9 @@ struct SceneTetModel {
 // +x, except along held dofs. Viscous damping eta = 2 xi h sqrt(E rho) per material, h the edge of
 // the regular tetrahedron of the material's mean volume (the 2D rule, docs/theory.md). InputError
 // (naming the mesh or scene file) when the mesh is not 3D, is another scene's (plies, impactor),
-// lacks a group the scene names, or has a degenerate tetrahedron.
+// lacks a group the scene names, or has a degenerate tetrahedron; InputError naming the scene key
+// when a fracture zone's facet has no fracture law (a material without `fracture`, two materials
+// without an interface), or pre-inserted joints are asked for in 3D.
 SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh);
 
 }  // namespace fdem::solver

@@ -10,8 +10,11 @@
 #include <string>
 #include <vector>
 
+class vtkUnstructuredGrid;
+
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/model.hpp"
+#include "fdem/solver/solid3d/tet_fracture.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
 
 namespace fdem::solver {
@@ -39,6 +42,15 @@ struct ImpactorSample3 {
   double force[3] = {0, 0, 0};     // N, written only when the run has it
 };
 
+// run.json's fracture.broken_by_ply: per ply of the joint's side A (its name; "other" outside the
+// laminate) the broken joints by kind ("crack", "interface", "tear"). Joints [n]: broken state,
+// elements (A, B) [2 n] and material; element_ply per element.
+nlohmann::json brokenJointsByPly(const Scene& scene, std::span<const std::uint8_t> broken,
+                                 std::span<const std::int32_t> joint_elements,
+                                 std::span<const std::int32_t> element_ply,
+                                 std::span<const std::int32_t> joint_material,
+                                 std::span<const JointMaterial> materials);
+
 struct EnergySample {
   double time = 0.0;
   EnergyLedger ledger;
@@ -65,7 +77,10 @@ class ResultsWriter {
   // point data displacement and velocity, cell data stress (6 components xx yy zz xy yz zx),
   // von_mises, max_principal_stress, material, body, ply, density and strain_energy; frames.pvd
   // rewritten (docs/output.md "3D results").
-  void writeFrame(double time, const TetModel& model);
+  // With fracture also the cell data damage and fragment, and with joints cracks_NNNNN.vtu (the
+  // damaged and broken facet joints as triangles at their mid-surface) in cracks.pvd, and
+  // cracks.vtu, as in 2D.
+  void writeFrame(double time, const TetModel& model, const TetFracture* fracture = nullptr);
   void writeEnergy(const std::vector<EnergySample>& samples);
   void writeImpactor(const std::vector<ImpactorSample>& samples);
   // impactor.csv of a 3D run: time, position and velocity (x, y, z), and force_x..z when
@@ -81,6 +96,9 @@ class ResultsWriter {
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  // cracks_NNNNN.vtu of this frame, listed in cracks.pvd, copied to cracks.vtu.
+  void writeCracks(double time, vtkUnstructuredGrid* grid);
+
   std::filesystem::path dir_;
   FileList frames_;
   FileList cracks_;  // cracks_NNNNN.vtu with joints

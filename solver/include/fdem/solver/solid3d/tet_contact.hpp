@@ -47,12 +47,25 @@ class TetContact {
   // (called with the old forces before a detection changes the couples, then with the new ones).
   void bookWork(std::span<const std::int32_t> tet_nodes, std::span<const double> x,
                 std::span<const double> x_prev, EnergyLedger& ledger) const;
-  // Detects when the buffer is used up since the last detection (or `force`): the couples, their
-  // history carried over, the node slots.
+  // Detects when the buffer is used up since the last detection (or `force`, or the search set or
+  // partners changed): the couples, their history carried over, the node slots.
   void detectIfNeeded(const TetModel& model, bool force, PhaseTimers* timers);
   // The couples' forces at the model's x, their work's second half, and their sum per slot.
   void computeForces(const TetModel& model, double dt, std::span<const double> x_prev,
                      EnergyLedger& ledger, PhaseTimers* timers);
+  // Contact between the pieces of a cracking body (solid3d/tet_fracture.hpp): which tetrahedra
+  // self-contact and the partner slots of its joints (detection3d.hpp's released CSR with joined
+  // partners listed). The spans are the caller's and must outlive the contact.
+  void setCrackContact(std::span<const std::uint8_t> self_contact,
+                       std::span<const std::int32_t> partner_offsets,
+                       std::span<const std::int32_t> partners);
+  // Adds tetrahedra (ascending; crack faces) to the search; the next detectIfNeeded detects.
+  void addActive(std::span<const std::int32_t> tets);
+  // The partners changed (a joint was released): the next detectIfNeeded detects.
+  void partnersChanged() { detect_next_ = enabled_; }
+  // The model's nodes were duplicated (or its tetrahedra renumbered their corners): the node
+  // slots follow.
+  void nodesChanged(const TetModel& model);
   // Buffer use: twice the largest distance a node moved in the step.
   void addMotion(double distance) {
     motion_since_detection_ += distance;
@@ -88,6 +101,10 @@ class TetContact {
   double motion_since_detection_ = 0.0;  // m
   double total_motion_ = 0.0;            // m, since the start (ContactParams::motion)
   std::int64_t detections_ = 0;
+  bool detect_next_ = false;  // the search set or the partners changed
+  std::span<const std::uint8_t> self_contact_;
+  std::span<const std::int32_t> partner_offsets_, partners_;
+  std::vector<std::int32_t> merged_;  // scratch of addActive
 };
 
 }  // namespace fdem::solver

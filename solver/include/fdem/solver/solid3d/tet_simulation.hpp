@@ -1,6 +1,6 @@
-// The time loop of the 3D core: tetrahedra's forces, their per-node sum, contact between the
-// surface tetrahedra, and central differences over the nodes with the energy ledger (PHYSICS.md
-// sections 1, 5 and 7; fracture comes later).
+// The time loop of the 3D core: tetrahedra's forces, their per-node sum, on-demand fracture on
+// their facets, contact between the surface and crack-face tetrahedra, and central differences
+// over the nodes with the energy ledger (PHYSICS.md sections 1, 4b, 5 and 7).
 #pragma once
 
 #include <array>
@@ -12,6 +12,7 @@
 #include "fdem/solver/energy.hpp"
 #include "fdem/solver/parallel.hpp"
 #include "fdem/solver/solid3d/tet_contact.hpp"
+#include "fdem/solver/solid3d/tet_fracture.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
 
 namespace fdem::solver {
@@ -30,6 +31,12 @@ class TetSimulation {
   // With contact between the settings' active tetrahedra (tet_contact.hpp); its step bound is
   // tetStableTimeStepWithContact's (tet_time_step.hpp).
   TetSimulation(TetModel model, double dt, TetContactSettings contact);
+  // With on-demand fracture too (tet_fracture.hpp): facets open where their traction reaches the
+  // strength; stable_dt is the limit dt was chosen under (the joints' slope, as 2D). Settings
+  // without contact groups (TetContactSettings{}): no contact, broken joints' faces touch through
+  // their joints only.
+  TetSimulation(TetModel model, double dt, TetContactSettings contact, TetFractureSettings fracture,
+                double stable_dt);
 
   // Advances one step of dt. Returns a stop reason on an inverted tetrahedron (J <= 0 or a
   // non-finite stress: nothing has moved) or a non-finite force or velocity (the step is undone:
@@ -46,6 +53,7 @@ class TetSimulation {
   const EnergyLedger& ledger() const { return ledger_; }
   const PhaseTimers& timers() const { return timers_; }
   const TetContact& contact() const { return contact_; }
+  const TetFracture& fracture() const { return fracture_; }
   // N, the contact force of the last step's pass on the impactor's nodes (TetContactSettings);
   // zero without contact.
   std::array<double, 3> impactorContactForce() const { return contact_.impactorForce(); }
@@ -57,6 +65,8 @@ class TetSimulation {
   // The node pass; returns the number of dofs that would have gone non-finite.
   std::size_t advanceNodes();
   std::optional<TetStopReason> undoNonFiniteStep();
+  // The nodes the fracture just added: the pass's arrays and contact's slots follow.
+  void addNodes(std::span<const std::int32_t> sources);
 
   TetModel model_;
   double dt_;
@@ -68,7 +78,9 @@ class TetSimulation {
   // trapezoid and the undo) and the gathered element forces (N, [3 n]).
   std::vector<double> x_prev_;
   std::vector<double> internal_force_;
-  TetContact contact_;  // disabled without contact settings
+  TetContact contact_;    // disabled without contact settings
+  TetFracture fracture_;  // disabled without fracture settings
+  double stable_dt_ = 0.0;
   bool first_step_ = true;
   double max_speed_ = 0.0;
 };

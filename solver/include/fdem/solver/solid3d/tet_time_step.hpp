@@ -35,6 +35,10 @@ std::array<double, 144> tetStiffness(const double inv_ref[9], double volume, dou
 // node masses); a lone tetrahedron's domains are all its own, so a fragment of one tetrahedron
 // gives the Linear value (docs/theory.md "3D element").
 double freeTetOmegaSquared(const TetModel& model);
+// The largest omega^2 of the listed tetrahedra each free on its own (the Linear value: a
+// tetrahedron the cracks have cut out of its domains is a linear one): what on-demand fracture
+// adds to the elements' bound where tetrahedra may crack loose (docs/theory.md "3D fracture").
+double freeLoneTetOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets);
 
 // omega_max of M^-1 K at the reference configuration by plain power iteration, K u from central
 // differences of computeTetForces (the kernel itself, not the matrices above): 2 / omega_max is
