@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "disjoint_sets.hpp"
+#include "level_grid.hpp"
 
 namespace fdem::postprocess {
 namespace {
@@ -24,12 +25,7 @@ struct GridKey {
   bool operator==(const GridKey&) const = default;
 };
 struct GridKeyHash {
-  std::size_t operator()(const GridKey& g) const {
-    const std::uint64_t h = (static_cast<std::uint64_t>(g.i) * 0x9E3779B97F4A7C15ull) ^
-                            (static_cast<std::uint64_t>(g.j) * 0xC2B2AE3D27D4EB4Full) ^
-                            (static_cast<std::uint64_t>(g.k) * 0x165667B19E3779F9ull);
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
+  std::size_t operator()(const GridKey& g) const { return mixCellHash(g.i, g.j, g.k); }
 };
 
 // Points binned in cells of the matching tolerance: a query looks in the 27 cells about it.
@@ -238,9 +234,10 @@ En12150Count en12150Count(std::span<const Piece3d> pieces, const std::array<doub
       if (!image.points.empty()) images.push_back(std::move(image));
     }
   }
+  out.step = std::max(kEn12150Step, (std::max(width, depth) - kEn12150Square) / kEn12150MaxSteps);
   const auto steps = [&](double extent) {
-    return static_cast<std::size_t>(std::floor((extent - kEn12150Square) / kEn12150Step + 1e-9)) +
-           1;
+    // The last position is clamped to the far edge, so the squares cover the pane to it.
+    return static_cast<std::size_t>(std::ceil((extent - kEn12150Square) / out.step - 1e-9)) + 1;
   };
   const std::size_t nx = steps(width), ny = steps(depth);
   out.coarsest = std::numeric_limits<double>::infinity();
@@ -248,9 +245,9 @@ En12150Count en12150Count(std::span<const Piece3d> pieces, const std::array<doub
   for (std::size_t i = 0; i < nx; ++i)
     for (std::size_t j = 0; j < ny; ++j) {
       const double x0 =
-          std::min(pane[0] + static_cast<double>(i) * kEn12150Step, pane[1] - kEn12150Square);
+          std::min(pane[0] + static_cast<double>(i) * out.step, pane[1] - kEn12150Square);
       const double y0 =
-          std::min(pane[2] + static_cast<double>(j) * kEn12150Step, pane[3] - kEn12150Square);
+          std::min(pane[2] + static_cast<double>(j) * out.step, pane[3] - kEn12150Square);
       const double x1 = x0 + kEn12150Square, y1 = y0 + kEn12150Square;
       double count = 0;
       for (const Image& image : images) {

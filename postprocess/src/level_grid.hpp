@@ -18,15 +18,17 @@ struct LevelCell {
   bool operator==(const LevelCell&) const = default;
 };
 
+// Three cell indices mixed by a 64-bit multiplicative hash (unsigned, so it wraps): std::hash of
+// an integer is the identity, which clusters neighbouring cells in the buckets.
+inline std::size_t mixCellHash(std::int64_t a, std::int64_t b, std::int64_t c) {
+  const std::uint64_t h = (static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ull) ^
+                          (static_cast<std::uint64_t>(b) * 0xC2B2AE3D27D4EB4Full) ^
+                          (static_cast<std::uint64_t>(c) * 0x165667B19E3779F9ull);
+  return static_cast<std::size_t>(h ^ (h >> 29));
+}
+
 struct LevelCellHash {
-  std::size_t operator()(const LevelCell& k) const {
-    // Mixed by a 64-bit multiplicative hash (unsigned, so it wraps): std::hash of an integer is
-    // the identity, which clusters neighbouring cells in the buckets.
-    const std::uint64_t h = (static_cast<std::uint64_t>(k.i) * 0x9E3779B97F4A7C15ull) ^
-                            (static_cast<std::uint64_t>(k.j) * 0xC2B2AE3D27D4EB4Full) ^
-                            (static_cast<std::uint64_t>(k.level) * 0x165667B19E3779F9ull);
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
+  std::size_t operator()(const LevelCell& k) const { return mixCellHash(k.i, k.j, k.level); }
 };
 
 inline LevelCell levelCellOf(int level, const Point2& p) {

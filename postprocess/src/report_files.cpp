@@ -265,13 +265,7 @@ std::string reportJson(const RunAnalysis& a, const std::vector<ReportPicture>& p
       {"max_deflection_x", a.deflection.x},
       {"first_crack_time", first_crack}};
 
-  json picture_list = json::array();
-  for (const auto& p : pictures) picture_list.push_back({{"file", p.file}, {"caption", p.caption}});
-  report["pictures"] = picture_list;
-  report["pictures_note"] = pictures_note;
-  json timing = json::object();
-  for (const auto& [phase, seconds] : a.seconds) timing[phase] = seconds;
-  report["timing"] = timing;
+  addPicturesAndTiming(report, pictures, pictures_note, a.seconds);
   return report.dump(2) + "\n";
 }
 

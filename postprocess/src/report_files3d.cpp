@@ -88,7 +88,7 @@ json en12150Json(const En12150Count& e) {
   return {{"pane_large_enough", true},
           {"note", ""},
           {"square", kEn12150Square},
-          {"step", kEn12150Step},
+          {"step", e.step},
           {"positions", e.positions},
           {"coarsest", e.coarsest},
           {"coarsest_at", {e.coarsest_at[0], e.coarsest_at[1]}},
@@ -230,13 +230,7 @@ std::string reportJson3d(const RunAnalysis3d& a,
       {"final_back_face_deflection", a.final_deflection}};
   report["energy_balance"] = {{"max_abs_error", a.max_balance_error},
                               {"final_error", a.final_balance_error}};
-  json picture_list = json::array();
-  for (const auto& p : pictures) picture_list.push_back({{"file", p.file}, {"caption", p.caption}});
-  report["pictures"] = picture_list;
-  report["pictures_note"] = pictures_note;
-  json timing = json::object();
-  for (const auto& [phase, s] : seconds) timing[phase] = s;
-  report["timing"] = timing;
+  addPicturesAndTiming(report, pictures, pictures_note, seconds);
   return report.dump(2) + "\n";
 }
 

@@ -7,8 +7,11 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "fdem/postprocess/fragments.hpp"
+#include "fdem/postprocess/run_report.hpp"
 
 namespace fdem::postprocess {
 
@@ -34,6 +37,19 @@ inline nlohmann::json powerLawJson(const PowerLawFit& p) {
           {"size_min", p.size_min},
           {"ks_distance", p.ks_distance},
           {"count", p.count}};
+}
+
+// report.json's last keys: `pictures`, `pictures_note` and `timing` (the phases' seconds).
+inline void addPicturesAndTiming(nlohmann::json& report, const std::vector<ReportPicture>& pictures,
+                                 const std::string& pictures_note,
+                                 const std::vector<std::pair<std::string, double>>& seconds) {
+  nlohmann::json picture_list = nlohmann::json::array();
+  for (const auto& p : pictures) picture_list.push_back({{"file", p.file}, {"caption", p.caption}});
+  report["pictures"] = picture_list;
+  report["pictures_note"] = pictures_note;
+  nlohmann::json timing = nlohmann::json::object();
+  for (const auto& [phase, s] : seconds) timing[phase] = s;
+  report["timing"] = timing;
 }
 
 // The report.md lines of the two fits ("- Weibull: …\n- power law: …\n").

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "crack_arrays.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/postprocess/vtu_reader.hpp"
 
@@ -156,6 +157,21 @@ ResultsFrame readResultsFrame(const fs::path& path, const DensityFallback* densi
   return frame;
 }
 
+CrackArrays readCrackArrays(const VtuFile& vtu) {
+  CrackArrays a;
+  a.break_time = vtu.cellArrayDouble("break_time");
+  a.damage = vtu.cellArrayDouble("damage");
+  a.dissipated = vtu.cellArrayDouble("dissipated");
+  a.mode = vtu.cellArrayInt("mode");
+  a.kind = vtu.cellArrayInt("kind");
+  a.layer = vtu.cellArrayInt("layer");
+  a.broken = vtu.cellArrayInt("broken");
+  a.has_displacement = vtu.hasPointArray("displacement");
+  a.displacement = a.has_displacement ? vtu.pointArrayDouble("displacement", 3)
+                                      : std::vector<double>(3 * vtu.pointCount(), 0.0);
+  return a;
+}
+
 CrackJoints readCrackJoints(const fs::path& path) {
   const VtuFile vtu(path);
   CrackJoints result;
@@ -166,16 +182,10 @@ CrackJoints readCrackJoints(const fs::path& path) {
       throw InputError(path.string(), fmt::format("has cells of VTK type {}, not lines", type));
   const auto points = vtu.points();
   const auto cells = vtu.cells();
-  const auto break_time = vtu.cellArrayDouble("break_time");
-  const auto damage = vtu.cellArrayDouble("damage");
-  const auto dissipated = vtu.cellArrayDouble("dissipated");
-  const auto mode = vtu.cellArrayInt("mode");
-  const auto kind = vtu.cellArrayInt("kind");
-  const auto layer = vtu.cellArrayInt("layer");
-  const auto broken = vtu.cellArrayInt("broken");
-  result.has_reference = vtu.hasPointArray("displacement");
-  const auto displacement = result.has_reference ? vtu.pointArrayDouble("displacement", 3)
-                                                 : std::vector<double>(3 * points.size(), 0.0);
+  const CrackArrays arrays = readCrackArrays(vtu);
+  const auto& [break_time, damage, dissipated, mode, kind, layer, broken, has_displacement,
+               displacement] = arrays;
+  result.has_reference = has_displacement;
   joints.resize(vtu.cellCount());
   for (std::size_t c = 0; c < joints.size(); ++c) {
     const auto first = static_cast<std::size_t>(cells.offsets[c]);

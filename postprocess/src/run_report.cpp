@@ -20,6 +20,7 @@
 #include "fdem/common/files.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/postprocess/vtu_reader.hpp"
+#include "force_pulse.hpp"
 #include "run_report3d_detail.hpp"
 
 namespace fdem::postprocess {
@@ -27,8 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-constexpr double kContactThreshold = 1e-3;  // of the peak force: in contact
 
 // The scene the results came from, when run.json names it and it still loads.
 std::optional<Scene> sceneOfRun(const json& run, const fs::path& results) {
@@ -97,22 +96,14 @@ void analyseImpact(RunAnalysis& a, const CsvTable& impactor, const ResultsFrame&
   const auto mean_y = s.force_averaged ? impactor.column("mean_force_y") : force_y;
   s.force.label = "contact force";
   s.force.time = time;
-  s.peak_time = time.front();
-  for (std::size_t i = 0; i < time.size(); ++i) {
-    const double f = std::hypot(mean_x[i], mean_y[i]);
-    s.force.value.push_back(f);
-    if (f > s.peak_force) {
-      s.peak_force = f;
-      s.peak_time = time[i];
-    }
-  }
   for (std::size_t i = 0; i < time.size(); ++i)
-    if (s.peak_force > 0 && s.force.value[i] > kContactThreshold * s.peak_force) {
-      if (s.contact_start < 0) s.contact_start = time[i];
-      s.contact_end = time[i];
-    }
-  s.contact_ongoing_at_end =
-      s.peak_force > 0 && s.force.value.back() > kContactThreshold * s.peak_force;
+    s.force.value.push_back(std::hypot(mean_x[i], mean_y[i]));
+  const ForcePulse pulse = forcePulse(time, s.force.value);
+  s.peak_force = pulse.peak;
+  s.peak_time = pulse.peak_time;
+  s.contact_start = pulse.start;
+  s.contact_end = pulse.end;
+  s.contact_ongoing_at_end = pulse.ongoing_at_end;
   s.initial_velocity = {velocity_x.front(), velocity_y.front()};
   s.final_velocity = {velocity_x.back(), velocity_y.back()};
   // The impactor is the last body and lies outside the laminate (docs/output.md, `body`).

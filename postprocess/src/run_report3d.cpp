@@ -8,17 +8,17 @@
 #include <limits>
 #include <numbers>
 
+#include "crack_arrays.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/postprocess/results_dir.hpp"
 #include "fdem/postprocess/run_report.hpp"
+#include "force_pulse.hpp"
 #include "run_report3d_detail.hpp"
 
 namespace fdem::postprocess {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr double kContactThreshold = 1e-3;  // of the peak force: in contact (as the 2D report)
 
 std::vector<Point3> triples(const std::vector<double>& flat) {
   std::vector<Point3> out(flat.size() / 3);
@@ -76,14 +76,15 @@ std::vector<CrackTriangle> readCrackTriangles(const fs::path& path) {
                        fmt::format("has cells of VTK type {}, not triangles (3D cracks)", type));
   const auto points = vtu.points();
   const auto cells = vtu.cells();
-  const auto break_time = vtu.cellArrayDouble("break_time");
-  const auto damage = vtu.cellArrayDouble("damage");
-  const auto dissipated = vtu.cellArrayDouble("dissipated");
-  const auto mode = vtu.cellArrayInt("mode");
-  const auto kind = vtu.cellArrayInt("kind");
-  const auto layer = vtu.cellArrayInt("layer");
-  const auto broken = vtu.cellArrayInt("broken");
-  const auto displacement = vtu.pointArrayDouble("displacement", 3);
+  const CrackArrays arrays = readCrackArrays(vtu);
+  // The classes are measured against the undeformed pane: without `displacement` there is no
+  // reference configuration to measure in.
+  if (!arrays.has_displacement)
+    throw InputError(path.string(),
+                     "has no point array 'displacement' (3 components): the 3D report measures "
+                     "cracks in the reference configuration");
+  const auto& [break_time, damage, dissipated, mode, kind, layer, broken, has_displacement,
+               displacement] = arrays;
   out.resize(vtu.cellCount());
   for (std::size_t c = 0; c < out.size(); ++c) {
     if (cells.offsets[c + 1] - cells.offsets[c] != 3)
@@ -134,22 +135,14 @@ void analyseImpactor(RunAnalysis3d& a, const CsvTable& impactor, const TetMesh& 
                fz = impactor.column("force_z");
     a.force.label = "contact force";
     a.force.time = time;
-    a.peak_time = time.front();
-    for (std::size_t i = 0; i < time.size(); ++i) {
-      const double f = std::sqrt(fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]);
-      a.force.value.push_back(f);
-      if (f > a.peak_force) {
-        a.peak_force = f;
-        a.peak_time = time[i];
-      }
-    }
     for (std::size_t i = 0; i < time.size(); ++i)
-      if (a.peak_force > 0 && a.force.value[i] > kContactThreshold * a.peak_force) {
-        if (a.contact_start < 0) a.contact_start = time[i];
-        a.contact_end = time[i];
-      }
-    a.contact_ongoing_at_end =
-        a.peak_force > 0 && a.force.value.back() > kContactThreshold * a.peak_force;
+      a.force.value.push_back(std::sqrt(fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]));
+    const ForcePulse pulse = forcePulse(time, a.force.value);
+    a.peak_force = pulse.peak;
+    a.peak_time = pulse.peak_time;
+    a.contact_start = pulse.start;
+    a.contact_end = pulse.end;
+    a.contact_ongoing_at_end = pulse.ongoing_at_end;
   }
   // The impactor is the last body and lies outside the laminate (docs/output.md, `body`).
   int impactor_body = 0;

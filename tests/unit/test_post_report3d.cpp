@@ -197,6 +197,11 @@ TEST(Fragments3d, En12150CountsTheSquare) {
   // the large piece's images counted apart, a square would cross four of them: 6).
   EXPECT_DOUBLE_EQ(q.coarsest, 4.5);
   EXPECT_DOUBLE_EQ(q.finest, 4.5);
+  // A pane 1 m wide is searched on a coarser grid: 200 steps a side, the last at the far edge.
+  const En12150Count wide = en12150Count(pieces, {0, 1.0, 0, 0.1}, axis);
+  EXPECT_NEAR(wide.step, 0.95 / kEn12150MaxSteps, 1e-15);
+  // Across the 100 mm: 50 mm / 4.75 mm = 10.5 steps, so 11 and one at the edge.
+  EXPECT_EQ(wide.positions, 201u * 12u);
   // A pane under 50 mm has no count.
   EXPECT_FALSE(en12150Count(model, {-20e-3, 20e-3, -20e-3, 20e-3}, quarter).pane_large_enough);
 }

@@ -60,18 +60,22 @@ Fragments3d labelPieces3d(const TetMesh& mesh, std::span<const CrackTriangle> br
                           const std::vector<bool>& ply_is_brittle, const ImpactAxis3d& axis);
 
 // The EN 12150-1 fragment count over the full pane (a symmetric model's pieces mirrored in): a
-// 50 × 50 mm square (axis-aligned) placed anywhere in the pane at kEn12150Step steps; a piece
+// 50 × 50 mm square (axis-aligned) placed anywhere in the pane on a grid (below); a piece
 // counts 1 when all its cell centroids lie in the square, ½ when some do (the standard's rule
 // for fragments crossing the mask's edge). The standard counts in the region of coarsest
 // fracture: `coarsest` is the smallest count over the positions, `finest` the largest. The
 // standard's exclusions (a border strip and a zone about the impact point) are not applied: a
 // modelled pane is usually smaller than the specimen they are made for.
 inline constexpr double kEn12150Square = 0.05;  // m
-inline constexpr double kEn12150Step = 0.0025;  // m, the square's placement grid
+// The square's placement grid: kEn12150Step, coarsened on a large pane to at most
+// kEn12150MaxSteps steps a side (the count's cost is positions × pieces).
+inline constexpr double kEn12150Step = 0.0025;  // m
+inline constexpr int kEn12150MaxSteps = 200;
 struct En12150Count {
   bool pane_large_enough = false;  // the full pane is at least 50 × 50 mm
   double coarsest = 0, finest = 0;
   std::array<double, 2> coarsest_at{}, finest_at{};  // m, the squares' lower-left corners
+  double step = 0;                                   // m, the placement grid used
   std::size_t positions = 0;
 };
 // pane: x_min, x_max, y_min, y_max of the full pane.
