@@ -148,6 +148,12 @@ RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const Impac
   }
   RadialCount out;
   const std::vector<double> mirrors = mirrorAzimuths(axis.symmetry);
+  double min_length = 0;
+  if (!radial.empty() && radial.front().layer >= 0 &&
+      static_cast<std::size_t>(radial.front().layer) < axis.plies.size()) {
+    const PlyBounds& ply = axis.plies[static_cast<std::size_t>(radial.front().layer)];
+    min_length = kRadialMinLengthFraction * (ply.y_top - ply.y_bottom);
+  }
   for (const auto& group : groups) {
     RadialCrack crack;
     crack.r_min = std::numeric_limits<double>::infinity();
@@ -169,6 +175,11 @@ RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const Impac
     crack.azimuth_deg = crack.area > 0 ? weighted / crack.area : group.front().azimuth;
     if (crack.azimuth_deg <= -180.0) crack.azimuth_deg += 360.0;
     crack.length = crack.r_max - crack.r_min;
+    if (crack.length < min_length) {
+      ++out.short_groups;
+      out.short_groups_area += crack.area;
+      continue;
+    }
     // A crack within half the gap of a mirror plane is within the gap of its own image there:
     // the two are one crack of the full pane.
     int copies = symmetryCopies(axis.symmetry);

@@ -62,6 +62,8 @@ json radialJson(const RunAnalysis3d& a, const RadialCount& r) {
   return {{"model_count", r.model_count},
           {"full_pane_count", r.full_pane_count},
           {"count_note", radialCountNote(a)},
+          {"short_groups", r.short_groups},
+          {"short_groups_area", r.short_groups_area},
           {"cracks", cracks}};
 }
 
@@ -289,6 +291,12 @@ std::string reportMarkdown3d(const RunAnalysis3d& a, const std::vector<ReportPic
       md += fmt::format("### {} (glass)\n\n", ply.name);
       md += fmt::format("- radial cracks: {} in the model, {} in the full pane ({})\n",
                         ply.radial.model_count, ply.radial.full_pane_count, radialCountNote(a));
+      if (ply.radial.short_groups > 0)
+        md += fmt::format(
+            "- {} groups of radial facets shorter than {} × the ply's thickness ({} mm²) not "
+            "counted as radial cracks\n",
+            ply.radial.short_groups, num(kRadialMinLengthFraction),
+            num(kMilli * kMilli * ply.radial.short_groups_area));
       if (!ply.radial.cracks.empty()) {
         md +=
             "\n| azimuth (°) | from r (mm) | to r (mm) | length (mm) | full-pane copies |\n"

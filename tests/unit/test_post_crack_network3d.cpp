@@ -188,7 +188,11 @@ TEST(CrackClasses3d, QuarterModelCountsItsMirrorImages) {
   append(all, radialStrip(30.0, 2e-3, 10e-3, 0, kGlass, 2));
   append(all, radialStrip(60.0, 2e-3, 12e-3, 0, kGlass, 2));
   append(all, radialStrip(2.0, 2e-3, 14e-3, 0, kGlass, 2));
+  // A group of radial facets 2 mm long (under half the 4.76 mm ply): not a radial crack.
+  append(all, radialStrip(45.0, 8e-3, 10e-3, 0, kGlass, 2, 1));
   const RadialCount count = countRadialCracks(ofClass(all, a, CrackClass3d::kRadial), a);
+  EXPECT_EQ(count.short_groups, 1u);
+  EXPECT_NEAR(count.short_groups_area, 2e-3 * kGlass, 1e-12);
   ASSERT_EQ(count.model_count, 3u);
   EXPECT_EQ(count.full_pane_count, 4u + 4u + 2u);
   ASSERT_EQ(count.cracks.size(), 3u);  // by azimuth: 2°, 30°, 60°

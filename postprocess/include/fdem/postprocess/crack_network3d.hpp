@@ -124,13 +124,21 @@ struct RadialCrack {
 // that wanders by one element e at radius r drifts by e/r, a few degrees where they are counted,
 // and up to 36 cracks about the axis stay apart.
 inline constexpr double kRadialGapDeg = 10.0;
+// A radial crack runs outward: a group of radial triangles whose radial extent is under this
+// fraction of its ply's thickness (a facet or two of another crack that happen to face the
+// radial way, on a mesh whose facets scatter in orientation) is not counted as one.
+inline constexpr double kRadialMinLengthFraction = 0.5;
 
 struct RadialCount {
   std::vector<RadialCrack> cracks;  // of the model, by azimuth
   std::size_t model_count = 0;      // cracks in the modelled part
   std::size_t full_pane_count = 0;  // in the full pane the model represents (mirror images in)
+  // Groups shorter than kRadialMinLengthFraction of the ply thickness, not counted above.
+  std::size_t short_groups = 0;
+  double short_groups_area = 0;  // m²
 };
-// From triangles already classified radial (of one ply).
+// From triangles already classified radial, of one ply (the first triangle's layer gives the
+// ply's thickness from axis.plies).
 RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const ImpactAxis3d& axis);
 
 // One circumferential crack (a ring or an arc of one): circumferential triangles of one ply whose
