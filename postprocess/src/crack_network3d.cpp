@@ -121,7 +121,19 @@ CrackClass3d classifyCrackTriangle(const CrackTriangle& t, const ImpactAxis3d& a
   return CrackClass3d::kOther;
 }
 
-RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const ImpactAxis3d& axis) {
+namespace {
+
+double plyThickness(std::span<const CrackTriangle> triangles, const ImpactAxis3d& axis) {
+  if (triangles.empty() || triangles.front().layer < 0 ||
+      static_cast<std::size_t>(triangles.front().layer) >= axis.plies.size())
+    return 0.0;
+  const PlyBounds& ply = axis.plies[static_cast<std::size_t>(triangles.front().layer)];
+  return ply.y_top - ply.y_bottom;
+}
+
+// The radial cracks of the triangles whose centroid lies at least `cut` from the axis.
+RadialCount radialCracksOutside(std::span<const CrackTriangle> radial, const ImpactAxis3d& axis,
+                                double cut) {
   struct Item {
     double azimuth, area;
     std::size_t index;
@@ -129,7 +141,7 @@ RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const Impac
   std::vector<Item> items;
   for (std::size_t i = 0; i < radial.size(); ++i) {
     const TriangleMeasure m = measureTriangle(radial[i], axis);
-    items.push_back({m.azimuth_deg, m.area, i});
+    if (m.radius >= cut) items.push_back({m.azimuth_deg, m.area, i});
   }
   std::sort(items.begin(), items.end(),
             [](const Item& a, const Item& b) { return a.azimuth < b.azimuth; });
@@ -147,13 +159,9 @@ RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const Impac
     groups.pop_back();
   }
   RadialCount out;
+  out.inner_radius = cut;
   const std::vector<double> mirrors = mirrorAzimuths(axis.symmetry);
-  double min_length = 0;
-  if (!radial.empty() && radial.front().layer >= 0 &&
-      static_cast<std::size_t>(radial.front().layer) < axis.plies.size()) {
-    const PlyBounds& ply = axis.plies[static_cast<std::size_t>(radial.front().layer)];
-    min_length = kRadialMinLengthFraction * (ply.y_top - ply.y_bottom);
-  }
+  const double min_length = kRadialMinLengthFraction * plyThickness(radial, axis);
   for (const auto& group : groups) {
     RadialCrack crack;
     crack.r_min = std::numeric_limits<double>::infinity();
@@ -191,6 +199,23 @@ RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const Impac
   }
   out.model_count = out.cracks.size();
   return out;
+}
+
+}  // namespace
+
+RadialCount countRadialCracks(std::span<const CrackTriangle> radial, const ImpactAxis3d& axis) {
+  RadialCount best = radialCracksOutside(radial, axis, 0.0);
+  const double h = plyThickness(radial, axis);
+  if (!(h > 0)) return best;
+  double farthest = 0;
+  for (const CrackTriangle& t : radial)
+    farthest = std::max(farthest, measureTriangle(t, axis).radius);
+  const double step = std::max(kRadialCutStepFraction * h, farthest / kRadialCutSteps);
+  for (double cut = step; cut < farthest; cut += step) {
+    RadialCount outside = radialCracksOutside(radial, axis, cut);
+    if (outside.model_count > best.model_count) best = std::move(outside);
+  }
+  return best;
 }
 
 std::vector<CircumferentialCrack> findCircumferentialCracks(

@@ -62,6 +62,7 @@ json radialJson(const RunAnalysis3d& a, const RadialCount& r) {
   return {{"model_count", r.model_count},
           {"full_pane_count", r.full_pane_count},
           {"count_note", radialCountNote(a)},
+          {"inner_radius", r.inner_radius},
           {"short_groups", r.short_groups},
           {"short_groups_area", r.short_groups_area},
           {"cracks", cracks}};
@@ -280,7 +281,8 @@ std::string reportMarkdown3d(const RunAnalysis3d& a, const std::vector<ReportPic
   } else {
     md += fmt::format(
         "{} crack triangles ({} broken), classified in the reference configuration against the "
-        "vertical impact axis.\n\n| class | area (mm²) | dissipated (J) |\n|---|---|---|\n",
+        "vertical impact axis; the pattern below is that of the broken ones, the energy that of "
+        "all.\n\n| class | area of the broken (mm²) | dissipated (J) |\n|---|---|---|\n",
         a.triangles.size(), a.broken_triangles);
     for (std::size_t k = 0; k < kCrackClass3dCount; ++k)
       md += fmt::format("| {} | {} | {} |\n", crackClass3dName(classAt(k)),
@@ -291,6 +293,11 @@ std::string reportMarkdown3d(const RunAnalysis3d& a, const std::vector<ReportPic
       md += fmt::format("### {} (glass)\n\n", ply.name);
       md += fmt::format("- radial cracks: {} in the model, {} in the full pane ({})\n",
                         ply.radial.model_count, ply.radial.full_pane_count, radialCountNote(a));
+      if (ply.radial.inner_radius > 0)
+        md += fmt::format(
+            "- counted outside r = {} mm: nearer the axis the radial facets of a shattered zone "
+            "join every azimuth\n",
+            num(kMilli * ply.radial.inner_radius));
       if (ply.radial.short_groups > 0)
         md += fmt::format(
             "- {} groups of radial facets shorter than {} × the ply's thickness ({} mm²) not "

@@ -75,7 +75,7 @@ void addTopView(std::vector<ReportPicture>& pictures, const RunAnalysis3d& a, st
   picture.class_names[kTopViewClass] = "crack";
   const auto images = mirrorImages(a.axis.symmetry);
   for (const CrackTriangle& t : a.triangles) {
-    if (t.layer != static_cast<int>(p) || t.kind != kJointKindCrack) continue;
+    if (t.layer != static_cast<int>(p) || t.kind != kJointKindCrack || t.broken < 1) continue;
     for (const auto& [sx, sy] : images)
       for (std::size_t e = 0; e < 3; ++e) {
         const Point3& u = t.reference[e];
@@ -107,6 +107,7 @@ std::vector<PictureCrack> sectionCracks(const RunAnalysis3d& a, double y_cut) {
   std::vector<PictureCrack> out;
   const bool mirror_x = a.axis.symmetry != PaneSymmetry::kNone;
   for (std::size_t i = 0; i < a.triangles.size(); ++i) {
+    if (a.triangles[i].broken < 1) continue;
     const auto& r = a.triangles[i].reference;
     std::vector<std::array<double, 2>> hits;
     for (std::size_t e = 0; e < 3; ++e) {
@@ -168,7 +169,7 @@ void addSection(std::vector<ReportPicture>& pictures, const RunAnalysis3d& a, co
 
 std::vector<ReportPicture> renderReportPictures3d(const RunAnalysis3d& a, const fs::path& dir) {
   std::vector<ReportPicture> pictures;
-  if (!a.triangles.empty()) {
+  if (a.broken_triangles > 0) {
     for (std::size_t p = 0; p < a.plies.size(); ++p)
       if (a.plies[p].glass) addTopView(pictures, a, p, dir);
     addSection(pictures, a, dir);

@@ -211,6 +211,9 @@ PaneSymmetry paneSymmetry(Symmetry s) {
                                 : PaneSymmetry::kNone;
 }
 
+// Every triangle is classified and its dissipated energy booked to its class (a damaged joint
+// has released energy too); the crack pattern (areas, radial cracks, rings, the cone) is that of
+// the broken ones, as the 2D network is of the broken joints: a damaged facet has not opened.
 void analyseCracks(RunAnalysis3d& a) {
   a.classes.reserve(a.triangles.size());
   std::vector<std::vector<CrackTriangle>> radial(a.plies.size()), rings(a.plies.size());
@@ -219,11 +222,12 @@ void analyseCracks(RunAnalysis3d& a) {
     const CrackClass3d c = classifyCrackTriangle(t, a.axis);
     a.classes.push_back(c);
     const auto k = static_cast<std::size_t>(c);
-    const double area = measureTriangle(t, a.axis).area;
+    const bool broken = t.broken >= 1;
+    const double area = broken ? measureTriangle(t, a.axis).area : 0.0;
     const double dissipated = std::isfinite(t.dissipated) ? t.dissipated : 0.0;
     a.area_by_class[k] += area;
     a.dissipated_by_class[k] += dissipated;
-    if (t.broken >= 1) ++a.broken_triangles;
+    if (broken) ++a.broken_triangles;
     if (t.kind == kJointKindInterface)
       a.interface_debonding += dissipated;
     else if (t.kind == kJointKindTear)
@@ -235,7 +239,8 @@ void analyseCracks(RunAnalysis3d& a) {
     Ply3d& ply = a.plies[p];
     ply.area_by_class[k] += area;
     ply.dissipated_by_class[k] += dissipated;
-    if (t.kind == kJointKindCrack && t.broken >= 1 && t.break_time >= 0 &&
+    if (!broken) continue;
+    if (t.kind == kJointKindCrack && t.break_time >= 0 &&
         (ply.first_crack_time < 0 || t.break_time < ply.first_crack_time))
       ply.first_crack_time = t.break_time;
     if (c == CrackClass3d::kRadial) radial[p].push_back(t);

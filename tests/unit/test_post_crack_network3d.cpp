@@ -196,6 +196,7 @@ TEST(CrackClasses3d, QuarterModelCountsItsMirrorImages) {
   ASSERT_EQ(count.model_count, 3u);
   EXPECT_EQ(count.full_pane_count, 4u + 4u + 2u);
   ASSERT_EQ(count.cracks.size(), 3u);  // by azimuth: 2°, 30°, 60°
+  EXPECT_EQ(count.inner_radius, 0.0);
   EXPECT_NEAR(count.cracks[0].azimuth_deg, 2.0, 1e-6);
   EXPECT_EQ(count.cracks[0].full_pane_copies, 2);
   EXPECT_NEAR(count.cracks[0].length, 12e-3, 1e-9);
@@ -204,6 +205,24 @@ TEST(CrackClasses3d, QuarterModelCountsItsMirrorImages) {
   EXPECT_NEAR(count.cracks[1].length, 8e-3, 1e-9);
   EXPECT_NEAR(count.cracks[2].length, 10e-3, 1e-9);
   EXPECT_EQ(symmetryCopies(PaneSymmetry::kQuarter), 4);
+}
+
+TEST(CrackClasses3d, ShatteredCoreLeftOutOfTheCount) {
+  const ImpactAxis3d a = axis(PaneSymmetry::kQuarter);
+  // Two cracks at 20° and 70° from 1 to 12 mm, and a core within 2.2 mm where radial facets
+  // stand at every 4° (a shattered zone): counted from all triangles they are one group.
+  std::vector<CrackTriangle> all = radialStrip(20.0, 1e-3, 12e-3, 0, kGlass, 2, 11);
+  append(all, radialStrip(70.0, 1e-3, 12e-3, 0, kGlass, 2, 11));
+  for (double azimuth = 0.0; azimuth <= 90.0; azimuth += 4.0)
+    append(all, radialStrip(azimuth, 1.0e-3, 2.2e-3, 0, kGlass, 2, 1));
+  const RadialCount count = countRadialCracks(ofClass(all, a, CrackClass3d::kRadial), a);
+  EXPECT_EQ(count.model_count, 2u);
+  EXPECT_EQ(count.full_pane_count, 8u);
+  // The first cut beyond the core's centroids (≤ 1.8 mm), in steps of half the 4.76 mm ply.
+  EXPECT_NEAR(count.inner_radius, 0.5 * kGlass, 1e-12);
+  ASSERT_EQ(count.cracks.size(), 2u);
+  EXPECT_NEAR(count.cracks[0].azimuth_deg, 20.0, 1e-6);
+  EXPECT_NEAR(count.cracks[1].r_max, 12e-3, 1e-9);
 }
 
 TEST(CrackClasses3d, CircumferentialRingsByRadius) {

@@ -343,6 +343,20 @@ std::vector<CrackTriangle> pattern() {
     out.push_back(crack(polar(r0, a, z0), polar(r0, a + 10, z0), polar(r1, a + 10, z1)));
     out.push_back(crack(polar(r0, a, z0), polar(r1, a + 10, z1), polar(r1, a, z1)));
   }
+  // Damaged, not broken: a radial strip at 80° that has not opened (its energy counts, it does
+  // not count as a crack).
+  for (int s = 0; s < 2; ++s) {
+    const double r0 = 5e-3 + 5e-3 * s, r1 = r0 + 5e-3;
+    for (auto t : {crack(polar(r0, 80, kZ[2]), polar(r1, 80, kZ[2]), polar(r1, 80, kZ[3]), 0,
+                         kJointKindCrack, 0.5e-3),
+                   crack(polar(r0, 80, kZ[2]), polar(r1, 80, kZ[3]), polar(r0, 80, kZ[3]), 0,
+                         kJointKindCrack, 0.5e-3)}) {
+      t.broken = 0;
+      t.damage = 0.4;
+      t.break_time = -1;
+      out.push_back(t);
+    }
+  }
   out.push_back(crack({20e-3, 20e-3, kZ[2]}, {25e-3, 20e-3, kZ[2]}, {20e-3, 25e-3, kZ[2]}, 0,
                       kJointKindInterface, 2e-3));
   out.push_back(crack({20e-3, 5e-3, kZ[1]}, {20e-3, 8e-3, kZ[1]}, {20e-3, 5e-3, kZ[2]}, 1,
@@ -466,12 +480,13 @@ TEST_F(Report3d, CrackPatternFragmentsAndEnergiesReported) {
   const auto& area = report["cracks"]["area_per_class"];
   EXPECT_NEAR(area["radial"].get<double>(), 16 * 0.5 * 4.25e-3 * 3e-3, 1e-12);
   const auto& dissipated = report["cracks"]["dissipated_per_class"];
-  EXPECT_NEAR(dissipated["radial"].get<double>(), 16e-3, 1e-12);
+  // The damaged strip at 80° adds its 2 mJ to the radial energy, not its area or a crack.
+  EXPECT_NEAR(dissipated["radial"].get<double>(), 18e-3, 1e-12);
   EXPECT_NEAR(dissipated["circumferential"].get<double>(), 36e-3, 1e-12);
   EXPECT_NEAR(dissipated["cone"].get<double>(), 18e-3, 1e-12);
   EXPECT_NEAR(dissipated["interface_debond"].get<double>(), 2e-3, 1e-12);
   EXPECT_NEAR(dissipated["interlayer_tear"].get<double>(), 3e-3, 1e-12);
-  EXPECT_NEAR(report["impact_summary"]["energy"]["glass_fracture"].get<double>(), 70e-3, 1e-12);
+  EXPECT_NEAR(report["impact_summary"]["energy"]["glass_fracture"].get<double>(), 72e-3, 1e-12);
   // Fragments: the cracks cut nothing through (shared nodes): one piece per ply, 30 × 30 × 3 mm.
   const auto& outer_pieces = report["fragments"]["per_ply"]["outer"];
   EXPECT_EQ(outer_pieces["pieces"], 1);

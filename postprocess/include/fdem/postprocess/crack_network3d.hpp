@@ -112,7 +112,8 @@ TriangleMeasure measureTriangle(const CrackTriangle& triangle, const ImpactAxis3
 // other's (in azimuth order).
 struct RadialCrack {
   double azimuth_deg = 0;       // area-weighted mean of its triangles' centroid azimuths
-  double r_min = 0, r_max = 0;  // m, of its triangles' vertices from the axis
+  double r_min = 0, r_max = 0;  // m, of its triangles' vertices from the axis (outside the
+                                // count's inner radius)
   double length = 0;            // m, r_max − r_min (its radial extent)
   double area = 0;              // m²
   std::size_t triangles = 0;
@@ -129,7 +130,16 @@ inline constexpr double kRadialGapDeg = 10.0;
 // radial way, on a mesh whose facets scatter in orientation) is not counted as one.
 inline constexpr double kRadialMinLengthFraction = 0.5;
 
+// Near the impact a shattered zone holds facets of every orientation, and its radial ones join
+// every azimuth into one group. So the count leaves out the triangles within an inner radius:
+// the smallest of 0, s, 2s, … (s = max(kRadialCutStepFraction · ply thickness, farthest radial
+// centroid / kRadialCutSteps)) that gives the most cracks (cutting further only loses the
+// shorter cracks).
+inline constexpr double kRadialCutStepFraction = 0.5;
+inline constexpr int kRadialCutSteps = 64;
+
 struct RadialCount {
+  double inner_radius = 0;          // m, the triangles nearer the axis are not counted
   std::vector<RadialCrack> cracks;  // of the model, by azimuth
   std::size_t model_count = 0;      // cracks in the modelled part
   std::size_t full_pane_count = 0;  // in the full pane the model represents (mirror images in)

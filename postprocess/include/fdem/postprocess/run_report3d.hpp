@@ -30,7 +30,8 @@ struct Ply3d {
   bool glass = false;              // density ≥ kGlassDensityThreshold
   double density = 0;              // kg/m³
   double z_bottom = 0, z_top = 0;  // m, reference faces
-  // Crack triangles of the ply (layer) by class: area (m²) and dissipated energy (J).
+  // Crack triangles of the ply (layer) by class: area of the broken ones (m²) and dissipated
+  // energy of all (J; a damaged joint has released some too).
   std::array<double, kCrackClass3dCount> area_by_class{};
   std::array<double, kCrackClass3dCount> dissipated_by_class{};
   double first_crack_time = -1;  // s, earliest break_time of a broken crack triangle; −1 none
@@ -67,6 +68,8 @@ struct RunAnalysis3d {
   std::vector<CrackTriangle> triangles;
   std::vector<CrackClass3d> classes;  // per triangle
   std::size_t broken_triangles = 0;
+  // By class: area of the broken triangles (m²) and dissipated energy of all (J). The crack
+  // pattern (radial cracks, rings, the cone, the pictures) is that of the broken triangles.
   std::array<double, kCrackClass3dCount> area_by_class{};
   std::array<double, kCrackClass3dCount> dissipated_by_class{};
   Cone3d cone;
