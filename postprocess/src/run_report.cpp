@@ -683,10 +683,7 @@ RunAnalysis analyseRun(const fs::path& results, const RunAnalysisParams& params)
   a.scene_used = scene && scene->geometry.plies.size() == a.plies.size();
   for (std::size_t p = 0; p < a.plies.size(); ++p) {
     PlyInfo& ply = a.plies[p];
-    ply.name = a.scene_used ? scene->geometry.plies[p].name : fmt::format("ply{}", p);
-    if (a.scene_used) ply.material = scene->geometry.plies[p].material;
-    // By density, scene or not: interlayers may have fracture properties too (PVB tears).
-    ply.glass = ply.density >= kGlassDensityThreshold;
+    identifyPly(ply, p, scene, a.scene_used);
     a.impact.plies.push_back(ply.bounds);
   }
   if (scene) {

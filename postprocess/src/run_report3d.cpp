@@ -343,9 +343,7 @@ RunAnalysis3d analyseRun3dFrom(const fs::path& results, const std::vector<PvdEnt
   a.scene_used = scene && scene->geometry.plies.size() == a.plies.size();
   for (std::size_t p = 0; p < a.plies.size(); ++p) {
     Ply3d& ply = a.plies[p];
-    ply.name = a.scene_used ? scene->geometry.plies[p].name : fmt::format("ply{}", p);
-    if (a.scene_used) ply.material = scene->geometry.plies[p].material;
-    ply.glass = ply.density >= kGlassDensityThreshold;
+    identifyPly(ply, p, scene, a.scene_used);
     a.axis.plies.push_back({ply.z_bottom, ply.z_top});
   }
   a.axis.z_top = a.plies.front().z_top;
