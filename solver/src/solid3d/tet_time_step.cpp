@@ -422,4 +422,259 @@ double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_om
   return std::min(kLargestAutomaticContactPenaltyFactor, ratio * ratio);
 }
 
+namespace {
+
+// A tetrahedron's reference geometry as the contact bound reads it: its smallest altitude
+// 3 V0 / A_max and, per face k (the one opposite node k), its nodes, area and outward unit normal.
+struct ContactFaces {
+  double h = 0.0;  // m
+  std::int32_t node[4][3];
+  double area[4];      // m^2
+  double altitude[4];  // m, 3 V0 / area: the altitude onto the face
+  double normal[4][3];
+};
+
+// False for a flat or inverted tetrahedron (no potential: it takes part in no contact).
+bool contactFacesOf(const TetModel& model, std::size_t e, ContactFaces& out) {
+  const std::int32_t* n = &model.tets.nodes[4 * e];
+  auto x = [&](int a) { return &model.nodes.x0[3 * static_cast<std::size_t>(n[a])]; };
+  double largest = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    int m = 0;
+    for (int a = 0; a < 4; ++a)
+      if (a != k) out.node[k][m++] = n[a];
+    const double* a = x(k == 0 ? 1 : 0);
+    const double* b = x(k <= 1 ? 2 : 1);
+    const double* c = x(k <= 2 ? 3 : 2);
+    const double* opposite = x(k);
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double v[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    const double twice = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(twice > 0.0)) return false;
+    const double inward =
+        v[0] * (opposite[0] - a[0]) + v[1] * (opposite[1] - a[1]) + v[2] * (opposite[2] - a[2]);
+    const double sign = inward > 0.0 ? -1.0 : 1.0;
+    for (int d = 0; d < 3; ++d) out.normal[k][d] = sign * v[d] / twice;
+    out.area[k] = 0.5 * twice;
+    largest = std::max(largest, twice);
+    if (k == 0) out.h = std::abs(inward);  // 6 V0
+  }
+  for (int k = 0; k < 4; ++k) out.altitude[k] = out.h / (2.0 * out.area[k]);
+  out.h /= largest;  // 6 V0 / (2 A_max)
+  return out.h > 0.0;
+}
+
+// True when another tetrahedron of the model has the face's 3 nodes: an interior face, whose
+// contactor forces cancel those of the same face of its neighbour, so it adds no stiffness.
+bool sharedFace(const TetModel& model, std::size_t e, const std::int32_t face[3]) {
+  const NodeIncidence& inc = model.incidence;
+  const auto a = static_cast<std::size_t>(face[0]);
+  for (std::int32_t j = inc.offsets[a]; j < inc.offsets[a + 1]; ++j) {
+    const auto other = static_cast<std::size_t>(inc.entries[static_cast<std::size_t>(j)] / 4);
+    if (other == e) continue;
+    int found = 0;
+    for (int k = 0; k < 4; ++k) {
+      const std::int32_t node = model.tets.nodes[4 * other + static_cast<std::size_t>(k)];
+      found += node == face[1] || node == face[2];
+    }
+    if (found == 2) return true;
+  }
+  return false;
+}
+
+// True when the face lies on a coordinate plane its 3 nodes are held normal to: a symmetry plane
+// (or a support), with nothing of the model beyond it to press through it.
+bool onHeldPlane(const NodeState& nodes, const std::int32_t face[3], const double normal[3]) {
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(normal[k]) < 1.0 - 1e-9) continue;
+    bool held = true;
+    for (int a = 0; a < 3; ++a)
+      held =
+          held && nodes.fixed[3 * static_cast<std::size_t>(face[a]) + static_cast<std::size_t>(k)];
+    if (held) return true;
+  }
+  return false;
+}
+
+TetContactStep contactStep(double elastic_omega, double contact_omega_squared, std::int64_t which) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TetContactStep s;
+  const double wc = std::sqrt(contact_omega_squared);
+  s.elastic_dt = elastic_omega > 0.0 ? 2.0 / elastic_omega : kInf;
+  s.contact_dt = wc > 0.0 ? 2.0 / wc : kInf;
+  s.contact_controls = wc > elastic_omega;
+  s.controlling_tet = which;
+  const double w2 = elastic_omega * elastic_omega + contact_omega_squared;
+  s.dt = w2 > 0.0 ? 2.0 / std::sqrt(w2) : kInf;
+  return s;
+}
+
+}  // namespace
+
+double tetMeshContactOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets,
+                                  std::span<const double> penalty,
+                                  const TetContactBoundOptions& options, std::int64_t* which) {
+  const TetState& t = model.tets;
+  const NodeState& nodes = model.nodes;
+  std::vector<ContactFaces> faces(tets.size());
+  std::vector<std::uint8_t> usable(tets.size(), 0);
+  // Which faces are surfaces (not shared, not on a held plane), per listed tetrahedron.
+  std::vector<std::array<std::uint8_t, 4>> surface(tets.size(), std::array<std::uint8_t, 4>{});
+  for (std::size_t k = 0; k < tets.size(); ++k) {
+    const auto e = static_cast<std::size_t>(tets[k]);
+    usable[k] = contactFacesOf(model, e, faces[k]);
+    if (!usable[k]) continue;
+    for (int f = 0; f < 4; ++f)
+      surface[k][static_cast<std::size_t>(f)] =
+          !sharedFace(model, e, faces[k].node[f]) &&
+          !onHeldPlane(nodes, faces[k].node[f], faces[k].normal[f]);
+  }
+  // What may press on a tetrahedron of group g: the listed tetrahedra of the other groups, and
+  // those of g too where g has tetrahedra that may crack (crack faces touch their own group). Of
+  // those, per group: the largest penalty (a couple takes the smaller of its two) and h_B, the
+  // steepest potential. Pressed through a surface face f of a target, the potential rises as
+  // 4 lambda_f, |grad phi| = 4 / h_f with h_f = 3 V0 / A_f the altitude onto f (the overlap is
+  // shallow: at p = 3 E a 2 GPa pressure is phi = 0.01, a depth of h / 400), so h_B is the
+  // smallest altitude onto a surface face. Rigid tetrahedra press as the others. Without groups
+  // every tetrahedron may press on every other.
+  const std::span<const std::int32_t> group = options.contact_group;
+  auto groupOf = [&](std::size_t e) { return group.empty() ? 0 : group[e]; };
+  std::int32_t groups = 1;
+  for (std::int32_t e : tets) groups = std::max(groups, groupOf(static_cast<std::size_t>(e)) + 1);
+  const auto g_count = static_cast<std::size_t>(groups);
+  std::vector<std::uint8_t> self(g_count, group.empty() ? 1 : 0);
+  for (std::int32_t e : options.may_crack)
+    self[static_cast<std::size_t>(groupOf(static_cast<std::size_t>(e)))] = 1;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Per group, over its own listed tetrahedra: largest penalty, smallest surface-face altitude.
+  std::vector<double> own_p(g_count, 0.0), own_h(g_count, kInf);
+  double h_free = kInf;  // the free-pair bound's: the smallest altitude of all, as contactOmega3
+  for (std::size_t k = 0; k < tets.size(); ++k) {
+    if (!usable[k]) continue;
+    const auto e = static_cast<std::size_t>(tets[k]);
+    const auto g = static_cast<std::size_t>(groupOf(e));
+    own_p[g] = std::max(own_p[g], penalty[e]);
+    h_free = std::min(h_free, faces[k].h);
+    for (int f = 0; f < 4; ++f)
+      if (surface[k][static_cast<std::size_t>(f)])
+        own_h[g] = std::min(own_h[g], faces[k].altitude[f]);
+  }
+  std::vector<double> press_p(g_count, 0.0), h_other(g_count, kInf);
+  for (std::size_t g = 0; g < g_count; ++g)
+    for (std::size_t o = 0; o < g_count; ++o) {
+      if (o == g && !self[g]) continue;
+      press_p[g] = std::max(press_p[g], own_p[o]);
+      h_other[g] = std::min(h_other[g], own_h[o]);
+    }
+  std::vector<std::uint8_t> cracking_node(nodes.count(), 0);
+  for (std::int32_t e : options.may_crack)
+    for (std::size_t a = 0; a < 4; ++a)
+      cracking_node[static_cast<std::size_t>(t.nodes[4 * static_cast<std::size_t>(e) + a])] = 1;
+  // S_i, the upper triangle xx, xy, xz, yy, yz, zz per node, and a tetrahedron of its faces.
+  std::vector<std::array<double, 6>> S(nodes.count(), std::array<double, 6>{});
+  std::vector<std::int64_t> source(nodes.count(), -1);
+  const double ratio = std::max(0.0, options.tangential_ratio);
+  // R_g: the largest lambda_max(P_i S_i P_i) / m_i over group g (a free tetrahedron's bound
+  // without the two sides' factor 2), and the tetrahedron of it.
+  std::vector<double> R(g_count, 0.0);
+  std::vector<std::int64_t> R_tet(g_count, -1);
+  auto raise = [&](std::size_t g, double r, std::int64_t tet) {
+    if (r > R[g]) {
+      R[g] = r;
+      R_tet[g] = tet;
+    }
+  };
+  for (std::size_t k = 0; k < tets.size(); ++k) {
+    const auto e = static_cast<std::size_t>(tets[k]);
+    const MaterialLaw& law = model.laws[static_cast<std::size_t>(t.material[e])];
+    const auto g = static_cast<std::size_t>(groupOf(e));
+    // Nothing may press on it: no stiffness (one group, no fracture: no couple forms).
+    if (!std::isfinite(h_other[g])) continue;
+    const double p = std::min(penalty[e], press_p[g]);
+    if (law.kind == LawKind::Rigid || !(p > 0.0) || !usable[k]) continue;
+    const ContactFaces& c = faces[k];
+    bool free = false;
+    for (std::size_t a = 0; a < 4; ++a)
+      free = free || cracking_node[static_cast<std::size_t>(t.nodes[4 * e + a])];
+    if (free) {
+      // A lone tetrahedron's 3 face nodes on rho V0 / 4 each, 4 p A (1 / h + 1 / h_B) both ways
+      // on the face, two bodies: omega^2 = 32 p (1 / h + 1 / h_B) / (rho h), contactOmega3's
+      // 64 p / (rho h^2) at h_B = h.
+      if (!(law.density > 0.0)) continue;
+      raise(g, 16.0 * p * (1.0 / c.h + 1.0 / h_free) / (law.density * c.h), tets[k]);
+    }
+    // Its faces join the rows of its nodes that keep their mass (a node no tetrahedron that may
+    // crack has keeps all its tetrahedra, so its mass, whatever cracks open around it).
+    for (int f = 0; f < 4; ++f) {
+      if (!surface[k][static_cast<std::size_t>(f)]) continue;
+      // k_f A_f / 3 on each of its nodes: int N_i dA = A / 3.
+      const double w = c.area[f] / 3.0 * 4.0 * p * (1.0 / c.altitude[f] + 1.0 / h_other[g]);
+      const double* n = c.normal[f];
+      const double along = w * (1.0 - ratio), across = w * ratio;
+      for (const std::int32_t node : c.node[f]) {
+        std::array<double, 6>& s = S[static_cast<std::size_t>(node)];
+        s[0] += along * n[0] * n[0] + across;
+        s[1] += along * n[0] * n[1];
+        s[2] += along * n[0] * n[2];
+        s[3] += along * n[1] * n[1] + across;
+        s[4] += along * n[1] * n[2];
+        s[5] += along * n[2] * n[2] + across;
+        if (source[static_cast<std::size_t>(node)] < 0)
+          source[static_cast<std::size_t>(node)] = tets[k];
+      }
+    }
+  }
+  for (std::size_t i = 0; i < nodes.count(); ++i) {
+    if (source[i] < 0 || cracking_node[i] || !(nodes.mass[i] > 0.0)) continue;
+    const std::array<double, 6>& s = S[i];
+    Eigen::Matrix3d A;
+    A << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+    for (int d = 0; d < 3; ++d)
+      if (nodes.fixed[3 * i + static_cast<std::size_t>(d)]) {
+        A.row(d).setZero();
+        A.col(d).setZero();
+      }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A, Eigen::EigenvaluesOnly);
+    raise(static_cast<std::size_t>(groupOf(static_cast<std::size_t>(source[i]))),
+          eig.eigenvalues()(2) / nodes.mass[i], source[i]);
+  }
+  // The two sides of a contact between groups g and o: (a - b)^2 <= (1 + t) a^2 + (1 + 1/t) b^2
+  // with t = R_o / R_g puts both sides' bound at R_g + R_o (2 R_g within a group): the relative
+  // mode's k (1 / m_a + 1 / m_b), not 2 k / min(m).
+  double worst = 0.0;
+  std::int64_t worst_tet = -1;
+  for (std::size_t g = 0; g < g_count; ++g)
+    for (std::size_t o = g; o < g_count; ++o) {
+      if (!std::isfinite(own_h[g]) || !std::isfinite(own_h[o]) || (o == g && !self[g])) continue;
+      const double w2 = R[g] + R[o];
+      if (w2 > worst) {
+        worst = w2;
+        worst_tet = R[g] >= R[o] ? R_tet[g] : R_tet[o];
+      }
+    }
+  if (which) *which = worst_tet;
+  return worst;
+}
+
+TetContactStep tetStableTimeStepWithContact(const TetModel& model, double elastic_omega,
+                                            std::span<const std::int32_t> tets,
+                                            std::span<const double> penalty,
+                                            const TetContactBoundOptions& options) {
+  std::int64_t which = -1;
+  const double w2 = tetMeshContactOmegaSquared(model, tets, penalty, options, &which);
+  return contactStep(elastic_omega, w2, which);
+}
+
+double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_omega,
+                                        std::span<const std::int32_t> tets,
+                                        std::span<const double> unit_penalty,
+                                        const TetContactBoundOptions& options) {
+  const double w2 = tetMeshContactOmegaSquared(model, tets, unit_penalty, options);
+  if (!(w2 > 0.0) || !(elastic_omega > 0.0)) return kLargestAutomaticContactPenaltyFactor;
+  // omega_c^2 is linear in the factor: this one puts it at the elements' own.
+  return std::min(kLargestAutomaticContactPenaltyFactor, elastic_omega * elastic_omega / w2);
+}
+
 }  // namespace fdem::solver

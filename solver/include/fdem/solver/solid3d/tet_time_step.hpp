@@ -70,4 +70,53 @@ double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_om
                                         std::span<const std::int32_t> tets,
                                         std::span<const double> unit_penalty);
 
+// What the meshed-body contact bound needs beyond the tetrahedra and their penalties.
+struct TetContactBoundOptions {
+  // The tetrahedra whose facets may open (both sides of each; empty without fracture).
+  std::span<const std::int32_t> may_crack;
+  // Per tetrahedron of the model, its contact group (couples form across groups, and within a
+  // group only between crack faces); empty: every tetrahedron may touch every other.
+  std::span<const std::int32_t> contact_group;
+  // The stick spring's p_t / p where friction acts (TetContactSettings), 0 without friction.
+  double tangential_ratio = 0.0;
+};
+
+// The meshed-body contact bound (docs/theory.md "Stable time step"), omega_c^2 on the model's own
+// lumped masses rather than one tetrahedron's share. Linearised about a pressed state, the normal
+// energy of the couples is at most int k (Delta u . n)^2 dA over the contact surface, Delta u the
+// two sides' relative displacement (each side's linear interpolation: the contactor's face shape
+// functions, the target's barycentric coordinates) and k = 4 p (1 / h_A + 1 / h_B) both ways
+// (|grad phi| = 4 / altitude onto the face pressed through). The targets of one body do not
+// overlap, so the pieces of a face inside its several targets add up to the face at most, whatever
+// the number of couples. With (a - b)^2 <= 2 a^2 + 2 b^2 and (sum N_i u_i)^2 <= sum N_i u_i^2 the
+// energy is at most sum_i u_i^T (2 S_i) u_i, S_i = sum over node i's surface faces f of
+// k_f A_f / 3 n_f n_f^T (plus ratio x (I - n_f n_f^T) for the friction's stick spring), so by
+// Rayleigh omega_c^2 <= max_i 2 lambda_max(P_i S_i P_i) / m_i, P_i removing node i's held dofs and
+// m_i its lumped mass (nodes.mass). h_A is the altitude of the face's tetrahedron onto it, h_B
+// the smallest such altitude of a surface face that may press on it (other groups; its own group
+// where that may crack), p the smaller of its tetrahedron's penalty and the largest that may
+// press on it. Surface faces: faces of `tets` no other tetrahedron shares, less those lying on a
+// plane their 3 nodes are held normal to (symmetry planes: nothing lies beyond them). The nodes of
+// the tetrahedra that may crack can lose mass as fracture duplicates them (down to a lone
+// tetrahedron's rho V0 / 4): they get no row; every tetrahedron with one of them keeps the
+// free-pair bound instead, contactOmega3^2 (1 + h / h_min) / 2 (h its smallest altitude, h_min
+// the smallest of `tets`: contactOmega3^2 itself at h = h_min), and the rows of its other nodes,
+// which keep their mass, take its faces too. Rigid tetrahedra give no bound of their own. Returns
+// omega_c^2 (rad^2/s^2) and the tetrahedron of the largest term in `which` (for a node's row, a
+// tetrahedron of its faces).
+double tetMeshContactOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets,
+                                  std::span<const double> penalty,
+                                  const TetContactBoundOptions& options,
+                                  std::int64_t* which = nullptr);
+// The step and the automatic factor with the meshed-body bound (tetMeshContactOmegaSquared). The
+// four-argument forms above keep the free-pair bound for every tetrahedron.
+TetContactStep tetStableTimeStepWithContact(const TetModel& model, double elastic_omega,
+                                            std::span<const std::int32_t> tets,
+                                            std::span<const double> penalty,
+                                            const TetContactBoundOptions& options);
+double tetAutomaticContactPenaltyFactor(const TetModel& model, double elastic_omega,
+                                        std::span<const std::int32_t> tets,
+                                        std::span<const double> unit_penalty,
+                                        const TetContactBoundOptions& options);
+
 }  // namespace fdem::solver
