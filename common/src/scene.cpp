@@ -383,6 +383,10 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   s.fracture_insertion = r.choice("fracture_insertion") == "on_demand"
                              ? SolverSpec::Insertion::OnDemand
                              : SolverSpec::Insertion::Intrinsic;
+  // Pre-inserted joints are 2D only: the tetrahedra's facets open on demand.
+  if (g.dimension == SpatialDimension::Three && s.fracture &&
+      s.fracture_insertion == SolverSpec::Insertion::Intrinsic)
+    r.fail("fracture_insertion", "on_demand in 3D (pre-inserted joints are 2D only)");
   if (s.force_time_step && !s.time_step)
     r.fail("force_time_step", "true only together with time_step");
   const SectionReader c = r.section("contact");

@@ -230,7 +230,8 @@ std::vector<SectionSpec> sceneSections() {
                .positive(),
            quantity("weibull_reference_length", kLength,
                     "Joint length at which tensile_strength is the Weibull scale: longer joints "
-                    "are weaker (absent: no size effect).")
+                    "are weaker (in 3D a facet's area against this length squared; absent: no "
+                    "size effect).")
                .positive(),
            integer("weibull_seed",
                    "Seed of the per-joint strengths (same seed, same run; 32 bits, as the random "
@@ -275,7 +276,7 @@ std::vector<SectionSpec> sceneSections() {
                   "How cracks enter the mesh: on_demand keeps it conforming and opens a facet "
                   "into a cohesive joint when its traction reaches the strength; intrinsic puts a "
                   "penalty joint on every edge of the fracture zones from the start (kept for "
-                  "comparison; its penalty sets the step).")
+                  "comparison; its penalty sets the step; 2D only).")
                .def("on_demand"),
            section("contact", "contact", "Contact penalty, friction and detection buffer."),
            quantityList("gravity", kAcceleration, "Gravity vector ([gx, gy] or [gx, gy, gz]).")

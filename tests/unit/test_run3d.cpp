@@ -188,14 +188,17 @@ TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
   EXPECT_FALSE(fs::exists(dir / "results" / "cracks.vtu"));
   EXPECT_EQ(readText(dir / "results" / "energy.csv").rfind("time,kinetic,strain,", 0), 0u);
 
-  // The report is 2D only: refused by name, nothing written.
-  EXPECT_EQ(runFdem("post \"" + (dir / "results").string() + "\" --out \"" +
-                        (dir / "report").string() + "\"",
+  // The 3D report of an elastic run: no cracks, said; the impactor's force and the energies.
+  ASSERT_EQ(runFdem("post \"" + (dir / "results").string() + "\" --out \"" +
+                        (dir / "report").string() + "\" --no-pictures",
                     log),
-            2);
-  EXPECT_NE(readText(log).find("the report is 2D only; 3D results are in"), std::string::npos)
+            0)
       << readText(log);
-  EXPECT_FALSE(fs::exists(dir / "report"));
+  const nlohmann::json report =
+      nlohmann::json::parse(readText(dir / "report" / "report.json"));
+  EXPECT_EQ(report["dimension"], 3);
+  EXPECT_EQ(report["cracks"]["triangles"].get<int>(), 0) << report["cracks"].dump();
+  EXPECT_NE(readText(dir / "report" / "report.md").find("No cracks"), std::string::npos);
   // No checkpoints in 3D yet: refused, not ignored.
   EXPECT_EQ(runFdem(solve + " --checkpoint-every 10s", log), 2);
   EXPECT_NE(readText(log).find("not available in 3D yet"), std::string::npos) << readText(log);

@@ -14,6 +14,7 @@
 #include "fdem/common/files.hpp"
 #include "fdem/postprocess/pictures.hpp"
 #include "fdem/postprocess/run_report.hpp"
+#include "fdem/postprocess/run_report3d.hpp"
 #include "fdem/workflows/cli.hpp"
 
 namespace fdem::workflows {
@@ -43,23 +44,9 @@ class Staging {
   fs::path dir_;
 };
 
-// A 3D run's run.json says dimension 3 (run3d.cpp); a folder without one is left to analyseRun.
-bool isThreeDResults(const fs::path& results) {
-  std::ifstream in(results / "run.json");
-  if (!in) return false;
-  const nlohmann::json run = nlohmann::json::parse(in, nullptr, false);
-  return run.is_object() && run.value("dimension", 2) == 3;
-}
-
 }  // namespace
 
 int postCommand(const PostOptions& options) {
-  // The analyses read triangles in a plane: a 3D run's folder is refused before anything is read
-  // or written (docs/output.md "3D results").
-  if (isThreeDResults(options.results))
-    throw InputError(options.results,
-                     fmt::format("the report is 2D only; 3D results are in {}",
-                                 (fs::path(options.results) / "frames.pvd").string()));
   // Without a trailing '/', or the staging directory would be REPORT_DIR/.tmp-post.
   fs::path out = fs::path(options.out).lexically_normal();
   if (!out.has_filename() && out.has_parent_path()) out = out.parent_path();
@@ -115,6 +102,22 @@ int postCommand(const PostOptions& options) {
   for (const auto& [phase, seconds] : analysis.seconds)
     timing += fmt::format("{}{} {:.2f} s", timing.empty() ? "" : ", ", phase, seconds);
   spdlog::debug("post: {}", timing);
+  if (const auto& three = analysis.three_d) {
+    // The 3D report's first look: radial cracks per glass ply (in the full pane), the cone, the
+    // pieces (docs/output.md "3D report").
+    std::string radial;
+    for (const auto& ply : three->plies)
+      if (ply.glass)
+        radial += fmt::format("{}{} {}", radial.empty() ? "" : ", ", ply.name,
+                              ply.radial.full_pane_count);
+    spdlog::info("post: {} crack facets ({} broken), radial cracks in the full pane: {}; {}; {} "
+                 "pieces; peak force {} N; report in {}",
+                 three->triangles.size(), three->broken_triangles, radial,
+                 three->cone.found ? fmt::format("cone {}°", num(three->cone.angle_deg))
+                                   : "no cone",
+                 three->fragments.pieces.size(), num(three->peak_force), out.string());
+    return kExitSuccess;
+  }
   std::string per_ply;
   for (const auto& ply : analysis.plies)
     per_ply +=
