@@ -110,7 +110,10 @@ void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory3>&
 // <= 64 p / (rho h_min^2): K = 4. The 2D way (a node's tributary area A with the mesh's mass
 // rho A h / 2, docs/theory.md "Stable time step") gives K = sqrt(8); two free regular tetrahedra
 // face to face ring at sqrt(2) times that (tests), as a fragment or a one-element-thick ply can.
-// The tangential spring (p_t int |grad phi| dA) has this bound times sqrt(p_t / p).
+// The tangential spring (p_t int |grad phi| dA) has this bound times sqrt(p_t / p). Between
+// meshed bodies a surface node carries the mass of every tetrahedron around it, and this bound is
+// 2.3 to 2.9 times too short a step: tetMeshContactOmegaSquared (solid3d/tet_time_step.hpp) bounds
+// the contact on the nodes' own masses and keeps this one where tetrahedra may crack loose.
 inline constexpr double kContactOmegaFactor3 = 4.0;
 // rad/s, for the tetrahedron's 4 corners (x, y, z); infinite for a flat or inverted one.
 double contactOmega3(const double tet[12], double penalty, double density);
