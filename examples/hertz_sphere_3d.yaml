@@ -51,8 +51,9 @@ materials:
 solver:
   end_time: 32 us
   output_interval: 1 us
-  # The 3D contact bound is exact for a free pair of tetrahedra (docs/theory.md "3D contact"):
-  # 0.9 of it is stable (V7). A penalty of 3 E keeps the penalty's own overlap to about 1.5 % of
-  # the indentation (12 E takes 1.5 % off it, on a 0.3 mm mesh, at twice the steps).
+  # The 3D contact bound on the meshed bodies' nodes (docs/theory.md "3D contact in the step") is
+  # 1.3-1.4 x under the true limit here: 0.9 of it is stable. A penalty of 3 E keeps the
+  # penalty's own overlap to about 1.5 % of the indentation (12 E takes 1.5 % off it, on a
+  # 0.3 mm mesh, at twice the steps).
   time_step_safety: 0.9
   contact: {penalty_factor: 3, friction: 0}

@@ -154,6 +154,11 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   contact.friction = spec.contact.friction;
   contact.buffer = spec.contact.buffer;
   contact.impactor_nodes = scene_model.impactor_nodes;
+  // The contact's bound on the meshed bodies' own lumped masses; tetrahedra that may crack keep the
+  // free pair's (docs/theory.md "3D contact in the step").
+  const TetContactBoundOptions bound{
+      may_crack, contact.contact_group,
+      contact.friction > 0.0 ? contact.tangential_penalty_ratio : 0.0};
   const TetState& tets = scene_model.model.tets;
   std::vector<double> unit_penalty(tets.count());
   for (std::size_t e = 0; e < tets.count(); ++e)
@@ -161,11 +166,11 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
   out.penalty_factor = spec.contact.penalty_factor > 0.0
                            ? spec.contact.penalty_factor
                            : tetAutomaticContactPenaltyFactor(scene_model.model, elastic.omega_max,
-                                                              may_touch, unit_penalty);
+                                                              may_touch, unit_penalty, bound);
   contact.penalty = unit_penalty;
   for (double& p : contact.penalty) p *= out.penalty_factor;
   out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, may_touch,
-                                           contact.penalty);
+                                           contact.penalty, bound);
   const TetContactStep& limit = out.limit;
   if (!(contact.buffer > 0.0)) contact.buffer = defaultTetContactBuffer(tets, may_touch);
   out.dt = spec.time_step_safety * limit.dt;

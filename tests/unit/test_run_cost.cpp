@@ -151,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(Examples, EstimateAgainstMesh,
                                          "examples/hertz_cylinder_2d.yaml",
                                          "tests/data/small_2d.yaml",
                                          "examples/hertz_sphere_3d.yaml",
-                                         "examples/laminate_3d_plate.yaml"));
+                                         "examples/laminate_3d_plate.yaml",
+                                         "examples/laminate_3d_ball.yaml"));
 
 // What the solver refuses exactly, the check refuses on its estimate when it is certain.
 TEST(RunCost, RefusesWhatWouldNeverFinish) {

@@ -54,6 +54,12 @@ constexpr double kTetSmallestAltitudePerSize = 0.23;
 constexpr double kTetRate[2] = {5.6e6, 7.85e6};
 constexpr double kTetFrameBytesPerElement = 86.0;
 constexpr double kTetSmallestRootVolumePerSize = 0.44;
+// With fracture, the elements' bound is a lone (linear) tetrahedron's over h / c_p where a body may
+// crack (laminate_3d_ball's mesh: 9.85 ns at 0.5 mm, laminate_3d_plate's at 0.3 mm), and the
+// contact's bound on a body that cannot crack is its meshed nodes' rather than a free pair's:
+// 2.92 x longer on the Hertz example (4.67 against 1.60 ns at 3 E, test_tet_contact_step).
+constexpr double kTetLoneStepPerTransit = 0.11;
+constexpr double kTetMeshContactGain = 2.92;
 // Facets (edges) per triangle of a 2D mesh, faces per tetrahedron in 3D: each inner one shared.
 constexpr double kFacetsPerTriangle = 1.5;
 constexpr double kFacetsPerTetrahedron = 2.0;
@@ -134,15 +140,7 @@ RunCost estimateRunCost(const Scene& scene) {
   const bool on_demand = solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
   cost.pre_inserted = !on_demand;
   bool any_fracture = false;
-  for (Body& b : bodies) {
-    // The 3D solver does not fracture yet (it says so when it runs): its step is the conforming
-    // one and no facet is checked.
-    if (three_d && b.fractures) {
-      cost.unmodelled_fracture = true;
-      b.fractures = false;
-    }
-    any_fracture = any_fracture || b.fractures;
-  }
+  for (const Body& b : bodies) any_fracture = any_fracture || b.fractures;
   const double step_per_transit = three_d ? kTetStepPerTransit : kConformingStepPerTransit;
   const double altitude_per_size = three_d ? kTetSmallestAltitudePerSize : kSmallestAltitudePerSize;
   const double contact_omega_factor = three_d ? solver::kContactOmegaFactor3 : kContactOmegaFactor;
@@ -155,12 +153,19 @@ RunCost estimateRunCost(const Scene& scene) {
     const Material& m = *b.material;
     if (m.model == MaterialModel::Rigid) continue;
     const double transit = b.size / m.pWaveSpeed(scene.geometry.formulation);
-    const double k = on_demand && any_fracture ? kOnDemandStepPerTransit : step_per_transit;
+    // On demand, a freed element's own bound: in 2D any triangle's (the solver takes it for the
+    // whole mesh), in 3D a lone tetrahedron's where the body may crack (docs/theory.md "Stable
+    // time step in 3D").
+    const bool freed = on_demand && (three_d ? b.fractures : any_fracture);
+    const double k = freed ? (three_d ? kTetLoneStepPerTransit : kOnDemandStepPerTransit)
+                           : step_per_transit;
     if (!(k * transit >= elastic)) {
       elastic = k * transit;
-      elastic_cause = fmt::format("the elements of {} ({}, {}{})", b.name, m.name,
-                                  formatQuantity(b.size, dim::kLength),
-                                  on_demand && any_fracture ? ", a freed triangle's bound" : "");
+      elastic_cause =
+          fmt::format("the elements of {} ({}, {}{})", b.name, m.name,
+                      formatQuantity(b.size, dim::kLength),
+                      freed ? (three_d ? ", a lone tetrahedron's bound" : ", a freed triangle's bound")
+                            : "");
       cost.dt_key = "materials." + m.name;
     }
     if (!on_demand && b.fractures && m.fracture) {
@@ -173,9 +178,12 @@ RunCost estimateRunCost(const Scene& scene) {
         cost.dt_key = "materials." + m.name + ".fracture.penalty_factor";
       }
     }
-    unit_contact =
-        std::min(unit_contact, altitude_per_size * b.size /
-                                   (contact_omega_factor * std::sqrt(m.stiffness() / m.density)));
+    // In 3D the contact's bound on a body that cannot crack is that of its meshed nodes, the free
+    // pair's where it may (docs/theory.md "3D contact in the step").
+    const double omega_factor =
+        three_d && !b.fractures ? contact_omega_factor / kTetMeshContactGain : contact_omega_factor;
+    unit_contact = std::min(unit_contact, altitude_per_size * b.size /
+                                              (omega_factor * std::sqrt(m.stiffness() / m.density)));
   }
   double limit = elastic;
   std::string cause = elastic_cause;
@@ -274,8 +282,6 @@ std::string formatRunCost(const RunCost& c) {
   std::string s;
   s += fmt::format("  {:<10} about {}{}\n", "elements", formatCount(c.elements),
                    c.three_d ? " tetrahedra" : "");
-  if (c.unmodelled_fracture)
-    s += "  (3D: no fracture yet; the run is elastic, its step the conforming one)\n";
   if (c.facets > 0.0)
     s += fmt::format(
         "  {:<10} about {} {}\n", c.pre_inserted ? "joints" : "facets", formatCount(c.facets),

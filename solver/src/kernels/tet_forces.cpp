@@ -674,6 +674,33 @@ void setTetFormulation(TetState& tets, TetFormulation formulation,
   tets.assignHistory(0, [](std::size_t) { return false; });
 }
 
+double tetDomainsEnergy(const TetState& tets, std::span<const MaterialLaw> materials,
+                        std::span<const double> x, std::span<const std::int32_t> domains) {
+  const TetSmoothing& sm = tets.smoothing;
+  const double inv_parts = 1.0 / static_cast<double>(sm.parts);
+  double total = 0.0;
+  for (std::int32_t id : domains) {
+    const auto d = static_cast<std::size_t>(id);
+    const MaterialLaw& law = materials[static_cast<std::size_t>(sm.material[d])];
+    if (law.kind == LawKind::Rigid) continue;
+    Mat3 F{};
+    const double scale = inv_parts / sm.volume[d];
+    for (std::int32_t j = sm.offsets[d]; j < sm.offsets[d + 1]; ++j) {
+      const auto e = static_cast<std::size_t>(sm.members[static_cast<std::size_t>(j)]);
+      const std::int32_t* c = &tets.nodes[4 * e];
+      const double* const pos[4] = {
+          &x[3 * static_cast<std::size_t>(c[0])], &x[3 * static_cast<std::size_t>(c[1])],
+          &x[3 * static_cast<std::size_t>(c[2])], &x[3 * static_cast<std::size_t>(c[3])]};
+      Mat3 Fe;
+      deformationGradient(pos, &tets.inv_ref[9 * e], Fe.data());
+      const double w = tets.volume0[e] * scale;
+      for (std::size_t k = 0; k < 9; ++k) F[k] += w * Fe[k];
+    }
+    total += energyDensity(law, F) * sm.volume[d];
+  }
+  return total;
+}
+
 double tetStrainEnergy(const TetState& tets, std::span<const MaterialLaw> materials,
                        std::span<const double> x) {
   const std::int32_t* conn = tets.nodes.data();

@@ -201,4 +201,117 @@ TetSmoothing buildTetSmoothing(TetFormulation formulation, std::span<const std::
   return s;
 }
 
+void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
+                       std::span<const double> volume0, std::span<const std::uint8_t> open_faces,
+                       std::span<const std::int32_t> opened_sides,
+                       std::vector<std::int32_t>& changed) {
+  changed.clear();
+  if (s.parts == 0) return;
+  const auto parts = static_cast<std::size_t>(s.parts);
+  const std::size_t n = s.domain_of.size() / parts;
+  if (nodes.size() != 4 * n || open_faces.size() != 4 * n || volume0.size() != n)
+    throw std::invalid_argument(
+        "splitTetSmoothing: nodes, volume0 or open_faces disagree with the domains");
+  // The domains with a part on an opened facet: only they can come apart.
+  std::vector<std::int32_t> affected;
+  for (std::int32_t side : opened_sides) {
+    const auto e = static_cast<std::size_t>(side / 4);
+    const int k = side % 4;
+    for (int p = 0; p < s.parts; ++p)
+      if (onFacet(s.formulation, p, k)) affected.push_back(s.domain_of[parts * e + p]);
+  }
+  std::sort(affected.begin(), affected.end());
+  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  // Within each, the members joined through facets that are still bonded (a member's facet whose
+  // three current nodes are all the other member's and that is not open: an intact facet keeps
+  // one node per vertex on both sides, nodes.hpp's splitting rule), by a small union-find.
+  const auto stride = static_cast<std::size_t>(s.history_stride);
+  std::vector<std::int32_t> parent, root_domain;
+  bool split_any = false;
+  for (std::int32_t d : affected) {
+    const auto du = static_cast<std::size_t>(d);
+    const std::int32_t begin = s.offsets[du], end = s.offsets[du + 1];
+    const auto m = static_cast<std::size_t>(end - begin);
+    parent.resize(m);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](std::int32_t a) {
+      while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
+      return a;
+    };
+    for (std::size_t i = 0; i < m; ++i) {
+      const auto a = static_cast<std::size_t>(s.members[static_cast<std::size_t>(begin) + i]);
+      for (std::size_t j = i + 1; j < m; ++j) {
+        const auto b = static_cast<std::size_t>(s.members[static_cast<std::size_t>(begin) + j]);
+        for (int k = 0; k < 4; ++k) {
+          if (open_faces[4 * a + static_cast<std::size_t>(k)]) continue;
+          int shared = 0;
+          for (int q = 0; q < 4; ++q) {
+            if (q == k) continue;
+            const std::int32_t node = nodes[4 * a + static_cast<std::size_t>(q)];
+            for (int r = 0; r < 4; ++r)
+              shared += nodes[4 * b + static_cast<std::size_t>(r)] == node;
+          }
+          if (shared != 3) continue;
+          const std::int32_t ra = find(static_cast<std::int32_t>(i));
+          const std::int32_t rb = find(static_cast<std::int32_t>(j));
+          if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+        }
+      }
+    }
+    // The group of the first member keeps d; each further group, in the order of its first
+    // member, becomes a new domain with d's material and a copy of its history.
+    root_domain.assign(m, -1);
+    changed.push_back(d);
+    for (std::size_t i = 0; i < m; ++i) {
+      const auto root = static_cast<std::size_t>(find(static_cast<std::int32_t>(i)));
+      if (root_domain[root] < 0) {
+        if (root == 0) {
+          root_domain[root] = d;
+        } else {
+          root_domain[root] = static_cast<std::int32_t>(s.volume.size());
+          s.volume.push_back(0.0);
+          s.material.push_back(s.material[du]);
+          std::int32_t slot = -1;
+          if (s.history_slot[du] >= 0) {
+            slot = static_cast<std::int32_t>(s.history.size() / std::max<std::size_t>(stride, 1));
+            const auto from = static_cast<std::size_t>(s.history_slot[du]) * stride;
+            for (std::size_t h = 0; h < stride; ++h) s.history.push_back(s.history[from + h]);
+          }
+          s.history_slot.push_back(slot);
+          changed.push_back(root_domain[root]);
+          split_any = true;
+        }
+      }
+      const std::int32_t target = root_domain[root];
+      if (target == d) continue;
+      // Which of the member's parts is in d: the one whose domain_of says so.
+      const auto e = static_cast<std::size_t>(s.members[static_cast<std::size_t>(begin) + i]);
+      for (std::size_t p = 0; p < parts; ++p)
+        if (s.domain_of[parts * e + p] == d) s.domain_of[parts * e + p] = target;
+    }
+  }
+  if (!split_any) return;
+  // The members CSR and the volumes again from domain_of (members ascending, as built).
+  const std::size_t domains = s.volume.size();
+  s.offsets.assign(domains + 1, 0);
+  for (std::int32_t id : s.domain_of) ++s.offsets[static_cast<std::size_t>(id) + 1];
+  for (std::size_t i = 0; i < domains; ++i) s.offsets[i + 1] += s.offsets[i];
+  std::vector<std::int32_t> fill(s.offsets.begin(), s.offsets.end() - 1);
+  for (std::size_t p = 0; p < parts * n; ++p)
+    s.members[static_cast<std::size_t>(fill[static_cast<std::size_t>(s.domain_of[p])]++)] =
+        static_cast<std::int32_t>(p / parts);
+  s.values.resize(static_cast<std::size_t>(TetSmoothing::kValues) * domains, 0.0);
+  s.domain_bad.resize(domains, 0);
+  // The changed domains' volumes, their members' shares summed in ascending order as the build
+  // sums them.
+  for (std::int32_t d : changed) {
+    const auto du = static_cast<std::size_t>(d);
+    double volume = 0.0;
+    for (std::int32_t j = s.offsets[du]; j < s.offsets[du + 1]; ++j)
+      volume += volume0[static_cast<std::size_t>(s.members[static_cast<std::size_t>(j)])] /
+                static_cast<double>(s.parts);
+    s.volume[du] = volume;
+  }
+}
+
 }  // namespace fdem::solver

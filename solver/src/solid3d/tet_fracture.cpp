@@ -306,15 +306,37 @@ void TetFracture::openFacets(TetModel& model, double share, double dt, EnergyLed
     }
   }
   joint_incidence_ = buildNodeIncidence(node_count, joints_.nodes, TetJointState::kNodes);
-  // The smoothing domains stop at the open facets. The stored energy at the same positions
-  // changes with them (a split domain's parts no longer share one F): booked as put in with the
-  // activation, and as work on the material, so that the dissipation it reports stays the
-  // damping's and the relaxation's (docs/theory.md "3D fracture").
+  // The smoothing domains stop at the open facets: those the new cuts pass through are split in
+  // place. The stored energy at the same positions changes with them (a split domain's parts no
+  // longer share one F): booked as put in with the activation, and as work on the material, so
+  // that the dissipation it reports stays the damping's and the relaxation's (docs/theory.md "3D
+  // fracture").
   if (tets.formulation() != TetFormulation::Linear) {
     ScopedPhase phase(timers, "fracture_smoothing");
-    const double before = tetStrainEnergy(tets, model.laws, nodes.x);
-    setTetFormulation(tets, tets.formulation(), model.laws, open_faces_);
-    const double after = tetStrainEnergy(tets, model.laws, nodes.x);
+    TetSmoothing& sm = tets.smoothing;
+    const auto parts = static_cast<std::size_t>(sm.parts);
+    opened_sides_.clear();
+    split_domains_.clear();
+    for (std::int32_t k : activated_) {
+      const auto f = toIndex(k);
+      for (const std::int32_t side : {4 * facets.element_a[f] + facets.local_a[f],
+                                      4 * facets.element_b[f] + facets.local_b[f]}) {
+        opened_sides_.push_back(side);
+        for (std::size_t p = 0; p < parts; ++p)
+          split_domains_.push_back(sm.domain_of[parts * toIndex(side / 4) + p]);
+      }
+    }
+    std::sort(split_domains_.begin(), split_domains_.end());
+    split_domains_.erase(std::unique(split_domains_.begin(), split_domains_.end()),
+                         split_domains_.end());
+    // Every domain of the opened sides' tetrahedra before, and the same with the new ones after:
+    // the others do not change.
+    const double before = tetDomainsEnergy(tets, model.laws, nodes.x, split_domains_);
+    const auto domains_before = static_cast<std::int32_t>(sm.count());
+    splitTetSmoothing(sm, tets.nodes, tets.volume0, open_faces_, opened_sides_, changed_domains_);
+    for (auto d = domains_before; d < static_cast<std::int32_t>(sm.count()); ++d)
+      split_domains_.push_back(d);
+    const double after = tetDomainsEnergy(tets, model.laws, nodes.x, split_domains_);
     ledger.internal_work += after - before;
     ledger.activation += after - before;
   }

@@ -15,7 +15,6 @@ struct RunCost {
   double facets = 0.0;    // facets checked on demand, or pre-inserted joints
   bool pre_inserted = false;
   bool three_d = false;              // tetrahedra: the 3D solver's bounds and rates
-  bool unmodelled_fracture = false;  // 3D with fracture asked for, which 3D does not model yet
   double dt = 0.0;                   // s, the estimated step (safety included)
   std::string dt_cause;
   std::string dt_key;  // the scene key behind the step, for a refusal

@@ -115,6 +115,11 @@ void setTetFormulation(TetState& tets, TetFormulation formulation,
 double tetStrainEnergy(const TetState& tets, std::span<const MaterialLaw> materials,
                        std::span<const double> x);
 
+// The energy stored in the listed smoothing domains at positions x (sum V_d W(F_d), the relaxed
+// law for viscoelastic ones, as tetStrainEnergy): what a split of those domains changes.
+double tetDomainsEnergy(const TetState& tets, std::span<const MaterialLaw> materials,
+                        std::span<const double> x, std::span<const std::int32_t> domains);
+
 // Reference data of a tetrahedron (inverse of F0, volume); false if it is degenerate or
 // negatively oriented.
 bool tetReferenceGeometry(const double* x0, const double* x1, const double* x2, const double* x3,

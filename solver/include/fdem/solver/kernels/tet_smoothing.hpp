@@ -68,4 +68,18 @@ TetSmoothing buildTetSmoothing(TetFormulation formulation, std::span<const std::
                                std::span<const std::int32_t> body, std::span<const double> volume0,
                                std::span<const std::uint8_t> open_faces = {});
 
+// Splits, in place, the domains that just-opened facets cut through, as buildTetSmoothing would
+// have them apart, without rebuilding the others (on-demand fracture opens a few facets at a
+// time: docs/theory.md "3D fracture"). opened_sides lists the newly opened sides (4 e + k, both
+// sides of each facet), open_faces [4 n] marks every open one; nodes are the current corners (an
+// intact facet keeps one node per vertex on both sides). Within each domain with a part on an
+// opened facet its members are joined again over the facets still bonded; the group of its first
+// member keeps the domain's number, each further group becomes a new domain at the end with the
+// domain's material and a copy of its viscoelastic history. `changed` gets the affected domains
+// and the new ones (the caller books their energy's change). The CSR is rebuilt from domain_of.
+void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
+                       std::span<const double> volume0, std::span<const std::uint8_t> open_faces,
+                       std::span<const std::int32_t> opened_sides,
+                       std::vector<std::int32_t>& changed);
+
 }  // namespace fdem::solver

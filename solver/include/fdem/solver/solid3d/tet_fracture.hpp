@@ -107,6 +107,7 @@ class TetFracture {
   std::vector<double> tractions_;  // t_n, t_s1, t_s2 per activated facet, in its frame
   std::vector<std::int32_t> new_node_source_, touched_, moved_incidence_, cracked_tets_;
   std::vector<std::uint8_t> stressed_;
+  std::vector<std::int32_t> opened_sides_, split_domains_, changed_domains_;  // the split
 };
 
 }  // namespace fdem::solver
