@@ -219,6 +219,68 @@ TEST_P(Smoothed, DomainsStopAtMaterialsAndOpenFacets) {
   }
 }
 
+// Opening facets a few at a time and splitting the domains in place (on-demand fracture's way)
+// gives the same domains as building them from scratch with all those facets open: the same
+// partition of the parts, the same members and volumes, whatever order the facets come in.
+TEST_P(Smoothed, SplittingInPlaceMatchesARebuild) {
+  const TetFormulation f = GetParam();
+  TetModel m = cube(4, 0.15, 17, f);
+  const std::size_t n = m.tets.count();
+  const auto parts = static_cast<std::size_t>(m.tets.smoothing.parts);
+  std::vector<std::uint8_t> open(4 * n, 0);
+  // Interior facets by their sorted node triples, every seventh opened, in batches of five.
+  std::map<std::array<std::int32_t, 3>, std::vector<std::int32_t>> sides;
+  for (std::size_t e = 0; e < n; ++e)
+    for (int k = 0; k < 4; ++k) {
+      std::array<std::int32_t, 3> key{};
+      int q = 0;
+      for (int j = 0; j < 4; ++j)
+        if (j != k) key[static_cast<std::size_t>(q++)] = m.tets.nodes[4 * e + j];
+      std::sort(key.begin(), key.end());
+      sides[key].push_back(static_cast<std::int32_t>(4 * e) + k);
+    }
+  std::vector<std::int32_t> batch, changed;
+  std::size_t count = 0, batches = 0;
+  for (const auto& [key, both] : sides) {
+    if (both.size() != 2 || count++ % 7 != 0) continue;
+    for (std::int32_t side : both) {
+      open[static_cast<std::size_t>(side)] = 1;
+      batch.push_back(side);
+    }
+    if (batch.size() < 10) continue;
+    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed);
+    EXPECT_FALSE(changed.empty());
+    batch.clear();
+    ++batches;
+  }
+  if (!batch.empty())
+    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed);
+  ASSERT_GT(batches, 3u);
+  const TetSmoothing& split = m.tets.smoothing;
+  const TetSmoothing rebuilt =
+      buildTetSmoothing(f, m.tets.nodes, m.tets.material, m.tets.body, m.tets.volume0, open);
+  ASSERT_EQ(split.count(), rebuilt.count());
+  // A bijection between the two numberings that maps every part's domain to its domain.
+  std::vector<std::int32_t> to_rebuilt(split.count(), -1), to_split(rebuilt.count(), -1);
+  for (std::size_t p = 0; p < parts * n; ++p) {
+    const auto a = static_cast<std::size_t>(split.domain_of[p]);
+    const auto b = static_cast<std::size_t>(rebuilt.domain_of[p]);
+    if (to_rebuilt[a] < 0) to_rebuilt[a] = static_cast<std::int32_t>(b);
+    if (to_split[b] < 0) to_split[b] = static_cast<std::int32_t>(a);
+    ASSERT_EQ(to_rebuilt[a], static_cast<std::int32_t>(b)) << "part " << p;
+    ASSERT_EQ(to_split[b], static_cast<std::int32_t>(a)) << "part " << p;
+  }
+  for (std::size_t d = 0; d < split.count(); ++d) {
+    const auto r = static_cast<std::size_t>(to_rebuilt[d]);
+    ASSERT_EQ(split.offsets[d + 1] - split.offsets[d], rebuilt.offsets[r + 1] - rebuilt.offsets[r]);
+    for (std::int32_t j = 0; j < split.offsets[d + 1] - split.offsets[d]; ++j)
+      EXPECT_EQ(split.members[static_cast<std::size_t>(split.offsets[d] + j)],
+                rebuilt.members[static_cast<std::size_t>(rebuilt.offsets[r] + j)]);
+    EXPECT_EQ(split.volume[d], rebuilt.volume[r]);
+    EXPECT_EQ(split.material[d], rebuilt.material[r]);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Patch test, rigid motion, balance
 
