@@ -234,3 +234,29 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/output_reliability.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/guard_reliability.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/checkpoint.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/figures.cmake)
+
+# The 3D Hertzian cone (issue 16): examples/hertz_cone_3d.yaml at 0.3 mm near the contact (the
+# example's 0.2 mm costs 4 times more): report.json finds a cone and gives its angle against 22 deg
+# (measured 33.0 deg here; the example's own 0.2 mm mesh 73.1 deg: docs/verification.md, "3D
+# Hertzian cone"). 24 s on 2 idle cores, 44 s at a load average of 8.
+foreach(example hertz_cone_3d radial_cracks_3d)
+  add_test(NAME example_${example}_check
+           COMMAND ${CASE} 0 "is valid" ${OUT}/check_${example} -- ${FDEM} check ${CMAKE_SOURCE_DIR}/examples/${example}.yaml)
+endforeach()
+add_test(NAME example_hertz_cone_3d_cone
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cone3d_report.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/hertz_cone_3d.yaml
+                 ${OUT}/hertz_cone_3d 1e-3 "s/element_size: 0.2 mm, transition/element_size: 0.3 mm, transition/")
+set_tests_properties(example_hertz_cone_3d_cone PROPERTIES TIMEOUT 300)
+# The 3D radial-crack sweep (issue 16): examples/radial_cracks_3d.yaml at 10 and 80 m/s, 4 us,
+# 0.8 mm near the impact: every case reported with its radial count per ply (in the model and the
+# full pane), at least one radial crack at 80 m/s (measured: none at 10 m/s, 1 in the model and 2
+# in the full pane at 80 m/s). The full sweep's counts: docs/verification.md, "3D radial cracks
+# against the impact speed". 66 s at a load average of 8 (30 s of CPU); at 4 us, since at 3 us
+# 80 m/s has no radial crack yet.
+add_test(NAME example_radial_cracks_3d_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/radial3d_workflow.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/radial_cracks_3d.yaml
+                 ${OUT}/radial_cracks_3d
+                 "s/\\[\"10 m\\/s\", \"20 m\\/s\", \"40 m\\/s\", \"80 m\\/s\"\\]/[\"10 m\\/s\", \"80 m\\/s\"]/"
+                 "s/end_time: 10 us/end_time: 4 us/"
+                 "s/element_size: 0.6 mm, transition: 10 mm/element_size: 0.8 mm, transition: 6 mm/")
+set_tests_properties(example_radial_cracks_3d_run PROPERTIES TIMEOUT 300 ENVIRONMENT "RADIAL_MIN_FASTEST=1")
