@@ -23,7 +23,7 @@
 # Look:  out/hertz_cone_3d/report/report.md (the cone's angle and the crack classes), the
 #        section picture through the axis; results/cracks.vtu in ParaView.
 name: hertz_cone_3d
-description: Steel ball at 10 m/s on a fracturing glass block, the Hertzian cone's angle against 22 deg
+description: Steel ball at 10 m/s on a fracturing glass block, the cone crack against 22 deg
 
 geometry:
   dimension: 3d

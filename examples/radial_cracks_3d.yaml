@@ -3,12 +3,12 @@
 # What it shows: a steel ball (R = 3.97 mm, 2 g, ASTM E1996's small missile) strikes the centre of
 # a 3 mm monolithic glass plate (60 x 60 mm, simply supported along a 50 x 50 mm square, a
 # quarter model) at 10, 20, 40 and 80 m/s. The plate bends under the ball; the back face's
-# tension under the impact opens radial cracks that run out from the axis (a star), and more of
-# them the faster the ball (expected: the star's count grows with the impact energy). The glass fractures
-# on demand within 6 mm of the axis, through the whole thickness. Each case's report.json has
-# the count per glass ply, in the model and in the full pane (cracks.per_ply.plate.radial:
-# model_count, full_pane_count; docs/output.md "3D report"), and the cone. What fdem finds:
-# docs/verification.md, "3D radial cracks against the impact speed".
+# tension under the impact opens radial cracks that run out from the axis (a star), more of them
+# the faster the ball, as expected of a star whose count grows with the impact energy. The glass
+# fractures on demand within 6 mm of the axis, through the whole thickness. Each case's
+# report.json has the count per glass ply, in the model and in the full pane
+# (cracks.per_ply.plate.radial: model_count, full_pane_count; docs/output.md "3D report"), and
+# the cone. What fdem finds: docs/verification.md, "3D radial cracks against the impact speed".
 #
 # Resolution and size, honestly: 0.6 mm elements near the impact (5 through the 3 mm thickness),
 # far coarser than glass's 0.28 mm cohesive zone; cracks run along the tetrahedra's facets. 10 us
@@ -23,10 +23,10 @@
 # Look:  out/radial_cracks_3d/comparison.md; each case's report/report.md ("Radial cracks") and
 #        its top view of the plate.
 name: radial cracks 3d
-description: Radial cracks in a 3 mm glass plate under a 2 g steel ball at 10, 20, 40 and 80 m/s.
+description: Radial cracks in a 3 mm glass plate under a 2 g steel ball at 10 to 80 m/s.
 scene:
   name: radial_cracks_3d
-  description: 2 g steel ball on the centre of a 3 mm glass plate, quarter model, glass fracturing near the impact
+  description: 2 g steel ball on the centre of a 3 mm glass plate, fracturing near the impact
   geometry:
     dimension: 3d
     span: 60 mm
