@@ -238,7 +238,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/figures.cmake)
 # The 3D Hertzian cone (issue 16): examples/hertz_cone_3d.yaml at 0.3 mm near the contact (the
 # example's 0.2 mm costs 4 times more): report.json finds a cone and gives its angle against 22 deg
 # (measured 33.0 deg here; the example's own 0.2 mm mesh 73.1 deg: docs/verification.md, "3D
-# Hertzian cone"). 24 s on 2 idle cores, 44 s at a load average of 8.
+# Hertzian cone"). 17 s at a load average of 7 on 2 cores.
 foreach(example hertz_cone_3d radial_cracks_3d)
   add_test(NAME example_${example}_check
            COMMAND ${CASE} 0 "is valid" ${OUT}/check_${example} -- ${FDEM} check ${CMAKE_SOURCE_DIR}/examples/${example}.yaml)
@@ -251,7 +251,7 @@ set_tests_properties(example_hertz_cone_3d_cone PROPERTIES TIMEOUT 300)
 # 0.8 mm near the impact: every case reported with its radial count per ply (in the model and the
 # full pane), at least one radial crack at 80 m/s (measured: none at 10 m/s, 1 in the model and 2
 # in the full pane at 80 m/s). The full sweep's counts: docs/verification.md, "3D radial cracks
-# against the impact speed". 66 s at a load average of 8 (30 s of CPU); at 4 us, since at 3 us
+# against the impact speed". 19 s at a load average of 7 on 2 cores; 4 us, since at 3 us
 # 80 m/s has no radial crack yet.
 add_test(NAME example_radial_cracks_3d_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/radial3d_workflow.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/radial_cracks_3d.yaml
