@@ -2,7 +2,7 @@
 # Installs what is missing, builds fdem (Release) and runs the main job: a workflow, by default
 # the built-in examples/quickstart.yaml (a small laminated-glass impact meshed, solved and reported
 # in about 30 s on 2 cores once built), with `fdem run`. Given a scene instead of a workflow, it meshes
-# and solves it and, for 2D scenes, writes the `fdem post` report (3D has no report yet).
+# and solves it and writes the `fdem post` report (2D or 3D).
 # Usage: ./run.sh [WORKFLOW.yaml | SCENE.yaml]
 set -euo pipefail
 root=$(cd "$(dirname "$0")" && pwd)
@@ -26,9 +26,7 @@ if grep -Eq '^scene:' "$input"; then
 fi
 "$fdem" mesh "$input" --out "$out/mesh"
 "$fdem" solve "$input" --mesh "$out/mesh/mesh.msh" --out "$out/results"
-if grep -Eq '^\s*dimension:\s*2d' "$input"; then
-  "$fdem" post "$out/results" --out "$out/report"
-fi
+"$fdem" post "$out/results" --out "$out/report"
 echo
 echo "outputs of $name:"
 for f in "$out"/mesh/* "$out"/results/frames.pvd "$out"/results/cracks.pvd "$out"/results/cracks.vtu \

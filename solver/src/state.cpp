@@ -44,6 +44,30 @@ NodeIncidence buildNodeIncidence(std::size_t node_count,
   return inc;
 }
 
+void appendNodeCopies(NodeState& nodes, std::span<const std::int32_t> sources) {
+  const auto dim = static_cast<std::size_t>(nodes.dim);
+  const std::size_t first = nodes.count();
+  const std::size_t count = first + sources.size();
+  for (auto* v : {&nodes.x0, &nodes.x, &nodes.v, &nodes.f, &nodes.fixed_velocity})
+    resizeGrowing(*v, dim * count);
+  resizeGrowing(nodes.fixed, dim * count);
+  resizeGrowing(nodes.mass, count);
+  resizeGrowing(nodes.body, count);
+  for (std::size_t q = 0; q < sources.size(); ++q) {
+    const std::size_t to = first + q;
+    const auto from = static_cast<std::size_t>(sources[q]);
+    for (std::size_t d = 0; d < dim; ++d) {
+      nodes.x0[dim * to + d] = nodes.x0[dim * from + d];
+      nodes.x[dim * to + d] = nodes.x[dim * from + d];
+      nodes.v[dim * to + d] = nodes.v[dim * from + d];
+      nodes.f[dim * to + d] = 0.0;
+      nodes.fixed[dim * to + d] = nodes.fixed[dim * from + d];
+      nodes.fixed_velocity[dim * to + d] = nodes.fixed_velocity[dim * from + d];
+    }
+    nodes.body[to] = nodes.body[from];
+  }
+}
+
 void updateNodeIncidence(NodeIncidence& incidence, std::span<const std::int32_t> element_nodes,
                          std::span<const std::int32_t> touched,
                          std::span<const std::int32_t> new_node_source,

@@ -260,3 +260,4 @@ add_test(NAME example_radial_cracks_3d_run
                  "s/end_time: 10 us/end_time: 4 us/"
                  "s/element_size: 0.6 mm, transition: 10 mm/element_size: 0.8 mm, transition: 6 mm/")
 set_tests_properties(example_radial_cracks_3d_run PROPERTIES TIMEOUT 300 ENVIRONMENT "RADIAL_MIN_FASTEST=1")
+include(${CMAKE_CURRENT_SOURCE_DIR}/examples3d.cmake)

@@ -76,8 +76,6 @@ void TetContact::bookWork(std::span<const std::int32_t> tet_nodes, std::span<con
 
 void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* timers) {
   if (!enabled_ || settings_.active.empty()) return;
-  if (!force && !detect_next_ && motion_since_detection_ < settings_.buffer) return;
-  ScopedPhase phase(timers, "contact_detection");
   DetectionInput3 in;
   in.x = model.nodes.x;
   in.element_nodes = model.tets.nodes;
@@ -90,7 +88,35 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
     in.released_partners = partners_;
     in.joined_partners_listed = true;
   }
+  const bool full = force || detect_next_ || motion_since_detection_ >= settings_.buffer;
+  if (!full && fresh_.empty()) return;
+  if (!full) {
+    // Crack faces that joined the search since: their couples with what the last detection binned
+    // (its spheres widened by how far nodes may have moved since), with each other and with those
+    // that joined earlier, as 2D pairs the tetrahedra a crack frees (docs/theory.md "3D
+    // fracture"); the couples found before stay, with their history.
+    ScopedPhase phase(timers, "contact_detect_around");
+    found_.clear();
+    if (detector_.detectAround(in, fresh_, joined_since_detection_, motion_since_detection_,
+                               found_)) {
+      std::sort(found_.begin(), found_.end());
+      found_.erase(std::unique(found_.begin(), found_.end()), found_.end());
+      new_couples_.clear();
+      std::set_union(couples_.begin(), couples_.end(), found_.begin(), found_.end(),
+                     std::back_inserter(new_couples_));
+      remapHistory(couples_, history_, new_couples_);
+      std::swap(couples_, new_couples_);
+      acting_.clear();
+      assignSlots(model.tets.nodes);
+      joined_since_detection_.insert(joined_since_detection_.end(), fresh_.begin(), fresh_.end());
+      fresh_.clear();
+      return;
+    }
+  }
+  ScopedPhase phase(timers, "contact_detection");
   detect_next_ = false;
+  fresh_.clear();
+  joined_since_detection_.clear();
   detector_.detect(in, new_couples_, timers);
   remapHistory(couples_, history_, new_couples_);
   std::swap(couples_, new_couples_);
@@ -120,8 +146,12 @@ void TetContact::addActive(std::span<const std::int32_t> tets) {
   std::set_union(settings_.active.begin(), settings_.active.end(), tets.begin(), tets.end(),
                  std::back_inserter(merged_));
   if (merged_.size() == settings_.active.size()) return;
+  // The ones not in the search before: detectAround pairs them at the next detectIfNeeded.
+  const std::size_t before = fresh_.size();
+  std::set_difference(tets.begin(), tets.end(), settings_.active.begin(), settings_.active.end(),
+                      std::back_inserter(fresh_));
+  std::sort(fresh_.begin() + static_cast<std::ptrdiff_t>(before), fresh_.end());
   std::swap(settings_.active, merged_);
-  detect_next_ = true;
 }
 
 void TetContact::nodesChanged(const TetModel& model) {

@@ -25,12 +25,6 @@ std::size_t toIndex(std::int32_t i) {
   return static_cast<std::size_t>(i);
 }
 
-// The least traction, on any plane, that can open a facet of this material and strength factor
-// (as 2D, step/fracture_phase.cpp): min(f_t, c).
-double leastOpeningTraction(const JointMaterial& jm, double factor) {
-  return factor * std::min(jm.strength.tensile, jm.strength.cohesion);
-}
-
 // Squared Frobenius norm of a symmetric stress xx, yy, zz, xy, yz, zx: no traction on any plane
 // exceeds its root.
 double stressNormSquared(const double* s) {
@@ -142,10 +136,7 @@ bool TetFracture::activate(TetModel& model, double dt, double stable_dt, EnergyL
   new_node_source_.clear();
   cracked_tets_.clear();
   if (!splitter_) return false;
-  // The joints' slope as in 2D (step/fracture_phase.cpp, docs/theory.md "On-demand fracture"): a
-  // share of the step's room that Gershgorin's bound leaves on a node beside a new joint.
-  const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 0.9) : 0.5;
-  const double share = 0.0625 * (1.0 - safety * safety);
+  const double share = jointSlopeShare(dt, stable_dt);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = settings_.facets;
   block_facets_.resize(kFixedBlocks);
@@ -222,30 +213,10 @@ void TetFracture::openFacets(TetModel& model, double share, double dt, EnergyLed
   touched_.clear();
   splitter_->cut(activated_, tets.nodes, mesh_node_, node_count, new_node_source_, touched_);
   if (node_count > old_count) {
-    // The copies start where their sources are, moving as they move: mass, momentum and kinetic
-    // energy are those of the source, shared by the re-lumped masses.
-    for (auto* v : {&nodes.x0, &nodes.x, &nodes.v, &nodes.f, &nodes.fixed_velocity})
-      resizeGrowing(*v, 3 * node_count);
-    resizeGrowing(nodes.fixed, 3 * node_count);
-    resizeGrowing(nodes.mass, node_count);
-    resizeGrowing(nodes.body, node_count);
+    appendNodeCopies(nodes, new_node_source_);
     resizeGrowing(mesh_node_, node_count);
-    for (std::size_t q = 0; q < new_node_source_.size(); ++q) {
-      const std::size_t to = old_count + q;
-      const auto from = toIndex(new_node_source_[q]);
-      for (std::size_t d = 0; d < 3; ++d) {
-        nodes.x0[3 * to + d] = nodes.x0[3 * from + d];
-        nodes.x[3 * to + d] = nodes.x[3 * from + d];
-        nodes.v[3 * to + d] = nodes.v[3 * from + d];
-        // The last total force stays with the source: the node pass books a driven dof's
-        // reaction from it, once for the node it was.
-        nodes.f[3 * to + d] = 0.0;
-        nodes.fixed[3 * to + d] = nodes.fixed[3 * from + d];
-        nodes.fixed_velocity[3 * to + d] = nodes.fixed_velocity[3 * from + d];
-      }
-      nodes.body[to] = nodes.body[from];
-      mesh_node_[to] = mesh_node_[from];
-    }
+    for (std::size_t q = 0; q < new_node_source_.size(); ++q)
+      mesh_node_[old_count + q] = mesh_node_[toIndex(new_node_source_[q])];
     updateNodeIncidence(model.incidence, tets.nodes, touched_, new_node_source_, moved_incidence_);
     lumpedNodeMass<Traits>(model.incidence.offsets, model.incidence.entries, element_mass_,
                            touched_, nodes.mass);

@@ -30,11 +30,6 @@ void releaseJoints(SolverModel& model, std::vector<std::int32_t>& released) {
   }
 }
 
-// The least traction, on any plane, that can open a facet of this material and strength factor:
-// min(f_t, c) (tension needs t_n^2 + (t_s f_t / c)^2 >= f_t^2, compression |t_s| >= c + mu |t_n|).
-double leastOpeningTraction(const JointMaterial& jm, double factor) {
-  return factor * std::min(jm.strength.tensile, jm.strength.cohesion);
-}
 }  // namespace
 
 FracturePhase::FracturePhase(const SolverModel& model) {
@@ -81,15 +76,7 @@ bool FracturePhase::activate(SolverModel& model, double dt, double stable_dt, En
   joined_search_.clear();
   released_pairs_.clear();
   if (!splitter_) return false;
-  // Gershgorin on a node of one element's mass with two new joints beside the element's own
-  // omega <= safety x 2 / dt: 4 (2 share) + (2 safety)^2 < 4 allows 0.5 (1 - safety^2); a
-  // quarter of that, because at half of it (the first choice) the ball example's crushed zone ran
-  // unstable at 51.7 us, and at an eighth it ran to 60 us with a balance 10x better
-  // (docs/theory.md, "On-demand fracture").
-  // Above 0.9 the bound leaves no room; the slope is then the one at 0.9 (a step that close to the
-  // limit is the user's choice, and Gershgorin's bound is conservative: docs/theory.md).
-  const double safety = stable_dt > 0.0 ? std::min(dt / stable_dt, 0.9) : 0.5;
-  const double share = 0.0625 * (1.0 - safety * safety);
+  const double share = jointSlopeShare(dt, stable_dt);
   ScopedPhase phase(timers, "fracture_activation");
   const FacetTopology& facets = model.facets;
   block_facets_.resize(kFixedBlocks);
@@ -175,28 +162,12 @@ void FracturePhase::openFacets(SolverModel& model, double share, double dt, Ener
   if (node_count > old_count) {
     // The copies start where their sources are, moving as they move: mass, momentum and kinetic
     // energy are those of the source, shared by the re-lumped masses.
-    for (auto* v : {&nodes.x0, &nodes.x, &nodes.v, &nodes.f, &nodes.fixed_velocity})
-      resizeGrowing(*v, 2 * node_count);
-    resizeGrowing(nodes.fixed, 2 * node_count);
-    resizeGrowing(nodes.mass, node_count);
-    resizeGrowing(nodes.body, node_count);
+    appendNodeCopies(nodes, new_node_source_);
     resizeGrowing(model.mesh_node, node_count);
     for (std::size_t q = 0; q < new_node_source_.size(); ++q) {
       const std::size_t to = old_count + q;
-      const auto from = static_cast<std::size_t>(new_node_source_[q]);
-      for (std::size_t d = 0; d < 2; ++d) {
-        nodes.x0[2 * to + d] = nodes.x0[2 * from + d];
-        nodes.x[2 * to + d] = nodes.x[2 * from + d];
-        nodes.v[2 * to + d] = nodes.v[2 * from + d];
-        // The last total force stays with the source: the node pass books a driven dof's
-        // reaction from it, once for the node it was.
-        nodes.f[2 * to + d] = 0.0;
-        nodes.fixed[2 * to + d] = nodes.fixed[2 * from + d];
-        nodes.fixed_velocity[2 * to + d] = nodes.fixed_velocity[2 * from + d];
-      }
-      nodes.body[to] = nodes.body[from];
-      model.mesh_node[to] = model.mesh_node[from];
-      split_vertices_.push_back(model.mesh_node[from]);
+      model.mesh_node[to] = model.mesh_node[static_cast<std::size_t>(new_node_source_[q])];
+      split_vertices_.push_back(model.mesh_node[to]);
     }
     updateNodeIncidence(model.incidence, el.nodes, touched_, new_node_source_, moved_incidence_);
     lumpedNodeMass<TriangleTraits>(model.incidence.offsets, model.incidence.entries,

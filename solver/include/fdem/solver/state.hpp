@@ -99,6 +99,13 @@ NodeIncidence buildNodeIncidence(std::size_t node_count,
                                  const std::vector<std::int32_t>& element_nodes,
                                  int nodes_per_element);
 
+// Appends one node per entry of `sources` (node ids of the current nodes), each a copy of its
+// source: reference and current position, velocity, held dofs and body; its total force starts at
+// zero (the last one stays with the source: the node pass books a driven dof's reaction from it,
+// once for the node it was). Masses are the caller's to re-lump (lumpedNodeMass). So the copies
+// move as their sources do: mass, momentum and kinetic energy are the source's, shared.
+void appendNodeCopies(NodeState& nodes, std::span<const std::int32_t> sources);
+
 // The incidence after a split, updated in place from the one before it (old_count nodes): since
 // then only the `touched` nodes (ascending) lost elements, and each node old_count + q (q <
 // new_node_source.size()) took some of its source's. Leaves what buildNodeIncidence(old_count +

@@ -37,6 +37,28 @@ struct JointMaterial {
   ExtrinsicMaterial extrinsic;  // on demand: G_I, G_II, softening
 };
 
+// The least traction, on any plane, that can open a facet of this on-demand material with strength
+// factor `factor`: min(f_t, c) (tension needs t_n^2 + (t_s f_t / c)^2 >= f_t^2, compression
+// |t_s| >= c + mu |t_n|). No traction exceeds the stress's Frobenius norm, so a facet whose
+// stress norm is under it cannot open (the activation passes' prefilter, 2D and 3D).
+inline double leastOpeningTraction(const JointMaterial& jm, double factor) {
+  return factor *
+         (jm.strength.tensile < jm.strength.cohesion ? jm.strength.tensile : jm.strength.cohesion);
+}
+
+// The share of the step's room an opened joint's slope takes, k = share (m / nodes) (2/dt)^2 / A
+// (docs/theory.md "On-demand fracture"): Gershgorin on a node of one element's mass with two new
+// joints beside the element's own omega <= safety x 2 / dt allows 0.5 (1 - safety^2); a quarter
+// of that, because at half of it (the first choice) the 2D ball example's crushed zone ran
+// unstable at 51.7 us, and at an eighth it ran to 60 us with a balance 10x better. Above 0.9 the
+// bound leaves no room; the slope is then the one at 0.9 (a step that close to the limit is the
+// user's choice, and Gershgorin's bound is conservative). stable_dt 0: unknown, taken as 2 dt.
+inline double jointSlopeShare(double dt, double stable_dt) {
+  double safety = stable_dt > 0.0 ? dt / stable_dt : 0.5;
+  if (safety > 0.9) safety = 0.9;
+  return 0.0625 * (1.0 - safety * safety);
+}
+
 // Joints as structure-of-arrays. Nodes 0, 1 lie on side A along the edge (A's counter-clockwise
 // order), 3 and 2 face them on side B: the opening is measured from A's face to B's.
 struct JointState {

@@ -59,7 +59,8 @@ class TetContact {
   void setCrackContact(std::span<const std::uint8_t> self_contact,
                        std::span<const std::int32_t> partner_offsets,
                        std::span<const std::int32_t> partners);
-  // Adds tetrahedra (ascending; crack faces) to the search; the next detectIfNeeded detects.
+  // Adds tetrahedra (ascending; crack faces) to the search; the next detectIfNeeded pairs them
+  // with the last detection's (NbsDetector3::detectAround) unless it detects anew.
   void addActive(std::span<const std::int32_t> tets);
   // The partners changed (a joint was released): the next detectIfNeeded detects.
   void partnersChanged() { detect_next_ = enabled_; }
@@ -105,6 +106,10 @@ class TetContact {
   std::span<const std::uint8_t> self_contact_;
   std::span<const std::int32_t> partner_offsets_, partners_;
   std::vector<std::int32_t> merged_;  // scratch of addActive
+  // Tetrahedra that joined the search since the last detection: not paired yet (fresh_), and
+  // paired by detectAround since (what a later detectAround pairs the fresh ones with too).
+  std::vector<std::int32_t> fresh_, joined_since_detection_;
+  std::vector<Couple> found_;
 };
 
 }  // namespace fdem::solver
