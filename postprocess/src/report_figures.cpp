@@ -43,6 +43,9 @@ double numberAt(const json& j, const std::string& pointer) {
 }
 
 double reportFigure(const json& report, const std::string& key) {
+  // A 3D report (docs/output.md "3D report") keeps the impactor's vertical velocity in z and the
+  // cone's single angle in angle_deg; a 2D one in y and mean_angle_deg.
+  const bool three_d = report.contains("dimension") && report.at("dimension") == 3;
   if (key == "peak_contact_force") return numberAt(report, "/impact_summary/peak_contact_force");
   if (key == "contact_duration") return numberAt(report, "/impact_summary/contact_duration");
   if (key == "energy_absorbed") return numberAt(report, "/impact_summary/energy/absorbed");
@@ -52,7 +55,8 @@ double reportFigure(const json& report, const std::string& key) {
   if (key == "final_back_face_deflection")
     return numberAt(report, "/impact_summary/final_back_face_deflection");
   if (key == "impactor_final_velocity")
-    return numberAt(report, "/impact_summary/impactor_final_velocity/1");
+    return numberAt(report, three_d ? "/impact_summary/impactor_final_velocity/2"
+                                    : "/impact_summary/impactor_final_velocity/1");
   if (key == "interface_debonding")
     return numberAt(report, "/impact_summary/energy/interface_debonding");
   if (key == "interlayer_tearing")
@@ -72,7 +76,8 @@ double reportFigure(const json& report, const std::string& key) {
                     : numberAt(report, "/impact/peak_force_frame/force");
   if (key == "peak_frame_force") return numberAt(report, "/impact/peak_force_frame/force");
   if (key == "energy_balance_error") return numberAt(report, "/energy_balance/max_abs_error");
-  if (key == "cone_angle") return numberAt(report, "/cone/mean_angle_deg");
+  if (key == "cone_angle")
+    return numberAt(report, three_d ? "/cone/angle_deg" : "/cone/mean_angle_deg");
   if (const auto ply = plyOf(key, kFractureEnergyPrefix))
     return perPly(report, "/impact_summary/energy/glass_fracture_per_ply", *ply);
   const json::json_pointer plies("/cracks/crack_length_per_ply");

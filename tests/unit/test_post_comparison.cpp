@@ -146,5 +146,27 @@ TEST_F(PostComparison, ADoneCaseWithoutItsReportIsAnErrorNamingTheFile) {
   }
 }
 
+// A 3D report keeps the impactor's rebound in z and its cone's single angle in angle_deg
+// (docs/output.md "3D report"): the comparison reads them there.
+TEST_F(PostComparison, ThreeDimensionalReportsGiveTheirReboundAndConeAngle) {
+  fs::create_directories(dir_ / "3d");
+  std::ofstream(dir_ / "3d" / "report.json") << R"({"dimension": 3,
+  "plies": [{"name": "glass", "brittle": true}],
+  "cracks": {},
+  "cone": {"found": true, "angle_deg": 31.5},
+  "fragments": {"glass_pieces": 7},
+  "impact_summary": {"peak_contact_force": 1500.0, "impactor_final_velocity": [0.1, 0.2, 3.5]}
+})";
+  const ComparisonTable table = buildComparison({{"v=10m_per_s",
+                                                  "done",
+                                                  "",
+                                                  {{"impactor.velocity", "10 m/s", 10}},
+                                                  dir_ / "3d" / "report.json",
+                                                  1.0}});
+  ASSERT_EQ(table.rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "impactor_final_velocity")], 3.5);
+  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "cone_angle")], 31.5);
+}
+
 }  // namespace
 }  // namespace fdem::postprocess
