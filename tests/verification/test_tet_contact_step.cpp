@@ -82,9 +82,13 @@ HertzRun runHertz(double factor, double end_time = 0.0) {
   const TetContactBoundOptions options{c.may_crack, scene_model.contact_group, 0.0};
   const TetContactStep limit = tetStableTimeStepWithContact(
       scene_model.model, elastic_omega, c.may_touch, plan.contact.penalty, options);
+  // The free pair's bound for every tetrahedron (the four-argument form), which planTetRun no
+  // longer takes for bodies that cannot crack.
+  const TetContactStep free_pair = tetStableTimeStepWithContact(
+      scene_model.model, elastic_omega, c.may_touch, plan.contact.penalty);
   HertzRun out;
   out.limit = limit.dt;
-  out.free_limit = plan.limit.dt;
+  out.free_limit = free_pair.dt;
   out.dt = factor * limit.dt;
   const std::vector<std::int32_t> ball = scene_model.impactor_nodes;
   TetSimulation sim(std::move(scene_model.model), out.dt, plan.contact);
