@@ -68,6 +68,38 @@ std::string collection(const std::vector<std::pair<double, std::string>>& files)
   return pvd;
 }
 
+// The cell arrays of a cracks file (docs/output.md "Crack arrays"), one value per shown joint, 2D
+// and 3D alike.
+struct CrackArrays {
+  explicit CrackArrays(vtkIdType n)
+      : break_time(namedArray("break_time", 1, n)),
+        damage(namedArray("damage", 1, n)),
+        dissipated(namedArray("dissipated", 1, n)),
+        mode(namedIntArray("mode", n)),
+        kind(namedIntArray("kind", n)),
+        layer(namedIntArray("layer", n)),
+        broken(namedIntArray("broken", n)) {}
+  void set(vtkIdType c, double time, double d, double energy, int m, JointKind k, int ply, int b) {
+    break_time->SetValue(c, time);
+    damage->SetValue(c, d);
+    dissipated->SetValue(c, energy);
+    mode->SetValue(c, m);
+    kind->SetValue(c, static_cast<int>(k));
+    layer->SetValue(c, ply);
+    broken->SetValue(c, b);
+  }
+  void addTo(vtkUnstructuredGrid* grid) const {
+    for (vtkDataArray* a :
+         {static_cast<vtkDataArray*>(break_time), static_cast<vtkDataArray*>(damage),
+          static_cast<vtkDataArray*>(dissipated), static_cast<vtkDataArray*>(mode),
+          static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
+          static_cast<vtkDataArray*>(broken)})
+      grid->GetCellData()->AddArray(a);
+  }
+  vtkNew<vtkDoubleArray> break_time, damage, dissipated;
+  vtkNew<vtkIntArray> mode, kind, layer, broken;
+};
+
 // Broken and damaged joints as line cells from the mid-point of one end (nodes 0 and 3) to the
 // other's (1 and 2), in the current configuration.
 vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
@@ -84,13 +116,7 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
   vtkNew<vtkUnstructuredGrid> grid;
   grid->SetPoints(points);
   grid->Allocate(n);
-  auto break_time = namedArray("break_time", 1, n);
-  auto damage = namedArray("damage", 1, n);
-  auto dissipated = namedArray("dissipated", 1, n);
-  auto mode = namedIntArray("mode", n);
-  auto kind = namedIntArray("kind", n);
-  auto layer = namedIntArray("layer", n);
-  auto broken = namedIntArray("broken", n);
+  CrackArrays arrays(n);
   // The line's ends moved by this from the reference configuration: analyses that measure
   // against the original surfaces (crack classes, cone angle) work on points − displacement.
   auto displacement = namedArray("displacement", 3, 2 * n);
@@ -113,21 +139,11 @@ vtkNew<vtkUnstructuredGrid> crackGrid(const SolverModel& model) {
     displacement->SetTuple3(2 * c + 1, moved(1, 2, 0), moved(1, 2, 1), 0.0);
     const vtkIdType ids[2] = {2 * c, 2 * c + 1};
     grid->InsertNextCell(VTK_LINE, 2, ids);
-    break_time->SetValue(c, j.break_time[k]);
-    damage->SetValue(c, jointDamage(j, k));
-    dissipated->SetValue(c, j.dissipated[k]);
-    mode->SetValue(c, j.mode[k]);
-    kind->SetValue(
-        c, static_cast<int>(model.joint_materials[static_cast<std::size_t>(j.material[k])].kind));
-    layer->SetValue(c, model.elements.ply[static_cast<std::size_t>(j.elements[2 * k])]);
-    broken->SetValue(c, j.broken[k]);
+    arrays.set(c, j.break_time[k], jointDamage(j, k), j.dissipated[k], j.mode[k],
+               model.joint_materials[static_cast<std::size_t>(j.material[k])].kind,
+               model.elements.ply[static_cast<std::size_t>(j.elements[2 * k])], j.broken[k]);
   }
-  for (vtkDataArray* a :
-       {static_cast<vtkDataArray*>(break_time), static_cast<vtkDataArray*>(damage),
-        static_cast<vtkDataArray*>(dissipated), static_cast<vtkDataArray*>(mode),
-        static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
-        static_cast<vtkDataArray*>(broken)})
-    grid->GetCellData()->AddArray(a);
+  arrays.addTo(grid);
   grid->GetPointData()->AddArray(displacement);
   return grid;
 }
@@ -148,13 +164,7 @@ vtkNew<vtkUnstructuredGrid> crackGrid3(const TetModel& model, const TetFracture&
   vtkNew<vtkUnstructuredGrid> grid;
   grid->SetPoints(points);
   grid->Allocate(n);
-  auto break_time = namedArray("break_time", 1, n);
-  auto damage = namedArray("damage", 1, n);
-  auto dissipated = namedArray("dissipated", 1, n);
-  auto mode = namedIntArray("mode", n);
-  auto kind = namedIntArray("kind", n);
-  auto layer = namedIntArray("layer", n);
-  auto broken = namedIntArray("broken", n);
+  CrackArrays arrays(n);
   auto displacement = namedArray("displacement", 3, 3 * n);
   const auto& materials = fracture.settings().materials;
   for (vtkIdType c = 0; c < n; ++c) {
@@ -173,20 +183,11 @@ vtkNew<vtkUnstructuredGrid> crackGrid3(const TetModel& model, const TetFracture&
     }
     const vtkIdType ids[3] = {3 * c, 3 * c + 1, 3 * c + 2};
     grid->InsertNextCell(VTK_TRIANGLE, 3, ids);
-    break_time->SetValue(c, j.break_time[k]);
-    damage->SetValue(c, tetJointDamage(j, k));
-    dissipated->SetValue(c, j.dissipated[k]);
-    mode->SetValue(c, j.mode[k]);
-    kind->SetValue(c, static_cast<int>(materials[static_cast<std::size_t>(j.material[k])].kind));
-    layer->SetValue(c, model.tets.ply[static_cast<std::size_t>(j.elements[2 * k])]);
-    broken->SetValue(c, j.broken[k]);
+    arrays.set(c, j.break_time[k], tetJointDamage(j, k), j.dissipated[k], j.mode[k],
+               materials[static_cast<std::size_t>(j.material[k])].kind,
+               model.tets.ply[static_cast<std::size_t>(j.elements[2 * k])], j.broken[k]);
   }
-  for (vtkDataArray* a :
-       {static_cast<vtkDataArray*>(break_time), static_cast<vtkDataArray*>(damage),
-        static_cast<vtkDataArray*>(dissipated), static_cast<vtkDataArray*>(mode),
-        static_cast<vtkDataArray*>(kind), static_cast<vtkDataArray*>(layer),
-        static_cast<vtkDataArray*>(broken)})
-    grid->GetCellData()->AddArray(a);
+  arrays.addTo(grid);
   grid->GetPointData()->AddArray(displacement);
   return grid;
 }

@@ -240,6 +240,7 @@ TEST_P(Smoothed, SplittingInPlaceMatchesARebuild) {
       sides[key].push_back(static_cast<std::int32_t>(4 * e) + k);
     }
   std::vector<std::int32_t> batch, changed;
+  TetSmoothingSplitScratch scratch;
   std::size_t count = 0, batches = 0;
   for (const auto& [key, both] : sides) {
     if (both.size() != 2 || count++ % 7 != 0) continue;
@@ -248,13 +249,15 @@ TEST_P(Smoothed, SplittingInPlaceMatchesARebuild) {
       batch.push_back(side);
     }
     if (batch.size() < 10) continue;
-    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed);
+    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed,
+                      scratch);
     EXPECT_FALSE(changed.empty());
     batch.clear();
     ++batches;
   }
   if (!batch.empty())
-    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed);
+    splitTetSmoothing(m.tets.smoothing, m.tets.nodes, m.tets.volume0, open, batch, changed,
+                      scratch);
   ASSERT_GT(batches, 3u);
   const TetSmoothing& split = m.tets.smoothing;
   const TetSmoothing rebuilt =

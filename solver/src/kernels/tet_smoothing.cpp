@@ -204,7 +204,7 @@ TetSmoothing buildTetSmoothing(TetFormulation formulation, std::span<const std::
 void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
                        std::span<const double> volume0, std::span<const std::uint8_t> open_faces,
                        std::span<const std::int32_t> opened_sides,
-                       std::vector<std::int32_t>& changed) {
+                       std::vector<std::int32_t>& changed, TetSmoothingSplitScratch& scratch) {
   changed.clear();
   if (s.parts == 0) return;
   const auto parts = static_cast<std::size_t>(s.parts);
@@ -213,7 +213,8 @@ void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
     throw std::invalid_argument(
         "splitTetSmoothing: nodes, volume0 or open_faces disagree with the domains");
   // The domains with a part on an opened facet: only they can come apart.
-  std::vector<std::int32_t> affected;
+  std::vector<std::int32_t>& affected = scratch.affected;
+  affected.clear();
   for (std::int32_t side : opened_sides) {
     const auto e = static_cast<std::size_t>(side / 4);
     const int k = side % 4;
@@ -226,7 +227,8 @@ void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
   // three current nodes are all the other member's and that is not open: an intact facet keeps
   // one node per vertex on both sides, nodes.hpp's splitting rule), by a small union-find.
   const auto stride = static_cast<std::size_t>(s.history_stride);
-  std::vector<std::int32_t> parent, root_domain;
+  std::vector<std::int32_t>& parent = scratch.parent;
+  std::vector<std::int32_t>& root_domain = scratch.root_domain;
   bool split_any = false;
   for (std::int32_t d : affected) {
     const auto du = static_cast<std::size_t>(d);
@@ -296,7 +298,8 @@ void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
   s.offsets.assign(domains + 1, 0);
   for (std::int32_t id : s.domain_of) ++s.offsets[static_cast<std::size_t>(id) + 1];
   for (std::size_t i = 0; i < domains; ++i) s.offsets[i + 1] += s.offsets[i];
-  std::vector<std::int32_t> fill(s.offsets.begin(), s.offsets.end() - 1);
+  std::vector<std::int32_t>& fill = scratch.fill;
+  fill.assign(s.offsets.begin(), s.offsets.end() - 1);
   for (std::size_t p = 0; p < parts * n; ++p)
     s.members[static_cast<std::size_t>(fill[static_cast<std::size_t>(s.domain_of[p])]++)] =
         static_cast<std::int32_t>(p / parts);

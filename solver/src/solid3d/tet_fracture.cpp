@@ -304,7 +304,8 @@ void TetFracture::openFacets(TetModel& model, double share, double dt, EnergyLed
     // the others do not change.
     const double before = tetDomainsEnergy(tets, model.laws, nodes.x, split_domains_);
     const auto domains_before = static_cast<std::int32_t>(sm.count());
-    splitTetSmoothing(sm, tets.nodes, tets.volume0, open_faces_, opened_sides_, changed_domains_);
+    splitTetSmoothing(sm, tets.nodes, tets.volume0, open_faces_, opened_sides_, changed_domains_,
+                      split_scratch_);
     for (auto d = domains_before; d < static_cast<std::int32_t>(sm.count()); ++d)
       split_domains_.push_back(d);
     const double after = tetDomainsEnergy(tets, model.laws, nodes.x, split_domains_);

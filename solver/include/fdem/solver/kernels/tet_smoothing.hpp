@@ -77,9 +77,14 @@ TetSmoothing buildTetSmoothing(TetFormulation formulation, std::span<const std::
 // member keeps the domain's number, each further group becomes a new domain at the end with the
 // domain's material and a copy of its viscoelastic history. `changed` gets the affected domains
 // and the new ones (the caller books their energy's change). The CSR is rebuilt from domain_of.
+// `scratch` is the caller's, kept between calls so that a run's opening steps allocate only as
+// the largest split grows it.
+struct TetSmoothingSplitScratch {
+  std::vector<std::int32_t> affected, parent, root_domain, fill;
+};
 void splitTetSmoothing(TetSmoothing& s, std::span<const std::int32_t> nodes,
                        std::span<const double> volume0, std::span<const std::uint8_t> open_faces,
                        std::span<const std::int32_t> opened_sides,
-                       std::vector<std::int32_t>& changed);
+                       std::vector<std::int32_t>& changed, TetSmoothingSplitScratch& scratch);
 
 }  // namespace fdem::solver

@@ -108,6 +108,7 @@ class TetFracture {
   std::vector<std::int32_t> new_node_source_, touched_, moved_incidence_, cracked_tets_;
   std::vector<std::uint8_t> stressed_;
   std::vector<std::int32_t> opened_sides_, split_domains_, changed_domains_;  // the split
+  TetSmoothingSplitScratch split_scratch_;
 };
 
 }  // namespace fdem::solver
