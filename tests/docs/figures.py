@@ -32,6 +32,21 @@ load average when the run started; a "%s" or "%.10s" spec writes a text (the dat
 These figures need no producer test: the check reads the committed results files, and a benchmark
 that was not run has no result (fix: run tests/perf/run_benchmarks.sh, then --update).
 
+Study figures. A marker whose name is study.<study>.<case>.<field> quotes the committed results of
+a full-size study of the examples (minutes to half an hour a case, never run by ctest):
+docs/results/study_<study>.json, written by tests/examples/run_studies.sh <study> from what each
+case's report.json and run.json say. <case> is a key of the file's "cases" (hertz_cone_3d: 0.3mm,
+0.2mm, 0.15mm; radial_cracks_3d: 10m_per_s, ...) and <field> the dotted path of a number or a text
+in the case's object, its list items by their index: cone.angle_deg, run.elements,
+run.wall_seconds, cracks.area_per_class.median, cracks.per_ply.plate.radial.full_pane_count,
+cracks.per_ply.plate.radial.cracks.0.azimuth_deg, case.stage_wall_seconds.solve. A true/false is
+the text "yes"/"no" (write it with %s); a null (no cone: no angle) is a figure without a value,
+which the check reports, so a doc quotes only what the run has. The run's context is
+study.<study>.context.<field> (date, commit, uncommitted, host_name, fdem_build_type, nice,
+load_avg_end, wall_seconds, ..., and load_avg_1 / load_avg_5 / load_avg_15 when it started), as for
+the benchmarks. These figures need no producer test either (fix for a missing one: run
+tests/examples/run_studies.sh <study>, then --update).
+
 --producers "exe:Suite.Test ..." names the tests that record (the tests docs_figures_match waits
 for, tests/examples/figures.cmake); with --bin, an executable whose results file is missing or
 older than the executable is run first on its producers (a check run on its own after a build).
@@ -56,6 +71,7 @@ DEFAULT_BENCH_RESULTS = os.path.join(ROOT, "docs", "results")
 MARKER = re.compile(r"<!-- fig (?P<name>[A-Za-z0-9._:/-]+)(?: (?P<spec>[^>]*?))? -->(?P<value>.*?)<!-- /fig -->")
 SPEC = re.compile(r"^(?:(?P<scale>[-+0-9.eE]+)\*)?(?P<format>%[-+ #0]*[0-9]*(?:\.[0-9]+)?[defgis])$")
 TIME_UNIT_SECONDS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+STUDY_PREFIX = "study_"  # docs/results/study_<study>.json: a study's results, not a benchmark's
 
 
 def render(value, spec):
@@ -130,6 +146,8 @@ def load_bench_results(results_dir):
     figures, errors = {}, {}
     for path, data in _json_files(results_dir, "benchmark results"):
         bench = os.path.basename(path)[:-5]
+        if bench.startswith(STUDY_PREFIX):
+            continue  # a study's results (load_study_results)
         source = os.path.relpath(path, ROOT)
 
         def add(name, value, what):
@@ -174,6 +192,48 @@ def load_bench_results(results_dir):
     return figures, errors
 
 
+def _flatten(value, prefix, out):
+    """Every number and text of a JSON value by its dotted path (list items by index); true/false
+    as "yes"/"no", null as None."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _flatten(item, f"{prefix}.{key}", out)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _flatten(item, f"{prefix}.{i}", out)
+    elif isinstance(value, bool):
+        out[prefix] = "yes" if value else "no"
+    else:
+        out[prefix] = value
+
+
+def load_study_results(results_dir):
+    """name -> figure, for the study.<study>.<case>.<field> and study.<study>.context.<field> names of
+    every docs/results/study_<study>.json (tests/examples/run_studies.sh)."""
+    figures = {}
+    for path in sorted(glob.glob(os.path.join(results_dir, STUDY_PREFIX + "*.json"))):
+        try:
+            with open(path, encoding="utf-8") as f:
+                data = json.load(f)
+        except (OSError, ValueError) as error:
+            print(f"{path}: unreadable study results: {error}", file=sys.stderr)
+            continue
+        study = os.path.basename(path)[len(STUDY_PREFIX):-5]
+        source = os.path.relpath(path, ROOT)
+        parts = {"context": {}}
+        context = data.get("context", {})
+        _flatten(context, "context", parts["context"])
+        for i, load in enumerate(context.get("load_avg", [])[:3]):
+            parts["context"][f"context.load_avg_{(1, 5, 15)[i]}"] = load
+        for case, figures_of_case in data.get("cases", {}).items():
+            _flatten(figures_of_case, case, parts.setdefault("case " + case, {}))
+        for what, flat in parts.items():
+            for name, value in flat.items():
+                figures[f"study.{study}.{name}"] = {"value": value, "executable": STUDY_PREFIX + study,
+                                                    "test": what, "source": source}
+    return figures
+
+
 def parse_producers(text):
     """'exe:Suite.Test exe:Suite.Other' -> {exe: [Suite.Test, Suite.Other]}"""
     producers = {}
@@ -213,7 +273,7 @@ def main():
     parser.add_argument("--results", help="the results folder (default: $FDEM_FIGURES_DIR, else BIN/../figures)")
     parser.add_argument("--producers", default="", help="'exe:Suite.Test ...': the tests that record")
     parser.add_argument("--bench-results", default=DEFAULT_BENCH_RESULTS,
-                        help="the benchmarks' results folder (default: docs/results, committed)")
+                        help="the benchmarks' and studies' results folder (default: docs/results, committed)")
     parser.add_argument("docs", nargs="*", default=DEFAULT_DOCS)
     args = parser.parse_args()
 
@@ -224,6 +284,7 @@ def main():
         run_missing(producers, args.bin, results_dir)
     results = load_results(results_dir)
     bench_results, bench_errors = load_bench_results(args.bench_results)
+    study_results = load_study_results(args.bench_results)
     listed = {(exe, test) for exe, tests in producers.items() for test in tests}
 
     problems, checked, changed = [], 0, 0
@@ -236,11 +297,17 @@ def main():
             nonlocal checked, changed
             name, spec, quoted = match.group("name"), match.group("spec"), match.group("value")
             line = line_of(match.start())
-            is_bench = name.startswith("bench.")
-            figure = (bench_results if is_bench else results).get(name)
+            is_study = name.startswith("study.")
+            # Committed results (a benchmark's or a study's), not a test's.
+            is_bench = name.startswith("bench.") or is_study
+            figure = (study_results if is_study else bench_results if is_bench else results).get(name)
             if figure is None:
                 error = next((e for prefix, e in bench_errors.items() if name.startswith(prefix)), None)
-                if is_bench and error:
+                if is_study:
+                    problems.append(f"{where}:{line}: {name}: no such study figure in {args.bench_results} "
+                                    "(run tests/examples/run_studies.sh <study>; names are "
+                                    "study.<study>.<case>.<field>)")
+                elif is_bench and error:
                     problems.append(f"{where}:{line}: {name}: {error}")
                 elif is_bench:
                     problems.append(f"{where}:{line}: {name}: no such benchmark figure in {args.bench_results} "
@@ -254,8 +321,10 @@ def main():
                                 "add it to tests/examples/figures.cmake")
             value = figure.get("value")
             if value is None or (not isinstance(value, str) and not math.isfinite(value)):
-                problems.append(f"{where}:{line}: {name}: the test recorded a non-finite value"
-                                + (f" ({figure.get('test')})" if is_bench else ""))
+                problems.append(f"{where}:{line}: {name}: "
+                                + (f"null in {figure['source']} (the run has no such figure)" if is_study
+                                   else "the test recorded a non-finite value"
+                                   + (f" ({figure.get('test')})" if is_bench else "")))
                 return match.group(0)
             try:
                 rendered = render(value, spec)
