@@ -36,6 +36,7 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
   std::vector<json> reports(cases.size());
   std::vector<std::string> plies;        // in first-seen order
   std::vector<std::string> glass_plies;  // those that can crack (report.json `plies[].brittle`)
+  bool any_three_d = false;              // a 3D report: radial counts per glass ply
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const ComparisonCase& c = cases[i];
     std::vector<std::string> paths;
@@ -52,6 +53,7 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
     } catch (const std::exception& e) {
       throw InputError(c.report_json.string(), fmt::format("cannot be read: {}", e.what()));
     }
+    any_three_d = any_three_d || (reports[i].contains("dimension") && reports[i]["dimension"] == 3);
     // Plies in the laminate's order (report.json `plies[]`), top to bottom.
     if (reports[i].contains("plies") && reports[i]["plies"].is_array())
       for (const json& ply : reports[i]["plies"]) {
@@ -80,6 +82,13 @@ ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases) {
   for (const auto& ply : plies)
     if (std::find(glass_plies.begin(), glass_plies.end(), ply) == glass_plies.end())
       table.metrics.push_back({kMaxStretchPrefix + ply, "largest stretch, " + ply, ""});
+  if (any_three_d)
+    for (const auto& ply : glass_plies) {
+      table.metrics.push_back(
+          {kRadialCracksModelPrefix + ply, "radial cracks, " + ply + ", model", ""});
+      table.metrics.push_back(
+          {kRadialCracksPanePrefix + ply, "radial cracks, " + ply + ", full pane", ""});
+    }
   table.metrics.push_back({"glass_fragments", "glass fragments", ""});
   table.metrics.push_back({"free_glass_mass", "free glass mass", "kg/m"});
   table.metrics.push_back({"cone_angle", "cone angle", "deg"});

@@ -27,6 +27,20 @@ double perPly(const json& report, const char* object, const std::string& ply,
              : kNaN;
 }
 
+// A glass ply's radial count in a 3D report: `cracks.per_ply.<ply>.radial.<field>`; NaN when
+// any part is missing (a 2D report has none).
+double radialCount(const json& report, const std::string& ply, const char* field) {
+  const json::json_pointer at("/cracks/per_ply");
+  if (!report.contains(at) || !report.at(at).is_object()) return kNaN;
+  const json& per_ply = report.at(at);
+  if (!per_ply.contains(ply) || !per_ply.at(ply).is_object()) return kNaN;
+  const json& entry = per_ply.at(ply);
+  if (!entry.contains("radial") || !entry.at("radial").is_object()) return kNaN;
+  const json& radial = entry.at("radial");
+  return radial.contains(field) && radial.at(field).is_number() ? radial.at(field).get<double>()
+                                                                : kNaN;
+}
+
 // The ply a per-ply key names after its prefix, when it has that prefix.
 std::optional<std::string> plyOf(const std::string& key, const char* prefix) {
   if (!key.starts_with(prefix)) return std::nullopt;
@@ -63,6 +77,10 @@ double reportFigure(const json& report, const std::string& key) {
     return numberAt(report, "/impact_summary/energy/interlayer_tearing");
   if (const auto ply = plyOf(key, kMaxStretchPrefix))
     return perPly(report, "/impact_summary/max_stretch_per_ply", *ply, "max");
+  if (const auto ply = plyOf(key, kRadialCracksModelPrefix))
+    return radialCount(report, *ply, "model_count");
+  if (const auto ply = plyOf(key, kRadialCracksPanePrefix))
+    return radialCount(report, *ply, "full_pane_count");
   if (key == "glass_fragments") return numberAt(report, "/fragments/glass_pieces");
   if (key == "free_glass_mass") return numberAt(report, "/fragments/free_glass_mass");
   // At the contact's peak from the step averages, else (older results) from the frames.

@@ -1,6 +1,7 @@
 // The comparison of a study's cases: figures read from each case's report.json in column order
 // (crack lengths per ply in the laminate's order), failed cases kept with their reason and no
-// figures, CSV fields with commas quoted, and cases that sweep different parameters refused.
+// figures, CSV fields with commas quoted, cases that sweep different parameters refused, and
+// 3D reports' own keys (the rebound in z, the cone's angle, the radial counts per glass ply).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -147,12 +148,16 @@ TEST_F(PostComparison, ADoneCaseWithoutItsReportIsAnErrorNamingTheFile) {
 }
 
 // A 3D report keeps the impactor's rebound in z and its cone's single angle in angle_deg
-// (docs/output.md "3D report"): the comparison reads them there.
-TEST_F(PostComparison, ThreeDimensionalReportsGiveTheirReboundAndConeAngle) {
+// (docs/output.md "3D report"): the comparison reads them there, and per glass ply its radial
+// cracks in the model and in the full pane (cracks.per_ply.<ply>.radial), none for the
+// interlayer; a ply without its radial entry has no count.
+TEST_F(PostComparison, ThreeDimensionalReportsGiveTheirReboundConeAngleAndRadialCounts) {
   fs::create_directories(dir_ / "3d");
   std::ofstream(dir_ / "3d" / "report.json") << R"({"dimension": 3,
-  "plies": [{"name": "glass", "brittle": true}],
-  "cracks": {},
+  "plies": [{"name": "outer", "brittle": true}, {"name": "pvb", "brittle": false},
+            {"name": "inner", "brittle": true}],
+  "cracks": {"per_ply": {"outer": {"radial": {"model_count": 2, "full_pane_count": 6}},
+                         "pvb": {}, "inner": {}}},
   "cone": {"found": true, "angle_deg": 31.5},
   "fragments": {"glass_pieces": 7},
   "impact_summary": {"peak_contact_force": 1500.0, "impactor_final_velocity": [0.1, 0.2, 3.5]}
@@ -164,8 +169,30 @@ TEST_F(PostComparison, ThreeDimensionalReportsGiveTheirReboundAndConeAngle) {
                                                   dir_ / "3d" / "report.json",
                                                   1.0}});
   ASSERT_EQ(table.rows.size(), 1u);
-  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "impactor_final_velocity")], 3.5);
-  EXPECT_DOUBLE_EQ(table.rows[0].values[column(table, "cone_angle")], 31.5);
+  const auto& values = table.rows[0].values;
+  EXPECT_DOUBLE_EQ(values[column(table, "impactor_final_velocity")], 3.5);
+  EXPECT_DOUBLE_EQ(values[column(table, "cone_angle")], 31.5);
+  EXPECT_DOUBLE_EQ(values[column(table, "radial_cracks_model_outer")], 2.0);
+  EXPECT_DOUBLE_EQ(values[column(table, "radial_cracks_full_pane_outer")], 6.0);
+  EXPECT_TRUE(std::isnan(values[column(table, "radial_cracks_model_inner")]));
+  EXPECT_TRUE(std::isnan(values[column(table, "radial_cracks_full_pane_inner")]));
+  // Glass plies top to bottom, model then full pane; the interlayer has no radial column.
+  EXPECT_LT(column(table, "radial_cracks_model_outer"),
+            column(table, "radial_cracks_full_pane_outer"));
+  EXPECT_LT(column(table, "radial_cracks_full_pane_outer"),
+            column(table, "radial_cracks_model_inner"));
+  for (const auto& m : table.metrics)
+    EXPECT_FALSE(m.key.starts_with("radial_cracks_") && m.key.ends_with("pvb")) << m.key;
+  const std::string json = comparisonJson(table);
+  EXPECT_NE(json.find("\"radial_cracks_full_pane_outer\": 6.0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"radial_cracks_model_inner\": null"), std::string::npos) << json;
+}
+
+// 2D reports have no radial counts: no radial columns.
+TEST_F(PostComparison, TwoDimensionalReportsHaveNoRadialColumns) {
+  const ComparisonTable table =
+      buildComparison({{"a", "done", "", {}, writeReport(dir_ / "a", 1, 1, "null"), 1}});
+  for (const auto& m : table.metrics) EXPECT_FALSE(m.key.starts_with("radial_cracks_")) << m.key;
 }
 
 }  // namespace

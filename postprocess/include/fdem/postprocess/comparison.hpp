@@ -49,8 +49,9 @@ struct ComparisonTable {
 };
 
 // Reads each done case's report.json; the crack-length columns are one per ply name found in
-// any report. Throws InputError naming the file when a done case's report is missing or not
-// valid JSON, and when the cases do not all sweep the same parameters.
+// any report, and when a report is 3D two radial-count columns (model, full pane) per glass ply.
+// Throws InputError naming the file when a done case's report is missing or not valid JSON, and
+// when the cases do not all sweep the same parameters.
 ComparisonTable buildComparison(const std::vector<ComparisonCase>& cases);
 
 std::string comparisonJson(const ComparisonTable& table);
