@@ -27,8 +27,10 @@
 # Each case records, as their producers write them (docs/output.md): from report.json `cone`,
 # `cracks` (counts, areas per class, per glass ply its first crack and radial cracks),
 # `fragments` (glass pieces), `energy_balance`, a few `impact_summary` figures; from the
-# solve's run.json under `run` (elements, nodes, steps, dt, threads, wall_seconds, ...); under
-# `case` the study's parameter and the wall time of each stage as run here. The file's context:
+# solve's run.json under `run` (elements, nodes, steps, dt, threads, wall_seconds, ...); from
+# mesh_report.json's checks under `mesh` the impact zone's element sizes and, per glass ply, the
+# cohesive zone's length and its elements; under `case` the study's parameter and the wall time
+# of each stage as run here. The file's context:
 # date, host_name, num_cpus, commit (HEAD), uncommitted and uncommitted_files (tracked files
 # under the sources and examples that differ from HEAD: the binary may be built from the working
 # tree), fdem (its path), fdem_sha256, fdem_built (the binary's time), fdem_version,
@@ -40,7 +42,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 fdem=${FDEM:-$root/build/bin/fdem}
 
-usage() { sed -n '2,38p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,40p' "$0" | sed 's/^# \{0,1\}//'; }
 (($#)) || { usage >&2; exit 2; }
 case $1 in -h|--help) usage; exit 0 ;; esac
 study=$1
@@ -185,6 +187,8 @@ def pick(obj, keys):
 def case_figures(directory):
     report = json.load(open(f"{directory}/report/report.json"))
     run = json.load(open(f"{directory}/results/run.json"))
+    mesh_checks = {c["name"]: c.get("details", {})
+                   for c in json.load(open(f"{directory}/mesh/mesh_report.json")).get("checks", [])}
     case = json.load(open(f"{directory}/case.json"))
     if run.get("status") != "completed":
         sys.exit(f"{directory}: run.json status {run.get('status')} ({run.get('stop_reason')})")
@@ -217,6 +221,12 @@ def case_figures(directory):
         "impact_summary": dict(pick(summary, ["peak_contact_force", "peak_time", "contact_start",
                                               "impactor_initial_velocity", "impactor_final_velocity"]),
                                fracture_energy=summary.get("energy", {}).get("fracture")),
+        # The mesh's sizes at the impact and the cohesive zone in elements (mesh_report.json checks).
+        "mesh": {"impact_zone": pick(mesh_checks.get("resolution_impact_zone", {}),
+                                     ["asked", "mean", "max", "cells", "surface_mean", "surface_faces"]),
+                 "cohesive_zone": {p["name"]: pick(p, ["cohesive_zone_length", "elements_per_cohesive_zone",
+                                                       "mean_size", "region"])
+                                   for p in mesh_checks.get("cohesive_zone", {}).get("plies", [])}},
         "run": dict(pick(run, ["status", "elements", "nodes", "steps", "dt", "stable_dt", "threads",
                                "simulated_time", "wall_seconds", "element_steps_per_second",
                                "energy_balance_error"]),
