@@ -170,6 +170,9 @@ ElementCountEstimate estimateMeshedElements(const Scene& scene) {
     const double ply_size = scale * std::min(scene.mesh.element_size, 0.9 * p.thickness / n);
     enum : int { kGlobal, kPly, kZone };
     const SizeField size = [&](const Point& q) {
+      // A circular pane fills the disc of its diameter within its bounding square.
+      if (g.circular() && std::hypot(q[0], q[1]) > 0.5 * g.diameter)
+        return Size{std::numeric_limits<double>::infinity(), kGlobal};
       Size at{global, kGlobal};
       if (ply_size < at.h) at = {ply_size, kPly};
       if (zone) {

@@ -187,12 +187,34 @@ Geometry readGeometry(const SectionReader& r) {
   g.formulation = form == "plane_stress" ? Formulation::PlaneStress
                   : form == "solid"      ? Formulation::Solid
                                          : Formulation::PlaneStrain;
-  g.span = r.quantity("span");
-  if (is3d) {
-    if (!r.has("width")) r.fail("width", "a length (m) > 0, required for a 3d geometry");
-    g.width = r.quantity("width");
-  } else if (r.has("width")) {
-    r.fail("width", "no width for a 2d geometry (the model is a cross-section along x)");
+  g.shape = r.choice("shape") == "circular" ? PaneShape::Circular : PaneShape::Rectangular;
+  if (g.circular()) {
+    if (!is3d)
+      r.fail("shape",
+             "rectangular for a 2d geometry (a 2D section runs along a span; a circular "
+             "pane needs dimension: 3d)");
+    for (const char* key : {"span", "width"}) {
+      if (r.has(key))
+        r.fail(key, std::string("no ") + key +
+                        " for a circular pane (its size is geometry.diameter; span and width are "
+                        "for shape: rectangular)");
+    }
+    if (!r.has("diameter")) r.fail("diameter", "a length (m) > 0, required for a circular pane");
+    g.diameter = r.quantity("diameter");
+    g.span = g.diameter;
+    g.width = g.diameter;
+  } else {
+    if (r.has("diameter"))
+      r.fail("diameter",
+             "no diameter for a rectangular pane (give span and width, or shape: circular)");
+    if (!r.has("span")) r.fail("span", "a length (m) > 0, required for a rectangular pane");
+    g.span = r.quantity("span");
+    if (is3d) {
+      if (!r.has("width")) r.fail("width", "a length (m) > 0, required for a 3d geometry");
+      g.width = r.quantity("width");
+    } else if (r.has("width")) {
+      r.fail("width", "no width for a 2d geometry (the model is a cross-section along x)");
+    }
   }
   if (r.has("depth")) {
     if (g.formulation != Formulation::PlaneStress)
@@ -244,12 +266,17 @@ void readSupports(const SectionReader& r, Geometry& g) {
         s.fail("positions", "no positions for a clamped support (give edges)");
       sup.edges = s.textList("edges");
       if (sup.edges.empty())
-        s.fail("edges",
-               "a list of edges: x_min, x_max" + std::string(is3d ? ", y_min, y_max" : ""));
+        s.fail("edges", g.circular() ? std::string("a list of edges: rim (or bottom, top)")
+                                     : "a list of edges: x_min, x_max" +
+                                           std::string(is3d ? ", y_min, y_max" : ""));
+      // A circular pane has one edge, its rim, which no symmetry plane cuts away.
       std::vector<std::string> valid = {"x_min", "x_max", "bottom", "top"};
       if (is3d) valid.insert(valid.end(), {"y_min", "y_max"});
-      for (const std::string& e : sup.edges) requireKnown(s, "edges", e, valid, "an edge name");
-      if (g.symmetry != Symmetry::None) {
+      if (g.circular()) valid = {"rim", "bottom", "top"};
+      for (const std::string& e : sup.edges)
+        requireKnown(s, "edges", e, valid,
+                     g.circular() ? "an edge name of a circular pane" : "an edge name");
+      if (g.symmetry != Symmetry::None && !g.circular()) {
         for (const std::string& e : sup.edges) {
           if (e == "x_min" || (e == "y_min" && g.symmetry == Symmetry::Quarter))
             s.fail("edges", "an edge of the modelled part: " + e + " is a symmetry plane here");
@@ -259,10 +286,24 @@ void readSupports(const SectionReader& r, Geometry& g) {
       if (s.has("edges")) s.fail("edges", "no edges for a " + type + " support (give positions)");
       sup.positions = s.quantityList("positions");
       if (sup.positions.empty()) s.fail("positions", "a list of distances from the plate centre");
-      for (double x : sup.positions) {
-        if (x > half_span)
-          s.fail("positions", fmt::format("distances within half the span ({})",
+      if (g.circular()) {
+        // A ring (or an annular strip) around the pane's centre: one radius says it all.
+        if (sup.positions.size() != 1)
+          s.fail("positions",
+                 "[r] on a circular pane: the one radius of the " +
+                     std::string(sup.type == SupportType::Simple ? "support ring"
+                                                                 : "strip's centre line"));
+        if (sup.type == SupportType::Simple &&
+            !(sup.positions[0] > 0.0 && sup.positions[0] <= half_span))
+          s.fail("positions", fmt::format("a ring radius > 0 and within the pane's radius ({})",
                                           formatQuantity(half_span, dim::kLength)));
+      }
+      for (double x : sup.positions) {
+        if (x > half_span) {
+          const std::string limit = formatQuantity(half_span, dim::kLength);
+          s.fail("positions", g.circular() ? "a radius within the pane's (" + limit + ")"
+                                           : "distances within half the span (" + limit + ")");
+        }
       }
     }
     if (sup.type == SupportType::RubberStrip) {
@@ -272,6 +313,17 @@ void readSupports(const SectionReader& r, Geometry& g) {
       sup.strip_width = s.quantity("strip_width");
       sup.strip_thickness = s.quantity("strip_thickness");
       sup.material = s.text("material");
+      if (g.circular()) {
+        const double inner = sup.positions.front() - 0.5 * sup.strip_width;
+        const double outer = sup.positions.front() + 0.5 * sup.strip_width;
+        if (inner <= 0.0 || outer > half_span + 1e-12)
+          s.fail("positions",
+                 fmt::format("an annulus within the pane: position - strip_width/2 > 0 and "
+                             "position + strip_width/2 <= the pane's radius ({}); got {} to {}",
+                             formatQuantity(half_span, dim::kLength),
+                             formatQuantity(inner, dim::kLength),
+                             formatQuantity(outer, dim::kLength)));
+      }
       for (double x : sup.positions) {
         if (x + 0.5 * sup.strip_width > half_span + 1e-12 ||
             (g.symmetry != Symmetry::None && x < 0.5 * sup.strip_width && x > 0.0))
@@ -308,9 +360,13 @@ Impactor readImpactor(const SectionReader& r, const Geometry& g) {
   if (point.size() != (is3d ? 2u : 1u) && !(point.size() == 1 && point[0] == 0.0))
     r.fail("impact_point", is3d ? "[x, y] on the top face" : "[x] on the top face");
   imp.impact_point = {point.empty() ? 0.0 : point[0], point.size() > 1 ? point[1] : 0.0};
-  if (std::abs(imp.impact_point[0]) >= 0.5 * g.span ||
-      (is3d && std::abs(imp.impact_point[1]) >= 0.5 * g.width))
+  if (g.circular()) {
+    if (std::hypot(imp.impact_point[0], imp.impact_point[1]) >= 0.5 * g.diameter)
+      r.fail("impact_point", "a point inside the pane (sqrt(x^2 + y^2) < diameter/2)");
+  } else if (std::abs(imp.impact_point[0]) >= 0.5 * g.span ||
+             (is3d && std::abs(imp.impact_point[1]) >= 0.5 * g.width)) {
     r.fail("impact_point", "a point inside the plate (|x| < span/2, |y| < width/2)");
+  }
   if (g.symmetry != Symmetry::None && (imp.impact_point[0] != 0.0 || imp.impact_point[1] != 0.0))
     r.fail("impact_point", "the origin: a symmetric model is hit on its symmetry plane(s)");
   imp.gap = r.quantity("gap");
@@ -492,12 +548,14 @@ void crossCheck(const Scene& sc, const SectionReader& root) {
   const double x0 = sc.impactor.impact_point[0];
   if (sc.mesh.impact_zone) {
     const ImpactZone& iz = *sc.mesh.impact_zone;
-    const double reach = g.symmetry == Symmetry::None ? half_span - std::abs(x0) : half_span;
+    const double reach = g.circular() ? half_span - std::hypot(x0, sc.impactor.impact_point[1])
+                         : g.symmetry == Symmetry::None ? half_span - std::abs(x0)
+                                                        : half_span;
     if (iz.radius > reach)
       mesh.section("impact_zone")
           .fail("radius", "a radius that keeps the zone inside the plate (at most " +
                               formatQuantity(reach, dim::kLength) + " from the impact point)");
-    if (g.dimension == SpatialDimension::Three &&
+    if (g.dimension == SpatialDimension::Three && !g.circular() &&
         iz.radius > 0.5 * g.width - std::abs(sc.impactor.impact_point[1]))
       mesh.section("impact_zone")
           .fail("radius", "a radius that keeps the zone inside the plate's width");

@@ -31,8 +31,19 @@ std::vector<SectionSpec> sceneSections() {
            choice("formulation", {"plane_strain", "plane_stress", "solid"},
                   "2D: plane_strain (per unit depth, the default) or plane_stress; 3D: solid (the "
                   "default)."),
-           quantity("span", kLength, "Length of the full plate along x.").req().positive(),
-           quantity("width", kLength, "Width of the full plate along y (3D only).").positive(),
+           choice("shape", {"rectangular", "circular"},
+                  "Outline of the pane: rectangular (span x width; a 2D section has a span only) "
+                  "or circular (3D: a disc of `diameter`, centred on the origin).")
+               .def("rectangular"),
+           quantity("span", kLength,
+                    "Length of the full plate along x (required for a rectangular pane; not for a "
+                    "circular one).")
+               .positive(),
+           quantity("width", kLength,
+                    "Width of the full plate along y (required for a rectangular 3D pane).")
+               .positive(),
+           quantity("diameter", kLength, "Diameter of a circular pane (required for it; 3D only).")
+               .positive(),
            quantity("depth", kLength,
                     "Out-of-plane thickness of a plane-stress model (plane strain: 1 m).")
                .positive(),
@@ -57,20 +68,24 @@ std::vector<SectionSpec> sceneSections() {
       {"support",
        "A support: `simple` (pinned lines/points under a face), `clamped` (fixed edges) or "
        "`rubber_strip` (an elastic strip meshed as its own body, bonded to the face, fixed at its "
-       "far side).",
+       "far side). On a circular pane: a pinned ring, the clamped rim, an annular strip.",
        {
            text("name", "Support name (physical group `support_<name>`).").req(),
            choice("type", {"simple", "clamped", "rubber_strip"}, "Kind of support.").req(),
            quantityList("positions", kLength,
                         "simple, rubber_strip: in-plane distances from the plate centre along x "
-                        "(a support is placed at +position and -position).")
+                        "(a support is placed at +position and -position; a 3D rectangle's simple "
+                        "support is the rectangle |x| = px, |y| = py of [px, py], or a square of "
+                        "[p]). A circular pane: [r], the radius of the ring (simple) or of the "
+                        "strip's centre line (rubber_strip).")
                .nonNegative(),
            textList("edges",
                     "clamped: which edges or faces are fixed: x_min, x_max (2D and 3D), y_min, "
-                    "y_max (3D), "
+                    "y_max (3D rectangle), rim (circular pane: its cylindrical edge), "
                     "bottom, top (the laminate's faces, e.g. a block on a rigid base)."),
            choice("face", {"bottom", "top"}, "Face the support acts on.").def("bottom"),
-           quantity("strip_width", kLength, "rubber_strip: width of each strip along x.")
+           quantity("strip_width", kLength,
+                    "rubber_strip: width of each strip along x (radial on a circular pane).")
                .positive(),
            quantity("strip_thickness", kLength, "rubber_strip: thickness of the strip.").positive(),
            text("material", "rubber_strip: name of the strip's material."),

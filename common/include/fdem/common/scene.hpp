@@ -27,6 +27,9 @@ inline constexpr int kMaxHistogramBins = 10000;
 enum class SpatialDimension { Two = 2, Three = 3 };
 enum class Formulation { PlaneStrain, PlaneStress, Solid };
 enum class Symmetry { None, Half, Quarter };
+// The pane's outline in 3D: a span x width rectangle or a disc of a diameter (2D sections are
+// always along a span).
+enum class PaneShape { Rectangular, Circular };
 
 // A layer of the laminate. Plies are listed from the impacted (top) face downward.
 struct Ply {
@@ -42,12 +45,14 @@ enum class Face { Bottom, Top };
 struct Support {
   std::string name;  // physical group name: "support_<name>"
   SupportType type = SupportType::Simple;
-  // Simple and rubber strips: in-plane distances from the plate centre (2D: x; 3D: lines at
-  // |x| = position and at |y| = position when `along` is both). Clamped: the edges.
-  std::vector<double> positions;   // m
-  std::vector<std::string> edges;  // clamped: x_min, x_max (2D and 3D), y_min, y_max (3D)
+  // Simple and rubber strips: in-plane distances from the plate centre (2D: x; 3D rectangle: the
+  // lines |x| = positions[0], |y| = positions[1] (or positions[0]); 3D circle: the one radius of
+  // the ring or of the strip's centre line). Clamped: the edges.
+  std::vector<double> positions;  // m
+  // clamped: x_min, x_max (2D and 3D), y_min, y_max (3D rectangle), rim (3D circle), bottom, top
+  std::vector<std::string> edges;
   Face face = Face::Bottom;
-  double strip_width = 0.0;      // m (rubber)
+  double strip_width = 0.0;      // m (rubber; radial on a circular pane)
   double strip_thickness = 0.0;  // m (rubber)
   std::string material;          // rubber strip material
 };
@@ -55,13 +60,19 @@ struct Support {
 struct Geometry {
   SpatialDimension dimension = SpatialDimension::Two;
   Formulation formulation = Formulation::PlaneStrain;
-  double span = 0.0;   // m, x extent of the full plate
-  double width = 0.0;  // m, y extent of the full plate (3D)
+  PaneShape shape = PaneShape::Rectangular;
+  // m, x and y extents of the full plate (width: 3D). A circular pane's are its diameter, its
+  // bounding square, so that what needs only the pane's extent (tolerances, the report's pane, the
+  // zones' limits) reads them as for a rectangle.
+  double span = 0.0;
+  double width = 0.0;
+  double diameter = 0.0;  // m, a circular pane's (0 for a rectangle)
   double depth = 1.0;  // m, out-of-plane thickness of a 2D model (plane stress), 1 for plane strain
   std::vector<Ply> plies;
   std::vector<Support> supports;
   Symmetry symmetry = Symmetry::None;
 
+  bool circular() const { return shape == PaneShape::Circular; }
   double totalThickness() const;
   // Height of the top of ply i above the bottom face (the bottom face is at 0).
   double plyTop(std::size_t i) const;
