@@ -1,6 +1,7 @@
-// Laminate geometry and meshing with the gmsh API. The laminate is built as a grid of boxes
-// (rectangles in 2D) cut at ply interfaces, fracture-zone edges and support lines, fragmented so
-// that every interface is conforming; 3D radius zones are cylinders fragmented into the grid.
+// Laminate geometry and meshing with the gmsh API. A rectangular laminate is built as a grid of
+// boxes (rectangles in 2D) cut at ply interfaces, fracture-zone edges and support lines, a
+// circular one as stacked discs (quarter discs) cut by cylinders at its support rings; both are
+// fragmented so that every interface is conforming; 3D radius zones are cylinders fragmented in.
 #include "fdem/preprocess/mesher.hpp"
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -136,7 +138,9 @@ class LaminateBuilder {
         g_(scene.geometry),
         is3d_(g_.dimension == SpatialDimension::Three),
         dim_(is3d_ ? 3 : 2),
-        height_(g_.totalThickness()) {
+        height_(g_.totalThickness()),
+        circular_(g_.circular()),
+        radius_(0.5 * g_.diameter) {
     x_lo_ = g_.symmetry == Symmetry::None ? -0.5 * g_.span : 0.0;
     x_hi_ = 0.5 * g_.span;
     y_lo_ = g_.symmetry == Symmetry::Quarter ? 0.0 : -0.5 * g_.width;
@@ -220,7 +224,11 @@ class LaminateBuilder {
     return is3d_ || scene_.solver.fracture_insertion == SolverSpec::Insertion::Intrinsic;
   }
 
-  void buildGeometry() {
+  static constexpr std::size_t kNoZone = SIZE_MAX;  // a tool that is no fracture zone
+
+  // A rectangular pane: each ply a row (2D) or grid (3D) of boxes cut at the fracture zones'
+  // edges (2D), the support lines and the rubber strips' edges; the strips boxes of their own.
+  void addRectangularPieces(DimTags& objects, std::vector<EntityRole>& object_roles, int& body) {
     // Cut positions along x (and y in 3D).
     std::vector<double> xcuts, ycuts;
     for (const FractureZone& z : scene_.mesh.fracture_zones) {
@@ -240,11 +248,10 @@ class LaminateBuilder {
         }
       }
     }
-    xs_ = cutsWithin(xcuts, x_lo_, x_hi_, tol_);
-    ys_ = is3d_ ? cutsWithin(ycuts, y_lo_, y_hi_, tol_) : std::vector<double>{0.0, 0.0};
+    const std::vector<double> xs = cutsWithin(xcuts, x_lo_, x_hi_, tol_);
+    const std::vector<double> ys =
+        is3d_ ? cutsWithin(ycuts, y_lo_, y_hi_, tol_) : std::vector<double>{0.0, 0.0};
 
-    DimTags objects;
-    std::vector<EntityRole> object_roles;
     auto addCell = [&](double xa, double xb, double ya, double yb, double za, double zb,
                        EntityRole role) {
       int tag = is3d_ ? gmsh::model::occ::addBox(xa, ya, za, xb - xa, yb - ya, zb - za)
@@ -252,24 +259,22 @@ class LaminateBuilder {
       objects.emplace_back(dim_, tag);
       object_roles.push_back(role);
     };
-    const std::size_t ny = is3d_ ? ys_.size() - 1 : 1;
+    const std::size_t ny = is3d_ ? ys.size() - 1 : 1;
     for (std::size_t i = 0; i < g_.plies.size(); ++i) {
       const double za = g_.plyBottom(i), zb = g_.plyTop(i);
-      for (std::size_t ix = 0; ix + 1 < xs_.size(); ++ix) {
+      for (std::size_t ix = 0; ix + 1 < xs.size(); ++ix) {
         for (std::size_t iy = 0; iy < ny; ++iy) {
           EntityRole role{0, static_cast<int>(i), false};
-          const double xc = 0.5 * (xs_[ix] + xs_[ix + 1]);
+          const double xc = 0.5 * (xs[ix] + xs[ix + 1]);
           for (const FractureZone& z : scene_.mesh.fracture_zones) {
             if (!zoneCoversPly(z, i) || !zonesCutGeometry()) continue;
             if (!z.radius || (!is3d_ && std::abs(xc - x0()) < *z.radius)) role.fracture = true;
           }
-          addCell(xs_[ix], xs_[ix + 1], is3d_ ? ys_[iy] : 0.0, is3d_ ? ys_[iy + 1] : 0.0, za, zb,
-                  role);
+          addCell(xs[ix], xs[ix + 1], is3d_ ? ys[iy] : 0.0, is3d_ ? ys[iy + 1] : 0.0, za, zb, role);
         }
       }
     }
     // Rubber strips: their own bodies, bonded to the face they support.
-    int body = 1;
     for (std::size_t k = 0; k < g_.supports.size(); ++k) {
       const Support& s = g_.supports[k];
       if (s.type != SupportType::RubberStrip) continue;
@@ -287,6 +292,110 @@ class LaminateBuilder {
       }
       support_body_[k] = body++;
     }
+  }
+
+  // The volume between radii inner (0: a full disc) and outer about the z axis, from za to zb,
+  // cut to x, y >= 0 for a quarter model. The cut box reaches well past the disc, so that none of
+  // its faces touches the cylinder (a tangent face makes OpenCASCADE's booleans fragile).
+  DimTags annulus(double inner, double outer, double za, double zb) const {
+    namespace occ = gmsh::model::occ;
+    DimTags piece{{3, occ::addCylinder(0.0, 0.0, za, 0.0, 0.0, zb - za, outer)}};
+    DimTags result;
+    std::vector<DimTags> map;
+    if (inner > 0.0) {
+      occ::cut(piece, {{3, occ::addCylinder(0.0, 0.0, za, 0.0, 0.0, zb - za, inner)}}, result, map);
+      piece = result;
+    }
+    if (g_.symmetry == Symmetry::Quarter) {
+      const double h = zb - za;
+      occ::intersect(piece, {{3, occ::addBox(0.0, 0.0, za - h, 2.0 * outer, 2.0 * outer, 3.0 * h)}},
+                     result, map);
+      piece = result;
+    }
+    return piece;
+  }
+
+  // A circular pane: each ply a disc (a quarter disc) of the pane's radius, stacked; rubber
+  // strips annuli of their own under (or over) the face. The support rings' cuts are tools of
+  // the fragment (ringRadii), as the fracture zones' cylinders are.
+  void addCircularPieces(DimTags& objects, std::vector<EntityRole>& object_roles, int& body) {
+    for (std::size_t i = 0; i < g_.plies.size(); ++i) {
+      EntityRole role{0, static_cast<int>(i), false};
+      for (const FractureZone& z : scene_.mesh.fracture_zones)
+        if (zoneCoversPly(z, i) && !z.radius) role.fracture = true;
+      for (const DimTag& piece : annulus(0.0, radius_, g_.plyBottom(i), g_.plyTop(i))) {
+        objects.push_back(piece);
+        object_roles.push_back(role);
+      }
+    }
+    for (std::size_t k = 0; k < g_.supports.size(); ++k) {
+      const Support& s = g_.supports[k];
+      if (s.type != SupportType::RubberStrip) continue;
+      const double za = s.face == Face::Bottom ? -s.strip_thickness : height_;
+      const double zb = s.face == Face::Bottom ? 0.0 : height_ + s.strip_thickness;
+      const double r = s.positions.front(), w = 0.5 * s.strip_width;
+      for (const DimTag& piece : annulus(r - w, r + w, za, zb)) {
+        objects.push_back(piece);
+        object_roles.push_back(EntityRole{body, -1, false});
+      }
+      support_body_[k] = body++;
+    }
+  }
+
+  // The radii of a circular pane's simple-support rings inside its rim (a ring at the rim is the
+  // rim's own circle), each once.
+  std::vector<double> ringRadii() const {
+    std::vector<double> radii;
+    if (!circular_) return radii;
+    for (const Support& s : g_.supports) {
+      if (s.type != SupportType::Simple) continue;
+      const double r = s.positions.front();
+      if (r >= radius_ - tol_) continue;
+      if (std::none_of(radii.begin(), radii.end(),
+                       [&](double q) { return std::abs(q - r) <= tol_; }))
+        radii.push_back(r);
+    }
+    return radii;
+  }
+
+  // Whether every sampled point of entity (dim, tag) lies on the vertical cylinder of `radius`
+  // about the z axis (and, for a curve, in the plane z = `z`): a ring of pinned nodes, the rim.
+  // The points are spread over the entity's parameter range (a surface's 5 x 5, a curve's 9).
+  bool onCylinder(int dim, int tag, double radius, std::optional<double> z = {}) const {
+    std::vector<double> lo, hi;
+    gmsh::model::getParametrizationBounds(dim, tag, lo, hi);
+    if (static_cast<int>(lo.size()) != dim || static_cast<int>(hi.size()) != dim) return false;
+    const int n = dim == 1 ? 9 : 5;
+    std::vector<double> params;
+    for (int a = 0; a < n; ++a) {
+      const double u = lo[0] + (hi[0] - lo[0]) * a / (n - 1);
+      if (dim == 1) {
+        params.push_back(u);
+        continue;
+      }
+      for (int b = 0; b < n; ++b) {
+        params.push_back(u);
+        params.push_back(lo[1] + (hi[1] - lo[1]) * b / (n - 1));
+      }
+    }
+    std::vector<double> xyz;
+    gmsh::model::getValue(dim, tag, params, xyz);
+    for (std::size_t k = 0; k + 2 < xyz.size(); k += 3) {
+      if (std::abs(std::hypot(xyz[k], xyz[k + 1]) - radius) > tol_) return false;
+      if (z && std::abs(xyz[k + 2] - *z) > tol_) return false;
+    }
+    return !xyz.empty();
+  }
+
+  void buildGeometry() {
+    DimTags objects;
+    std::vector<EntityRole> object_roles;
+    int body = 1;  // the laminate is body 0; rubber strips follow, then the impactor
+    if (circular_) {
+      addCircularPieces(objects, object_roles, body);
+    } else {
+      addRectangularPieces(objects, object_roles, body);
+    }
     impactor_body_ = body;
 
     // The impact point is a geometric point, so the refinement is centred on a node.
@@ -294,7 +403,7 @@ class LaminateBuilder {
     const int impact_point = is3d_ ? gmsh::model::occ::addPoint(x0(), y0(), height_)
                                    : gmsh::model::occ::addPoint(x0(), height_, 0.0);
     tools.emplace_back(0, impact_point);
-    std::vector<std::size_t> zone_of_tool = {SIZE_MAX};
+    std::vector<std::size_t> zone_of_tool = {kNoZone};
     if (is3d_ && zonesCutGeometry()) {
       for (std::size_t zi = 0; zi < scene_.mesh.fracture_zones.size(); ++zi) {
         const FractureZone& z = scene_.mesh.fracture_zones[zi];
@@ -303,6 +412,12 @@ class LaminateBuilder {
             3, gmsh::model::occ::addCylinder(x0(), y0(), 0.0, 0.0, 0.0, height_, *z.radius));
         zone_of_tool.push_back(zi);
       }
+    }
+    // A circular pane's support rings are circles in its faces: a cylinder through the laminate
+    // at each ring's radius cuts them there, as the grid's cut lines do for a rectangle.
+    for (double r : ringRadii()) {
+      tools.emplace_back(3, gmsh::model::occ::addCylinder(0.0, 0.0, 0.0, 0.0, 0.0, height_, r));
+      zone_of_tool.push_back(kNoZone);
     }
     DimTags out;
     std::vector<DimTags> children;
@@ -316,17 +431,21 @@ class LaminateBuilder {
     }
     DimTags outside;
     for (std::size_t t = 1; t < tools.size(); ++t) {
-      const FractureZone& z = scene_.mesh.fracture_zones[zone_of_tool[t]];
       for (const DimTag& c : children[objects.size() + t]) {
         auto it = roles.find(c.second);
         if (it == roles.end()) {
           outside.push_back(c);  // part of the cylinder beyond a symmetry plane
-        } else if (it->second.ply >= 0 &&
-                   zoneCoversPly(z, static_cast<std::size_t>(it->second.ply))) {
+        } else if (zone_of_tool[t] != kNoZone && it->second.ply >= 0 &&
+                   zoneCoversPly(scene_.mesh.fracture_zones[zone_of_tool[t]],
+                                 static_cast<std::size_t>(it->second.ply))) {
           it->second.fracture = true;
         }
       }
     }
+    // Two tools of one radius (a ring where a fracture zone ends) share their pieces: each piece
+    // is removed once.
+    std::sort(outside.begin(), outside.end());
+    outside.erase(std::unique(outside.begin(), outside.end()), outside.end());
     if (!outside.empty()) gmsh::model::occ::remove(outside, true);
 
     // The impactor, cut by the symmetry planes.
@@ -387,6 +506,13 @@ class LaminateBuilder {
   }
 
   int upAxis() const { return is3d_ ? 2 : 1; }
+
+  // A support the scene asks for has entities in the model, or the mesher has a bug: said here,
+  // not as a missing group when the solver reads the mesh.
+  static void requireFound(const std::vector<int>& tags, const std::string& group,
+                           const std::string& what) {
+    if (tags.empty()) throw InternalError("mesher: group '" + group + "': " + what);
+  }
 
   // gmsh's 3D Delaunay refinement stops with mean edge lengths about 1.4 times the size field,
   // while its 2D meshes match it: sizes sent to gmsh are scaled so that the measured mean edge
@@ -453,6 +579,13 @@ class LaminateBuilder {
           std::sort(tags.begin(), tags.end());
           tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
           addGroup(0, tags, name, G);
+        } else if (circular_) {
+          // The ring's arcs in the face: every curve of the face that lies on its circle.
+          const double r = s.positions.front();
+          for (int t : tagsOf(entitiesIn(1, {-r, -r, face_z}, {r, r, face_z}, tol_)))
+            if (onCylinder(1, t, r, face_z)) tags.push_back(t);
+          requireFound(tags, name, fmt::format("no curve of the face at radius {} m", r));
+          addGroup(1, tags, name, G);
         } else {
           const double px = s.positions[0], py = supportY(s);
           for (double x : {px, -px}) {
@@ -470,6 +603,15 @@ class LaminateBuilder {
       } else if (s.type == SupportType::Clamped) {
         std::vector<int> tags;
         for (const std::string& e : s.edges) {
+          if (e == "rim") {
+            // The plies' cylindrical faces at the pane's radius (not the ring cuts inside it).
+            std::vector<int> rim;
+            for (int t : boundaryOf(laminate))
+              if (onCylinder(2, t, radius_)) rim.push_back(t);
+            requireFound(rim, name, "no face of the laminate on its rim");
+            tags.insert(tags.end(), rim.begin(), rim.end());
+            continue;
+          }
           const bool face = e == "bottom" || e == "top";
           const int axis = face ? up : e[0] == 'x' ? 0 : 1;
           const double value = e == "bottom"  ? 0.0
@@ -720,8 +862,9 @@ class LaminateBuilder {
   bool is3d_;
   int dim_;
   double height_;
+  bool circular_;
+  double radius_;  // m, a circular pane's (0 for a rectangle)
   double x_lo_ = 0, x_hi_ = 0, y_lo_ = 0, y_hi_ = 0, tol_ = 0;
-  std::vector<double> xs_, ys_;
   std::map<int, EntityRole> roles_;
   std::map<std::size_t, int> support_body_;
   int impactor_body_ = -1;
