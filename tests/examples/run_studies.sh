@@ -30,10 +30,10 @@
 # solve's run.json under `run` (elements, nodes, steps, dt, threads, wall_seconds, ...); from
 # mesh_report.json's checks under `mesh` the impact zone's element sizes and, per glass ply, the
 # cohesive zone's length and its elements; under `case` the study's parameter and the wall time
-# of each stage as run here. The file's context:
-# date, host_name, num_cpus, commit (HEAD), uncommitted and uncommitted_files (tracked files
-# under the sources and examples that differ from HEAD: the binary may be built from the working
-# tree), fdem (its path), fdem_sha256, fdem_built (the binary's time), fdem_version,
+# of each stage as run here. The file's context: date, host_name, num_cpus, commit (HEAD when
+# the study ran), uncommitted and uncommitted_files (tracked files under the sources and examples
+# that differ from HEAD then), fdem (its path), fdem_sha256 and fdem_built (the binary's time:
+# the binary may be older than HEAD, or built from a working tree), fdem_version,
 # fdem_build_type, nice (the niceness it ran at), load_avg at the start and load_avg_end,
 # wall_seconds of the whole study. The machine is shared: the load averages say how much it was.
 # Exit 0 when every case ran; 1 when one failed (the results file is left as it was); 2 on bad
