@@ -26,3 +26,29 @@ set_tests_properties(example_laminate_3d_ball_mesh PROPERTIES TIMEOUT 300)
 add_test(NAME example_laminate_3d_ball_check
          COMMAND ${CASE} 0 "is valid" ${OUT}/check_laminate_3d_ball -- ${FDEM} check
                  ${CMAKE_SOURCE_DIR}/examples/laminate_3d_ball.yaml)
+# The circular pane (examples/circular_pane_3d.yaml) at a small size: a 24 mm disc on a ring of
+# radius 10 mm, 0.8 mm at the impact, the ball 10 um above the pane, to 10 of its 40 us (6 s).
+# The ledger within 1 % (solve_example.sh), then the ring's nodes never moved vertically and the
+# back face under the impact moved down (check_circular_pane.sh), and `fdem post`'s 3D report has
+# a contact force, the back face's deflection and the mass conserved (check_circular_report.sh).
+add_test(NAME example_circular_pane_3d_solve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_example.sh ${FDEM} ${CMAKE_SOURCE_DIR}/examples/circular_pane_3d.yaml
+                 ${OUT}/circular3d 1e-2 "s/diameter: 60 mm/diameter: 24 mm/"
+                 "s/positions: \\[27 mm\\]/positions: [10 mm]/" "s/gap: 0.05 mm/gap: 0.01 mm/"
+                 "s/element_size: 3 mm/element_size: 2 mm/"
+                 "s/element_size: 0.5 mm, transition: 12 mm/element_size: 0.8 mm, transition: 5 mm/"
+                 "s/end_time: 40 us/end_time: 10 us/" "s/output_interval: 4 us/output_interval: 2 us/")
+set_tests_properties(example_circular_pane_3d_solve PROPERTIES COST 30 TIMEOUT 300)
+add_test(NAME example_circular_pane_3d_held
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_circular_pane.sh ${OUT}/circular3d/results 0.010 1e-7)
+set_tests_properties(example_circular_pane_3d_held PROPERTIES DEPENDS example_circular_pane_3d_solve)
+add_test(NAME example_circular_pane_3d_post
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_circular_report.sh ${FDEM} ${OUT}/circular3d)
+set_tests_properties(example_circular_pane_3d_post PROPERTIES DEPENDS example_circular_pane_3d_solve)
+add_test(NAME example_circular_pane_3d_mesh
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
+                 ${CMAKE_SOURCE_DIR}/examples/circular_pane_3d.yaml ${OUT}/circular_pane_3d)
+set_tests_properties(example_circular_pane_3d_mesh PROPERTIES TIMEOUT 300)
+add_test(NAME example_circular_pane_3d_check
+         COMMAND ${CASE} 0 "is valid" ${OUT}/check_circular_pane_3d -- ${FDEM} check
+                 ${CMAKE_SOURCE_DIR}/examples/circular_pane_3d.yaml)
