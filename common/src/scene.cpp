@@ -449,6 +449,13 @@ SolverSpec readSolver(const SectionReader& r, const Geometry& g) {
   s.contact.penalty_factor = c.optionalNumber("penalty_factor").value_or(0.0);
   s.contact.friction = c.number("friction");
   s.contact.buffer = c.optionalQuantity("buffer").value_or(0.0);
+  if (r.has("mass_scaling")) {
+    const SectionReader m = r.section("mass_scaling");
+    if (g.dimension != SpatialDimension::Three)
+      r.fail("mass_scaling", "no mass_scaling in 2D (it scales tetrahedra: 3D only)");
+    s.mass_scaling.element_step = m.quantity("element_step");
+    s.mass_scaling.max_added_mass = m.number("max_added_mass");
+  }
   const std::vector<double> grav = r.quantityList("gravity");
   const std::size_t nd = g.dimension == SpatialDimension::Three ? 3 : 2;
   if (!(grav.size() == nd || (grav.size() == 1 && grav[0] == 0.0)))

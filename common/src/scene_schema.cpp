@@ -294,6 +294,9 @@ std::vector<SectionSpec> sceneSections() {
                   "comparison; its penalty sets the step; 2D only).")
                .def("on_demand"),
            section("contact", "contact", "Contact penalty, friction and detection buffer."),
+           section("mass_scaling", "mass_scaling",
+                   "Selective mass scaling of the tetrahedra that may crack (3D; left out: "
+                   "none)."),
            quantityList("gravity", kAcceleration, "Gravity vector ([gx, gy] or [gx, gy, gz]).")
                .def("0"),
            number("energy_tolerance", "Stop when the ledger's balance error exceeds this fraction.")
@@ -315,6 +318,27 @@ std::vector<SectionSpec> sceneSections() {
                .def("100000")
                .atLeast(1)
                .atMost(1e9),
+       }});
+  s.push_back(
+      {"mass_scaling",
+       "Selective mass scaling (3D): a tetrahedron that may crack loose steps, as a fragment, at "
+       "its own stable limit, so the stiffest of them (slivers the mesh's smoothing had averaged) "
+       "set the whole run's step. Each one whose limit is below element_step gets the density "
+       "that puts it there; stiffnesses are unchanged; the added mass is reported (log, "
+       "run.json) and the run refused above max_added_mass (docs/theory.md, \"Mass scaling\").",
+       {
+           quantity("element_step", kTime,
+                    "The lone-tetrahedron stable limit the scaled tetrahedra are brought to (the "
+                    "run's step is then time_step_safety x the limit with contact, as without "
+                    "scaling).")
+               .req()
+               .positive(),
+           number("max_added_mass",
+                  "The largest added mass, as a fraction of the mass of the tetrahedra that may "
+                  "crack; more refuses the run.")
+               .def("0.01")
+               .positive()
+               .atMost(1.0),
        }});
   s.push_back(
       {"contact",

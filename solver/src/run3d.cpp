@@ -109,8 +109,23 @@ class TetRun {
 
 }  // namespace
 
-TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
+namespace {
+// run.json's mass_scaling: null without it.
+nlohmann::json massScalingJson(const MassScalingSpec& spec, const TetMassScaling& done) {
+  if (!(spec.element_step > 0.0)) return nullptr;
+  return {{"element_step", spec.element_step},
+          {"max_added_mass", spec.max_added_mass},
+          {"scaled_tetrahedra", done.scaled},
+          {"added_mass", done.added_mass},
+          {"mass_that_may_crack", done.listed_mass},
+          {"added_fraction", done.listed_mass > 0.0 ? done.added_mass / done.listed_mass : 0.0},
+          {"largest_density_factor", done.largest_factor}};
+}
+}  // namespace
+
+TetRunPlan planTetRun(const Scene& scene, SceneTetModel& scene_model) {
   const SolverSpec& spec = scene.solver;
+  TetRunPlan out;
   TetStableStep elastic = tetStableTimeStep(scene_model.model);
   if (!std::isfinite(elastic.dt) || !(elastic.dt > 0.0))
     throw InputError(InputLocation{scene.file, "materials", 0, 0}, "",
@@ -134,10 +149,13 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
       elastic.dt = 2.0 / lone;
     }
   }
+  if (spec.mass_scaling.element_step > 0.0 && may_crack.empty())
+    out.warnings.push_back(
+        "solver.mass_scaling: no tetrahedron may crack, so none is scaled (the mesh's own limit "
+        "holds)");
   // Contact between the surface tetrahedra: p = solver.contact.penalty_factor x the law's E, or
   // the automatic factor (as 2D, docs/theory.md "Stable time step"); the step adds the contact's
   // omega^2 to the elements'.
-  TetRunPlan out;
   TetContactSettings& contact = out.contact;
   // Couples form only across contact groups (the laminate with its strips, the impactor): with
   // one group nothing can touch, and contact would only shorten the step (as 2D, model.cpp).
@@ -169,6 +187,41 @@ TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& scene_model) {
                                                               may_touch, unit_penalty, bound);
   contact.penalty = unit_penalty;
   for (double& p : contact.penalty) p *= out.penalty_factor;
+  if (spec.mass_scaling.element_step > 0.0 && !may_crack.empty()) {
+    // The stiffest few that may crack, on more mass (docs/theory.md "Mass scaling"): each one's
+    // lone bound and its free pair's contact (both sides of a crack face: twice one side's) at
+    // the penalty above, which stays; then the mesh's limit on the new masses.
+    std::vector<double> free_pair;
+    tetMeshContactOmegaSquared(scene_model.model, may_touch, contact.penalty, bound, nullptr,
+                               &free_pair);
+    std::vector<double> contact_w2(may_crack.size(), 0.0);
+    for (std::size_t q = 0, k = 0; q < may_crack.size(); ++q) {
+      while (may_touch[k] < may_crack[q]) ++k;  // may_crack is a subset of may_touch, both sorted
+      contact_w2[q] = 2.0 * free_pair[k];
+    }
+    out.mass_scaling = scaleTetMasses(scene_model.model, may_crack,
+                                      2.0 / spec.mass_scaling.element_step, contact_w2);
+    const TetMassScaling& ms = out.mass_scaling;
+    const double fraction = ms.listed_mass > 0.0 ? ms.added_mass / ms.listed_mass : 0.0;
+    if (fraction > spec.mass_scaling.max_added_mass)
+      throw InputError(
+          InputLocation{scene.file, "solver.mass_scaling.element_step", 0, 0},
+          formatQuantity(spec.mass_scaling.element_step, dim::kTime),
+          fmt::format("a step the tetrahedra that may crack reach with at most {:.3g} of their "
+                      "mass added (max_added_mass); this one adds {:.3g} ({} of {} tetrahedra, up "
+                      "to {:.3g} x their density): a shorter element_step, or a larger "
+                      "max_added_mass",
+                      spec.mass_scaling.max_added_mass, fraction, ms.scaled, may_crack.size(),
+                      ms.largest_factor));
+    if (ms.scaled > 0) {
+      elastic = tetStableTimeStep(scene_model.model);
+      const double lone = std::sqrt(freeLoneTetOmegaSquared(scene_model.model, may_crack));
+      if (lone > elastic.omega_max) {
+        elastic.omega_max = lone;
+        elastic.dt = 2.0 / lone;
+      }
+    }
+  }
   out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, may_touch,
                                            contact.penalty, bound);
   const TetContactStep& limit = out.limit;
@@ -213,6 +266,15 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
   const TetContactStep limit = run_plan.limit;
   TetContactSettings contact = std::move(run_plan.contact);
   for (const std::string& w : run_plan.warnings) spdlog::warn("{}", w);
+  const TetMassScaling mass_scaling = run_plan.mass_scaling;
+  if (spec.mass_scaling.element_step > 0.0)
+    spdlog::info(
+        "mass scaling to a lone-tetrahedron step of {}: {} tetrahedra, {:.3g} kg added to the "
+        "{:.3g} kg that may crack ({:.3g}), densities up to {:.3g} x",
+        formatQuantity(spec.mass_scaling.element_step, dim::kTime), mass_scaling.scaled,
+        mass_scaling.added_mass, mass_scaling.listed_mass,
+        mass_scaling.listed_mass > 0.0 ? mass_scaling.added_mass / mass_scaling.listed_mass : 0.0,
+        mass_scaling.largest_factor);
   const std::size_t elements = scene_model.model.tets.count();
   const std::size_t mesh_nodes = scene_model.model.nodes.count();
   TetRun sim(std::move(scene_model), dt, limit.dt, std::move(contact), spec.energy_tolerance);
@@ -329,6 +391,7 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
                                 {"friction", spec.contact.friction},
                                 {"buffer", buffer},
                                 {"contact_dt", limit.contact_dt}}},
+                              {"mass_scaling", massScalingJson(spec.mass_scaling, mass_scaling)},
                               {"steps", summary.steps},
                               {"simulated_time", sim.time()},
                               {"elements", elements},

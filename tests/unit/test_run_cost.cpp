@@ -38,7 +38,7 @@ Actual meshAndStep(const Scene& scene, const std::string& tag) {
   fs::remove(msh);
   Actual a;
   if (scene.geometry.dimension == SpatialDimension::Three) {
-    const solver::SceneTetModel model = solver::buildSceneTetModel(scene, mesh);
+    solver::SceneTetModel model = solver::buildSceneTetModel(scene, mesh);
     a.elements = static_cast<double>(model.model.tets.count());
     a.dt = solver::planTetRun(scene, model).dt;
     return a;
@@ -146,13 +146,11 @@ TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
   EXPECT_GE(cost.wall_seconds_high, cost.wall_seconds_low);
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, EstimateAgainstMesh,
-                         testing::Values("examples/laminate_2d_ball.yaml",
-                                         "examples/hertz_cylinder_2d.yaml",
-                                         "tests/data/small_2d.yaml",
-                                         "examples/hertz_sphere_3d.yaml",
-                                         "examples/laminate_3d_plate.yaml",
-                                         "examples/laminate_3d_ball.yaml"));
+INSTANTIATE_TEST_SUITE_P(
+    Examples, EstimateAgainstMesh,
+    testing::Values("examples/laminate_2d_ball.yaml", "examples/hertz_cylinder_2d.yaml",
+                    "tests/data/small_2d.yaml", "examples/hertz_sphere_3d.yaml",
+                    "examples/laminate_3d_plate.yaml", "examples/laminate_3d_ball.yaml"));
 
 // What the solver refuses exactly, the check refuses on its estimate when it is certain.
 TEST(RunCost, RefusesWhatWouldNeverFinish) {

@@ -84,8 +84,8 @@ HertzRun runHertz(double factor, double end_time = 0.0) {
       scene_model.model, elastic_omega, c.may_touch, plan.contact.penalty, options);
   // The free pair's bound for every tetrahedron (the four-argument form), which planTetRun no
   // longer takes for bodies that cannot crack.
-  const TetContactStep free_pair = tetStableTimeStepWithContact(
-      scene_model.model, elastic_omega, c.may_touch, plan.contact.penalty);
+  const TetContactStep free_pair = tetStableTimeStepWithContact(scene_model.model, elastic_omega,
+                                                                c.may_touch, plan.contact.penalty);
   HertzRun out;
   out.limit = limit.dt;
   out.free_limit = free_pair.dt;
@@ -229,7 +229,7 @@ TEST(V7TetContactStep, DISABLED_HertzThreshold) {
 TEST(V7TetContactStep, ExamplesAutomaticFactorAndSteps) {
   for (const std::string name : {"hertz_sphere_3d", "laminate_3d_ball"}) {
     const Scene scene = exampleScene(name);
-    const SceneTetModel scene_model = exampleModel(scene);
+    SceneTetModel scene_model = exampleModel(scene);
     const TetRunPlan plan = planTetRun(scene, scene_model);
     const Candidates c = candidatesOf(scene_model, plan);
     const TetModel& model = scene_model.model;

@@ -148,6 +148,12 @@ RunCost estimateRunCost(const Scene& scene) {
   // The elements' bound (and the pre-inserted joints'), and the contact's at a factor of 1.
   double elastic = std::numeric_limits<double>::infinity();
   double unit_contact = std::numeric_limits<double>::infinity();
+  // With solver.mass_scaling, what the bodies that may crack in 3D have of those two: the scaling
+  // raises both to its element_step at the unscaled automatic factor (docs/theory.md "Mass
+  // scaling").
+  const double scaled_step = three_d && on_demand ? solver.mass_scaling.element_step : 0.0;
+  double elastic_fixed = std::numeric_limits<double>::infinity(), elastic_freed = elastic_fixed;
+  double unit_contact_fixed = elastic_fixed, unit_contact_freed = elastic_fixed;
   std::string elastic_cause;
   for (const Body& b : bodies) {
     const Material& m = *b.material;
@@ -157,15 +163,15 @@ RunCost estimateRunCost(const Scene& scene) {
     // whole mesh), in 3D a lone tetrahedron's where the body may crack (docs/theory.md "Stable
     // time step in 3D").
     const bool freed = on_demand && (three_d ? b.fractures : any_fracture);
-    const double k = freed ? (three_d ? kTetLoneStepPerTransit : kOnDemandStepPerTransit)
-                           : step_per_transit;
+    const double k =
+        freed ? (three_d ? kTetLoneStepPerTransit : kOnDemandStepPerTransit) : step_per_transit;
+    (freed && three_d ? elastic_freed : elastic_fixed) =
+        std::min(freed && three_d ? elastic_freed : elastic_fixed, k * transit);
     if (!(k * transit >= elastic)) {
       elastic = k * transit;
-      elastic_cause =
-          fmt::format("the elements of {} ({}, {}{})", b.name, m.name,
-                      formatQuantity(b.size, dim::kLength),
-                      freed ? (three_d ? ", a lone tetrahedron's bound" : ", a freed triangle's bound")
-                            : "");
+      elastic_cause = fmt::format(
+          "the elements of {} ({}, {}{})", b.name, m.name, formatQuantity(b.size, dim::kLength),
+          freed ? (three_d ? ", a lone tetrahedron's bound" : ", a freed triangle's bound") : "");
       cost.dt_key = "materials." + m.name;
     }
     if (!on_demand && b.fractures && m.fracture) {
@@ -182,8 +188,11 @@ RunCost estimateRunCost(const Scene& scene) {
     // pair's where it may (docs/theory.md "3D contact in the step").
     const double omega_factor =
         three_d && !b.fractures ? contact_omega_factor / kTetMeshContactGain : contact_omega_factor;
-    unit_contact = std::min(unit_contact, altitude_per_size * b.size /
-                                              (omega_factor * std::sqrt(m.stiffness() / m.density)));
+    const double body_contact =
+        altitude_per_size * b.size / (omega_factor * std::sqrt(m.stiffness() / m.density));
+    unit_contact = std::min(unit_contact, body_contact);
+    double& split = b.fractures && three_d ? unit_contact_freed : unit_contact_fixed;
+    split = std::min(split, body_contact);
   }
   double limit = elastic;
   std::string cause = elastic_cause;
@@ -194,7 +203,15 @@ RunCost estimateRunCost(const Scene& scene) {
       const double ratio = unit_contact / elastic;
       factor = std::isfinite(ratio) ? std::min(1.0, ratio * ratio) : 1.0;
     }
-    const double contact = unit_contact / std::sqrt(factor);
+    double contact = unit_contact / std::sqrt(factor);
+    if (scaled_step > 0.0 && std::isfinite(elastic_freed)) {
+      const double before = elastic;
+      elastic = std::min(elastic_fixed, std::max(elastic_freed, scaled_step));
+      contact = std::min(unit_contact_fixed / std::sqrt(factor),
+                         std::max(unit_contact_freed / std::sqrt(factor), scaled_step));
+      if (elastic > before)
+        cause += fmt::format(", mass-scaled to {}", formatQuantity(scaled_step, dim::kTime));
+    }
     if (std::isfinite(contact)) {
       limit = 1.0 / std::sqrt(1.0 / (elastic * elastic) + 1.0 / (contact * contact));
       if (contact < elastic) {

@@ -414,6 +414,7 @@ void TetState::resize(std::size_t n) {
   ply.resize(n, -1);
   inv_ref.assign(9 * n, 0.0);
   volume0.assign(n, 0.0);
+  mass_scale.clear();
   stress.assign(6 * n, 0.0);
   strain_energy.assign(n, 0.0);
   nodal_force.assign(12 * n, 0.0);
@@ -742,12 +743,14 @@ void lumpTetMasses(const TetState& tets, std::span<const MaterialLaw> materials,
   const std::size_t n = tets.count();
   if (tets.nodes.size() != 4 * n || tets.material.size() != n)
     throw std::invalid_argument("lumpTetMasses: tets.nodes or tets.material has the wrong size");
+  if (!tets.mass_scale.empty() && tets.mass_scale.size() != n)
+    throw std::invalid_argument("lumpTetMasses: tets.mass_scale has the wrong size");
   for (std::size_t e = 0; e < n; ++e) {
     const auto m = static_cast<std::size_t>(tets.material[e]);
     if (m >= materials.size())
       throw std::out_of_range("lumpTetMasses: element " + std::to_string(e) +
                               " names a material outside the table");
-    const double quarter = 0.25 * materials[m].density * tets.volume0[e];
+    const double quarter = 0.25 * tets.densityOf(e, materials) * tets.volume0[e];
     for (int k = 0; k < 4; ++k) {
       const auto i = static_cast<std::size_t>(tets.nodes[4 * e + k]);
       if (i >= mass.size())

@@ -103,7 +103,7 @@ TetFracture::TetFracture(const TetModel& model, TetFractureSettings settings)
   std::iota(mesh_node_.begin(), mesh_node_.end(), 0);
   element_mass_.resize(ne);
   for (std::size_t e = 0; e < ne; ++e)
-    element_mass_[e] = model.laws[toIndex(tets.material[e])].density * tets.volume0[e];
+    element_mass_[e] = tets.densityOf(e, model.laws) * tets.volume0[e];
   facet_joint_.assign(nf, -1);
   open_faces_.assign(Traits::kFacets * ne, 0);
   self_contact_.assign(ne, 0);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "fdem/solver/contact/forces3d.hpp"
@@ -245,7 +246,7 @@ double loneTetOmegaSquared(const TetModel& model, std::size_t e) {
   const std::array<double, 144> k = tetStiffness(&tets.inv_ref[9 * e], tets.volume0[e], lambda, mu);
   const Eigen::Map<const Eigen::Matrix<double, 12, 12, Eigen::RowMajor>> K(k.data());
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(K, Eigen::EigenvaluesOnly);
-  return eig.eigenvalues()(11) / (0.25 * law.density * tets.volume0[e]);
+  return eig.eigenvalues()(11) / (0.25 * tets.densityOf(e, model.laws) * tets.volume0[e]);
 }
 }  // namespace
 
@@ -254,6 +255,40 @@ double freeLoneTetOmegaSquared(const TetModel& model, std::span<const std::int32
   for (std::int32_t e : tets)
     worst = std::max(worst, loneTetOmegaSquared(model, static_cast<std::size_t>(e)));
   return worst;
+}
+
+TetMassScaling scaleTetMasses(TetModel& model, std::span<const std::int32_t> tets,
+                              double omega_target, std::span<const double> other_omega_squared) {
+  if (!(omega_target > 0.0) || !std::isfinite(omega_target))
+    throw std::invalid_argument("scaleTetMasses: the target omega must be positive and finite");
+  if (!other_omega_squared.empty() && other_omega_squared.size() != tets.size())
+    throw std::invalid_argument("scaleTetMasses: other_omega_squared is not aligned with tets");
+  TetState& t = model.tets;
+  TetMassScaling report;
+  const double target2 = omega_target * omega_target;
+  std::vector<double> factor(t.count(), 1.0);
+  for (std::size_t q = 0; q < tets.size(); ++q) {
+    const std::int32_t e = tets[q];
+    const auto k = static_cast<std::size_t>(e);
+    const double mass = t.densityOf(k, model.laws) * t.volume0[k];
+    report.listed_mass += mass;
+    const double w2 = std::max(loneTetOmegaSquared(model, k),
+                               other_omega_squared.empty() ? 0.0 : other_omega_squared[q]);
+    if (!(w2 > target2)) continue;
+    factor[k] = w2 / target2;
+    ++report.scaled;
+    report.added_mass += mass * (factor[k] - 1.0);
+    if (factor[k] > report.largest_factor) {
+      report.largest_factor = factor[k];
+      report.most_scaled = e;
+    }
+  }
+  if (report.scaled == 0) return report;
+  if (t.mass_scale.empty()) t.mass_scale.assign(t.count(), 1.0);
+  for (std::size_t k = 0; k < t.count(); ++k) t.mass_scale[k] *= factor[k];
+  std::fill(model.nodes.mass.begin(), model.nodes.mass.end(), 0.0);
+  lumpTetMasses(t, model.laws, model.nodes.mass);
+  return report;
 }
 
 double freeTetOmegaSquared(const TetModel& model) {
@@ -287,7 +322,8 @@ double freeTetOmegaSquared(const TetModel& model) {
       double g[4][3];
       shapeGradients(&tets.inv_ref[9 * e], g);
       const double wt = tets.volume0[e] * to_weight;
-      const double share = 0.25 * law.density * tets.volume0[e] / static_cast<double>(parts);
+      const double share =
+          0.25 * tets.densityOf(e, model.laws) * tets.volume0[e] / static_cast<double>(parts);
       for (int a = 0; a < 4; ++a) {
         const std::int32_t node = tets.nodes[4 * e + static_cast<std::size_t>(a)];
         auto it = std::find_if(local.begin(), local.end(),
@@ -386,7 +422,7 @@ double largestContactOmega(const TetModel& model, std::span<const std::int32_t> 
     for (std::size_t a = 0; a < 4; ++a)
       for (std::size_t d = 0; d < 3; ++d)
         corners[3 * a + d] = model.nodes.x0[3 * static_cast<std::size_t>(t.nodes[4 * k + a]) + d];
-    const double w = contactOmega3(corners, penalty[k], law.density);
+    const double w = contactOmega3(corners, penalty[k], t.densityOf(k, model.laws));
     if (w > worst) {
       worst = w;
       which = e;
@@ -515,8 +551,10 @@ TetContactStep contactStep(double elastic_omega, double contact_omega_squared, s
 
 double tetMeshContactOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets,
                                   std::span<const double> penalty,
-                                  const TetContactBoundOptions& options, std::int64_t* which) {
+                                  const TetContactBoundOptions& options, std::int64_t* which,
+                                  std::vector<double>* free_pair) {
   const TetState& t = model.tets;
+  if (free_pair) free_pair->assign(tets.size(), 0.0);
   const NodeState& nodes = model.nodes;
   std::vector<ContactFaces> faces(tets.size());
   std::vector<std::uint8_t> usable(tets.size(), 0);
@@ -602,8 +640,11 @@ double tetMeshContactOmegaSquared(const TetModel& model, std::span<const std::in
       // A lone tetrahedron's 3 face nodes on rho V0 / 4 each, 4 p A (1 / h + 1 / h_B) both ways
       // on the face, two bodies: omega^2 = 32 p (1 / h + 1 / h_B) / (rho h), contactOmega3's
       // 64 p / (rho h^2) at h_B = h.
-      if (!(law.density > 0.0)) continue;
-      raise(g, 16.0 * p * (1.0 / c.h + 1.0 / h_free) / (law.density * c.h), tets[k]);
+      const double rho = t.densityOf(e, model.laws);
+      if (!(rho > 0.0)) continue;
+      const double own = 16.0 * p * (1.0 / c.h + 1.0 / h_free) / (rho * c.h);
+      if (free_pair) (*free_pair)[k] = own;
+      raise(g, own, tets[k]);
     }
     // Its faces join the rows of its nodes that keep their mass (a node no tetrahedron that may
     // crack has keeps all its tetrahedra, so its mass, whatever cracks open around it).

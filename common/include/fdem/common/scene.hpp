@@ -203,6 +203,13 @@ struct ContactSpec {
   double buffer = 0.0;          // m, NBS buffer; 0: automatic
 };
 
+// Selective mass scaling (3D): the tetrahedra that may crack whose own step, alone as a fragment,
+// is below `element_step` get the density that puts it there (docs/theory.md "Mass scaling").
+struct MassScalingSpec {
+  double element_step = 0.0;    // s; 0: no mass scaling
+  double max_added_mass = 0.0;  // fraction of the mass of the tetrahedra that may crack
+};
+
 struct SolverSpec {
   double end_time = 0.0;         // s
   double output_interval = 0.0;  // s
@@ -214,6 +221,7 @@ struct SolverSpec {
   // reaches the strength.
   enum class Insertion { Intrinsic, OnDemand } fracture_insertion = Insertion::OnDemand;
   ContactSpec contact;
+  MassScalingSpec mass_scaling;
   std::array<double, 3> gravity{0.0, 0.0, 0.0};  // m/s2
   double energy_tolerance = 0.0;                 // relative ledger balance that stops the run
   int threads = 0;                               // 0: all

@@ -21,14 +21,16 @@ struct TetRunPlan {
   TetContactStep limit;
   double dt = 0.0;  // s, time_step_safety x limit.dt, or solver.time_step
   double penalty_factor = 0.0;
+  TetMassScaling mass_scaling;  // what solver.mass_scaling gave (nothing without it)
   // What the scene asks for that the 3D solver does not model yet (fracture): said in the log
   // and in run.json's warnings, never dropped silently.
   std::vector<std::string> warnings;
 };
 // The plan of a scene's run, the checks of run_guards.hpp included: InputError on a scene
-// without a deformable body, a solver.time_step above the limit (without force_time_step) or a
-// run that cannot finish.
-TetRunPlan planTetRun(const Scene& scene, const SceneTetModel& model);
+// without a deformable body, a solver.time_step above the limit (without force_time_step), a
+// mass scaling that would add more than solver.mass_scaling.max_added_mass, or a run that cannot
+// finish. With solver.mass_scaling it scales the model's masses first (scaleLoneTetMasses).
+TetRunPlan planTetRun(const Scene& scene, SceneTetModel& model);
 
 // Runs a 3D scene's model to solver.end_time: dt from planTetRun (time_step_safety x the limit with
 // contact, or solver.time_step, refused above the limit unless solver.force_time_step), frames

@@ -26,12 +26,16 @@ struct TetState {
   std::vector<double> inv_ref;         // 1/m, inverse of F0 = [X1-X0, X2-X0, X3-X0] (columns),
                                        // row-major [9 * n]
   std::vector<double> volume0;         // m^3, reference volume [n]
-  std::vector<double> stress;          // Pa, Cauchy stress xx, yy, zz, xy, yz, zx at t [6 * n]
-                                       // (smoothed: sym(Pbar F^T) / J, the stress its forces
-                                       // correspond to, plus its own damping)
-  std::vector<double> strain_energy;   // J, hyperelastic energy stored at t [n] (smoothed: its
-                                       // parts' shares V_e / parts W(F_d), which sum to the total)
-  std::vector<double> nodal_force;     // N, force on each of the 4 nodes, x, y, z [12 * n]
+  // The factor on the law's density of each element that solver.mass_scaling gave mass ([n]), or
+  // empty: none (docs/theory.md "Mass scaling"). Its node masses, its step bounds and the
+  // fracture's re-lumping all take density x factor; frames and reports keep the law's density.
+  std::vector<double> mass_scale;
+  std::vector<double> stress;         // Pa, Cauchy stress xx, yy, zz, xy, yz, zx at t [6 * n]
+                                      // (smoothed: sym(Pbar F^T) / J, the stress its forces
+                                      // correspond to, plus its own damping)
+  std::vector<double> strain_energy;  // J, hyperelastic energy stored at t [n] (smoothed: its
+                                      // parts' shares V_e / parts W(F_d), which sum to the total)
+  std::vector<double> nodal_force;    // N, force on each of the 4 nodes, x, y, z [12 * n]
   // Viscoelastic history of the Linear formulation as in ElementState: `history_stride` values per
   // slot, a slot only for elements whose law keeps one (-1 otherwise). Smoothed formulations keep
   // theirs per domain, in `smoothing`, and none here.
@@ -43,11 +47,16 @@ struct TetState {
 
   std::size_t count() const { return volume0.size(); }
   TetFormulation formulation() const { return smoothing.formulation; }
+  // The density element e is stepped with: its law's, times its mass scale if it has one.
+  double densityOf(std::size_t e, std::span<const MaterialLaw> laws) const {
+    const double rho = laws[static_cast<std::size_t>(material[e])].density;
+    return mass_scale.empty() ? rho : rho * mass_scale[e];
+  }
   // Every field (checkpoint.hpp), as ElementState::serializeState.
   template <class Archive>
   void serializeState(Archive& ar) {
-    ar.io(nodes, material, body, ply, inv_ref, volume0, stress, strain_energy, nodal_force,
-          history_stride, history, history_slot, smoothing);
+    ar.io(nodes, material, body, ply, inv_ref, volume0, mass_scale, stress, strain_energy,
+          nodal_force, history_stride, history, history_slot, smoothing);
   }
   // The history of element e (history_stride values; empty when it has none).
   std::span<const double> historyOf(std::size_t e) const {

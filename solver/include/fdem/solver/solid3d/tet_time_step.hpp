@@ -40,6 +40,24 @@ double freeTetOmegaSquared(const TetModel& model);
 // adds to the elements' bound where tetrahedra may crack loose (docs/theory.md "3D fracture").
 double freeLoneTetOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets);
 
+// What scaleLoneTetMasses did: how many tetrahedra it gave mass, how much (kg, of the model as
+// meshed), out of how much the listed ones had, and the largest factor on a density.
+struct TetMassScaling {
+  std::size_t scaled = 0;
+  double added_mass = 0.0;   // kg
+  double listed_mass = 0.0;  // kg, the listed tetrahedra's own, before
+  double largest_factor = 1.0;
+  std::int64_t most_scaled = -1;  // the tetrahedron of the largest factor, -1: none
+};
+// Selective mass scaling (solver.mass_scaling, docs/theory.md "Mass scaling"): each listed
+// tetrahedron whose lone omega^2 (freeLoneTetOmegaSquared's), or its entry of other_omega_squared
+// (aligned with `tets`, empty: none; e.g. its contact's free-pair term), is above omega_target^2
+// gets the density factor that puts the larger there (both are inversely proportional to its
+// mass), on top of any it had; the node masses are lumped again. The others, and every
+// stiffness, are unchanged.
+TetMassScaling scaleTetMasses(TetModel& model, std::span<const std::int32_t> tets,
+                              double omega_target, std::span<const double> other_omega_squared);
+
 // omega_max of M^-1 K at the reference configuration by plain power iteration, K u from central
 // differences of computeTetForces (the kernel itself, not the matrices above): 2 / omega_max is
 // the exact limit, approached from above as the iteration converges.
@@ -103,11 +121,13 @@ struct TetContactBoundOptions {
 // the smallest of `tets`: contactOmega3^2 itself at h = h_min), and the rows of its other nodes,
 // which keep their mass, take its faces too. Rigid tetrahedra give no bound of their own. Returns
 // omega_c^2 (rad^2/s^2) and the tetrahedron of the largest term in `which` (for a node's row, a
-// tetrahedron of its faces).
+// tetrahedron of its faces). free_pair, when given: per listed tetrahedron, its own free-pair
+// term (omega^2 of one side; 0 for one that may not crack), what mass scaling weighs.
 double tetMeshContactOmegaSquared(const TetModel& model, std::span<const std::int32_t> tets,
                                   std::span<const double> penalty,
                                   const TetContactBoundOptions& options,
-                                  std::int64_t* which = nullptr);
+                                  std::int64_t* which = nullptr,
+                                  std::vector<double>* free_pair = nullptr);
 // The step and the automatic factor with the meshed-body bound (tetMeshContactOmegaSquared). The
 // four-argument forms above keep the free-pair bound for every tetrahedron.
 TetContactStep tetStableTimeStepWithContact(const TetModel& model, double elastic_omega,
