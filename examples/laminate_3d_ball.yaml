@@ -93,3 +93,8 @@ solver:
   end_time: 100 us
   output_interval: 10 us
   contact: {friction: 0.1}
+  # Every tetrahedron may crack loose, so the stiffest lone one (a sliver near the impact) would
+  # set the step at 3.5 ns; 17 ns gives the ~1500 stiffest of them 3e-4 of the plies' mass (up to
+  # 3x their density) and the step 6.0 ns (docs/theory.md "Mass scaling"; the log and run.json
+  # say what was added).
+  mass_scaling: {element_step: 17 ns}
