@@ -14,7 +14,7 @@
 # 0.2 mm elements, and the crack can only run along the tetrahedra's facets, whose tilts scatter
 # by tens of degrees; the contact radius when the cone starts is far below one element. The
 # angle measured here is the mesh's as much as the physics' (docs/verification.md, "3D Hertzian
-# cone", has it at two mesh sizes). The strength is the reference glass's, not tuned.
+# cone", has it at three mesh sizes: 0.3, 0.2 and 0.15 mm). The strength is the reference glass's, not tuned.
 # Mohr-Coulomb cohesion 400 MPa with internal friction 0.5 (compressive strength 1.3 GPa), as
 # laminate_2d_ball.yaml: with the default cohesion f_t the glass crushes in shear under the
 # contact before any cone (tests/verification/test_cone.cpp, 2D).

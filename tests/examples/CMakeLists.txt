@@ -237,8 +237,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/figures.cmake)
 
 # The 3D Hertzian cone (issue 16): examples/hertz_cone_3d.yaml at 0.3 mm near the contact (the
 # example's 0.2 mm costs 4 times more): report.json finds a cone and gives its angle against 22 deg
-# (measured 33.0 deg here; the example's own 0.2 mm mesh 73.1 deg: docs/verification.md, "3D
-# Hertzian cone"). 17 s at a load average of 7 on 2 cores.
+# (the angles at 0.3, 0.2 and 0.15 mm: docs/verification.md, "3D Hertzian cone", from
+# tests/examples/run_studies.sh's committed results).
 foreach(example hertz_cone_3d radial_cracks_3d)
   add_test(NAME example_${example}_check
            COMMAND ${CASE} 0 "is valid" ${OUT}/check_${example} -- ${FDEM} check ${CMAKE_SOURCE_DIR}/examples/${example}.yaml)

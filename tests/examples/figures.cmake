@@ -94,3 +94,6 @@ add_test(NAME docs_figures_match
                  --bench-results ${CMAKE_SOURCE_DIR}/docs/results
                  ${CMAKE_SOURCE_DIR}/docs/verification.md ${CMAKE_SOURCE_DIR}/docs/performance.md)
 set_tests_properties(docs_figures_match PROPERTIES DEPENDS "${_fdem_figure_tests}" TIMEOUT 900)
+# The figures check's own study.* path (tests/docs/test_figures.py: markers read from committed
+# study results, a missing or null one reported).
+add_test(NAME docs_figures_script COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/docs/test_figures.py)
