@@ -22,7 +22,12 @@ done
 worst=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "balance_error") c = i; next }
   { e = $c + 0; if (e > w) w = e } END { if (!c) exit 1; printf "%.3g", w + 0 }' "$r/energy.csv")
 awk -v w="$worst" -v m="$max_error" 'BEGIN { exit !(w < m) }' || { echo "FAIL: energy balance error $worst >= $max_error" >&2; exit 1; }
-peak=$(awk -F, 'NR > 1 { f = $3 + 0; if (f > p) p = f } END { printf "%.6g", p + 0 }' "$r/impactor.csv")
+# The contact force along the impact axis, by its column's name: force_y in 2D (N/m), force_z in
+# 3D (N; its column 3 is position_y).
+peak=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "force_y") y = i; if ($i == "force_z") z = i }
+  c = z ? z : y; next } { f = $c + 0; if (f > p) p = f } END { if (!c) exit 1; printf "%.6g", p + 0 }' \
+  "$r/impactor.csv") || { echo "FAIL: impactor.csv has no force_y or force_z column" >&2; exit 1; }
+unit=$(head -n 1 "$r/impactor.csv" | grep -q force_z && echo N || echo N/m)
 awk -v p="$peak" 'BEGIN { exit !(p > 0) }' || { echo "FAIL: no contact force in impactor.csv" >&2; exit 1; }
 grep -q '"status": "completed"' "$r/run.json" || { echo "FAIL: run.json does not say completed" >&2; exit 1; }
-echo "ok: $frames frames, energy balance error $worst, peak contact force $peak N/m"
+echo "ok: $frames frames, energy balance error $worst, peak contact force $peak $unit"
