@@ -121,6 +121,16 @@ nlohmann::json massScalingJson(const MassScalingSpec& spec, const TetMassScaling
           {"added_fraction", done.listed_mass > 0.0 ? done.added_mass / done.listed_mass : 0.0},
           {"largest_density_factor", done.largest_factor}};
 }
+// The elements' bound where tetrahedra may crack loose: the mesh's, or the largest lone
+// tetrahedron's of them if larger (docs/theory.md "Stable time step in 3D").
+void raiseToLoneBound(const TetModel& model, std::span<const std::int32_t> may_crack,
+                      TetStableStep& elastic) {
+  const double lone = std::sqrt(freeLoneTetOmegaSquared(model, may_crack));
+  if (lone > elastic.omega_max) {
+    elastic.omega_max = lone;
+    elastic.dt = 2.0 / lone;
+  }
+}
 }  // namespace
 
 TetRunPlan planTetRun(const Scene& scene, SceneTetModel& scene_model) {
@@ -143,11 +153,7 @@ TetRunPlan planTetRun(const Scene& scene, SceneTetModel& scene_model) {
     }
     std::sort(may_crack.begin(), may_crack.end());
     may_crack.erase(std::unique(may_crack.begin(), may_crack.end()), may_crack.end());
-    const double lone = std::sqrt(freeLoneTetOmegaSquared(scene_model.model, may_crack));
-    if (lone > elastic.omega_max) {
-      elastic.omega_max = lone;
-      elastic.dt = 2.0 / lone;
-    }
+    raiseToLoneBound(scene_model.model, may_crack, elastic);
   }
   if (spec.mass_scaling.element_step > 0.0 && may_crack.empty())
     out.warnings.push_back(
@@ -215,11 +221,7 @@ TetRunPlan planTetRun(const Scene& scene, SceneTetModel& scene_model) {
                       ms.largest_factor));
     if (ms.scaled > 0) {
       elastic = tetStableTimeStep(scene_model.model);
-      const double lone = std::sqrt(freeLoneTetOmegaSquared(scene_model.model, may_crack));
-      if (lone > elastic.omega_max) {
-        elastic.omega_max = lone;
-        elastic.dt = 2.0 / lone;
-      }
+      raiseToLoneBound(scene_model.model, may_crack, elastic);
     }
   }
   out.limit = tetStableTimeStepWithContact(scene_model.model, elastic.omega_max, may_touch,
