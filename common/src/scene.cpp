@@ -375,10 +375,6 @@ Impactor readImpactor(const SectionReader& r, const Geometry& g) {
   if (g.symmetry != Symmetry::None && imp.angle != 0.0)
     r.fail("angle", "0 deg: an oblique impact is not symmetric (use symmetry: none)");
   imp.rigid = r.boolean("rigid");
-  // The tetrahedra's step has no rigid bodies yet (solver/src/model3d.cpp refuses a rigid
-  // material there too): said before anything is meshed.
-  if (is3d && imp.rigid)
-    r.fail("rigid", "false in 3D: a rigid impactor is not available in 3D yet");
   imp.element_size = r.optionalQuantity("element_size");
   return imp;
 }

@@ -111,7 +111,8 @@ std::vector<SectionSpec> sceneSections() {
                .nonNegative()
                .below(1.5707963267948966),
            boolean("rigid",
-                   "Treat the impactor as a rigid body (2D; a 3D scene refuses it for now).")
+                   "Treat the impactor as a rigid body (2D and 3D): its elements get no forces, "
+                   "its nodes move as one body.")
                .def("false"),
            quantity("element_size", kLength,
                     "Element size in the impactor (default: the impact-zone size).")

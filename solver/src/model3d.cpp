@@ -184,18 +184,6 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
       body_material[b] = scene.impactor.material;
       out.impactor_rigid = scene.impactor.rigid ||
                            scene.material(scene.impactor.material).model == MaterialModel::Rigid;
-      // The tetrahedra's step has no rigid bodies yet: a rigid impactor would run as loose
-      // nodes (a rigid law has no stiffness) or as the deformable material, silently wrong.
-      if (out.impactor_rigid) {
-        const bool by_key = scene.impactor.rigid;
-        throw InputError(
-            InputLocation{
-                scene.file,
-                by_key ? "impactor.rigid" : "materials." + scene.impactor.material + ".model", 0,
-                0},
-            by_key ? "true" : "rigid",
-            "a deformable impactor in 3D (rigid impactors are not available in 3D yet)");
-      }
     } else if (name.rfind("support_", 0) == 0) {
       const std::string support = name.substr(8);
       auto it = std::find_if(scene.geometry.supports.begin(), scene.geometry.supports.end(),
@@ -204,10 +192,10 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
         meshError(mesh, "body '" + name + "' is not a rubber strip of the scene");
       body_material[b] = it->material;
       if (scene.material(it->material).model == MaterialModel::Rigid)
-        throw InputError(InputLocation{scene.file, "materials." + it->material + ".model", 0, 0},
-                         "rigid",
-                         "a deformable rubber strip in 3D (rigid bodies are not available in 3D "
-                         "yet)");
+        throw InputError(
+            InputLocation{scene.file, "materials." + it->material + ".model", 0, 0}, "rigid",
+            "a deformable rubber strip in 3D (of the 3D bodies only the impactor may be "
+            "rigid)");
     }
   }
 
@@ -240,6 +228,15 @@ SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh) {
   }
   TetModel& model = out.model;
   model.gravity = scene.solver.gravity;
+  // A rigid impactor: its tetrahedra on rigid copies of their laws (stressless, out of the
+  // elements' bounds), its nodes one body (docs/theory.md "Rigid impactor in 3D"); the copies
+  // keep the material's name and contact stiffness.
+  if (out.impactor_rigid) {
+    for (std::int32_t source : setRigidBody(model, impactor_body)) {
+      out.material_names.push_back(out.material_names[static_cast<std::size_t>(source)]);
+      out.law_stiffness.push_back(out.law_stiffness[static_cast<std::size_t>(source)]);
+    }
+  }
 
   // Viscous damping, one eta per material (the 2D rule with the 3D element size).
   {

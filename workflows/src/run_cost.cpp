@@ -135,7 +135,8 @@ RunCost estimateRunCost(const Scene& scene) {
   const SolverSpec& solver = scene.solver;
   const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
   cost.three_d = three_d;
-  cost.elements = estimateMeshedElements(scene).total();
+  const ElementCountEstimate meshed = estimateMeshedElements(scene);
+  cost.elements = meshed.total();
   std::vector<Body> bodies = bodiesOf(scene);
   const bool on_demand = solver.fracture_insertion == SolverSpec::Insertion::OnDemand;
   cost.pre_inserted = !on_demand;
@@ -144,6 +145,14 @@ RunCost estimateRunCost(const Scene& scene) {
   const double step_per_transit = three_d ? kTetStepPerTransit : kConformingStepPerTransit;
   const double altitude_per_size = three_d ? kTetSmallestAltitudePerSize : kSmallestAltitudePerSize;
   const double contact_omega_factor = three_d ? solver::kContactOmegaFactor3 : kContactOmegaFactor;
+  // A rigid impactor (impactor.rigid, or a rigid material) has no bound of its own (bodiesOf
+  // leaves it out, the loop below a rigid material).
+  const bool rigid_impactor =
+      scene.impactor.present &&
+      (scene.impactor.rigid ||
+       scene.material(scene.impactor.material).model == MaterialModel::Rigid);
+  const double impactor_density =
+      scene.impactor.present ? scene.material(scene.impactor.material).density : 0.0;
 
   // The elements' bound (and the pre-inserted joints'), and the contact's at a factor of 1.
   double elastic = std::numeric_limits<double>::infinity();
@@ -188,8 +197,14 @@ RunCost estimateRunCost(const Scene& scene) {
     // pair's where it may (docs/theory.md "3D contact in the step").
     const double omega_factor =
         three_d && !b.fractures ? contact_omega_factor / kTetMeshContactGain : contact_omega_factor;
-    const double body_contact =
+    double body_contact =
         altitude_per_size * b.size / (omega_factor * std::sqrt(m.stiffness() / m.density));
+    // Pressed by a rigid impactor, the relative mode has this body's term only: the impactor's,
+    // which kTetMeshContactGain's deformable steel ball adds, is gone (docs/theory.md "Rigid
+    // impactor in 3D"). At the same element size and penalty a side's term goes as 1 / density,
+    // so the two sides' omega^2 was this body's times 1 + rho / rho_impactor.
+    if (three_d && !b.fractures && rigid_impactor && impactor_density > 0.0)
+      body_contact *= std::sqrt(1.0 + m.density / impactor_density);
     unit_contact = std::min(unit_contact, body_contact);
     double& split = b.fractures && three_d ? unit_contact_freed : unit_contact_fixed;
     split = std::min(split, body_contact);
@@ -252,7 +267,10 @@ RunCost estimateRunCost(const Scene& scene) {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   cost.threads = solver.threads > 0 ? solver.threads : static_cast<int>(cores);
   const int rate_index = cost.threads >= 2 ? 1 : 0;
-  const double work = cost.elements * cost.steps;
+  // A rigid 3D impactor's tetrahedra are skipped by the element pass (rigid laws, docs/theory.md
+  // "Rigid impactor in 3D"): they are meshed and written, but cost no element work.
+  const double stepped_elements = three_d && rigid_impactor ? meshed.laminate : cost.elements;
+  const double work = stepped_elements * cost.steps;
   if (three_d) {
     cost.wall_seconds_low = cost.wall_seconds_high = work / kTetRate[rate_index];
   } else {

@@ -77,6 +77,45 @@ TetModel buildTetModel(std::span<const double> x0, std::span<const std::int32_t>
   return model;
 }
 
+std::vector<std::int32_t> setRigidBody(TetModel& model, std::int32_t body) {
+  TetState& tets = model.tets;
+  if (!model.rigid_nodes.empty())
+    throw std::invalid_argument("setRigidBody: the model has a rigid body already");
+  std::vector<std::uint8_t> on_body(model.nodes.count(), 0);
+  std::vector<std::int32_t> copy_of(model.laws.size(), -1), sources;
+  for (std::size_t e = 0; e < tets.count(); ++e) {
+    if (tets.body[e] != body) continue;
+    const auto law = static_cast<std::size_t>(tets.material[e]);
+    if (copy_of[law] < 0) {
+      copy_of[law] = static_cast<std::int32_t>(model.laws.size());
+      MaterialLaw rigid = model.laws[law];
+      rigid.kind = LawKind::Rigid;
+      model.laws.push_back(rigid);
+      sources.push_back(static_cast<std::int32_t>(law));
+    }
+    tets.material[e] = copy_of[law];
+    for (std::size_t k = 0; k < 4; ++k)
+      on_body[static_cast<std::size_t>(tets.nodes[4 * e + k])] = 1;
+  }
+  if (sources.empty())
+    throw std::invalid_argument("setRigidBody: body " + std::to_string(body) +
+                                " has no tetrahedron");
+  for (std::size_t e = 0; e < tets.count(); ++e) {
+    if (tets.body[e] == body) continue;
+    for (std::size_t k = 0; k < 4; ++k)
+      if (on_body[static_cast<std::size_t>(tets.nodes[4 * e + k])])
+        throw std::invalid_argument("setRigidBody: node " + std::to_string(tets.nodes[4 * e + k]) +
+                                    " of rigid body " + std::to_string(body) +
+                                    " is shared with tetrahedron " + std::to_string(e) +
+                                    " of body " + std::to_string(tets.body[e]));
+  }
+  for (std::size_t i = 0; i < on_body.size(); ++i)
+    if (on_body[i]) model.rigid_nodes.push_back(static_cast<std::int32_t>(i));
+  // The domains carry their members' law: set again with the rigid ones.
+  setTetFormulation(tets, tets.formulation(), model.laws);
+  return sources;
+}
+
 void holdDof(NodeState& nodes, std::size_t node, int component, double velocity) {
   if (component < 0 || component > 2 || node >= nodes.count())
     throw std::out_of_range("holdDof: node " + std::to_string(node) + " component " +

@@ -44,9 +44,35 @@ TetSimulation::TetSimulation(TetModel model, double dt) : model_(std::move(model
     // Moving from t = 0: its kinetic energy is initial energy.
     if (n.fixed[i]) n.v[i] = n.fixed_velocity[i];
   }
+  rigid_node_.assign(n.count(), 0);
+  for (std::int32_t k : model_.rigid_nodes) {
+    if (k < 0 || static_cast<std::size_t>(k) >= n.count())
+      throw std::invalid_argument(fmt::format("TetSimulation: rigid node {} is not a node", k));
+    rigid_node_[static_cast<std::size_t>(k)] = 1;
+  }
+  const TetState& tets = model_.tets;
+  for (std::size_t e = 0; e < tets.count(); ++e) {
+    if (model_.laws[static_cast<std::size_t>(tets.material[e])].kind != LawKind::Rigid) continue;
+    for (std::size_t k = 0; k < 4; ++k)
+      if (!rigid_node_[static_cast<std::size_t>(tets.nodes[4 * e + k])])
+        throw std::invalid_argument(fmt::format(
+            "TetSimulation: tetrahedron {} has a rigid law but node {} is not the rigid body's "
+            "(setRigidBody)",
+            e, tets.nodes[4 * e + k]));
+  }
+  rigid_ = TetRigidBody(n, model_.rigid_nodes);  // sets its nodes' v to the rigid motion
   x_prev_ = n.x;  // the first step books no work: it moves nothing before its forces
   internal_force_.assign(dofs, 0.0);
-  ledger_.kinetic = kineticEnergy(n.mass, n.v, n.v, 3);
+  if (rigid_.enabled()) {
+    double free_kinetic = 0.0;
+    for (std::size_t k = 0; k < n.count(); ++k)
+      if (!rigid_node_[k])
+        for (std::size_t d = 0; d < 3; ++d)
+          free_kinetic += 0.5 * n.mass[k] * n.v[3 * k + d] * n.v[3 * k + d];
+    ledger_.kinetic = free_kinetic + rigid_.kineticEnergy();
+  } else {
+    ledger_.kinetic = kineticEnergy(n.mass, n.v, n.v, 3);
+  }
   // A model that starts deformed stores energy that the material's work since t = 0 does not
   // include: booked as done on it before the start, so internal_work - strain stays the
   // dissipation (energy.hpp).
@@ -76,6 +102,7 @@ void TetSimulation::addNodes(std::span<const std::int32_t> sources) {
   const std::size_t first = count - sources.size();
   resizeGrowing(x_prev_, 3 * count);
   resizeGrowing(internal_force_, 3 * count);
+  resizeGrowing(rigid_node_, count);  // cracks open in deformable bodies only
   for (std::size_t k = 0; k < sources.size(); ++k)
     for (std::size_t d = 0; d < 3; ++d)
       x_prev_[3 * (first + k) + d] = x_prev_[3 * static_cast<std::size_t>(sources[k]) + d];
@@ -131,7 +158,8 @@ std::size_t TetSimulation::advanceNodes() {
   // Over 64 fixed blocks of nodes, each block's sums kept apart and joined in block order: the
   // same bits on any number of threads (parallel.hpp). Work of gravity and of the driven dofs'
   // reactions over [t_{n-1}, t_n] by the trapezoidal rule (the kernel books its forces' own);
-  // kinetic energy at t_n from the mean of the half-step velocities (energy.hpp).
+  // kinetic energy at t_n from the mean of the half-step velocities (energy.hpp). The rigid
+  // body's nodes get their total force here and move after the pass, as one body.
   ScopedPhase phase(&timers_, "tet_advance_nodes");
   NodeState& n = model_.nodes;
   const std::array<double, 3> gravity = model_.gravity;
@@ -151,6 +179,7 @@ std::size_t TetSimulation::advanceNodes() {
   // elsewhere).
   const std::int32_t* slot = contact_.enabled() ? contact_.slots().data() : nullptr;
   const double* contact = contact_.slotForces().data();
+  const std::uint8_t* rigid = rigid_node_.data();
   forEachBlock(n.count(), [&](std::size_t b, std::ptrdiff_t lo, std::ptrdiff_t hi) {
     std::array<double, kSums> sum{};
     double block_fastest = 0.0;
@@ -170,6 +199,12 @@ std::size_t TetSimulation::advanceNodes() {
         // A held dof's reaction balances the other forces on it (R = -f): external work, by the
         // trapezoid of the last step's total force and this one's. Still dofs have dx = 0.
         if (fixed[i]) sum[kReaction] += dx * (f[i] + total);
+        if (rigid[node]) {  // moved with its body after the pass
+          x_prev[i] = x[i];
+          f[i] = std::isfinite(total) ? total : std::numeric_limits<double>::quiet_NaN();
+          if (!std::isfinite(total)) sum[kNonFinite] += 1.0;
+          continue;
+        }
         const double v_old = v[i];
         double v_new = v_old;
         if (fixed[i]) {
@@ -206,6 +241,13 @@ std::size_t TetSimulation::advanceNodes() {
   ledger_.kinetic = total[kKinetic];
   double fastest_all = 0.0;
   for (double f2 : fastest) fastest_all = std::max(fastest_all, f2);
+  if (rigid_.enabled()) {
+    // Refused (nothing moved) when its summed force or moment is not finite: the pass counted it.
+    if (rigid_.advance(n, dt)) {
+      ledger_.kinetic += rigid_.kineticEnergy();
+      fastest_all = std::max(fastest_all, rigid_.largestSpeedSquared());
+    }
+  }
   max_speed_ = std::sqrt(fastest_all);
   const TetState& tets = model_.tets;
   ledger_.strain = parallelSum(tets.count(), [&](std::size_t e) { return tets.strain_energy[e]; });
@@ -215,7 +257,7 @@ std::size_t TetSimulation::advanceNodes() {
 std::optional<TetStopReason> TetSimulation::undoNonFiniteStep() {
   // The dofs that would have gone non-finite kept their state in the pass (their force is NaN);
   // the others are moved back: positions exactly, velocities by undoing the update from the
-  // force it used.
+  // force it used; the rigid body's motion and its nodes' velocities from its copies.
   NodeState& n = model_.nodes;
   std::size_t first_bad = n.v.size();
   for (std::size_t i = 0; i < n.v.size() && first_bad == n.v.size(); ++i)
@@ -224,7 +266,13 @@ std::optional<TetStopReason> TetSimulation::undoNonFiniteStep() {
     if (!std::isfinite(n.f[i])) continue;
     n.x[i] = x_prev_[i];
     const double m = n.mass[i / 3];
-    if (!n.fixed[i] && m > 0.0) n.v[i] -= dt_ * n.f[i] / m;
+    if (!n.fixed[i] && !rigid_node_[i / 3] && m > 0.0) n.v[i] -= dt_ * n.f[i] / m;
+  }
+  if (rigid_.enabled()) {
+    for (std::int32_t k : rigid_.nodes())
+      for (std::size_t d = 0; d < 3; ++d)
+        n.x[3 * static_cast<std::size_t>(k) + d] = x_prev_[3 * static_cast<std::size_t>(k) + d];
+    rigid_.undo(n);
   }
   const std::size_t node = first_bad < n.v.size() ? first_bad / 3 : 0;
   return TetStopReason{fmt::format(

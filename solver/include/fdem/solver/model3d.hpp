@@ -19,7 +19,7 @@ struct SceneTetModel {
   std::vector<double> law_stiffness;         // Pa, representative E of each law (penalties)
   std::vector<std::string> body_names;       // the mesh's, indexed by tets.body
   int impactor_body = -1;                    // -1: no impactor
-  bool impactor_rigid = false;               // moves as a rigid body
+  bool impactor_rigid = false;               // moves as a rigid body (model.rigid_nodes)
   std::vector<std::int32_t> impactor_nodes;  // ascending
   // Contact: per tetrahedron its group (bonded bodies, the laminate and its rubber strips, 0; the
   // impactor 1), and the tetrahedra with a face on their group's surface (a face no other
@@ -42,7 +42,9 @@ struct SceneTetModel {
 // (naming the mesh or scene file) when the mesh is not 3D, is another scene's (plies, impactor),
 // lacks a group the scene names, or has a degenerate tetrahedron; InputError naming the scene key
 // when a fracture zone's facet has no fracture law (a material without `fracture`, two materials
-// without an interface), or pre-inserted joints are asked for in 3D.
+// without an interface), pre-inserted joints are asked for in 3D, or a rubber strip is rigid. A
+// rigid impactor (impactor.rigid, or a rigid material) is setRigidBody's: its laws' rigid copies
+// are appended to material_names and law_stiffness too.
 SceneTetModel buildSceneTetModel(const Scene& scene, const MeshModel& mesh);
 
 }  // namespace fdem::solver

@@ -19,6 +19,9 @@ struct TetModel {
   NodeIncidence incidence;          // buildNodeIncidence(n, tets.nodes, 4): entries 4 e + local
   std::vector<MaterialLaw> laws;    // the material table; lambda is the 3D Lame constant
   std::array<double, 3> gravity{};  // m/s^2, applied as m g at every node, default 0
+  // The nodes of the one rigid body (ascending; empty: none), set by setRigidBody: they move as
+  // one body (tet_rigid_body.hpp), their tetrahedra have rigid laws (no forces, no step bound).
+  std::vector<std::int32_t> rigid_nodes;
 };
 
 // Builds the model: x0 [3 n] the nodes' reference coordinates, tet_nodes [4 m] each tetrahedron
@@ -33,6 +36,14 @@ TetModel buildTetModel(std::span<const double> x0, std::span<const std::int32_t>
                        std::span<const std::int32_t> body = {},
                        std::span<const std::int32_t> ply = {},
                        TetFormulation formulation = TetFormulation::EdgeSmoothed);
+
+// Makes the tetrahedra of `body` (tets.body) one rigid body: each gets a rigid copy of its law
+// (density kept, so the masses stay; appended to laws, one per law the body used), the
+// formulation's domains are set again, and rigid_nodes lists the body's nodes. Returns the law
+// each appended one copies (for tables indexed like laws). Throws std::invalid_argument when the
+// body has no tetrahedron, already is rigid, or shares a node with a tetrahedron of another body
+// (whose forces the rigid body's step bounds do not cover).
+std::vector<std::int32_t> setRigidBody(TetModel& model, std::int32_t body);
 
 // Holds component `component` (0, 1, 2) of `node` at the prescribed velocity (m/s; 0: a support).
 // The simulation sets the dof's velocity to it from t = 0 and books the reaction's work.

@@ -14,6 +14,7 @@
 #include "fdem/solver/solid3d/tet_contact.hpp"
 #include "fdem/solver/solid3d/tet_fracture.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
+#include "fdem/solver/solid3d/tet_rigid_body.hpp"
 
 namespace fdem::solver {
 
@@ -25,8 +26,11 @@ class TetSimulation {
  public:
   // Takes the model at t = 0 (positions x, velocities v at t = -dt/2, held dofs). The held dofs
   // move at their prescribed velocity from t = 0, their kinetic energy counted as initial energy,
-  // as is the strain energy of a model that starts deformed. Throws std::invalid_argument on a
-  // dt that is not positive and finite or a model whose arrays disagree.
+  // as is the strain energy of a model that starts deformed. The model's rigid body
+  // (model.rigid_nodes, setRigidBody) moves as one (tet_rigid_body.hpp), its motion from its
+  // nodes' mean velocity and spin. Throws std::invalid_argument on a dt that is not positive and
+  // finite, a model whose arrays disagree, or a tetrahedron with a rigid law whose nodes are not
+  // the rigid body's (they would move loose, with no stiffness).
   TetSimulation(TetModel model, double dt);
   // With contact between the settings' active tetrahedra (tet_contact.hpp); its step bound is
   // tetStableTimeStepWithContact's (tet_time_step.hpp).
@@ -40,7 +44,8 @@ class TetSimulation {
 
   // Advances one step of dt. Returns a stop reason on an inverted tetrahedron (J <= 0 or a
   // non-finite stress: nothing has moved) or a non-finite force or velocity (the step is undone:
-  // positions exactly, velocities to round-off); time and steps then stay as they were. With
+  // positions exactly, velocities to round-off, the rigid body's motion and its nodes' velocities
+  // exactly); time and steps then stay as they were. With
   // contact also when a step moves nodes closer by more than the buffer (the search could miss
   // a couple): the step stands, time and steps advanced.
   std::optional<TetStopReason> step();
@@ -59,6 +64,8 @@ class TetSimulation {
   std::array<double, 3> impactorContactForce() const { return contact_.impactorForce(); }
   // m/s, the largest node speed after the last step.
   double maxSpeed() const { return max_speed_; }
+  // The rigid body (enabled() false without one).
+  const TetRigidBody& rigidBody() const { return rigid_; }
 
  private:
   std::optional<TetStopReason> invertedStop(std::int64_t tet, double jacobian) const;
@@ -78,8 +85,10 @@ class TetSimulation {
   // trapezoid and the undo) and the gathered element forces (N, [3 n]).
   std::vector<double> x_prev_;
   std::vector<double> internal_force_;
-  TetContact contact_;    // disabled without contact settings
-  TetFracture fracture_;  // disabled without fracture settings
+  TetContact contact_;                    // disabled without contact settings
+  TetFracture fracture_;                  // disabled without fracture settings
+  TetRigidBody rigid_;                    // disabled without model.rigid_nodes
+  std::vector<std::uint8_t> rigid_node_;  // 1 for the rigid body's nodes [n], grows with them
   double stable_dt_ = 0.0;
   bool first_step_ = true;
   double max_speed_ = 0.0;
