@@ -6,24 +6,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 #include <string>
 
-#include "../common/reference_materials.hpp"
+#include "../common/scene_mesh.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/common/mesh_estimate.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/checks.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/preprocess/report.hpp"
-#include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model3d.hpp"
 
 namespace fdem {
 namespace {
 
-namespace fs = std::filesystem;
 using preprocess::MeshData;
 
 constexpr double kPi = std::numbers::pi;
@@ -76,22 +73,16 @@ std::string quarterStripText() {
                 "strip_thickness: 1 mm, material: rubber}");
 }
 
-struct Meshed {
-  Scene scene;
-  preprocess::MeshOutput out;
+// A scene meshed and read back, with the mesh's geometric checks.
+struct Meshed : fdem::testing::MeshedScene {
   std::vector<preprocess::CheckResult> checks;
-  solver::MeshModel model_mesh;  // the .msh as the solver reads it
 };
 
 Meshed meshText(const std::string& text, const std::string& tag) {
-  Meshed m;
-  m.scene = parseScene(
-      InputDocument::fromString(text + fdem::testing::kReferenceMaterials, tag + ".yaml"));
-  const fs::path dir = fs::temp_directory_path() / ("fdem_test_circular_" + tag);
-  fs::create_directories(dir);
-  m.out = preprocess::meshScene(m.scene, dir / "mesh.msh");
+  Meshed m{
+      fdem::testing::meshAndRead(fdem::testing::sceneWithReferenceMaterials(text, tag + ".yaml")),
+      {}};
   m.checks = preprocess::runMeshChecks(m.out.mesh, preprocess::checkOptionsFor(m.scene));
-  m.model_mesh = solver::readMesh(dir / "mesh.msh");
   return m;
 }
 
@@ -249,7 +240,7 @@ TEST(CircularMesher, SameSceneGivesTheSameMesh) {
 // The solver's model holds, at each support, the nodes at its radius and only those.
 TEST(CircularSceneTetModel, RingSupportHoldsTheBottomNodesAtItsRadius) {
   const Meshed& m = quarterRing();
-  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.model_mesh);
+  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
   const solver::NodeState& n = s.model.nodes;
   std::size_t held = 0, on_ring = 0;
   for (std::size_t i = 0; i < n.count(); ++i) {
@@ -273,7 +264,7 @@ TEST(CircularSceneTetModel, RingSupportHoldsTheBottomNodesAtItsRadius) {
 
 TEST(CircularSceneTetModel, ClampedRimHoldsEveryNodeOnTheRim) {
   const Meshed& m = fullClamped();
-  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.model_mesh);
+  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
   const solver::NodeState& n = s.model.nodes;
   std::size_t on_rim = 0;
   for (std::size_t i = 0; i < n.count(); ++i) {
@@ -289,7 +280,7 @@ TEST(CircularSceneTetModel, ClampedRimHoldsEveryNodeOnTheRim) {
 
 TEST(CircularSceneTetModel, RubberStripIsHeldAtItsBaseOnly) {
   const Meshed& m = quarterStrip();
-  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.model_mesh);
+  const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
   const solver::NodeState& n = s.model.nodes;
   std::size_t base = 0;
   for (std::size_t i = 0; i < n.count(); ++i) {
@@ -331,8 +322,7 @@ TEST(CircularScene, RefusesWhatDoesNotFitACircle) {
   };
   for (const Case& c : cases) {
     try {
-      parseScene(
-          InputDocument::fromString(c.text + fdem::testing::kReferenceMaterials, "bad.yaml"));
+      fdem::testing::sceneWithReferenceMaterials(c.text, "bad.yaml");
       ADD_FAILURE() << "accepted, expected an error at " << c.key;
     } catch (const InputError& e) {
       EXPECT_EQ(e.where().key_path, c.key) << e.what();
@@ -347,13 +337,11 @@ TEST(CircularScene, ElementEstimateIsTheDiscs) {
   const std::string circle_text =
       edited(fullClampedText(),
              "  impact_zone: {radius: 2 mm, element_size: 0.6 mm, transition: 4 mm}\n", "");
-  const Scene circle = parseScene(
-      InputDocument::fromString(circle_text + fdem::testing::kReferenceMaterials, "circle.yaml"));
+  const Scene circle = fdem::testing::sceneWithReferenceMaterials(circle_text, "circle.yaml");
   std::string square_text = edited(circle_text, "  shape: circular\n  diameter: 20 mm\n",
                                    "  span: 20 mm\n  width: 20 mm\n");
   square_text = edited(square_text, "edges: [rim]", "edges: [x_min, x_max, y_min, y_max]");
-  const Scene square = parseScene(
-      InputDocument::fromString(square_text + fdem::testing::kReferenceMaterials, "square.yaml"));
+  const Scene square = fdem::testing::sceneWithReferenceMaterials(square_text, "square.yaml");
   const double laminate_circle = estimateMeshedElements(circle).laminate;
   const double laminate_square = estimateMeshedElements(square).laminate;
   // pi / 4 of the square's, within what the estimate's cells at the rim resolve (0.7850 measured).

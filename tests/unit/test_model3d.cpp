@@ -5,23 +5,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 #include <string>
 
-#include "../common/reference_materials.hpp"
+#include "../common/scene_mesh.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/common/scene.hpp"
-#include "fdem/preprocess/mesher.hpp"
-#include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model3d.hpp"
 #include "fdem/solver/solid3d/tet_simulation.hpp"
 #include "fdem/solver/solid3d/tet_time_step.hpp"
 
 namespace fdem::solver {
 namespace {
-
-namespace fs = std::filesystem;
 
 // A quarter plate 20 x 20 mm of 2 / 1 / 2 mm, a 2 mm steel ball 0.1 mm above it at 10 m/s.
 const char* kQuarter = R"(name: model3d
@@ -44,24 +39,11 @@ mesh:
   checks: {downgrade: [cohesive_zone], min_angle_warning: 5 deg, min_angle_error: 1 deg, aspect_ratio_warning: 10}
 )";
 
-struct Meshed {
-  Scene scene;
-  MeshModel mesh;
-};
-
-Meshed meshQuarter(const std::string& text, const std::string& tag) {
-  Meshed m;
-  m.scene = parseScene(
-      InputDocument::fromString(text + fdem::testing::kReferenceMaterials, tag + ".yaml"));
-  const fs::path dir = fs::temp_directory_path() / ("fdem_test_model3d_" + tag);
-  fs::create_directories(dir);
-  preprocess::meshScene(m.scene, dir / "mesh.msh");
-  m.mesh = readMesh(dir / "mesh.msh");
-  return m;
-}
+using Meshed = fdem::testing::MeshedScene;
 
 const Meshed& quarter() {
-  static const Meshed m = meshQuarter(kQuarter, "quarter");
+  static const Meshed m = fdem::testing::meshAndRead(
+      fdem::testing::sceneWithReferenceMaterials(kQuarter, "quarter.yaml"));
   return m;
 }
 
@@ -164,8 +146,7 @@ TEST(SceneTetModel, RefusesAnotherScenesMeshByName) {
   const Meshed& m = quarter();
   std::string other = kQuarter;
   other.replace(other.find("name: inner"), 11, "name: lower");
-  const Scene scene = parseScene(
-      InputDocument::fromString(other + fdem::testing::kReferenceMaterials, "other.yaml"));
+  const Scene scene = fdem::testing::sceneWithReferenceMaterials(other, "other.yaml");
   try {
     buildSceneTetModel(scene, m.mesh);
     FAIL() << "a mesh of other plies was accepted";
@@ -180,7 +161,7 @@ TEST(SceneTetModel, RefusesARigidImpactorByName) {
   std::string rigid = kQuarter;
   rigid.replace(rigid.find("material: steel, gap"), 20, "material: steel, rigid: true, gap");
   try {
-    parseScene(InputDocument::fromString(rigid + fdem::testing::kReferenceMaterials, "r.yaml"));
+    fdem::testing::sceneWithReferenceMaterials(rigid, "r.yaml");
     FAIL() << "a rigid impactor was accepted in 3D";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().key_path, "impactor.rigid") << e.what();

@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "../common/reference_materials.hpp"
+#include "../common/scene_mesh.hpp"
 #include "fdem/postprocess/vtu_reader.hpp"
 #include "fdem/solver/output.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
@@ -23,19 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 namespace pp = fdem::postprocess;
 
-fs::path freshDir(const std::string& tag) {
-  const fs::path dir = fs::temp_directory_path() / ("fdem_test_run3d_" + tag);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string readText(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using fdem::testing::readText;
+using fdem::testing::TempDir;
 
 TEST(TetFrame, WritesTetrahedraWithTheirArrays) {
   const TetMesh mesh = structuredBoxMesh({2, 1, 1}, {2e-3, 1e-3, 1e-3});
@@ -53,8 +42,8 @@ TEST(TetFrame, WritesTetrahedraWithTheirArrays) {
   std::fill(model.tets.stress.begin(), model.tets.stress.end(), 0.0);
   model.tets.stress[0] = 10e6;
   model.tets.stress[4] = 3e6;
-  const fs::path dir = freshDir("frame");
-  ResultsWriter writer(dir);
+  const TempDir dir("run3d_frame");
+  ResultsWriter writer(dir.path());
   writer.writeFrame(0.0, model);
   writer.writeFrame(1e-6, model);
   ASSERT_EQ(writer.frameCount(), 2u);
@@ -93,8 +82,8 @@ TEST(TetFrame, WritesTetrahedraWithTheirArrays) {
 }
 
 TEST(TetFrame, ImpactorCsvHasForceColumnsOnlyWhenAsked) {
-  const fs::path dir = freshDir("impactor");
-  ResultsWriter writer(dir);
+  const TempDir dir("run3d_impactor");
+  ResultsWriter writer(dir.path());
   ImpactorSample3 s;
   s.time = 1e-6;
   s.position[2] = 3e-3;
@@ -143,7 +132,7 @@ int runFdem(const std::string& args, const fs::path& log) {
 }
 
 TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
-  const fs::path dir = freshDir("solve");
+  const TempDir dir("run3d_solve");
   const fs::path scene = dir / "scene.yaml";
   std::ofstream(scene) << kTinyScene << fdem::testing::kReferenceMaterials;
   const fs::path log = dir / "log.txt";
@@ -194,8 +183,7 @@ TEST(Solve3d, SolvesAQuarterPlateEndToEnd) {
                     log),
             0)
       << readText(log);
-  const nlohmann::json report =
-      nlohmann::json::parse(readText(dir / "report" / "report.json"));
+  const nlohmann::json report = nlohmann::json::parse(readText(dir / "report" / "report.json"));
   EXPECT_EQ(report["dimension"], 3);
   EXPECT_EQ(report["cracks"]["triangles"].get<int>(), 0) << report["cracks"].dump();
   EXPECT_NE(readText(dir / "report" / "report.md").find("No cracks"), std::string::npos);

@@ -1,19 +1,16 @@
 // fdem check's run-cost estimate against what the mesher and the solver then give, and its
 // refusals and warnings (issue 15: a check that says what a run will cost).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <string>
 
+#include "../common/scene_mesh.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/common/mesh_estimate.hpp"
 #include "fdem/common/params.hpp"
 #include "fdem/common/scene.hpp"
-#include "fdem/preprocess/mesher.hpp"
-#include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model.hpp"
 #include "fdem/solver/model3d.hpp"
 #include "fdem/solver/run3d.hpp"
@@ -23,19 +20,13 @@
 namespace fdem {
 namespace {
 
-namespace fs = std::filesystem;
-
 struct Actual {
   double elements = 0.0;
   double dt = 0.0;
 };
 
-Actual meshAndStep(const Scene& scene, const std::string& tag) {
-  const fs::path msh = fs::temp_directory_path() /
-                       ("fdem_test_run_cost_" + tag + std::to_string(::getpid()) + ".msh");
-  preprocess::meshScene(scene, msh);
-  const solver::MeshModel mesh = solver::readMesh(msh.string());
-  fs::remove(msh);
+Actual meshAndStep(const Scene& scene) {
+  const solver::MeshModel mesh = fdem::testing::meshAndRead(scene).mesh;
   Actual a;
   if (scene.geometry.dimension == SpatialDimension::Three) {
     solver::SceneTetModel model = solver::buildSceneTetModel(scene, mesh);
@@ -119,7 +110,7 @@ TEST(MeshEstimate, HostileSizesEndQuickly) {
   EXPECT_LT(seconds, 5.0);
 }
 
-class EstimateAgainstMesh : public testing::TestWithParam<const char*> {};
+class EstimateAgainstMesh : public ::testing::TestWithParam<const char*> {};
 
 // The step within 15 % of the solver's and the element count within 15 % of the mesher's (20 % in
 // 3D), on the examples' graded meshes (an impact zone with a transition, a zone around the contact
@@ -128,7 +119,7 @@ class EstimateAgainstMesh : public testing::TestWithParam<const char*> {};
 TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
   const Scene scene = loadScene(source(GetParam()));
   const workflows::RunCost cost = workflows::estimateRunCost(scene);
-  const Actual actual = meshAndStep(scene, fs::path(GetParam()).stem().string());
+  const Actual actual = meshAndStep(scene);
   const ElementCountEstimate parts = estimateMeshedElements(scene);
   std::printf(
       "%s: estimated %.0f in the laminate (%.0f in the impact zone), %.0f in the impactor\n",
@@ -148,9 +139,9 @@ TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
 
 INSTANTIATE_TEST_SUITE_P(
     Examples, EstimateAgainstMesh,
-    testing::Values("examples/laminate_2d_ball.yaml", "examples/hertz_cylinder_2d.yaml",
-                    "tests/data/small_2d.yaml", "examples/hertz_sphere_3d.yaml",
-                    "examples/laminate_3d_plate.yaml", "examples/laminate_3d_ball.yaml"));
+    ::testing::Values("examples/laminate_2d_ball.yaml", "examples/hertz_cylinder_2d.yaml",
+                      "tests/data/small_2d.yaml", "examples/hertz_sphere_3d.yaml",
+                      "examples/laminate_3d_plate.yaml", "examples/laminate_3d_ball.yaml"));
 
 // What the solver refuses exactly, the check refuses on its estimate when it is certain.
 TEST(RunCost, RefusesWhatWouldNeverFinish) {

@@ -8,18 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numeric>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "../common/scene_mesh.hpp"
 #include "fdem/common/error.hpp"
 #include "fdem/common/params.hpp"
 #include "fdem/common/scene.hpp"
-#include "fdem/preprocess/mesher.hpp"
-#include "fdem/solver/mesh_reader.hpp"
 #include "fdem/solver/model3d.hpp"
 #include "fdem/solver/run3d.hpp"
 #include "fdem/solver/solid3d/tet_model.hpp"
@@ -127,10 +123,8 @@ TEST(TetMassScaling, OnlyTheListedStiffTetrahedraGainMass) {
 // The laminate_3d_ball example at a tiny size (12 mm pane, 1 mm at the impact): every ply may
 // crack, so every laminate tetrahedron is listed.
 Scene smallBallScene() {
-  std::ifstream in(std::string(FDEM_SOURCE_DIR) + "/examples/laminate_3d_ball.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
+  std::string yaml =
+      fdem::testing::readText(std::string(FDEM_SOURCE_DIR) + "/examples/laminate_3d_ball.yaml");
   auto replace = [&yaml](const std::string& from, const std::string& to) {
     const std::size_t at = yaml.find(from);
     ASSERT_NE(at, std::string::npos) << from;
@@ -144,18 +138,11 @@ Scene smallBallScene() {
   return parseScene(InputDocument::fromString(yaml, "laminate_3d_ball_small.yaml"));
 }
 
-SceneTetModel meshAndBuild(const Scene& scene, const std::string& tag) {
-  namespace fs = std::filesystem;
-  const fs::path msh = fs::temp_directory_path() / ("fdem_test_mass_scaling_" + tag + ".msh");
-  preprocess::meshScene(scene, msh);
-  const MeshModel mesh = readMesh(msh.string());
-  fs::remove(msh);
-  return buildSceneTetModel(scene, mesh);
-}
+using fdem::testing::meshAndBuildTetModel;
 
 TEST(TetMassScaling, APlanReachesTheTargetKeepsThePenaltyAndRefusesTooMuchMass) {
   Scene scene = smallBallScene();
-  SceneTetModel plain = meshAndBuild(scene, "plain");
+  SceneTetModel plain = meshAndBuildTetModel(scene);
   const double mass_plain = totalMass(plain.model);
   const TetRunPlan unscaled = planTetRun(scene, plain);
   ASSERT_FALSE(unscaled.limit.contact_dt > 1e3 * unscaled.limit.elastic_dt);
@@ -165,7 +152,7 @@ TEST(TetMassScaling, APlanReachesTheTargetKeepsThePenaltyAndRefusesTooMuchMass) 
   const double target = 1.3 * unscaled.limit.elastic_dt;
   scene.solver.mass_scaling.element_step = target;
   scene.solver.mass_scaling.max_added_mass = 0.05;
-  SceneTetModel scaled = meshAndBuild(scene, "scaled");
+  SceneTetModel scaled = meshAndBuildTetModel(scene);
   const TetRunPlan plan = planTetRun(scene, scaled);
   EXPECT_GT(plan.mass_scaling.scaled, 0u);
   EXPECT_EQ(plan.penalty_factor, unscaled.penalty_factor);
@@ -180,7 +167,7 @@ TEST(TetMassScaling, APlanReachesTheTargetKeepsThePenaltyAndRefusesTooMuchMass) 
 
   // A max_added_mass below what the target needs: refused, naming the key.
   scene.solver.mass_scaling.max_added_mass = 0.5 * fraction;
-  SceneTetModel refused = meshAndBuild(scene, "refused");
+  SceneTetModel refused = meshAndBuildTetModel(scene);
   try {
     planTetRun(scene, refused);
     FAIL() << "a mass scaling above max_added_mass was accepted";
