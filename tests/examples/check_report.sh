@@ -6,16 +6,8 @@
 # With POST_EXPECT_CONE=1 the report must name a cone whose flanks are measured (not along mesh
 # lines); POST_CRACKED_PLIES="outer inner" names plies that must have cracks.
 # Usage: [POST_MIN_GLASS_PIECES=N] [POST_EXPECT_CONE=1] [POST_CRACKED_PLIES=...] check_report.sh DIR
-set -eu
-report=$1
-for f in report.json report.md fragments.csv cracks.csv; do
-  [[ -s "$report/$f" ]] || { echo "FAIL: $f missing" >&2; exit 1; }
-done
-python3 - "$report" <<'PY'
-import json, os, sys
-d = sys.argv[1]
-r = json.load(open(f"{d}/report.json"))
-fail = []
+source "$(dirname "$0")/report_checks_common.sh"  # $report, its files, report_json_checks
+report_json_checks <<'PY'
 for key in ["cracks", "cone", "fragments", "mass_conservation", "impact_summary", "plies", "impact"]:
     if key not in r: fail.append(f"no key {key}")
 c = r["cracks"]

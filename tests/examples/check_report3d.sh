@@ -4,16 +4,8 @@
 # diameters, the cone's 22-degree reference, mass conserved, a contact force, an EN 12150 entry
 # per glass ply; the CSV headers; and, with pictures, every picture a PNG that report.md shows.
 # Usage: [POST_CRACKED_PLIES="outer ..."] check_report3d.sh DIR
-set -eu
-report=$1
-for f in report.json report.md fragments.csv cracks.csv; do
-  [[ -s "$report/$f" ]] || { echo "FAIL: $f missing" >&2; exit 1; }
-done
-python3 - "$report" <<'PY'
-import json, os, sys
-d = sys.argv[1]
-r = json.load(open(f"{d}/report.json"))
-fail = []
+source "$(dirname "$0")/report_checks_common.sh"  # $report, its files, report_json_checks
+report_json_checks <<'PY'
 if r.get("dimension") != 3: fail.append(f"dimension {r.get('dimension')}")
 c = r["cracks"]
 if not c["broken_triangles"] > 0: fail.append("no broken crack triangles")
