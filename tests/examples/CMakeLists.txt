@@ -4,13 +4,18 @@ set(FDEM $<TARGET_FILE:fdem>)
 set(CASE ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh)
 set(OUT ${CMAKE_BINARY_DIR}/test-out)
 
-foreach(example laminate_2d_ball laminate_3d_plate laminate_interlayer_stiff hertz_sphere_3d)
+# An example's full-size mesh stage (every output there, every check passed) and its `fdem check`;
+# examples3d.cmake calls it for the 3D examples it runs.
+function(add_example_mesh_and_check example)
   add_test(NAME example_${example}_mesh
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
                    ${CMAKE_SOURCE_DIR}/examples/${example}.yaml ${OUT}/${example})
   set_tests_properties(example_${example}_mesh PROPERTIES TIMEOUT 300)
   add_test(NAME example_${example}_check
            COMMAND ${CASE} 0 "is valid" ${OUT}/check_${example} -- ${FDEM} check ${CMAKE_SOURCE_DIR}/examples/${example}.yaml)
+endfunction()
+foreach(example laminate_2d_ball laminate_3d_plate laminate_interlayer_stiff hertz_sphere_3d)
+  add_example_mesh_and_check(${example})
 endforeach()
 
 file(STRINGS ${CMAKE_SOURCE_DIR}/tests/data/bad/EXPECTED bad_cases)

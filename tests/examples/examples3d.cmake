@@ -19,13 +19,7 @@ add_test(NAME example_laminate_3d_ball_post
                  ${FDEM} ${OUT}/ball3d ${CMAKE_CURRENT_SOURCE_DIR}/check_report3d.sh)
 set_tests_properties(example_laminate_3d_ball_post PROPERTIES DEPENDS example_laminate_3d_ball_fractures
                      ENVIRONMENT "POST_CRACKED_PLIES=outer")
-add_test(NAME example_laminate_3d_ball_mesh
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
-                 ${CMAKE_SOURCE_DIR}/examples/laminate_3d_ball.yaml ${OUT}/laminate_3d_ball)
-set_tests_properties(example_laminate_3d_ball_mesh PROPERTIES TIMEOUT 300)
-add_test(NAME example_laminate_3d_ball_check
-         COMMAND ${CASE} 0 "is valid" ${OUT}/check_laminate_3d_ball -- ${FDEM} check
-                 ${CMAKE_SOURCE_DIR}/examples/laminate_3d_ball.yaml)
+add_example_mesh_and_check(laminate_3d_ball)  # its full-size mesh and `fdem check` (CMakeLists.txt)
 # The circular pane (examples/circular_pane_3d.yaml) at a small size: a 24 mm disc on a ring of
 # radius 10 mm, 0.8 mm at the impact, the ball 10 um above the pane, to 10 of its 40 us (6 s).
 # The ledger within 1 % (solve_example.sh), then the ring's nodes never moved vertically and the
@@ -45,10 +39,4 @@ set_tests_properties(example_circular_pane_3d_held PROPERTIES DEPENDS example_ci
 add_test(NAME example_circular_pane_3d_post
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_circular_report.sh ${FDEM} ${OUT}/circular3d)
 set_tests_properties(example_circular_pane_3d_post PROPERTIES DEPENDS example_circular_pane_3d_solve)
-add_test(NAME example_circular_pane_3d_mesh
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_outputs.sh ${FDEM}
-                 ${CMAKE_SOURCE_DIR}/examples/circular_pane_3d.yaml ${OUT}/circular_pane_3d)
-set_tests_properties(example_circular_pane_3d_mesh PROPERTIES TIMEOUT 300)
-add_test(NAME example_circular_pane_3d_check
-         COMMAND ${CASE} 0 "is valid" ${OUT}/check_circular_pane_3d -- ${FDEM} check
-                 ${CMAKE_SOURCE_DIR}/examples/circular_pane_3d.yaml)
+add_example_mesh_and_check(circular_pane_3d)  # its full-size mesh and `fdem check` (CMakeLists.txt)
