@@ -5,8 +5,11 @@
 // circle, naming the key.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "../common/scene_mesh.hpp"
@@ -237,64 +240,74 @@ TEST(CircularMesher, SameSceneGivesTheSameMesh) {
   EXPECT_EQ(a.out.mesh.cells, b.out.mesh.cells);
 }
 
+// What a support holds at a node: whether the node is the support's, and whether each of its
+// three dofs must be held (none: not said by that test).
+struct Hold {
+  bool on_support = false;
+  std::array<std::optional<bool>, 3> dofs;
+};
+struct HoldCounts {
+  std::size_t on_support = 0;  // nodes that `hold` says are the support's
+  std::size_t held_z = 0;      // nodes the model holds in z
+};
+
+// Checks every node's held dofs against `hold` (called with the node's reference position and
+// whether it is the impactor's) and counts them.
+HoldCounts expectHeld(const solver::SceneTetModel& s,
+                      const std::function<Hold(const double* x, bool impactor)>& hold) {
+  const solver::NodeState& n = s.model.nodes;
+  HoldCounts c;
+  for (std::size_t i = 0; i < n.count(); ++i) {
+    const double* x = &n.x0[3 * i];
+    const Hold h = hold(x, n.body[i] == s.impactor_body);
+    c.on_support += h.on_support ? 1 : 0;
+    c.held_z += n.fixed[3 * i + 2] ? 1 : 0;
+    for (std::size_t d = 0; d < 3; ++d)
+      if (h.dofs[d]) {
+        EXPECT_EQ(static_cast<bool>(n.fixed[3 * i + d]), *h.dofs[d])
+            << "node " << i << " at (" << x[0] << ", " << x[1] << ", " << x[2]
+            << "), r = " << radiusOf(x) << ", dof " << d;
+      }
+  }
+  return c;
+}
+
 // The solver's model holds, at each support, the nodes at its radius and only those.
 TEST(CircularSceneTetModel, RingSupportHoldsTheBottomNodesAtItsRadius) {
   const Meshed& m = quarterRing();
   const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
-  const solver::NodeState& n = s.model.nodes;
-  std::size_t held = 0, on_ring = 0;
-  for (std::size_t i = 0; i < n.count(); ++i) {
-    const double* x = &n.x0[3 * i];
-    const bool ring = n.body[i] != s.impactor_body && std::abs(x[2]) < kOnCircle &&
-                      std::abs(radiusOf(x) - 0.008) < kOnCircle;
-    on_ring += ring ? 1 : 0;
+  const HoldCounts c = expectHeld(s, [](const double* x, bool impactor) {
+    const bool ring =
+        !impactor && std::abs(x[2]) < kOnCircle && std::abs(radiusOf(x) - 0.008) < kOnCircle;
     // The ring is a roller: z held, x and y free unless a symmetry plane holds them.
-    EXPECT_EQ(static_cast<bool>(n.fixed[3 * i + 2]), ring)
-        << "node " << i << " at r = " << radiusOf(x) << ", z = " << x[2];
-    held += n.fixed[3 * i + 2] ? 1 : 0;
-    EXPECT_EQ(static_cast<bool>(n.fixed[3 * i]), std::abs(x[0]) < kOnCircle)
-        << "node " << i << " at x = " << x[0];
-    EXPECT_EQ(static_cast<bool>(n.fixed[3 * i + 1]), std::abs(x[1]) < kOnCircle)
-        << "node " << i << " at y = " << x[1];
-  }
+    return Hold{ring, {std::abs(x[0]) < kOnCircle, std::abs(x[1]) < kOnCircle, ring}};
+  });
   // A quarter circle of 12.6 mm at about 1.5 mm: at least 8 edges.
-  EXPECT_GE(on_ring, 9u);
-  EXPECT_EQ(held, on_ring);
+  EXPECT_GE(c.on_support, 9u);
+  EXPECT_EQ(c.held_z, c.on_support);
 }
 
 TEST(CircularSceneTetModel, ClampedRimHoldsEveryNodeOnTheRim) {
   const Meshed& m = fullClamped();
   const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
-  const solver::NodeState& n = s.model.nodes;
-  std::size_t on_rim = 0;
-  for (std::size_t i = 0; i < n.count(); ++i) {
-    const double* x = &n.x0[3 * i];
-    const bool rim = n.body[i] != s.impactor_body && std::abs(radiusOf(x) - 0.010) < kOnCircle;
-    on_rim += rim ? 1 : 0;
-    for (int d = 0; d < 3; ++d)
-      EXPECT_EQ(static_cast<bool>(n.fixed[3 * i + static_cast<std::size_t>(d)]), rim)
-          << "node " << i << " at r = " << radiusOf(x) << ", z = " << x[2] << ", dof " << d;
-  }
-  EXPECT_GT(on_rim, 40u);  // the rim's top and bottom circles at least
+  const HoldCounts c = expectHeld(s, [](const double* x, bool impactor) {
+    const bool rim = !impactor && std::abs(radiusOf(x) - 0.010) < kOnCircle;
+    return Hold{rim, {rim, rim, rim}};
+  });
+  EXPECT_GT(c.on_support, 40u);  // the rim's top and bottom circles at least
 }
 
 TEST(CircularSceneTetModel, RubberStripIsHeldAtItsBaseOnly) {
   const Meshed& m = quarterStrip();
   const solver::SceneTetModel s = solver::buildSceneTetModel(m.scene, m.mesh);
-  const solver::NodeState& n = s.model.nodes;
-  std::size_t base = 0;
-  for (std::size_t i = 0; i < n.count(); ++i) {
-    const double* x = &n.x0[3 * i];
+  const HoldCounts c = expectHeld(s, [](const double* x, bool) {
     const bool on_base = std::abs(x[2] + 1e-3) < kOnCircle;
-    base += on_base ? 1 : 0;
-    EXPECT_EQ(static_cast<bool>(n.fixed[3 * i + 2]), on_base) << "node " << i << ", z = " << x[2];
-    if (on_base) {
-      EXPECT_GE(radiusOf(x), 0.006 - kOnCircle);
-      EXPECT_LE(radiusOf(x), 0.010 + kOnCircle);
-      for (int d = 0; d < 2; ++d) EXPECT_TRUE(n.fixed[3 * i + static_cast<std::size_t>(d)]);
-    }
-  }
-  EXPECT_GT(base, 10u);
+    if (!on_base) return Hold{false, {std::nullopt, std::nullopt, false}};
+    EXPECT_GE(radiusOf(x), 0.006 - kOnCircle);
+    EXPECT_LE(radiusOf(x), 0.010 + kOnCircle);
+    return Hold{true, {true, true, true}};
+  });
+  EXPECT_GT(c.on_support, 10u);
   EXPECT_EQ(s.model.laws.size(), 4u);  // glass, PVB, steel and the strip's rubber
 }
 
