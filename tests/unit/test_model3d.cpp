@@ -1,7 +1,7 @@
 // The 3D model from a scene and its mesh: masses against the plies' and the ball's volumes,
 // supports and symmetry planes held where the mesher put their groups, the impactor's velocity,
-// the contact surface; another scene's or a 2D mesh refused by name; the model runs in the 3D
-// time loop with its ledger balanced.
+// the contact surface, a rigid impactor's laws and body; another scene's or a 2D mesh refused by
+// name; the model runs in the 3D time loop with its ledger balanced.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -155,26 +155,37 @@ TEST(SceneTetModel, RefusesAnotherScenesMeshByName) {
   }
 }
 
-// A rigid impactor has no 3D form yet: refused by its key, not run as loose nodes or as steel;
-// `impactor.rigid` when the scene is read, a rigid material when the model is built.
-TEST(SceneTetModel, RefusesARigidImpactorByName) {
-  std::string rigid = kQuarter;
-  rigid.replace(rigid.find("material: steel, gap"), 20, "material: steel, rigid: true, gap");
-  try {
-    fdem::testing::sceneWithReferenceMaterials(rigid, "r.yaml");
-    FAIL() << "a rigid impactor was accepted in 3D";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.where().key_path, "impactor.rigid") << e.what();
-    EXPECT_NE(std::string(e.what()).find("not available in 3D yet"), std::string::npos) << e.what();
-  }
+// A rigid impactor, by `impactor.rigid` or by a rigid material: the ball's tetrahedra on rigid
+// copies of steel's law (its masses kept), its nodes the rigid body's; held on both symmetry
+// planes, the quarter ball only translates along z, at its speed.
+TEST(SceneTetModel, BuildsARigidImpactorByKeyOrByMaterial) {
+  std::string text = kQuarter;
+  text.replace(text.find("material: steel, gap"), 20, "material: steel, rigid: true, gap");
   const Meshed& m = quarter();
-  Scene scene = m.scene;
-  scene.materials.at(scene.impactor.material).model = MaterialModel::Rigid;
-  try {
-    buildSceneTetModel(scene, m.mesh);
-    FAIL() << "a rigid impactor material was accepted in 3D";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.where().key_path, "materials." + scene.impactor.material + ".model") << e.what();
+  Scene by_key = fdem::testing::sceneWithReferenceMaterials(text, "r.yaml");
+  Scene by_material = m.scene;
+  by_material.materials.at(by_material.impactor.material).model = MaterialModel::Rigid;
+  const SceneTetModel deformable = buildSceneTetModel(m.scene, m.mesh);
+  for (const Scene* scene : {&by_key, &by_material}) {
+    SceneTetModel s = buildSceneTetModel(*scene, m.mesh);
+    ASSERT_TRUE(s.impactor_rigid);
+    EXPECT_EQ(s.model.rigid_nodes, s.impactor_nodes);
+    EXPECT_EQ(s.material_names.size(), s.model.laws.size());
+    EXPECT_EQ(s.law_stiffness.size(), s.model.laws.size());
+    for (std::size_t e = 0; e < s.model.tets.count(); ++e) {
+      const auto law = static_cast<std::size_t>(s.model.tets.material[e]);
+      EXPECT_EQ(s.model.laws[law].kind == LawKind::Rigid, s.model.tets.body[e] == s.impactor_body);
+      if (s.model.tets.body[e] == s.impactor_body) {
+        EXPECT_EQ(s.material_names[law], "steel");
+      }
+    }
+    EXPECT_EQ(s.model.nodes.mass, deformable.model.nodes.mass);
+    const TetSimulation sim(std::move(s.model), 1e-9);
+    // The nodes' mean velocity, to round-off; the held directions' exactly.
+    EXPECT_EQ(sim.rigidBody().velocity()[0], 0.0);
+    EXPECT_EQ(sim.rigidBody().velocity()[1], 0.0);
+    EXPECT_NEAR(sim.rigidBody().velocity()[2], -10.0, 1e-12);
+    EXPECT_EQ(sim.rigidBody().angularMomentum(), (std::array<double, 3>{}));
   }
 }
 
