@@ -279,6 +279,18 @@ RunSummary runTetSimulation(const Scene& scene, SceneTetModel scene_model,
         mass_scaling.largest_factor);
   const std::size_t elements = scene_model.model.tets.count();
   const std::size_t mesh_nodes = scene_model.model.nodes.count();
+  if (!scene_model.model.rigid_nodes.empty()) {
+    const TetModel& m = scene_model.model;
+    std::size_t rigid_tets = 0;
+    for (std::size_t e = 0; e < m.tets.count(); ++e)
+      rigid_tets += m.laws[static_cast<std::size_t>(m.tets.material[e])].kind == LawKind::Rigid;
+    double mass = 0.0;
+    for (std::int32_t k : m.rigid_nodes) mass += m.nodes.mass[static_cast<std::size_t>(k)];
+    spdlog::info(
+        "the impactor is rigid: its {} nodes ({:.4g} kg as meshed) move as one body, its {} "
+        "tetrahedra get no element forces",
+        m.rigid_nodes.size(), mass, rigid_tets);
+  }
   TetRun sim(std::move(scene_model), dt, limit.dt, std::move(contact), spec.energy_tolerance);
 
   ResultsWriter writer(options.out_dir);

@@ -119,7 +119,9 @@ struct TetContactBoundOptions {
 // tetrahedron's rho V0 / 4): they get no row; every tetrahedron with one of them keeps the
 // free-pair bound instead, contactOmega3^2 (1 + h / h_min) / 2 (h its smallest altitude, h_min
 // the smallest of `tets`: contactOmega3^2 itself at h = h_min), and the rows of its other nodes,
-// which keep their mass, take its faces too. Rigid tetrahedra give no bound of their own. Returns
+// which keep their mass, take its faces too. Rigid tetrahedra give no bound of their own: a rigid
+// body's group has R = 0, and a face it presses its own side's term only, the relative mode with
+// the body's whole mass (docs/theory.md "Rigid impactor in 3D"). Returns
 // omega_c^2 (rad^2/s^2) and the tetrahedron of the largest term in `which` (for a node's row, a
 // tetrahedron of its faces). free_pair, when given: per listed tetrahedron, its own free-pair
 // term (omega^2 of one side; 0 for one that may not crack), what mass scaling weighs.
