@@ -114,8 +114,8 @@ class EstimateAgainstMesh : public ::testing::TestWithParam<const char*> {};
 
 // The step within 15 % of the solver's and the element count within 15 % of the mesher's (20 % in
 // 3D), on the examples' graded meshes (an impact zone with a transition, a zone around the contact
-// point, a plain laminate, and the two 3D examples): enough to tell a minute from an hour, which is
-// what the table is for.
+// point, a plain laminate, and the four 3D examples): enough to tell a minute from an hour, which
+// is what the table is for.
 TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
   const Scene scene = loadScene(source(GetParam()));
   const workflows::RunCost cost = workflows::estimateRunCost(scene);
@@ -128,8 +128,11 @@ TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
               GetParam(), cost.elements, actual.elements, cost.elements / actual.elements,
               cost.dt * 1e9, actual.dt * 1e9, cost.dt / actual.dt);
   EXPECT_NEAR(cost.dt / actual.dt, 1.0, 0.15);
-  // Tetrahedra: 1.17 (a ball and a zone around the point) and 0.91 (a cylinder through a plate)
-  // with one calibration; no wider set of 3D meshes has been measured.
+  // Tetrahedra, with one calibration: 1.17 (hertz_sphere_3d: a ball and a zone around the point),
+  // 0.91 (laminate_3d_plate: a cylinder through a plate), 0.81 (laminate_3d_ball) and 0.86
+  // (circular_pane_3d). The laminates' are low because their glass plies are meshed at the finer
+  // interlayer's size next to it, which the estimate's size field does not grade; the impactors'
+  // own part is 1.17 to 1.21 high on all four.
   const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
   EXPECT_NEAR(cost.elements / actual.elements, 1.0, three_d ? 0.2 : 0.15);
   EXPECT_NEAR(cost.steps, std::ceil(scene.solver.end_time / cost.dt), 1.0);
@@ -141,7 +144,8 @@ INSTANTIATE_TEST_SUITE_P(
     Examples, EstimateAgainstMesh,
     ::testing::Values("examples/laminate_2d_ball.yaml", "examples/hertz_cylinder_2d.yaml",
                       "tests/data/small_2d.yaml", "examples/hertz_sphere_3d.yaml",
-                      "examples/laminate_3d_plate.yaml", "examples/laminate_3d_ball.yaml"));
+                      "examples/laminate_3d_plate.yaml", "examples/laminate_3d_ball.yaml",
+                      "examples/circular_pane_3d.yaml"));
 
 // What the solver refuses exactly, the check refuses on its estimate when it is certain.
 TEST(RunCost, RefusesWhatWouldNeverFinish) {
