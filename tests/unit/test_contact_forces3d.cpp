@@ -102,9 +102,10 @@ struct OneCouple {
   std::vector<Couple> couples{{0, 1}};
   std::vector<CoupleHistory3> history = std::vector<CoupleHistory3>(1);
   std::vector<double> penalty;
-  ActingCouples3 acting;
-  CoupleForces3 last{};  // the forces of the last pass that found the couple acting
-  bool idle = false;     // the last pass found it without force
+  ActingCouples3 acting;    // the last pass's
+  ActingCouples3 previous;  // the one before, scratch of run()
+  CoupleForces3 last{};     // the forces (and slip) of the last pass that found the couple acting
+  bool idle = false;        // the last pass found it without force
   ContactParams params;
 
   OneCouple(double p, double mu, double ratio, double dt) : penalty{p, p} {
@@ -132,7 +133,8 @@ struct OneCouple {
     std::copy(vb.begin(), vb.end(), v.begin() + 12);
   }
   const CoupleForces3& run() {
-    computeContactForces3(params, x, v, nodes, couples, history, acting);
+    std::swap(acting, previous);
+    computeContactForces3(params, x, v, nodes, couples, history, previous, acting);
     idle = acting.count() == 0;
     if (!idle) acting.forEach([&](std::int32_t, const CoupleForces3& f) { last = f; });
     if (idle) last = CoupleForces3{};
@@ -534,12 +536,15 @@ TEST(ContactForces3, ApartOrTouchingGivesNothing) {
   const Tet t = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
   auto check = [&](const Tet& c, const char* what) {
     OneCouple pass(1e9, 0.5, 1.0, 1e-3);
-    pass.history[0].slip[4] = 0.2;  // a face that no longer touches forgets its slip
+    // a face that no longer touches forgets its slip: as if the couple had acted with one
+    CoupleForces3 slipping{};
+    slipping.slip[4] = 0.2;
+    pass.acting.couple[0].push_back(0);
+    pass.acting.forces[0].push_back(slipping);
     pass.place(c, t);
     pass.move({1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0}, {});
     pass.run();
     EXPECT_TRUE(pass.idle) << what;
-    EXPECT_EQ(sumAbs(pass.history[0].slip, 24), 0.0) << what;
     double fc[12] = {}, ft[12] = {};
     potentialForce3(c.data(), t.data(), 1e9, fc, ft);
     potentialForce3(t.data(), c.data(), 1e9, ft, fc);
@@ -735,8 +740,8 @@ TEST(ContactForces3, SlipRateIsTakenAtTheCentreOfPressure) {
   const Eigen::Vector3d base_centre(q.L / 3.0, q.L / 3.0, 0.0);
   const Eigen::Vector3d base = omega * Eigen::Vector3d::UnitZ().cross(base_centre - o) * dt;
   for (int d = 0; d < 3; ++d) {
-    EXPECT_NEAR(pass.history[0].slip[d], top[d], 1e-12 * top.norm());
-    EXPECT_NEAR(pass.history[0].slip[12 + 9 + d], base[d], 1e-9 * base.norm());
+    EXPECT_NEAR(pass.last.slip[d], top[d], 1e-12 * top.norm());
+    EXPECT_NEAR(pass.last.slip[12 + 9 + d], base[d], 1e-9 * base.norm());
   }
   EXPECT_GT(std::abs(centre[0] - q.L / 3.0), 1e-3);  // not the section's centroid
 }
@@ -749,7 +754,7 @@ TEST(ContactForces3, NoFrictionCoefficientNoTangentialForce) {
   for (int step = 0; step < 5; ++step) c.run();
   EXPECT_GT(sumAbs(c.last.normal, 24), 0.0);
   EXPECT_EQ(sumAbs(c.last.tangential, 24), 0.0);
-  EXPECT_EQ(sumAbs(c.history[0].slip, 24), 0.0);
+  EXPECT_EQ(sumAbs(c.last.slip, 24), 0.0);
 }
 
 // ---- a bounce
@@ -832,13 +837,20 @@ TEST(ContactForces3, ResultsDoNotDependOnTheThreadCount) {
   params.friction = 0.4;
   params.dt = 1e-2;
   std::vector<CoupleHistory3> h1(pairs), h2(pairs);
-  ActingCouples3 a1, a2;
+  ActingCouples3 a1, a2, last1, last2;
   const int threads = omp_get_max_threads();
   PhaseTimers timers;
+  // Three passes, each starting from the slips of the one before.
   omp_set_num_threads(1);
-  for (int s = 0; s < 3; ++s) computeContactForces3(params, x, v, nodes, couples, h1, a1, &timers);
+  for (int s = 0; s < 3; ++s) {
+    std::swap(a1, last1);
+    computeContactForces3(params, x, v, nodes, couples, h1, last1, a1, &timers);
+  }
   omp_set_num_threads(2);
-  for (int s = 0; s < 3; ++s) computeContactForces3(params, x, v, nodes, couples, h2, a2);
+  for (int s = 0; s < 3; ++s) {
+    std::swap(a2, last2);
+    computeContactForces3(params, x, v, nodes, couples, h2, last2, a2);
+  }
   omp_set_num_threads(threads);
   std::vector<std::pair<std::int32_t, CoupleForces3>> l1, l2;
   a1.forEach([&](std::int32_t c, const CoupleForces3& f) { l1.emplace_back(c, f); });
@@ -850,8 +862,21 @@ TEST(ContactForces3, ResultsDoNotDependOnTheThreadCount) {
     ASSERT_EQ(0, std::memcmp(&l1[k].second, &l2[k].second, sizeof(CoupleForces3)));
   }
   for (int q = 0; q < pairs; ++q)
-    ASSERT_EQ(0, std::memcmp(h1[static_cast<std::size_t>(q)].slip,
-                             h2[static_cast<std::size_t>(q)].slip, sizeof h1[0].slip));
+    ASSERT_EQ(h1[static_cast<std::size_t>(q)].apart_until,
+              h2[static_cast<std::size_t>(q)].apart_until);
+  // Each couple found its own slip in the last pass's blocks: the same bits as the couple alone.
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < l1.size(); k += 37) {
+    const auto q = static_cast<std::size_t>(l1[k].first);
+    OneCouple alone(1e9, params.friction, params.tangential_penalty_ratio, params.dt);
+    std::copy_n(x.begin() + static_cast<std::ptrdiff_t>(24 * q), 24, alone.x.begin());
+    std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(24 * q), 24, alone.v.begin());
+    for (int s = 0; s < 3; ++s) alone.run();
+    ASSERT_FALSE(alone.idle);
+    ASSERT_EQ(0, std::memcmp(&alone.last, &l1[k].second, sizeof(CoupleForces3))) << q;
+    compared += sumAbs(alone.last.slip, 24) > 0.0;
+  }
+  EXPECT_GT(compared, 10u);
   ASSERT_EQ(timers.entries().count("contact_forces_3d"), 1u);
   EXPECT_EQ(timers.entries().at("contact_forces_3d").launches, 3u);
 }
@@ -880,36 +905,55 @@ TEST(ContactForces3, ApartCouplesAreSkippedOnlyWhileTheGapCannotHaveClosed) {
     skipped += would_skip;
     ASSERT_EQ(skipping.idle, full.idle);
     touching += !full.idle;
-    EXPECT_EQ(0, std::memcmp(&f, &g, sizeof f));
-    EXPECT_EQ(0, std::memcmp(skipping.history[0].slip, full.history[0].slip,
-                             sizeof full.history[0].slip));
+    EXPECT_EQ(0, std::memcmp(&f, &g, sizeof f));  // forces and slips
   }
   EXPECT_GT(touching, 100);
   EXPECT_GT(skipped, 200);
 }
 
-TEST(ContactForces3, RemapKeepsSlipOfSurvivingCouples) {
+TEST(ContactForces3, RemapKeepsMarkAndSlipOfSurvivingCouples) {
   const std::vector<Couple> old_couples{{0, 1}, {0, 4}, {2, 3}, {5, 9}};
   std::vector<CoupleHistory3> old_history(4);
-  for (int c = 0; c < 4; ++c)
-    for (int k = 0; k < 24; ++k) old_history[static_cast<std::size_t>(c)].slip[k] = 100.0 * c + k;
-  old_history[1].apart_until = 7.0;
+  for (int c = 0; c < 4; ++c) old_history[static_cast<std::size_t>(c)].apart_until = 10.0 + c;
+  // The last pass found old couples 1, 2 and 3 acting, in two of its blocks.
+  ActingCouples3 acting;
+  auto act = [&](std::size_t block, std::int32_t c) {
+    CoupleForces3 f{};
+    for (int k = 0; k < 24; ++k) {
+      f.normal[k] = 1000.0 * c + k;
+      f.slip[k] = 100.0 * c + k;
+    }
+    acting.couple[block].push_back(c);
+    acting.forces[block].push_back(f);
+  };
+  act(0, 1);
+  act(0, 2);
+  act(3, 3);
   const std::vector<Couple> new_couples{{0, 2}, {0, 4}, {1, 7}, {5, 9}, {6, 8}};
   std::vector<Couple> couples = old_couples;
   std::vector<CoupleHistory3> history = old_history;
-  remapHistory(couples, history, new_couples);
+  remapHistory(couples, history, acting, new_couples);
   ASSERT_EQ(history.size(), new_couples.size());
-  for (int k = 0; k < 24; ++k) {
-    EXPECT_EQ(history[0].slip[k], 0.0);
-    EXPECT_EQ(history[1].slip[k], old_history[1].slip[k]);
-    EXPECT_EQ(history[2].slip[k], 0.0);
-    EXPECT_EQ(history[3].slip[k], old_history[3].slip[k]);
-    EXPECT_EQ(history[4].slip[k], 0.0);
-  }
-  EXPECT_EQ(history[1].apart_until, 7.0);
+  const double marks[5] = {0.0, 11.0, 0.0, 13.0, 0.0};
+  for (std::size_t c = 0; c < 5; ++c) EXPECT_EQ(history[c].apart_until, marks[c]) << c;
+  // {0, 4} is couple 1 still, {5, 9} now 3; {2, 3} is gone with its slip.
+  std::vector<std::pair<std::int32_t, double>> listed;
+  acting.forEach([&](std::int32_t c, const CoupleForces3& f) {
+    listed.emplace_back(c, f.slip[5]);
+    EXPECT_EQ(f.normal[5], 10.0 * f.slip[5] - 45.0);  // the record moved whole
+  });
+  const std::vector<std::pair<std::int32_t, double>> expected{{1, 105.0}, {3, 305.0}};
+  EXPECT_EQ(listed, expected);
   std::vector<Couple> mismatched = old_couples;
   std::vector<CoupleHistory3> short_history(3);
-  EXPECT_THROW(remapHistory(mismatched, short_history, new_couples), std::invalid_argument);
+  ActingCouples3 none;
+  EXPECT_THROW(remapHistory(mismatched, short_history, none, new_couples), std::invalid_argument);
+  ActingCouples3 stale;
+  stale.couple[0].push_back(7);
+  stale.forces[0].push_back(CoupleForces3{});
+  std::vector<Couple> again = old_couples;
+  std::vector<CoupleHistory3> again_history(4);
+  EXPECT_THROW(remapHistory(again, again_history, stale, new_couples), std::invalid_argument);
 }
 
 // ---- the contact's stable step
@@ -927,7 +971,7 @@ double contactOmega(const std::vector<double>& x0, const std::vector<std::int32_
   auto force = [&](const std::vector<double>& x) {
     std::vector<double> f(dofs, 0.0), zero(dofs, 0.0);
     for (auto& h : history) h = CoupleHistory3{};
-    computeContactForces3(params, x, zero, tets, couples, history, acting);
+    computeContactForces3(params, x, zero, tets, couples, history, ActingCouples3{}, acting);
     acting.forEach([&](std::int32_t c, const CoupleForces3& cf) {
       const Couple& cp = couples[static_cast<std::size_t>(c)];
       const std::int32_t e[2] = {cp.first, cp.second};

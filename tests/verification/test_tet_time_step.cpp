@@ -287,7 +287,8 @@ double pressedOmega(const PressedBoxes& boxes, bool with_elements, int iteration
       gatherTetForces(model.incidence, work.nodal_force, f);
     }
     std::fill(history.begin(), history.end(), CoupleHistory3{});
-    computeContactForces3(cp, x, zero_v, work.nodes, boxes.couples, history, acting);
+    computeContactForces3(cp, x, zero_v, work.nodes, boxes.couples, history, ActingCouples3{},
+                          acting);
     acting_count = acting.count();
     acting.forEach([&](std::int32_t c, const CoupleForces3& cf) {
       const Couple& pair = boxes.couples[static_cast<std::size_t>(c)];

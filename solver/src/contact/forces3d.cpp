@@ -446,14 +446,57 @@ void remapInPlace(std::vector<Couple>& old_couples, std::vector<History>& histor
 
 }  // namespace
 
+namespace {
+
+// Walks the last pass's acting couples in couple order, across its blocks, from a first couple
+// index on: where each couple of a block of the new pass finds its slip.
+class PreviousSlips {
+ public:
+  PreviousSlips(const ActingCouples3& previous, std::int32_t first) : previous_(previous) {
+    for (block_ = 0; block_ < ActingCouples3::kBlocks; ++block_) {
+      const std::vector<std::int32_t>& listed = previous_.couple[block_];
+      if (listed.empty() || listed.back() < first) continue;
+      at_ = static_cast<std::size_t>(std::lower_bound(listed.begin(), listed.end(), first) -
+                                     listed.begin());
+      return;
+    }
+  }
+  // The slip couple c left, or null; c must not decrease from call to call.
+  const double* slipOf(std::int32_t c) {
+    while (block_ < ActingCouples3::kBlocks) {
+      const std::vector<std::int32_t>& listed = previous_.couple[block_];
+      if (at_ == listed.size()) {
+        ++block_;
+        at_ = 0;
+        continue;
+      }
+      if (listed[at_] > c) return nullptr;
+      if (listed[at_] == c) return previous_.forces[block_][at_].slip;
+      ++at_;
+    }
+    return nullptr;
+  }
+
+ private:
+  const ActingCouples3& previous_;
+  std::size_t block_ = 0;
+  std::size_t at_ = 0;
+};
+
+}  // namespace
+
 void computeContactForces3(const ContactParams& p, std::span<const double> x,
                            std::span<const double> v, std::span<const std::int32_t> element_nodes,
                            std::span<const Couple> couples, std::span<CoupleHistory3> history,
-                           ActingCouples3& acting, PhaseTimers* timers) {
+                           const ActingCouples3& previous, ActingCouples3& acting,
+                           PhaseTimers* timers) {
+  if (&previous == &acting)
+    throw std::invalid_argument(
+        "computeContactForces3: the last pass's acting couples must not be the ones written");
   const bool with_friction = p.friction > 0.0 && p.tangential_penalty_ratio > 0.0;
   const Friction friction{p.friction, p.tangential_penalty_ratio, p.dt};
   // One couple: false when it has no force (`f` then unwritten).
-  auto evaluate = [&](std::size_t c, CoupleForces3& f) -> bool {
+  auto evaluate = [&](std::size_t c, const double* last_slip, CoupleForces3& f) -> bool {
     CoupleHistory3& h = history[c];
     // Boxes found apart by a gap the motion since cannot have closed (forces.cpp): one read.
     if (p.motion < h.apart_until) return false;
@@ -480,7 +523,6 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
       gap = std::max({gap, lo[1] - hi[0], lo[0] - hi[1]});
     }
     if (gap > 0.0) {
-      std::fill(std::begin(h.slip), std::end(h.slip), 0.0);
       // Each box face moves with a node, at most half the motion; half the gap is safe against
       // the rounding of x + dt v as well (forces.cpp).
       h.apart_until = p.motion + 0.49 * gap;
@@ -490,6 +532,10 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
     if (with_friction) gather(v, vs);
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
     std::fill(std::begin(f.tangential), std::end(f.tangential), 0.0);
+    if (with_friction && last_slip != nullptr)
+      std::copy(last_slip, last_slip + 24, f.slip);
+    else
+      std::fill(std::begin(f.slip), std::end(f.slip), 0.0);
     const double penalty = std::min(p.penalty[static_cast<std::size_t>(element[0])],
                                     p.penalty[static_cast<std::size_t>(element[1])]);
     const double* va = with_friction ? vs[0] : nullptr;
@@ -498,10 +544,7 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
     const Side b{vb, f.normal + 12, f.tangential + 12};
     const PairContact result =
         evaluatePair(xs[0], xs[1], a, b, b, a, penalty, with_friction ? &friction : nullptr,
-                     with_friction ? h.slip : nullptr, nullptr);
-    // Without a force every face's slip is zero (a way that ran reset its faces' one by one).
-    if (!with_friction || result != PairContact::kActing)
-      std::fill(std::begin(h.slip), std::end(h.slip), 0.0);
+                     with_friction ? f.slip : nullptr, nullptr);
     return result == PairContact::kActing;
   };
   ScopedPhase phase(timers, "contact_forces_3d");
@@ -510,10 +553,12 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
     std::vector<CoupleForces3>& forces = acting.forces[b];
     listed.clear();
     forces.clear();
+    PreviousSlips slips(previous, static_cast<std::int32_t>(lo));
     CoupleForces3 f;
     for (std::ptrdiff_t c = lo; c < hi; ++c) {
-      if (!evaluate(static_cast<std::size_t>(c), f)) continue;
-      listed.push_back(static_cast<std::int32_t>(c));
+      const auto couple = static_cast<std::int32_t>(c);
+      if (!evaluate(static_cast<std::size_t>(c), slips.slipOf(couple), f)) continue;
+      listed.push_back(couple);
       forces.push_back(f);
     }
   });
@@ -533,7 +578,28 @@ double potentialEnergy3(const double contactor[12], const double target[12], dou
 }
 
 void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory3>& history,
-                  std::span<const Couple> new_couples) {
+                  ActingCouples3& acting, std::span<const Couple> new_couples) {
+  // The acting couples first, while old_couples still names them: each block's entries keep their
+  // order, the new indices rising with the old ones.
+  for (std::size_t b = 0; b < ActingCouples3::kBlocks; ++b) {
+    std::vector<std::int32_t>& listed = acting.couple[b];
+    std::vector<CoupleForces3>& forces = acting.forces[b];
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < listed.size(); ++k) {
+      const auto old_index = static_cast<std::size_t>(listed[k]);
+      if (old_index >= old_couples.size())
+        throw std::invalid_argument("remapHistory: acting couple " + std::to_string(old_index) +
+                                    " of " + std::to_string(old_couples.size()) + " couples");
+      const Couple& couple = old_couples[old_index];
+      const auto at = std::lower_bound(new_couples.begin(), new_couples.end(), couple);
+      if (at == new_couples.end() || *at != couple) continue;
+      listed[kept] = static_cast<std::int32_t>(at - new_couples.begin());
+      forces[kept] = forces[k];
+      ++kept;
+    }
+    listed.resize(kept);
+    forces.resize(kept);
+  }
   remapInPlace(old_couples, history, new_couples);
 }
 

@@ -104,9 +104,8 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
       new_couples_.clear();
       std::set_union(couples_.begin(), couples_.end(), found_.begin(), found_.end(),
                      std::back_inserter(new_couples_));
-      remapHistory(couples_, history_, new_couples_);
+      remapHistory(couples_, history_, acting_, new_couples_);
       std::swap(couples_, new_couples_);
-      acting_.clear();
       assignSlots(model.tets.nodes);
       joined_since_detection_.insert(joined_since_detection_.end(), fresh_.begin(), fresh_.end());
       fresh_.clear();
@@ -118,9 +117,8 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
   fresh_.clear();
   joined_since_detection_.clear();
   detector_.detect(in, new_couples_, timers);
-  remapHistory(couples_, history_, new_couples_);
+  remapHistory(couples_, history_, acting_, new_couples_);
   std::swap(couples_, new_couples_);
-  acting_.clear();
   assignSlots(model.tets.nodes);
   motion_since_detection_ = 0.0;
   ++detections_;
@@ -181,8 +179,10 @@ void TetContact::computeForces(const TetModel& model, double dt, std::span<const
   }
   const ContactParams params{settings_.penalty, settings_.friction,
                              settings_.tangential_penalty_ratio, dt, total_motion_};
+  // The last pass's acting couples hold the slips this pass starts from.
+  std::swap(acting_, last_acting_);
   computeContactForces3(params, model.nodes.x, model.nodes.v, model.tets.nodes, couples_, history_,
-                        acting_, timers);
+                        last_acting_, acting_, timers);
   ScopedPhase phase(timers, "contact_scatter");
   bookWork(model.tets.nodes, model.nodes.x, x_prev, ledger);
   // In couple order into each node's slot: the same bits on any number of threads.

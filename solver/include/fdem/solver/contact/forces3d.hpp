@@ -21,19 +21,22 @@ namespace fdem::solver {
 // in both. The energy of contactor c in target t is E = p int_{c cap t} phi_t dV; the forces are
 // its exact gradient, summed over both ways (c on t, then t on c) for a couple.
 
-// History a couple carries from step to step: the slip of each contactor face, a vector in its
-// plane (x, y, z), 4 faces for A on B then 4 for B on A; and, for a couple found apart, the
-// motion mark (ContactParams::motion) below which its bounding boxes cannot meet yet.
+// What a couple carries from pass to pass for itself: for a couple found apart, the motion mark
+// (ContactParams::motion) below which its bounding boxes cannot meet yet. Kept to one number, as
+// every pass reads it for every couple and every detection moves it: the slip of friction lives
+// with the acting couples (CoupleForces3), since only a couple that acted in the last pass has one.
 struct CoupleHistory3 {
-  double slip[24] = {};      // m, slip[12 d + 3 f + k]: direction d, contactor face f, component k
   double apart_until = 0.0;  // m
 };
 
 // Forces on the 8 nodes of a couple (first tetrahedron's 4 nodes, then the second's), x, y, z,
-// normal (penalty) and tangential (friction) parts apart so their work can be booked apart.
+// normal (penalty) and tangential (friction) parts apart so their work can be booked apart; and
+// the slip of each contactor face those forces leave for the next pass, a vector in its plane
+// (x, y, z), 4 faces for A on B then 4 for B on A (zero for a couple that does not act).
 struct CoupleForces3 {
   double normal[24];      // N
   double tangential[24];  // N
+  double slip[24];        // m, slip[12 d + 3 f + k]: direction d, contactor face f, component k
 };
 
 // The couples that act in a pass and their forces, in couple order, as ActingCouples (forces.hpp)
@@ -80,12 +83,15 @@ using ActingCouples3 = ActingCouplesOf<CoupleForces3>;
 // skipping apart couples; Coulomb friction, each contactor face a spring on its slip at its
 // centre of pressure, of stiffness p_t int |grad phi_t| dA over its part inside, p_t = ratio x p,
 // capped at mu x its normal force): updates history[c] and lists in `acting` the couples with a
-// force, with their forces. Each couple writes only its own slots: the same bits on any number of
-// threads. Allocates only while an acting list grows past its capacity.
+// force, with their forces and slips; a couple's slip starts from its entry in `previous` (the
+// last pass's acting couples, indexed against the same couples; zero when not there). Each couple
+// writes only its own slots: the same bits on any number of threads. Allocates only while an
+// acting list grows past its capacity. Throws std::invalid_argument when previous is acting.
 void computeContactForces3(const ContactParams& p, std::span<const double> x,
                            std::span<const double> v, std::span<const std::int32_t> element_nodes,
                            std::span<const Couple> couples, std::span<CoupleHistory3> history,
-                           ActingCouples3& acting, PhaseTimers* timers = nullptr);
+                           const ActingCouples3& previous, ActingCouples3& acting,
+                           PhaseTimers* timers = nullptr);
 
 // The normal forces of one contactor tetrahedron on one target (4 corners each, x, y, z,
 // positively oriented): adds to f_contactor and f_target (4 nodes x 3) minus the gradient of
@@ -97,10 +103,11 @@ void potentialForce3(const double contactor[12], const double target[12], double
 // way of a couple (a couple stores the sum of both ways).
 double potentialEnergy3(const double contactor[12], const double target[12], double penalty);
 
-// Carries each couple's history over to a new couple list (both sorted), in place, as the 2D
-// remapHistory (forces.hpp): couples that persist keep their slip, new ones start at zero.
+// Carries each couple's history and the last pass's acting couples over to a new couple list
+// (both sorted), in place, as the 2D remapHistory (forces.hpp): couples that persist keep their
+// mark and their slip, new ones start at zero, acting couples that do not persist are dropped.
 void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory3>& history,
-                  std::span<const Couple> new_couples);
+                  ActingCouples3& acting, std::span<const Couple> new_couples);
 
 // The contact penalty's bound on a surface tetrahedron, omega = K (2 / h) sqrt(p / rho) with h its
 // smallest altitude. A face of area A pressed into a target whose altitude onto it is h' sees

@@ -95,7 +95,8 @@ class TetContact {
   NbsDetector3 detector_;
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory3> history_;
-  ActingCouples3 acting_;
+  ActingCouples3 acting_;                // the last pass's: forces (bookWork) and slips
+  ActingCouples3 last_acting_;           // the pass before it's, scratch of computeForces
   std::vector<std::int32_t> slot_;       // per node, -1: none
   std::vector<std::int32_t> slot_node_;  // per slot, its node
   std::vector<double> f_slot_;           // N, [3 slots]
