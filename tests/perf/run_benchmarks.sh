@@ -9,6 +9,7 @@
 #   python3 tests/docs/figures.py --update      # then rewrite the doc's figures from the results
 #
 # BENCH: bench_meshing bench_solver bench_contact_detection bench_element_forces bench_tet_solver
+#        bench_contact_forces3d
 #        (default: all).
 # Environment:
 #   FDEM_BENCH_BUILD        the Release build folder (default: <repo>/build-release; configured
@@ -28,7 +29,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${FDEM_BENCH_BUILD:-$root/build-release}
 repetitions=${FDEM_BENCH_REPETITIONS:-3}
-all=(bench_meshing bench_solver bench_contact_detection bench_element_forces bench_tet_solver)
+all=(bench_meshing bench_solver bench_contact_detection bench_element_forces bench_tet_solver
+     bench_contact_forces3d)
 
 benches=()
 extra=()

@@ -206,7 +206,8 @@ struct WaySums {
   bool inside = false;  // some contactor face has a part of positive area inside the target
 };
 
-// Contactor c on target t, lambda the target coordinates of c's corners. Each face F of c inside
+// Contactor c on target t, lambda the target coordinates of c's corners (target_in_contactor the
+// contactor coordinates of t's corners, the other way's lambda). Each face F of c inside
 // t is pushed out along its outward normal n: node i of F gets -p int_F phi_t N_i n dA, the exact
 // gradient of E = p int phi_t dV over c cap t with respect to c's corners (only F's part inside t
 // moves the boundary of c cap t where phi_t is not zero). Target node k gets
@@ -217,8 +218,9 @@ struct WaySums {
 // the first face found inside when `has_ref` is false (a point on the overlap keeps the sums of
 // the order of its volume: about a far point they would cancel, for a large contactor).
 WaySums contactorOnTarget(const Shape& cs, const Shape& ts, const Side& c, const Side& t,
-                          const double lambda[4][4], double ref[3], bool& has_ref, double penalty,
-                          const Friction* friction, double* slip) {
+                          const double lambda[4][4], const double target_in_contactor[4][4],
+                          double ref[3], bool& has_ref, double penalty, const Friction* friction,
+                          double* slip) {
   WaySums sums;
   double target_gradient[4] = {-1.0, -1.0, -1.0, -1.0};  // |grad phi_t| per sub-tet, when needed
   for (int f = 0; f < 4; ++f) {
@@ -235,6 +237,14 @@ WaySums contactorOnTarget(const Shape& cs, const Shape& ts, const Side& c, const
         clips |= 1 << k;
     }
     if (outside) {
+      if (face_slip) face_slip[0] = face_slip[1] = face_slip[2] = 0.0;
+      continue;
+    }
+    // The target wholly on the inner side of the face's plane: the plane, and so the face, misses
+    // it. Free (the target's corners in the contactor are known) and it spares a third of the
+    // clipping of faces that end with nothing inside (the ctest-size ball).
+    if (target_in_contactor[0][f] > 0.0 && target_in_contactor[1][f] > 0.0 &&
+        target_in_contactor[2][f] > 0.0 && target_in_contactor[3][f] > 0.0) {
       if (face_slip) face_slip[0] = face_slip[1] = face_slip[2] = 0.0;
       continue;
     }
@@ -379,10 +389,10 @@ PairContact evaluatePair(const double* xa, const double* xb, const Side& a_conta
   if (!coordinatesIn(as, xb, lambda_ba)) return PairContact::kSeparated;
   double ref[3] = {0.0, 0.0, 0.0};
   bool has_ref = false;
-  const WaySums ab = contactorOnTarget(as, bs, a_contactor, b_target, lambda_ab, ref, has_ref,
-                                       penalty, friction, slip);
-  const WaySums ba = contactorOnTarget(bs, as, b_contactor, a_target, lambda_ba, ref, has_ref,
-                                       penalty, friction, slip ? slip + 12 : nullptr);
+  const WaySums ab = contactorOnTarget(as, bs, a_contactor, b_target, lambda_ab, lambda_ba, ref,
+                                       has_ref, penalty, friction, slip);
+  const WaySums ba = contactorOnTarget(bs, as, b_contactor, a_target, lambda_ba, lambda_ab, ref,
+                                       has_ref, penalty, friction, slip ? slip + 12 : nullptr);
   if (!ab.inside && !ba.inside) return PairContact::kNone;
   const double volume = (ab.volume + ba.volume) / 3.0;
   const double e_ab = 0.25 * penalty * (ab.energy + volume);
