@@ -956,6 +956,38 @@ TEST(ContactForces3, RemapKeepsMarkAndSlipOfSurvivingCouples) {
   EXPECT_THROW(remapHistory(again, again_history, stale, new_couples), std::invalid_argument);
 }
 
+TEST(ContactForces3, InsertedCouplesKeepTheListSortedAndActingCouplesTheirs) {
+  std::vector<Couple> couples{{0, 4}, {2, 3}, {5, 9}};
+  std::vector<CoupleHistory3> history(3);
+  for (int c = 0; c < 3; ++c) history[static_cast<std::size_t>(c)].apart_until = 10.0 + c;
+  ActingCouples3 acting;
+  for (std::int32_t c : {0, 2}) {
+    CoupleForces3 f{};
+    f.slip[0] = 100.0 + c;
+    acting.couple[c == 0 ? 0 : 5].push_back(c);
+    acting.forces[c == 0 ? 0 : 5].push_back(f);
+  }
+  const std::vector<Couple> added{{0, 1}, {1, 7}, {6, 8}};
+  insertCouples(couples, history, acting, added);
+  // The same list and histories as remapHistory onto the union gives.
+  const std::vector<Couple> expected{{0, 1}, {0, 4}, {1, 7}, {2, 3}, {5, 9}, {6, 8}};
+  EXPECT_EQ(couples, expected);
+  const double marks[6] = {0.0, 10.0, 0.0, 11.0, 12.0, 0.0};
+  for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(history[c].apart_until, marks[c]) << c;
+  std::vector<std::pair<std::int32_t, double>> listed;
+  acting.forEach(
+      [&](std::int32_t c, const CoupleForces3& f) { listed.emplace_back(c, f.slip[0]); });
+  const std::vector<std::pair<std::int32_t, double>> at{{1, 100.0}, {4, 102.0}};
+  EXPECT_EQ(listed, at);
+  // A couple listed already is refused, and nothing changes.
+  const std::vector<Couple> again{{0, 2}, {2, 3}};
+  EXPECT_THROW(insertCouples(couples, history, acting, again), std::logic_error);
+  EXPECT_EQ(couples, expected);
+  EXPECT_EQ(history.size(), 6u);
+  std::vector<CoupleHistory3> short_history(2);
+  EXPECT_THROW(insertCouples(couples, short_history, acting, added), std::invalid_argument);
+}
+
 // ---- the contact's stable step
 // omega_max of M^-1 K for the contact stiffness alone (K from central differences of the couple
 // pass's normal forces, the Hessian of the couple energies), lumped masses m, by power iteration on

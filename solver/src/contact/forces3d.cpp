@@ -613,6 +613,44 @@ void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory3>&
   remapInPlace(old_couples, history, new_couples);
 }
 
+void insertCouples(std::vector<Couple>& couples, std::vector<CoupleHistory3>& history,
+                   ActingCouples3& acting, std::span<const Couple> added) {
+  if (history.size() != couples.size())
+    throw std::invalid_argument("insertCouples: " + std::to_string(history.size()) +
+                                " histories for " + std::to_string(couples.size()) + " couples");
+  for (const Couple& c : added)
+    if (std::binary_search(couples.begin(), couples.end(), c))
+      throw std::logic_error("insertCouples: couple (" + std::to_string(c.first) + ", " +
+                             std::to_string(c.second) + ") is listed already");
+  if (added.empty()) return;
+  // Each acting couple moves up by the number of added couples before it (read from the list as
+  // it still is).
+  std::size_t before = 0;
+  for (std::size_t b = 0; b < ActingCouples3::kBlocks; ++b) {
+    for (std::int32_t& c : acting.couple[b]) {
+      const Couple& couple = couples.at(static_cast<std::size_t>(c));
+      while (before < added.size() && added[before] < couple) ++before;
+      c += static_cast<std::int32_t>(before);
+    }
+  }
+  // Merged from the back, in place: each write lands at or above every index still to be read.
+  std::size_t from = couples.size(), take = added.size();
+  couples.resize(from + take);
+  history.resize(from + take);
+  for (std::size_t to = couples.size(); take > 0;) {
+    --to;
+    if (from > 0 && couples[from - 1] > added[take - 1]) {
+      --from;
+      couples[to] = couples[from];
+      history[to] = history[from];
+    } else {
+      --take;
+      couples[to] = added[take];
+      history[to] = CoupleHistory3{};
+    }
+  }
+}
+
 double contactOmega3(const double tet[12], double penalty, double density) {
   Shape s;
   if (!shapeOf(tet, s)) return std::numeric_limits<double>::infinity();

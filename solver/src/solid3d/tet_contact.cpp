@@ -99,14 +99,11 @@ void TetContact::detectIfNeeded(const TetModel& model, bool force, PhaseTimers* 
     found_.clear();
     if (detector_.detectAround(in, fresh_, joined_since_detection_, motion_since_detection_,
                                found_)) {
+      // Every couple found has a tetrahedron that was not in the search before: none is listed.
       std::sort(found_.begin(), found_.end());
       found_.erase(std::unique(found_.begin(), found_.end()), found_.end());
-      new_couples_.clear();
-      std::set_union(couples_.begin(), couples_.end(), found_.begin(), found_.end(),
-                     std::back_inserter(new_couples_));
-      remapHistory(couples_, history_, acting_, new_couples_);
-      std::swap(couples_, new_couples_);
-      assignSlots(model.tets.nodes);
+      insertCouples(couples_, history_, acting_, found_);
+      addSlots(model.tets.nodes, found_);
       joined_since_detection_.insert(joined_since_detection_.end(), fresh_.begin(), fresh_.end());
       fresh_.clear();
       return;
@@ -161,14 +158,21 @@ void TetContact::nodesChanged(const TetModel& model) {
 void TetContact::assignSlots(std::span<const std::int32_t> tet_nodes) {
   for (std::int32_t node : slot_node_) slot_[static_cast<std::size_t>(node)] = -1;
   slot_node_.clear();
-  for (const Couple& c : couples_)
+  addSlots(tet_nodes, couples_);
+}
+
+void TetContact::addSlots(std::span<const std::int32_t> tet_nodes,
+                          std::span<const Couple> couples) {
+  // A slot's number only says where its node's sum is kept: each sum is still taken in couple
+  // order (computeForces), so slots added after the others give the same bits.
+  for (const Couple& c : couples)
     forCoupleCorners(tet_nodes.data(), c, [&](std::size_t node, int) {
       std::int32_t& slot = slot_[node];
       if (slot >= 0) return;
       slot = static_cast<std::int32_t>(slot_node_.size());
       slot_node_.push_back(static_cast<std::int32_t>(node));
     });
-  f_slot_.assign(3 * slot_node_.size(), 0.0);
+  f_slot_.resize(3 * slot_node_.size(), 0.0);
 }
 
 void TetContact::computeForces(const TetModel& model, double dt, std::span<const double> x_prev,

@@ -109,6 +109,14 @@ double potentialEnergy3(const double contactor[12], const double target[12], dou
 void remapHistory(std::vector<Couple>& old_couples, std::vector<CoupleHistory3>& history,
                   ActingCouples3& acting, std::span<const Couple> new_couples);
 
+// Adds couples none of which is listed yet (sorted, unique) to a sorted couple list, with fresh
+// histories, keeping it sorted and the last pass's acting couples at their couples: what a
+// search around new crack faces finds, in time linear in the list but without comparing it
+// couple by couple with a new one (remapHistory). Throws std::logic_error on a couple already
+// listed (the lists are then left as they were).
+void insertCouples(std::vector<Couple>& couples, std::vector<CoupleHistory3>& history,
+                   ActingCouples3& acting, std::span<const Couple> added);
+
 // The contact penalty's bound on a surface tetrahedron, omega = K (2 / h) sqrt(p / rho) with h its
 // smallest altitude. A face of area A pressed into a target whose altitude onto it is h' sees
 // phi rise by 4 / h' per metre of depth: its 3 nodes' uniform mode has the stiffness 4 p A / h'

@@ -88,7 +88,10 @@ class TetContact {
   std::int64_t detections() const { return detections_; }
 
  private:
+  // Slots for the corners of every couple, anew.
   void assignSlots(std::span<const std::int32_t> tet_nodes);
+  // Slots for the corners of these couples that have none yet.
+  void addSlots(std::span<const std::int32_t> tet_nodes, std::span<const Couple> couples);
 
   TetContactSettings settings_;
   bool enabled_ = false;
