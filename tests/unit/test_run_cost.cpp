@@ -112,7 +112,7 @@ TEST(MeshEstimate, HostileSizesEndQuickly) {
 
 class EstimateAgainstMesh : public ::testing::TestWithParam<const char*> {};
 
-// The step within 15 % of the solver's and the element count within 15 % of the mesher's (20 % in
+// The step within 15 % of the solver's and the element count within 15 % of the mesher's (10 % in
 // 3D), on the examples' graded meshes (an impact zone with a transition, a zone around the contact
 // point, a plain laminate, and the four 3D examples): enough to tell a minute from an hour, which
 // is what the table is for.
@@ -121,20 +121,21 @@ TEST_P(EstimateAgainstMesh, StepAndElementsAreCloseToTheMeshedRun) {
   const workflows::RunCost cost = workflows::estimateRunCost(scene);
   const Actual actual = meshAndStep(scene);
   const ElementCountEstimate parts = estimateMeshedElements(scene);
-  std::printf(
-      "%s: estimated %.0f in the laminate (%.0f in the impact zone), %.0f in the impactor\n",
-      GetParam(), parts.laminate, parts.in_impact_zone, parts.impactor);
+  std::printf("%s: estimated %.0f in the laminate (%.0f in the impact zone; by ply", GetParam(),
+              parts.laminate, parts.in_impact_zone);
+  for (double in_ply : parts.in_ply) std::printf(" %.0f", in_ply);
+  std::printf("), %.0f in the impactor\n", parts.impactor);
   std::printf("%s: elements %.0f estimated / %.0f meshed (%.3f), dt %.4g / %.4g ns (%.3f)\n",
               GetParam(), cost.elements, actual.elements, cost.elements / actual.elements,
               cost.dt * 1e9, actual.dt * 1e9, cost.dt / actual.dt);
   EXPECT_NEAR(cost.dt / actual.dt, 1.0, 0.15);
-  // Tetrahedra, with one calibration: 1.17 (hertz_sphere_3d: a ball and a zone around the point),
-  // 0.91 (laminate_3d_plate: a cylinder through a plate), 0.81 (laminate_3d_ball) and 0.86
-  // (circular_pane_3d). The laminates' are low because their glass plies are meshed at the finer
-  // interlayer's size next to it, which the estimate's size field does not grade; the impactors'
-  // own part is 1.17 to 1.21 high on all four.
+  // Tetrahedra: 1.006 (hertz_sphere_3d: a ball and a zone around the point), 1.031
+  // (laminate_3d_plate: a cylinder through a plate), 1.021 (laminate_3d_ball) and 0.944
+  // (circular_pane_3d), with the glass graded from the finer interlayer's size next to it and the
+  // impactor's own calibration (mesh_estimate.cpp). Without the grading and with one calibration
+  // they were 1.17, 0.91, 0.81 and 0.865, within the 20 % this list then allowed.
   const bool three_d = scene.geometry.dimension == SpatialDimension::Three;
-  EXPECT_NEAR(cost.elements / actual.elements, 1.0, three_d ? 0.2 : 0.15);
+  EXPECT_NEAR(cost.elements / actual.elements, 1.0, three_d ? 0.1 : 0.15);
   EXPECT_NEAR(cost.steps, std::ceil(scene.solver.end_time / cost.dt), 1.0);
   EXPECT_GT(cost.wall_seconds_high, 0.0);
   EXPECT_GE(cost.wall_seconds_high, cost.wall_seconds_low);
