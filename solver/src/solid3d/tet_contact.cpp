@@ -53,6 +53,7 @@ TetContact::TetContact(const TetModel& model, TetContactSettings settings)
   if (!(settings_.buffer > 0.0))
     settings_.buffer = defaultTetContactBuffer(model.tets, settings_.active);
   slot_.assign(model.nodes.count(), -1);
+  tet_in_couple_.assign(tets, 0);
 }
 
 void TetContact::bookWork(std::span<const std::int32_t> tet_nodes, std::span<const double> x,
@@ -151,13 +152,28 @@ void TetContact::addActive(std::span<const std::int32_t> tets) {
 
 void TetContact::nodesChanged(const TetModel& model) {
   if (!enabled_) return;
+  // A split gives the tetrahedra on one side new nodes, appended: of the couples' corners only
+  // those can lack a slot, and one needs it when a tetrahedron around it is in a couple. The old
+  // nodes keep theirs, which may then gather nothing (a zero force).
+  const std::size_t first = slot_.size();
   slot_.resize(model.nodes.count(), -1);
-  assignSlots(model.tets.nodes);
+  const NodeIncidence& incidence = model.incidence;
+  for (std::size_t node = first; node < slot_.size(); ++node) {
+    for (auto k = incidence.offsets[node]; k < incidence.offsets[node + 1]; ++k) {
+      const auto tet = static_cast<std::size_t>(incidence.entries[static_cast<std::size_t>(k)] / 4);
+      if (!tet_in_couple_[tet]) continue;
+      slot_[node] = static_cast<std::int32_t>(slot_node_.size());
+      slot_node_.push_back(static_cast<std::int32_t>(node));
+      break;
+    }
+  }
+  f_slot_.resize(3 * slot_node_.size(), 0.0);
 }
 
 void TetContact::assignSlots(std::span<const std::int32_t> tet_nodes) {
   for (std::int32_t node : slot_node_) slot_[static_cast<std::size_t>(node)] = -1;
   slot_node_.clear();
+  std::fill(tet_in_couple_.begin(), tet_in_couple_.end(), std::uint8_t{0});
   addSlots(tet_nodes, couples_);
 }
 
@@ -165,13 +181,16 @@ void TetContact::addSlots(std::span<const std::int32_t> tet_nodes,
                           std::span<const Couple> couples) {
   // A slot's number only says where its node's sum is kept: each sum is still taken in couple
   // order (computeForces), so slots added after the others give the same bits.
-  for (const Couple& c : couples)
+  for (const Couple& c : couples) {
+    tet_in_couple_[static_cast<std::size_t>(c.first)] = 1;
+    tet_in_couple_[static_cast<std::size_t>(c.second)] = 1;
     forCoupleCorners(tet_nodes.data(), c, [&](std::size_t node, int) {
       std::int32_t& slot = slot_[node];
       if (slot >= 0) return;
       slot = static_cast<std::int32_t>(slot_node_.size());
       slot_node_.push_back(static_cast<std::int32_t>(node));
     });
+  }
   f_slot_.resize(3 * slot_node_.size(), 0.0);
 }
 

@@ -98,13 +98,14 @@ class TetContact {
   NbsDetector3 detector_;
   std::vector<Couple> couples_, new_couples_;
   std::vector<CoupleHistory3> history_;
-  ActingCouples3 acting_;                // the last pass's: forces (bookWork) and slips
-  ActingCouples3 last_acting_;           // the pass before it's, scratch of computeForces
-  std::vector<std::int32_t> slot_;       // per node, -1: none
-  std::vector<std::int32_t> slot_node_;  // per slot, its node
-  std::vector<double> f_slot_;           // N, [3 slots]
-  double motion_since_detection_ = 0.0;  // m
-  double total_motion_ = 0.0;            // m, since the start (ContactParams::motion)
+  ActingCouples3 acting_;                    // the last pass's: forces (bookWork) and slips
+  ActingCouples3 last_acting_;               // the pass before it's, scratch of computeForces
+  std::vector<std::int32_t> slot_;           // per node, -1: none
+  std::vector<std::int32_t> slot_node_;      // per slot, its node
+  std::vector<std::uint8_t> tet_in_couple_;  // per tetrahedron: 1 when some couple has it
+  std::vector<double> f_slot_;               // N, [3 slots]
+  double motion_since_detection_ = 0.0;      // m
+  double total_motion_ = 0.0;                // m, since the start (ContactParams::motion)
   std::int64_t detections_ = 0;
   bool detect_next_ = false;  // the search set or the partners changed
   std::span<const std::uint8_t> self_contact_;
