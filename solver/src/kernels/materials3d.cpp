@@ -85,8 +85,11 @@ double isochoricFactor(double J) {
 
 }  // namespace
 
-Stress3 neoHookeanStress3(const Mat3& F, const Mat3& L, const NeoHookeanParams& p) {
-  const double J = det(F);
+namespace {
+
+// The neo-Hookean stress at F with J = det(F) (neoHookeanStress3 with its determinant given, so
+// that a caller that needs J as well computes it once; the same operations, the same bits).
+Stress3 neoHookeanStressAt(const Mat3& F, double J, const Mat3& L, const NeoHookeanParams& p) {
   const Sym6 b = leftCauchyGreen(F);
   const double mu_j = p.mu / J;
   const double vol = 0.5 * p.lambda * (J - 1.0 / J);
@@ -101,41 +104,77 @@ Stress3 neoHookeanStress3(const Mat3& F, const Mat3& L, const NeoHookeanParams& 
   return s;
 }
 
-// dW/dF = mu (F - F^-T) + lambda/2 (J^2 - 1) F^-T = J sigma F^-T, the first Piola stress of the
-// law above (PHYSICS.md section 2).
-double neoHookeanEnergyDensity3(const Mat3& F, const NeoHookeanParams& p) {
-  const double J = det(F);
+double neoHookeanEnergyAt(const Mat3& F, double J, const NeoHookeanParams& p) {
   const double ln_j = std::log(J);
   return 0.5 * p.mu * (squaredNorm(F) - 3.0) - p.mu * ln_j +
          0.25 * p.lambda * (J * J - 1.0 - 2.0 * ln_j);
 }
 
-Stress3 viscoelasticStress3(const Mat3& F, const Mat3& L, double dt, const PronyParams& p,
-                            std::span<double> history) {
+constexpr Mat3 kNoRate{};
+
+}  // namespace
+
+Stress3 neoHookeanStress3(const Mat3& F, const Mat3& L, const NeoHookeanParams& p) {
+  return neoHookeanStressAt(F, det(F), L, p);
+}
+
+// dW/dF = mu (F - F^-T) + lambda/2 (J^2 - 1) F^-T = J sigma F^-T, the first Piola stress of the
+// law above (PHYSICS.md section 2).
+double neoHookeanEnergyDensity3(const Mat3& F, const NeoHookeanParams& p) {
+  return neoHookeanEnergyAt(F, det(F), p);
+}
+
+Stress3 neoHookeanStressEnergy3(const Mat3& F, const NeoHookeanParams& p, double& energy) {
+  const double J = det(F);
+  energy = neoHookeanEnergyAt(F, J, p);
+  return neoHookeanStressAt(F, J, kNoRate, p);
+}
+
+PronyStep pronyStep(const PronyParams& p, double dt) {
+  PronyStep step;
+  step.g0 = p.instantaneousShear();
+  step.relaxed = step.g0 > 0.0 ? p.long_term_shear / step.g0 : 0.0;
+  step.terms = p.shear.size();
+  step.hoisted = step.terms <= PronyStep::kMaxTerms && p.decay.size() == step.terms;
+  if (!step.hoisted) return step;
+  for (std::size_t i = 0; i < step.terms; ++i) {
+    step.decay[i] = std::exp(-p.decay[i] * dt);
+    step.weight[i] = step.g0 > 0.0 ? p.shear[i] / step.g0 * std::exp(-0.5 * p.decay[i] * dt) : 0.0;
+  }
+  return step;
+}
+
+namespace {
+
+void checkProny(const PronyParams& p, std::span<double> history) {
   const std::size_t terms = p.shear.size();
   if (p.decay.size() != terms)
     throw std::invalid_argument("viscoelasticStress3: shear and decay lists differ in length");
   if (history.size() < static_cast<std::size_t>(pronyHistoryStride3(terms)))
     throw std::invalid_argument("viscoelasticStress3: history slice shorter than the law needs");
+}
 
-  const double J = det(F);
-  const double g0 = p.instantaneousShear();
-
+// The viscoelastic stress at F with J = det(F) and iso = J^(-2/3) given; factor(i) gives term i's
+// decay exp(-beta_i dt) and midpoint weight g_i/G_0 exp(-beta_i dt/2), computed here or once per
+// step (PronyStep): the same values either way, so the same bits.
+template <class Factor>
+Stress3 viscoelasticStressAt(const Mat3& F, double J, double iso, const Mat3& L, double g0,
+                             double relaxed, std::size_t terms, Factor&& factor,
+                             const PronyParams& p, std::span<double> history) {
   // Instantaneous isochoric Kirchhoff stress G_0 dev(B-bar), pulled back to the reference
   // configuration (S0 = F^-1 tau0 F^-T) so the convolution sums tensors that do not rotate with
   // the material (objectivity), as in the 2D law.
-  const Sym6 dev_b = deviator(scaled(isochoricFactor(J), leftCauchyGreen(F)));
+  const Sym6 dev_b = deviator(scaled(iso, leftCauchyGreen(F)));
   const Sym6 s0 = congruence(inverse(F, J), scaled(g0, dev_b));
 
   // Simo's recursion, exact for a stress that changes linearly over the step (midpoint weight).
   const double ds0[6] = {s0.xx - history[0], s0.yy - history[1], s0.zz - history[2],
                          s0.xy - history[3], s0.yz - history[4], s0.zx - history[5]};
-  const double relaxed = g0 > 0.0 ? p.long_term_shear / g0 : 0.0;
   double s[6] = {relaxed * s0.xx, relaxed * s0.yy, relaxed * s0.zz,
                  relaxed * s0.xy, relaxed * s0.yz, relaxed * s0.zx};
   for (std::size_t i = 0; i < terms; ++i) {
-    const double decay = std::exp(-p.decay[i] * dt);
-    const double weight = g0 > 0.0 ? p.shear[i] / g0 * std::exp(-0.5 * p.decay[i] * dt) : 0.0;
+    double decay, weight;
+    factor(i, decay, weight);
     double* h = &history[6 * (i + 1)];
     for (int k = 0; k < 6; ++k) {
       h[k] = decay * h[k] + weight * ds0[k];
@@ -166,10 +205,52 @@ Stress3 viscoelasticStress3(const Mat3& F, const Mat3& L, double dt, const Prony
   return out;
 }
 
+// Term i's factors over dt, computed on the spot.
+auto factorsOver(const PronyParams& p, double dt, double g0) {
+  return [&p, dt, g0](std::size_t i, double& decay, double& weight) {
+    decay = std::exp(-p.decay[i] * dt);
+    weight = g0 > 0.0 ? p.shear[i] / g0 * std::exp(-0.5 * p.decay[i] * dt) : 0.0;
+  };
+}
+
+double viscoelasticEnergyAt(const Mat3& F, double J, double iso, const PronyParams& p) {
+  return 0.5 * p.long_term_shear * (iso * squaredNorm(F) - 3.0) + volumetricEnergy(J, p.bulk);
+}
+
+}  // namespace
+
+Stress3 viscoelasticStress3(const Mat3& F, const Mat3& L, double dt, const PronyParams& p,
+                            std::span<double> history) {
+  checkProny(p, history);
+  const double J = det(F);
+  const double g0 = p.instantaneousShear();
+  const double relaxed = g0 > 0.0 ? p.long_term_shear / g0 : 0.0;
+  return viscoelasticStressAt(F, J, isochoricFactor(J), L, g0, relaxed, p.shear.size(),
+                              factorsOver(p, dt, g0), p, history);
+}
+
+Stress3 viscoelasticStressEnergy3(const Mat3& F, double dt, const PronyParams& p,
+                                  const PronyStep& step, std::span<double> history,
+                                  double& energy) {
+  checkProny(p, history);
+  const double J = det(F);
+  const double iso = isochoricFactor(J);
+  energy = viscoelasticEnergyAt(F, J, iso, p);
+  if (step.hoisted)
+    return viscoelasticStressAt(
+        F, J, iso, kNoRate, step.g0, step.relaxed, step.terms,
+        [&step](std::size_t i, double& decay, double& weight) {
+          decay = step.decay[i];
+          weight = step.weight[i];
+        },
+        p, history);
+  return viscoelasticStressAt(F, J, iso, kNoRate, step.g0, step.relaxed, p.shear.size(),
+                              factorsOver(p, dt, step.g0), p, history);
+}
+
 double viscoelasticEnergyDensity3(const Mat3& F, const PronyParams& p) {
   const double J = det(F);
-  return 0.5 * p.long_term_shear * (isochoricFactor(J) * squaredNorm(F) - 3.0) +
-         volumetricEnergy(J, p.bulk);
+  return viscoelasticEnergyAt(F, J, isochoricFactor(J), p);
 }
 
 }  // namespace fdem::solver

@@ -5,6 +5,7 @@
 #include "fdem/solver/kernels/tet_forces.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -203,8 +204,20 @@ ElementForceReport computeSmoothedTetForces(const TetForceParams& p, std::span<c
   const double* vs = v.data();
   std::atomic<std::int64_t> first_bad_tet{kNone}, first_bad_domain{kNone};
 
+  // The passes run over forEachBlock's blocks, not parallelFor's static halves: their costly
+  // entries sit together (the viscoelastic interlayer's domains, the rigid impactor's elements
+  // that cost nothing), so equal halves are not equal work; each index still writes only its
+  // own entries, so the bits do not depend on which thread does a block.
+  auto overBlocks = [](PhaseTimers* phase_timers, const char* label, std::size_t count,
+                       auto&& body) {
+    ScopedPhase phase(phase_timers, label);
+    forEachBlock(count, [&](std::size_t, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+      for (std::ptrdiff_t i = lo; i < hi; ++i) body(static_cast<std::size_t>(i));
+    });
+  };
+
   // V_e F_e, so that the domain pass sums its members' without reading their volumes.
-  parallelFor(timers, "tet_gradients", n, [&](std::size_t e) {
+  overBlocks(timers, "tet_gradients", n, [&](std::size_t e) {
     double* wF = weighted + 9 * e;
     tet_bad[e] = 0;
     if (laws[material[e]].kind == LawKind::Rigid) {
@@ -235,8 +248,16 @@ ElementForceReport computeSmoothedTetForces(const TetForceParams& p, std::span<c
     for (double& f : F) f *= scale;
   };
 
+  // The Prony laws' factors over this step, once per law (PronyStep); a table with more laws than
+  // this has the rest made per domain, the same values.
+  constexpr std::size_t kHoistedLaws = 8;
+  std::array<PronyStep, kHoistedLaws> prony_steps;
+  const std::size_t hoisted_laws = std::min(p.materials.size(), kHoistedLaws);
+  for (std::size_t m = 0; m < hoisted_laws; ++m)
+    if (laws[m].kind == LawKind::Viscoelastic) prony_steps[m] = pronyStep(laws[m].prony, dt);
+
   const bool some_tet_bad = first_bad_tet.load() != kNone;
-  parallelFor(timers, "tet_domains", domains, [&](std::size_t d) {
+  overBlocks(timers, "tet_domains", domains, [&](std::size_t d) {
     double* out = values + static_cast<std::size_t>(kV) * d;
     auto zero = [&](bool bad) {
       for (int k = 0; k < kV; ++k) out[k] = 0.0;
@@ -263,15 +284,19 @@ ElementForceReport computeSmoothedTetForces(const TetForceParams& p, std::span<c
       atomicMin(first_bad_domain, static_cast<std::int64_t>(d));
       return;
     }
-    // The rate enters through each element's own damping (the element pass), not here.
-    constexpr Mat3 kNoRate{};
+    // The rate enters through each element's own damping (the element pass), not here. The
+    // stress and the energy density (the relaxed one for a viscoelastic law) in one evaluation.
     Stress3 s;
+    double w = 0.0;
     if (law.kind == LawKind::NeoHookean) {
-      s = neoHookeanStress3(F, kNoRate, law.neo_hookean);
+      s = neoHookeanStressEnergy3(F, law.neo_hookean, w);
     } else {
       const auto slot = static_cast<std::size_t>(history_slot[d]);
-      s = viscoelasticStress3(F, kNoRate, dt, law.prony,
-                              std::span<double>(history + hstride * slot, hstride));
+      const auto m = static_cast<std::size_t>(dmaterial[d]);
+      const std::span<double> h(history + hstride * slot, hstride);
+      s = m < hoisted_laws
+              ? viscoelasticStressEnergy3(F, dt, law.prony, prony_steps[m], h, w)
+              : viscoelasticStressEnergy3(F, dt, law.prony, pronyStep(law.prony, dt), h, w);
     }
     if (!finiteStress(s)) {
       zero(true);
@@ -288,7 +313,7 @@ ElementForceReport computeSmoothedTetForces(const TetForceParams& p, std::span<c
       for (int j = 0; j < 3; ++j)
         out[3 * i + j] =
             sig[3 * i] * cof[j] + sig[3 * i + 1] * cof[3 + j] + sig[3 * i + 2] * cof[6 + j];
-    out[9] = energyDensity(law, F);
+    out[9] = w;
     domain_bad[d] = 0;
   });
 
