@@ -239,13 +239,16 @@ ElementForceReport computeSmoothedTetForces(const TetForceParams& p, std::span<c
 
   // F_d of domain d from the weighted gradients of its members.
   auto domainGradient = [&](std::size_t d, Mat3& F) {
-    F = {};
+    // Summed in a local array rather than in F: F's address goes on to the law, so the compiler
+    // would store F at every member (the loads might alias it) and reload it after the loop
+    // through a stalled store forward. The same sums in the same order.
+    double sum[9] = {};
     for (std::int32_t j = offsets[d]; j < offsets[d + 1]; ++j) {
       const double* wF = weighted + 9 * static_cast<std::size_t>(members[j]);
-      for (int k = 0; k < 9; ++k) F[static_cast<std::size_t>(k)] += wF[k];
+      for (int k = 0; k < 9; ++k) sum[k] += wF[k];
     }
     const double scale = inv_parts / dvolume[d];  // 1 / sum V_e = 1 / (parts V_d)
-    for (double& f : F) f *= scale;
+    for (int k = 0; k < 9; ++k) F[static_cast<std::size_t>(k)] = sum[k] * scale;
   };
 
   // The Prony laws' factors over this step, once per law (PronyStep); a table with more laws than
