@@ -9,23 +9,28 @@ namespace fdem::solver {
 
 namespace {
 
+// The small tensor helpers below are forced inline: called once or twice per law evaluation, they
+// were left as calls, and inlined the compiler also shares what they compute alike (1/J of the
+// inverse, the Cauchy stress and the volumetric law). Inlining changes no operation (no
+// contraction into fused multiply-adds on the project's target), so no bits.
+
 // Symmetric 3x3 tensor, components in Stress3's order.
 struct Sym6 {
   double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;
 };
 
-Sym6 deviator(const Sym6& a) {
+[[gnu::always_inline]] inline Sym6 deviator(const Sym6& a) {
   const double m = (a.xx + a.yy + a.zz) / 3.0;
   return {a.xx - m, a.yy - m, a.zz - m, a.xy, a.yz, a.zx};
 }
 
-Sym6 scaled(double c, const Sym6& a) {
+[[gnu::always_inline]] inline Sym6 scaled(double c, const Sym6& a) {
   return {c * a.xx, c * a.yy, c * a.zz, c * a.xy, c * a.yz, c * a.zx};
 }
 
 // A S A^T for a general A and symmetric S: T = A S first (9 entries), then the 6 distinct
 // entries of T A^T.
-Sym6 congruence(const Mat3& A, const Sym6& s) {
+[[gnu::always_inline]] inline Sym6 congruence(const Mat3& A, const Sym6& s) {
   double t[9];
   for (int i = 0; i < 3; ++i) {
     const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
@@ -39,13 +44,13 @@ Sym6 congruence(const Mat3& A, const Sym6& s) {
   return {row_dot(0, 0), row_dot(1, 1), row_dot(2, 2), row_dot(0, 1), row_dot(1, 2), row_dot(2, 0)};
 }
 
-double det(const Mat3& F) {
+[[gnu::always_inline]] inline double det(const Mat3& F) {
   return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
          F[2] * (F[3] * F[7] - F[4] * F[6]);
 }
 
 // F^-1 = adj(F) / J.
-Mat3 inverse(const Mat3& F, double J) {
+[[gnu::always_inline]] inline Mat3 inverse(const Mat3& F, double J) {
   const double r = 1.0 / J;
   return {(F[4] * F[8] - F[5] * F[7]) * r, (F[2] * F[7] - F[1] * F[8]) * r,
           (F[1] * F[5] - F[2] * F[4]) * r, (F[5] * F[6] - F[3] * F[8]) * r,
@@ -55,14 +60,14 @@ Mat3 inverse(const Mat3& F, double J) {
 }
 
 // B = F F^T.
-Sym6 leftCauchyGreen(const Mat3& F) {
+[[gnu::always_inline]] inline Sym6 leftCauchyGreen(const Mat3& F) {
   auto row_dot = [&](int i, int j) {
     return F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] + F[3 * i + 2] * F[3 * j + 2];
   };
   return {row_dot(0, 0), row_dot(1, 1), row_dot(2, 2), row_dot(0, 1), row_dot(1, 2), row_dot(2, 0)};
 }
 
-double squaredNorm(const Mat3& F) {
+[[gnu::always_inline]] inline double squaredNorm(const Mat3& F) {
   double s = 0.0;
   for (double f : F) s += f * f;
   return s;
@@ -70,15 +75,15 @@ double squaredNorm(const Mat3& F) {
 
 // The viscoelastic volumetric law U(J) = K/4 (J^2 - 1 - 2 ln J), as in materials.cpp (it resists
 // inversion, unlike K/2 (J - 1)^2); Cauchy pressure part dU/dJ = K/2 (J - 1/J).
-double volumetricStress(double J, double K) {
+[[gnu::always_inline]] inline double volumetricStress(double J, double K) {
   return 0.5 * K * (J - 1.0 / J);
 }
-double volumetricEnergy(double J, double K) {
+[[gnu::always_inline]] inline double volumetricEnergy(double J, double K) {
   return 0.25 * K * (J * J - 1.0 - 2.0 * std::log(J));
 }
 
 // J^(-2/3), cheaper through cbrt than pow in the element loop.
-double isochoricFactor(double J) {
+[[gnu::always_inline]] inline double isochoricFactor(double J) {
   const double r = 1.0 / std::cbrt(J);
   return r * r;
 }
