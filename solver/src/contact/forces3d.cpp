@@ -366,27 +366,42 @@ enum class PairContact {
   kActing,     // forces added
 };
 
-// Both ways of a couple: a on b (forces into a_contactor and b_target), then b on a (b_contactor
-// and a_target). slip: 24 or null; energy (2, J, a on b then b on a) or null.
+// The two tetrahedra's geometry and each one's corners in the other, which both ways read.
+struct PairGeometry {
+  Shape as, bs;
+  double lambda_ab[4][4];  // a's corners in b
+  double lambda_ba[4][4];  // b's corners in a
+};
+
+// kSeparated or kNone when the couple has no force, whatever its sides (nothing else is then
+// read or written: most couples that are not apart end here); kActing when it may have one. A
+// flat or inverted tetrahedron has no potential and takes part in no contact (kNone). The
+// separating test of one way comes first, before the other's geometry: most couples that are not
+// apart are neighbours across a crack or a contact surface, separated by a face's plane.
+PairContact pairGeometry(const double* xa, const double* xb, PairGeometry& g) {
+  if (!shapeOf(xb, g.bs)) return PairContact::kNone;
+  if (!coordinatesIn(g.bs, xa, g.lambda_ab)) return PairContact::kSeparated;
+  if (!shapeOf(xa, g.as)) return PairContact::kNone;
+  if (!coordinatesIn(g.as, xb, g.lambda_ba)) return PairContact::kSeparated;
+  return PairContact::kActing;
+}
+
+// Both ways of a couple that pairGeometry did not find without force: a on b (forces into
+// a_contactor and b_target), then b on a (b_contactor and a_target). slip: 24 or null; energy
+// (2, J, a on b then b on a) or null.
 //
 // The target's share of each way's gradient needs E = p int phi_t dV over the overlap O = a cap b,
 // which comes from the faces already clipped: div(phi_t (x - x_t)) = 4 phi_t - 1 on each of t's
 // sub-tetrahedra (phi_t = 4 lambda_m, 1 at the centroid x_t) and phi_t = 0 on t's faces, so
 // 4 int_O phi_t = int_{dc cap t} phi_t (x - x_t) . n dA + vol(O), with
 // vol(O) = 1/3 int_{dO} (x - ref) . n dA over both tetrahedra's faces inside the other.
-// A flat or inverted tetrahedron has no potential and takes part in no contact (kNone). The
-// separating test of one way comes first, before the other's geometry: most couples that are not
-// apart are neighbours across a crack or a contact surface, separated by a face's plane.
-PairContact evaluatePair(const double* xa, const double* xb, const Side& a_contactor,
-                         const Side& b_target, const Side& b_contactor, const Side& a_target,
-                         double penalty, const Friction* friction, double* slip, double* energy) {
-  Shape as, bs;
-  double lambda_ab[4][4];  // a's corners in b
-  double lambda_ba[4][4];  // b's corners in a
-  if (!shapeOf(xb, bs)) return PairContact::kNone;
-  if (!coordinatesIn(bs, xa, lambda_ab)) return PairContact::kSeparated;
-  if (!shapeOf(xa, as)) return PairContact::kNone;
-  if (!coordinatesIn(as, xb, lambda_ba)) return PairContact::kSeparated;
+PairContact evaluatePair(const PairGeometry& g, const Side& a_contactor, const Side& b_target,
+                         const Side& b_contactor, const Side& a_target, double penalty,
+                         const Friction* friction, double* slip, double* energy) {
+  const Shape& as = g.as;
+  const Shape& bs = g.bs;
+  const auto& lambda_ab = g.lambda_ab;
+  const auto& lambda_ba = g.lambda_ba;
   double ref[3] = {0.0, 0.0, 0.0};
   bool has_ref = false;
   const WaySums ab = contactorOnTarget(as, bs, a_contactor, b_target, lambda_ab, lambda_ba, ref,
@@ -421,7 +436,10 @@ PairContact normalPair(const double contactor[12], const double target[12], doub
   const Side t{nullptr, f_target, unused[1]};
   const Side c_back{nullptr, unused[2], unused[0]};
   const Side t_back{nullptr, unused[3], unused[1]};
-  return evaluatePair(contactor, target, c, t, c_back, t_back, penalty, nullptr, nullptr, energy);
+  PairGeometry geometry;
+  const PairContact apart = pairGeometry(contactor, target, geometry);
+  if (apart != PairContact::kActing) return apart;
+  return evaluatePair(geometry, c, t, c_back, t_back, penalty, nullptr, nullptr, energy);
 }
 
 template <class History>
@@ -538,6 +556,8 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
       h.apart_until = p.motion + 0.49 * gap;
       return false;
     }
+    PairGeometry geometry;
+    if (pairGeometry(xs[0], xs[1], geometry) != PairContact::kActing) return false;
     double vs[2][12];
     if (with_friction) gather(v, vs);
     std::fill(std::begin(f.normal), std::end(f.normal), 0.0);
@@ -553,7 +573,7 @@ void computeContactForces3(const ContactParams& p, std::span<const double> x,
     const Side a{va, f.normal, f.tangential};
     const Side b{vb, f.normal + 12, f.tangential + 12};
     const PairContact result =
-        evaluatePair(xs[0], xs[1], a, b, b, a, penalty, with_friction ? &friction : nullptr,
+        evaluatePair(geometry, a, b, b, a, penalty, with_friction ? &friction : nullptr,
                      with_friction ? f.slip : nullptr, nullptr);
     return result == PairContact::kActing;
   };
