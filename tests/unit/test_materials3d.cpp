@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "fdem/solver/kernels/materials.hpp"
@@ -347,3 +348,31 @@ TEST(Materials3d, ReducesToPlaneStrain2d) {
 }
 
 }  // namespace
+
+// The smoothing domains' pass takes stress and energy from one call (materials3d.hpp): the same
+// bits as the two calls it replaces, for the neo-Hookean law and, step after step with its history
+// and the law's hoisted Prony factors, for the viscoelastic one.
+TEST(Materials3d, StressAndEnergyTogetherAreTheSameBitsAsApart) {
+  Lcg rng{17};
+  const NeoHookeanParams elastic{2.9e10, 2.87e10, 0.0};
+  const PronyParams prony{2e9, 0.69e6, {999.31e6, 3e6}, {12.6, 4e4}, 0.0};
+  const double dt = 5e-9;
+  const PronyStep step = pronyStep(prony, dt);
+  ASSERT_TRUE(step.hoisted);
+  std::vector<double> apart(pronyHistoryStride3(2), 0.0), together = apart;
+  for (int sample = 0; sample < 200; ++sample) {
+    Mat3 F = kIdentity;
+    for (double& f : F) f += 0.2 * rng.next();
+    double energy = -1.0;
+    const Stress3 s = neoHookeanStressEnergy3(F, elastic, energy);
+    const Stress3 expected = neoHookeanStress3(F, kNoRate, elastic);
+    ASSERT_EQ(0, std::memcmp(&s, &expected, sizeof s)) << sample;
+    ASSERT_EQ(energy, neoHookeanEnergyDensity3(F, elastic)) << sample;
+    const Stress3 v = viscoelasticStressEnergy3(F, dt, prony, step, together, energy);
+    const Stress3 v_expected = viscoelasticStress3(F, kNoRate, dt, prony, apart);
+    ASSERT_EQ(0, std::memcmp(&v, &v_expected, sizeof v)) << sample;
+    ASSERT_EQ(energy, viscoelasticEnergyDensity3(F, prony)) << sample;
+    ASSERT_EQ(0, std::memcmp(apart.data(), together.data(), apart.size() * sizeof(double)))
+        << sample;
+  }
+}
