@@ -12,9 +12,10 @@
 #
 # Resolution: 0.5 mm within 3 mm of the impact, graded to 4 mm far away, 2 tetrahedra through the
 # plies there (edge-smoothed tetrahedra are within 1 % in bending with 2 through, docs/theory.md
-# "3D element"), so that 100 us run in minutes on 2 cores. The glass's cohesive zone (0.28 mm) is
-# not resolved at 0.5 mm (the mesh report says so): crack paths and counts are this mesh's, a
-# mesh study (mesh.impact_zone.element_size) is the way to converge them.
+# "3D element"), so that 100 us take tens of minutes on 2 cores, not hours (docs/performance.md
+# "3D step with fracture" has the measured runs). The glass's cohesive zone (0.28 mm) is not
+# resolved at 0.5 mm (the mesh report says so): crack paths and counts are this mesh's, a mesh
+# study (mesh.impact_zone.element_size) is the way to converge them.
 #
 # Run:   ./run.sh examples/laminate_3d_ball.yaml   (mesh, solve, report into out/laminate_3d_ball)
 # Look:  out/.../results/frames.pvd in ParaView (Clip or Slice; colour by `fragment`, `damage`,
