@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "../common/figures.hpp"
+#include "../common/impact_curve.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/mesh_reader.hpp"
@@ -106,13 +107,8 @@ HertzRun runHertz(double factor, double end_time = 0.0) {
   const double v0 = -velocityZ();
   const double mass = 4.0 * ball_mass;
   const double window = 0.25e-6;
-  struct Sample {
-    double force, delta;
-  };
-  std::vector<Sample> curve;
-  double z_touch = 0.0, t_first = -1.0, t_last = -1.0;
-  double force_sum = 0.0, delta_sum = 0.0, window_start = 0.0;
-  int samples = 0;
+  using Sample = fdem::test::ImpactCurve::Sample;
+  fdem::test::ImpactCurve impact(window);
   const bool whole = !(end_time > 0.0);
   if (whole) end_time = scene.solver.end_time;
   while (sim.time() < end_time) {
@@ -124,26 +120,10 @@ HertzRun runHertz(double factor, double end_time = 0.0) {
       return out;
     }
     out.balance = std::max(out.balance, sim.ledger().balanceError());
-    const double force = 4.0 * sim.impactorContactForce()[2];
-    if (force != 0.0) {
-      if (t_first < 0.0) {
-        t_first = sim.time() - out.dt;
-        z_touch = z_before;
-      }
-      t_last = sim.time();
-    }
-    if (t_first >= 0.0) {
-      force_sum += force;
-      delta_sum += z_touch - centreZ();
-      ++samples;
-    }
-    if (samples > 0 && sim.time() - window_start >= window) {
-      curve.push_back({force_sum / samples, delta_sum / samples});
-      force_sum = delta_sum = 0.0;
-      samples = 0;
-      window_start = sim.time();
-    }
+    impact.record(sim.time(), out.dt, 4.0 * sim.impactorContactForce()[2], z_before, centreZ());
   }
+  const std::vector<Sample>& curve = impact.curve;
+  const double t_first = impact.t_first, t_last = impact.t_last;
   if (!whole) return out;
   EXPECT_GT(t_first, 0.0) << "the ball never touched the block";
   EXPECT_LT(t_last, scene.solver.end_time - 1e-6) << "the ball had not left the block";

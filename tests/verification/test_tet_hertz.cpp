@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "../common/figures.hpp"
+#include "../common/impact_curve.hpp"
 #include "fdem/common/scene.hpp"
 #include "fdem/preprocess/mesher.hpp"
 #include "fdem/solver/mesh_reader.hpp"
@@ -57,38 +58,18 @@ TEST(V3V4Hertz3D, SteelBallOnGlassBlock) {
   // The penalty contact rings at its own high frequency: the force and the indentation are
   // compared as means over windows of 0.25 us (about 130 steps, short against the contact).
   const double window = 0.25e-6;
-  struct Sample {
-    double force, delta;
-  };
-  std::vector<Sample> curve;
-  double z_touch = 0.0, t_first = -1.0, t_last = -1.0, e_worst = 0.0;
-  double force_sum = 0.0, delta_sum = 0.0, window_start = 0.0;
-  int samples = 0;
+  using Sample = fdem::test::ImpactCurve::Sample;
+  fdem::test::ImpactCurve impact(window);
+  double e_worst = 0.0;
   while (sim.time() < scene.solver.end_time) {
     const double z_before = centreZ();
     const auto stop = sim.step();
     ASSERT_FALSE(stop.has_value()) << stop->message;
     e_worst = std::max(e_worst, sim.ledger().balanceError());
-    const double force = 4.0 * sim.impactorContactForce()[2];
-    if (force != 0.0) {
-      if (t_first < 0.0) {
-        t_first = sim.time() - plan.dt;  // the forces of this step act from x_n
-        z_touch = z_before;
-      }
-      t_last = sim.time();
-    }
-    if (t_first >= 0.0) {
-      force_sum += force;
-      delta_sum += z_touch - centreZ();
-      ++samples;
-    }
-    if (samples > 0 && sim.time() - window_start >= window) {
-      curve.push_back({force_sum / samples, delta_sum / samples});
-      force_sum = delta_sum = 0.0;
-      samples = 0;
-      window_start = sim.time();
-    }
+    impact.record(sim.time(), plan.dt, 4.0 * sim.impactorContactForce()[2], z_before, centreZ());
   }
+  const std::vector<Sample>& curve = impact.curve;
+  const double t_first = impact.t_first, t_last = impact.t_last;
   ASSERT_GT(t_first, 0.0) << "the ball never touched the block";
   ASSERT_LT(t_last, scene.solver.end_time - 1e-6) << "the ball had not left the block";
 
